@@ -1,0 +1,105 @@
+"""The full 3-D nonholonomic model (5 DOF), derived with Kane's method in CasADi.
+
+Conventions (paper section 3, fixed for every tool in this package):
+
+* World frame z up, ground z = 0, shell centre O = (x, y, Rs).
+* Shell attitude R_s = Rx(phi) Ry(theta) Rz(psi) (intrinsic X-Y-Z); integrated as a unit
+  quaternion so that theta = +-90 deg is harmless. Euler angles are outputs only.
+* Pendulum frame R_p = R_s Ry(lam) Rx(xi); the point mass sits at O + R_p (0, 0, -l).
+* Rolling without slip: v_O = omega_s x (0, 0, Rs), i.e. xdot = Rs wy, ydot = -Rs wx.
+* Motor 1: torque tau1 between shell and link 1 about the shell's y axis, power tau1 * lam_dot.
+  Motor 2: torque tau2 between link 1 and the pendulum about the link's x axis, power
+  tau2 * xi_dot.
+
+State x (13): [x, y, qw, qx, qy, qz, lam, xi, wx, wy, wz, lam_dot, xi_dot] where (wx, wy, wz) is
+the shell's angular velocity in world axes [rad/s]. Control u (2): [tau1, tau2] [N m].
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from ..params import RobotParams
+from .base import Model, named_function
+from .kane import KaneSystem
+from .rotations import matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y
+
+STATE_NAMES = ("x", "y", "qw", "qx", "qy", "qz", "lam", "xi", "wx", "wy", "wz", "lam_dot", "xi_dot")
+STATE_UNITS = ("m", "m", "-", "-", "-", "-", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad/s", "rad/s")
+REPORT_NAMES = (
+    "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi_dot", "tau1", "tau2",
+    "power1", "power2", "wx", "wy", "wz", "vx", "vy", "v", "energy", "quat_norm",
+)
+
+
+def kinematics(p: RobotParams, q: ca.SX, u: ca.SX) -> dict[str, ca.SX]:
+    """Positions and velocities of the full model, all in world axes.
+
+    Args:
+        q: [x, y, qw, qx, qy, qz, lam, xi] (8,).
+        u: [wx, wy, wz, lam_dot, xi_dot] (5,).
+    """
+    quat, lam, xi = q[2:6], q[6], q[7]
+    omega_s, lam_dot, xi_dot = u[0:3], u[3], u[4]
+    R_s = quat_to_matrix(quat)
+    R_link = R_s @ rot_y(lam)
+    R_p = R_link @ rot_x(xi)
+    ey, ex = ca.DM([0, 1, 0]), ca.DM([1, 0, 0])
+    axis1 = R_s @ ey  # motor 1 axis, world
+    axis2 = R_link @ ex  # motor 2 axis, world
+    omega_link = omega_s + axis1 * lam_dot
+    omega_p = omega_link + axis2 * xi_dot
+    r_OP = R_p @ ca.DM([0, 0, -p.l])
+    v_O = ca.cross(omega_s, ca.DM([0, 0, p.Rs]))
+    v_P = v_O + ca.cross(omega_p, r_OP)
+    return dict(R_s=R_s, axis1=axis1, axis2=axis2, omega_s=omega_s, omega_link=omega_link,
+                omega_p=omega_p, r_OP=r_OP, v_O=v_O, v_P=v_P)
+
+
+def full_3d(params: RobotParams | None = None) -> Model:
+    """Build the full 3-D model; see the module docstring for conventions and state layout."""
+    p = params or RobotParams()
+    q = ca.SX.sym("q", 8)
+    u = ca.SX.sym("u", 5)
+    tau = ca.SX.sym("tau", 2)
+    k = kinematics(p, q, u)
+    qdot = ca.vertcat(p.Rs * u[1], -p.Rs * u[0], quat_rate_world(q[2:6], k["omega_s"]), u[3], u[4])
+
+    sys = KaneSystem(q, u, qdot)
+    sys.add_body(p.Ms, k["v_O"], k["omega_s"], p.Is * ca.SX.eye(3))
+    sys.add_body(p.Mp, k["v_P"])
+    sys.add_force(ca.vertcat(0, 0, -p.Mp * p.g), k["v_P"])  # shell weight does no work
+    sys.add_torque(tau[0] * k["axis1"], k["omega_link"] - k["omega_s"])
+    sys.add_torque(tau[1] * k["axis2"], k["omega_p"] - k["omega_link"])
+    M, f, udot = sys.equations()
+
+    x = ca.vertcat(q, u)
+    xdot = ca.SX.sym("xdot", 13)
+    ode = ca.vertcat(qdot, ca.solve(M, f))
+    implicit = ca.vertcat(xdot[:8] - qdot, M @ xdot[8:] - ca.substitute(f, udot, xdot[8:]))
+    z_P = k["r_OP"][2]
+    energy = sys.kinetic_energy() + p.Mp * p.g * z_P
+    power = ca.vertcat(tau[0] * u[3], tau[1] * u[4])
+    phi, theta, psi = matrix_to_euler_xyz(k["R_s"])
+    rep = dict(
+        x=q[0], y=q[1], phi=phi, theta=theta, psi=psi, lam=q[6], xi=q[7], lam_dot=u[3], xi_dot=u[4],
+        tau1=tau[0], tau2=tau[1], power1=power[0], power2=power[1], wx=u[0], wy=u[1], wz=u[2],
+        vx=k["v_O"][0], vy=k["v_O"][1], v=ca.norm_2(k["v_O"]), energy=energy,
+        quat_norm=ca.norm_2(q[2:6]),
+    )
+    assert tuple(rep) == REPORT_NAMES
+    return Model(
+        name="full_3d",
+        params=p,
+        state_names=STATE_NAMES,
+        state_units=STATE_UNITS,
+        control_names=("tau1", "tau2"),
+        control_units=("N m", "N m"),
+        ode=named_function("ode", {"x": x, "u": tau}, {"xdot": ode}),
+        implicit=named_function("implicit", {"x": x, "u": tau, "xdot": xdot}, {"res": implicit}),
+        energy=named_function("energy", {"x": x}, {"E": energy}),
+        power=named_function("power", {"x": x, "u": tau}, {"power": power}),
+        report=named_function("report", {"x": x, "u": tau}, rep),
+        report_names=REPORT_NAMES,
+        planar=False,
+        quat_slice=slice(2, 6),
+    )

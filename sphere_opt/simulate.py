@@ -1,0 +1,160 @@
+"""Forward simulation: CVODES (accurate, adaptive) and fixed-step RK4 (fast, compiled, batched).
+
+Both take a model, a :class:`~sphere_opt.torques.ControlLaw`, its parameter vector ``p`` and a
+horizon ``T`` [s], and return a :class:`Trajectory` sampled on a uniform output grid.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from .compile import compile_function
+from .models.base import Model
+from .torques import ControlLaw
+
+
+@dataclass
+class Trajectory:
+    """A sampled motion.
+
+    Attributes:
+        model: the model that produced it.
+        t: times [s], shape (n,).
+        x: states, shape (nx, n), in ``model.state_names`` order.
+        u: torques [N m], shape (nu, n).
+        work: cumulative motor work int(sum of powers) dt [J], shape (n,), integrated with the
+            motion (a quadrature in CVODES, an extra state in RK4).
+    """
+
+    model: Model
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    work: np.ndarray
+
+    @cached_property
+    def report(self) -> dict[str, np.ndarray]:
+        """The model's report outputs (x, y, angles, torques, powers, energy, ...), each (n,)."""
+        rep = self.model.evaluate_report(self.x, self.u)
+        for k in ("phi", "psi"):  # Euler angles wrap; unwrap for readable plots and CSVs
+            if not self.model.planar:
+                rep[k] = np.unwrap(rep[k])
+        return {"t": self.t, **rep}
+
+    def energy_work_residual(self) -> float:
+        """max over t of |E(t) - E(0) - W(t)| [J]: zero for exact dynamics."""
+        E = self.report["energy"]
+        return float(np.max(np.abs(E - E[0] - self.work)))
+
+    @property
+    def finite(self) -> bool:
+        return bool(np.all(np.isfinite(self.x)))
+
+
+def _grid(T: float, dt: float) -> np.ndarray:
+    n = max(1, int(round(T / dt)))
+    return np.linspace(0.0, T, n + 1)
+
+
+def _ode_with_law(model: Model, law: ControlLaw):
+    x = ca.SX.sym("x", model.nx)
+    t, T = ca.SX.sym("t"), ca.SX.sym("T")
+    p = ca.SX.sym("p", law.n_params)
+    u = law.expr(t, p, T)
+    return x, t, p, T, u, model.ode(x, u), ca.sum1(model.power(x, u))
+
+
+def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: float = 0.02,
+                    rtol: float = 1e-8, atol: float = 1e-10, max_num_steps: int = 100000) -> Trajectory:
+    """Integrate with CVODES (variable order BDF/Adams, adaptive step) to time T.
+
+    Args:
+        p: control-law parameters (law.n_params,). x0: initial state (nx,).
+        dt_out: output sampling step [s]; rtol, atol: CVODES tolerances.
+    Raises:
+        RuntimeError: when CVODES fails (the message names the time reached where possible).
+    """
+    x, t, ps, Ts, u, xdot, power = _ode_with_law(model, law)
+    tgrid = _grid(T, dt_out)
+    dae = {"x": x, "p": ca.vertcat(ps, Ts), "t": t, "ode": xdot, "quad": power}
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps}
+    F = ca.integrator("cvodes_sim", "cvodes", dae, 0.0, tgrid[1:], opts)
+    pv = np.concatenate([np.asarray(p, dtype=float).ravel(), [T]])
+    x0 = model.normalize_state(np.asarray(x0, dtype=float).ravel())
+    try:
+        out = F(x0=x0, p=pv)
+    except RuntimeError as exc:
+        raise RuntimeError(f"CVODES failed: {str(exc).splitlines()[-1]}") from None
+    X = np.column_stack([x0, np.asarray(out["xf"])])
+    W = np.concatenate([[0.0], np.asarray(out["qf"]).ravel()])
+    return Trajectory(model, tgrid, X, law.evaluate(tgrid, p, T), W)
+
+
+class RK4Rollout:
+    """Fixed-step RK4 rollouts built with ``mapaccum``, optionally compiled, batchable.
+
+    ``fn``: ``(x0[nx], p[np], T) -> (X[nx, N+1], U[nu, N+1], W[1, N+1])`` (W is motor work) with N steps of T/N, so T may
+    differ per call (minimum-time problems). :meth:`batch` evaluates many (x0, p, T) columns in
+    one call through ``Function.map`` with threads.
+
+    Args:
+        n_steps: number of RK4 steps N over [0, T].
+        compiled: compile to native code with the system C compiler (falls back to the VM).
+        n_threads: threads for batched calls.
+    """
+
+    def __init__(self, model: Model, law: ControlLaw, n_steps: int, compiled: bool = True, n_threads: int = 2):
+        self.model, self.law, self.n_steps, self.n_threads = model, law, n_steps, n_threads
+        x, t, p, T, u, xdot, power = _ode_with_law(model, law)
+        xa = ca.SX.sym("xa", model.nx + 1)  # the state, then the motor work
+        f = ca.Function("f", [xa, t, p, T], [ca.substitute(ca.vertcat(xdot, power), x, xa[:-1])])
+        x = xa
+        h = T / n_steps
+        k1 = f(x, t, p, T)
+        k2 = f(x + h / 2 * k1, t + h / 2, p, T)
+        k3 = f(x + h / 2 * k2, t + h / 2, p, T)
+        k4 = f(x + h * k3, t + h, p, T)
+        step = ca.Function("rk4_step", [x, t, p, T], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)],
+                           ["x", "t", "p", "T"], ["xnext"])
+        acc = step.mapaccum("rk4_acc", n_steps)
+        x0 = ca.MX.sym("x0", model.nx)
+        pm, Tm = ca.MX.sym("p", law.n_params), ca.MX.sym("T")
+        tk = ca.DM(np.linspace(0, 1, n_steps + 1)).T * Tm
+        Xs = acc(ca.vertcat(x0, 0), tk[:, :-1], ca.repmat(pm, 1, n_steps), ca.repmat(Tm, 1, n_steps))
+        X = ca.horzcat(ca.vertcat(x0, 0), Xs)
+        U = law.function().map(n_steps + 1)(tk, pm, Tm)
+        fn = ca.Function(f"rollout_{model.name}_{law.n_params}_{n_steps}", [x0, pm, Tm], [X[:-1, :], U, X[-1, :]],
+                         ["x0", "p", "T"], ["X", "U", "W"])
+        self.fn = compile_function(fn) if compiled else fn
+        self._batched: dict[int, ca.Function] = {}
+
+    def __call__(self, x0, p, T: float) -> Trajectory:
+        """One rollout as a :class:`Trajectory`."""
+        x0 = self.model.normalize_state(np.asarray(x0, dtype=float))
+        X, U, W = self.fn(x0, np.asarray(p, dtype=float), T)
+        return Trajectory(self.model, np.linspace(0, T, self.n_steps + 1), np.asarray(X), np.asarray(U),
+                          np.asarray(W).ravel())
+
+    def batch(self, x0, P, T) -> tuple[np.ndarray, np.ndarray]:
+        """Many rollouts in one call.
+
+        Args:
+            x0: (nx,) shared or (nx, B). P: parameters (np, B). T: scalar or (B,).
+        Returns:
+            X of shape (B, nx, N+1) and U of shape (B, nu, N+1).
+        """
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        B = P.shape[1]
+        x0 = self.model.normalize_state(np.asarray(x0, dtype=float))
+        X0 = np.tile(x0[:, None], (1, B)) if x0.ndim == 1 else x0
+        Tv = np.broadcast_to(np.asarray(T, dtype=float), (B,))[None, :]
+        if B not in self._batched:
+            self._batched[B] = self.fn.map(B, "thread", self.n_threads)
+        X, U, _ = self._batched[B](X0, P, Tv)
+        n = self.n_steps + 1
+        X = np.asarray(X).reshape(self.model.nx, B, n).transpose(1, 0, 2)
+        U = np.asarray(U).reshape(self.model.nu, B, n).transpose(1, 0, 2)
+        return X, U
