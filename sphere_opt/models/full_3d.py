@@ -28,6 +28,7 @@ STATE_UNITS = ("m", "m", "-", "-", "-", "-", "rad", "rad", "rad/s", "rad/s", "ra
 REPORT_NAMES = (
     "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi_dot", "tau1", "tau2",
     "power1", "power2", "wx", "wy", "wz", "vx", "vy", "v", "energy", "quat_norm",
+    "pend_dx", "pend_dy", "pend_wx", "pend_wy", "pend_wz",
 )
 
 
@@ -85,6 +86,8 @@ def full_3d(params: RobotParams | None = None) -> Model:
         tau1=tau[0], tau2=tau[1], power1=power[0], power2=power[1], wx=u[0], wy=u[1], wz=u[2],
         vx=k["v_O"][0], vy=k["v_O"][1], v=ca.norm_2(k["v_O"]), energy=energy,
         quat_norm=ca.norm_2(q[2:6]),
+        pend_dx=k["r_OP"][0], pend_dy=k["r_OP"][1],  # mass offset from below the centre [m]
+        pend_wx=k["omega_p"][0], pend_wy=k["omega_p"][1], pend_wz=k["omega_p"][2],
     )
     assert tuple(rep) == REPORT_NAMES
     return Model(

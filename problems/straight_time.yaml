@@ -1,0 +1,23 @@
+# Paper section 9, Table 3: least time on the straight line.
+kind: optimize
+description: >
+  Meet the straight-line boundary conditions (39)-(40) in the least time, on the small-angle
+  model, with the peak motor power capped at the paper's polynomial peak.
+choices:
+  - "Model: small-angle planar model, eqs (37)-(38), as the paper's section 9 uses."
+  - "Boundary conditions (39)-(40) at the free final time T: X(T) = 5 m, Xdot(T) = 1.5 m/s, Xddot(T) = 0, from rest at the origin."
+  - "Steady arrival at T (alpha = alpha_dot = 0, M = 0), which implies Xddot(T) = 0; M(0) = 0."
+  - "What makes the problem well posed (the paper does not say): peak motor power |M (alpha_dot - phi_dot)| <= 6.604 W, the paper's own polynomial peak (Table 2), plus |M| <= 6 N m and |dM/dt| <= 10 N m/s as in straight_power."
+  - "T is searched in [1, 15] s."
+model:
+  name: planar_small_angle
+horizon: {free: true, T_min: 1.0, T_max: 15.0, guess: 7.0}
+initial: {tau1: 0.0}
+terminal: {x: 5.0, v: 1.5}
+steady_arrival: true
+bounds:
+  tau: [-6.0, 6.0]
+  tau_rate: 10.0
+  power: 6.604
+objective: {final_time: 1.0}
+paper: {final_time_polynomial: 7.0, final_time_ga: 5.538, reduction_pct: 20.88, table: "Table 3"}

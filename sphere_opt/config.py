@@ -1,0 +1,362 @@
+"""Problem files: pydantic schemas for the YAML, safe loading, and conversion to a Problem.
+
+Unknown keys, wrong types and out-of-range values are errors (:class:`ConfigError`, one line).
+YAML is read with ``yaml.safe_load`` only. ``python -m sphere_opt schema`` prints the JSON Schema.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .models import MODELS, build_model
+from .params import RobotParams
+from .paths import Circle, Polyline
+from .problem import Bounds, Horizon, Objective, PathSpec, Problem
+from .state import initial_state
+from .torques import Constant, ControlLaw, CubicSpline, Samples, Sine, ThreePieceSpline
+
+Positive = Annotated[float, Field(gt=0)]
+
+
+class ConfigError(ValueError):
+    """A problem file is invalid; the message is one line."""
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ModelCfg(Strict):
+    name: Literal["full_3d", "planar_exact", "planar_small_angle"]
+    params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = {}
+
+
+class InitialStateCfg(Strict):
+    """Initial state. Full model: x, y [m]; phi, theta, psi (X-Y-Z Euler) [rad]; lam, xi [rad];
+    omega (shell angular velocity, world axes) [rad/s]; lam_dot, xi_dot [rad/s]; velocity
+    (vx, vy) [m/s], optional, checked against rolling. Planar: x [m], v [m/s], alpha [rad],
+    alpha_dot [rad/s]. Everything defaults to rest with the pendulum down."""
+
+    x: float = 0.0
+    y: float | None = None
+    phi: float | None = None
+    theta: float | None = None
+    psi: float | None = None
+    lam: float | None = None
+    xi: float | None = None
+    omega: tuple[float, float, float] | None = None
+    lam_dot: float | None = None
+    xi_dot: float | None = None
+    velocity: tuple[float, float] | None = None
+    v: float | None = None
+    alpha: float | None = None
+    alpha_dot: float | None = None
+
+
+class ConstantCfg(Strict):
+    type: Literal["constant"]
+    value: float
+
+
+class SineCfg(Strict):
+    type: Literal["sine"]
+    amplitude: float
+    omega: float
+    phase: float = 0.0
+    offset: float = 0.0
+
+
+class ThreePieceCfg(Strict):
+    type: Literal["three_piece"]
+    M0: float
+    t1: Positive
+    M1: float
+    t2: Positive
+    M2: float
+    Mf: float
+
+
+class CubicSplineCfg(Strict):
+    type: Literal["cubic_spline"]
+    values: list[float] = Field(min_length=2)
+
+
+class SamplesCfg(Strict):
+    type: Literal["samples"]
+    times: list[float] | None = None
+    values: list[float] | None = None
+    csv: str | None = None
+    hold: Literal["linear", "previous"] = "linear"
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.csv is None) == (self.times is None or self.values is None):
+            raise ValueError("give either csv, or both times and values")
+        if self.times is not None and len(self.times) != len(self.values):
+            raise ValueError("times and values must have the same length")
+        return self
+
+
+TorqueCfg = Annotated[ConstantCfg | SineCfg | ThreePieceCfg | CubicSplineCfg | SamplesCfg, Field(discriminator="type")]
+
+
+class HorizonCfg(Strict):
+    T: Positive | None = None
+    free: bool = False
+    T_min: Positive | None = None
+    T_max: Positive | None = None
+    guess: Positive | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if not self.free:
+            if self.T is None:
+                raise ValueError("a fixed horizon needs T")
+        else:
+            if self.T_min is None or self.T_max is None or not self.T_min < self.T_max:
+                raise ValueError("a free horizon needs T_min < T_max")
+        return self
+
+
+class BoundsCfg(Strict):
+    tau: tuple[float, float] = (-6.0, 6.0)
+    tau_rate: Positive | None = None
+    angles: dict[Literal["alpha", "lam", "xi"], tuple[float, float]] = {}
+    power: Positive | None = None
+    power_sum: Positive | None = None
+
+    @model_validator(mode="after")
+    def _order(self):
+        if not self.tau[0] < self.tau[1]:
+            raise ValueError(f"tau bounds must satisfy lo < hi, got {list(self.tau)}")
+        for k, (lo, hi) in self.angles.items():
+            if not lo < hi:
+                raise ValueError(f"angle bounds for {k} must satisfy lo < hi")
+        return self
+
+
+class PathCfg(Strict):
+    type: Literal["circle", "line", "polyline"]
+    center: tuple[float, float] | None = None
+    radius: Positive | None = None
+    direction: Literal["ccw", "cw"] = "ccw"
+    laps: Positive = 1.0
+    start_angle: float | None = None
+    points: list[tuple[float, float]] | None = None
+    error: Literal["radial", "reference"] = "radial"
+    tolerance: Positive | None = None
+    join_time: Annotated[float, Field(ge=0)] = 0.0
+    sweep: bool = True
+
+    @model_validator(mode="after")
+    def _shape(self):
+        if self.type == "circle" and (self.center is None or self.radius is None):
+            raise ValueError("a circle needs center and radius")
+        if self.type in ("line", "polyline") and (self.points is None or len(self.points) < 2):
+            raise ValueError(f"a {self.type} needs at least two points")
+        if self.type == "line" and len(self.points) != 2:
+            raise ValueError("a line has exactly two points")
+        return self
+
+
+class ObjectiveCfg(Strict):
+    peak_power: Annotated[float, Field(ge=0)] = 0.0
+    peak_power_mode: Literal["each", "sum"] = "each"
+    final_time: Annotated[float, Field(ge=0)] = 0.0
+    effort: Annotated[float, Field(ge=0)] = 0.0
+    path_error: Annotated[float, Field(ge=0)] = 0.0
+    path_measure: Literal["max", "rms"] = "rms"
+
+
+class ProblemCfg(Strict):
+    """A problem file. ``kind: simulate`` prescribes torques; ``kind: optimize`` asks a solver."""
+
+    kind: Literal["simulate", "optimize"]
+    name: str | None = None
+    description: str = ""
+    choices: list[str] = []
+    model: ModelCfg
+    initial_state: InitialStateCfg = InitialStateCfg()
+    output_dt: Positive = 0.02
+    # simulate
+    torques: dict[Literal["tau1", "tau2"], TorqueCfg] | None = None
+    final_time: Positive | None = None
+    integrator: dict | None = None
+    # optimize
+    horizon: HorizonCfg | None = None
+    initial: dict[str, float] = {}
+    terminal: dict[str, float] = {}
+    steady_arrival: bool = False
+    bounds: BoundsCfg = BoundsCfg()
+    path: PathCfg | None = None
+    objective: ObjectiveCfg = ObjectiveCfg()
+    solver: Literal["simulate", "collocation", "ga", "polynomial"] | None = None
+    collocation: dict | None = None
+    ga: dict | None = None
+    polynomial: dict | None = None
+    paper: dict[str, float | str] = {}
+
+    @model_validator(mode="after")
+    def _kind(self):
+        if self.kind == "simulate":
+            if self.torques is None or self.final_time is None:
+                raise ValueError("a simulate problem needs torques and final_time")
+        else:
+            if self.horizon is None:
+                raise ValueError("an optimize problem needs a horizon")
+            if self.torques is not None:
+                raise ValueError("an optimize problem chooses its own torques: remove 'torques'")
+        return self
+
+
+def _format(exc: ValidationError) -> str:
+    err = exc.errors()[0]
+    loc = ".".join(str(p) for p in err["loc"] if not str(p).startswith("function-"))
+    msg = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
+    return f"{loc}: {msg}{more}" if loc else f"{msg}{more}"
+
+
+def load_config(path: str | Path) -> ProblemCfg:
+    """Read and validate a YAML problem file (safe loader only)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such file") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: invalid YAML: {str(exc).splitlines()[0]}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: a problem file must be a mapping")
+    data.setdefault("name", path.stem)
+    try:
+        cfg = ProblemCfg.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(f"{path}: {_format(exc)}") from None
+    from .solvers import validate_solver_sections
+
+    bad = validate_solver_sections(cfg)
+    if bad is not None:
+        raise ConfigError(f"{path}: {bad[0]}.{_format(bad[1])}")
+    return cfg
+
+
+def _profile(spec, base_dir: Path) -> tuple:
+    if isinstance(spec, ConstantCfg):
+        return Constant(), [spec.value]
+    if isinstance(spec, SineCfg):
+        return Sine(), [spec.amplitude, spec.omega, spec.phase, spec.offset]
+    if isinstance(spec, ThreePieceCfg):
+        return ThreePieceSpline(), [spec.M0, spec.t1, spec.M1, spec.t2, spec.M2, spec.Mf]
+    if isinstance(spec, CubicSplineCfg):
+        return CubicSpline(len(spec.values)), list(spec.values)
+    if spec.csv is not None:
+        times, values = Samples.read_csv(base_dir / spec.csv)
+    else:
+        times, values = spec.times, spec.values
+    return Samples(times, spec.hold), list(values)
+
+
+def _path(cfg: PathCfg, x0_xy: tuple[float, float]) -> PathSpec:
+    if cfg.type == "circle":
+        start = cfg.start_angle
+        if start is None:  # the reference starts at the point of the circle nearest the robot
+            start = float(np.arctan2(x0_xy[1] - cfg.center[1], x0_xy[0] - cfg.center[0]))
+        path = Circle(tuple(cfg.center), cfg.radius, 1 if cfg.direction == "ccw" else -1, start, cfg.laps)
+    else:
+        path = Polyline(tuple(tuple(p) for p in cfg.points))
+    return PathSpec(path, cfg.error, cfg.tolerance, cfg.join_time, cfg.sweep)
+
+
+def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
+    """Turn a validated config into a :class:`Problem` (raises ConfigError on bad values)."""
+    params = RobotParams().with_overrides(**cfg.model.params)
+    model = build_model(cfg.model.name, params)
+    try:
+        x0 = initial_state(model, cfg.initial_state.model_dump(exclude_none=True))
+    except ValueError as exc:
+        raise ConfigError(f"initial_state: {exc}") from None
+    valid = set(model.report_names)
+    for sect in ("initial", "terminal"):
+        bad = sorted(set(getattr(cfg, sect)) - valid)
+        if bad:
+            raise ConfigError(f"{sect}: unknown quantity {bad[0]!r} for model {model.name}; "
+                              f"choose from {sorted(valid)}")
+    for name in cfg.bounds.angles:
+        if name not in valid:
+            raise ConfigError(f"bounds.angles: {name!r} does not exist in model {model.name}")
+    law, law_params = None, None
+    if cfg.kind == "simulate":
+        names = ("tau1",) if model.planar else ("tau1", "tau2")
+        extra = sorted(set(cfg.torques) - set(names))
+        missing = [n for n in names if n not in cfg.torques]
+        if extra or missing:
+            raise ConfigError(f"torques: model {model.name} needs exactly {list(names)}")
+        profs = [_profile(cfg.torques[n], Path(base_dir)) for n in names]
+        law = ControlLaw(tuple(p for p, _ in profs))
+        law_params = np.concatenate([np.asarray(v, dtype=float) for _, v in profs])
+        horizon = Horizon(cfg.final_time)
+    else:
+        h = cfg.horizon
+        if h.free:
+            horizon = Horizon(h.guess or 0.5 * (h.T_min + h.T_max), True, h.T_min, h.T_max)
+        else:
+            horizon = Horizon(h.T)
+    if cfg.path is not None and model.planar and cfg.path.type == "circle":
+        raise ConfigError("path: a planar model cannot follow a circle")
+    o = cfg.objective
+    b = cfg.bounds
+    return Problem(
+        name=cfg.name or "problem",
+        model=model,
+        x0=x0,
+        horizon=horizon,
+        initial=dict(cfg.initial),
+        terminal=dict(cfg.terminal),
+        steady_arrival=cfg.steady_arrival,
+        bounds=Bounds(tuple(b.tau), b.tau_rate, {k: tuple(v) for k, v in b.angles.items()}, b.power, b.power_sum),
+        path=None if cfg.path is None else _path(cfg.path, (float(x0[0]), float(x0[1]) if not model.planar else 0.0)),
+        objective=Objective(o.peak_power, o.peak_power_mode, o.final_time, o.effort, o.path_error, o.path_measure),
+        law=law,
+        law_params=law_params,
+        choices=tuple(cfg.choices),
+    )
+
+
+def solver_options(cfg: ProblemCfg, solver: str | None = None):
+    """(solver name, validated Options) for a config: the solver named, else the file's
+    ``solver``, else ``simulate``/``collocation`` by kind. The file's section for that solver
+    (``integrator`` for simulate) supplies the options; ``output_dt`` is passed on."""
+    from .solvers import make_options
+
+    name = solver or cfg.solver or ("simulate" if cfg.kind == "simulate" else "collocation")
+    if (name == "simulate") != (cfg.kind == "simulate"):
+        raise ConfigError(f"solver {name!r} does not apply to a problem of kind {cfg.kind!r}")
+    section = dict((cfg.integrator if name == "simulate" else getattr(cfg, name)) or {})
+    section.setdefault("output_dt", cfg.output_dt)
+    try:
+        return name, make_options(name, section)
+    except ValidationError as exc:
+        raise ConfigError(f"{'integrator' if name == 'simulate' else name}: {_format(exc)}") from None
+    except ModuleNotFoundError:
+        raise ConfigError(f"solver {name!r} is not available in this installation") from None
+
+
+def load_problem(path: str | Path) -> tuple[Problem, ProblemCfg]:
+    """Load, validate and build a problem file; returns (problem, config)."""
+    cfg = load_config(path)
+    return build_problem(cfg, Path(path).parent), cfg
+
+
+def json_schema() -> dict:
+    """JSON Schema of problem files."""
+    return ProblemCfg.model_json_schema()
+
+
+assert set(MODELS) == {"full_3d", "planar_exact", "planar_small_angle"}

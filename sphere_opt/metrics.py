@@ -1,0 +1,146 @@
+"""Metrics of a motion against a problem: the numbers every solver reports.
+
+All functions take a report dict (arrays of shape (n,), or (B, n) for a batch of B motions on a
+common time grid ``t`` of shape (n,), or (B, n)) so that the GA can score a whole population at
+once and collocation and replays use the very same definitions.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .problem import Problem
+
+
+def _trapz(y: np.ndarray, t: np.ndarray) -> np.ndarray:
+    return np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t, axis=-1), axis=-1)
+
+
+def path_errors(problem: Problem, rep: dict, t: np.ndarray) -> np.ndarray | None:
+    """Path error at every sample [m], shape like rep['x'], or None without a path."""
+    if problem.path is None:
+        return None
+    spec = problem.path
+    x, y = rep["x"], rep["y"]
+    if spec.error == "reference":
+        T = t[..., -1:]
+        xr, yr = spec.path.reference(t, T)
+        return np.hypot(x - xr, y - yr)
+    return spec.path.distance(x, y)
+
+
+def constraint_violations(problem: Problem, rep: dict, t: np.ndarray) -> dict[str, np.ndarray]:
+    """Named constraint violations, each >= 0 (0 when satisfied), in the constraint's own units.
+
+    Keys: ``bc:<name>@0`` / ``bc:<name>@T`` (boundary conditions), ``tau``, ``tau_rate``,
+    ``angle:<name>``, ``power``, ``power_sum``, ``path_tolerance``, ``sweep`` (rad).
+    """
+    b = problem.bounds
+    out: dict[str, np.ndarray] = {}
+    for name, val in problem.initial.items():
+        out[f"bc:{name}@0"] = np.abs(rep[name][..., 0] - val)
+    for name, val in problem.terminal_conditions().items():
+        out[f"bc:{name}@T"] = np.abs(rep[name][..., -1] - val)
+    taus = [rep["tau1"]] if problem.model.planar else [rep["tau1"], rep["tau2"]]
+    lo, hi = b.tau
+    out["tau"] = np.max([np.max(np.maximum(tk - hi, lo - tk), axis=-1) for tk in taus], axis=0).clip(0)
+    if b.tau_rate is not None:
+        rates = [np.max(np.abs(np.diff(tk, axis=-1) / np.diff(t, axis=-1)), axis=-1) for tk in taus]
+        out["tau_rate"] = (np.max(rates, axis=0) - b.tau_rate).clip(0)
+    for name, (alo, ahi) in b.angles.items():
+        a = rep[name]
+        out[f"angle:{name}"] = np.max(np.maximum(a - ahi, alo - a), axis=-1).clip(0)
+    p1, p2 = np.abs(rep["power1"]), np.abs(rep["power2"])
+    if b.power is not None:
+        out["power"] = (np.maximum(p1.max(axis=-1), p2.max(axis=-1)) - b.power).clip(0)
+    if b.power_sum is not None:
+        out["power_sum"] = ((p1 + p2).max(axis=-1) - b.power_sum).clip(0)
+    spec = problem.path
+    if spec is not None:
+        err = path_errors(problem, rep, t)
+        if spec.tolerance is not None:
+            late = np.broadcast_to(t >= spec.join_time - 1e-12, err.shape)
+            out["path_tolerance"] = (np.max(np.where(late, err, 0.0), axis=-1) - spec.tolerance).clip(0)
+        swept = spec.path.swept_angle(rep["x"], rep["y"])
+        if spec.sweep and swept is not None:
+            out["sweep"] = np.abs(swept - 2 * np.pi * spec.path.laps)
+    return out
+
+
+def compute_metrics(problem: Problem, rep: dict, t: np.ndarray) -> dict[str, np.ndarray]:
+    """All metrics of a motion (or a batch of them) against ``problem``.
+
+    Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)):
+    objective, final_time, final_position, distance, peak_power1, peak_power2, peak_power_sum,
+    peak_power, effort, boundary_error, constraint_violation, worst_constraint, and with a path
+    max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time (first time the
+    error is within tolerance), max_path_error_after_join.
+    """
+    x, y = rep["x"], rep["y"]
+    p1, p2 = np.abs(rep["power1"]), np.abs(rep["power2"])
+    taus = rep["tau1"] ** 2 + rep["tau2"] ** 2
+    m: dict[str, np.ndarray] = {
+        "final_time": np.asarray(t[..., -1], dtype=float),
+        "final_position": np.stack([x[..., -1], y[..., -1]], axis=-1),
+        "distance": np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
+        "peak_power1": p1.max(axis=-1),
+        "peak_power2": p2.max(axis=-1),
+        "peak_power_sum": (p1 + p2).max(axis=-1),
+        "effort": _trapz(taus, t),
+    }
+    obj = problem.objective
+    m["peak_power"] = m["peak_power_sum"] if obj.peak_power_mode == "sum" else np.maximum(m["peak_power1"], m["peak_power2"])
+    spec = problem.path
+    if spec is not None:
+        err = path_errors(problem, rep, t)
+        m["max_path_error"] = err.max(axis=-1)
+        m["max_path_error_pct"] = 100 * m["max_path_error"] / spec.path.scale
+        m["rms_path_error"] = np.sqrt(_trapz(err**2, t) / t[..., -1])
+        swept = spec.path.swept_angle(x, y)
+        if swept is not None:
+            m["swept_angle"] = swept
+        tol = spec.tolerance if spec.tolerance is not None else 0.05
+        outside = err > tol
+        # index of the first sample after which the error stays within tolerance
+        last_out = np.where(outside.any(axis=-1), outside.shape[-1] - 1 - np.argmax(outside[..., ::-1], axis=-1), -1)
+        idx = np.minimum(last_out + 1, outside.shape[-1] - 1)
+        tt = np.broadcast_to(t, err.shape)
+        joined = last_out < outside.shape[-1] - 1
+        m["join_time"] = np.where(joined, np.take_along_axis(tt, idx[..., None], -1)[..., 0], np.inf)
+        after = np.arange(err.shape[-1]) >= idx[..., None]
+        m["max_path_error_after_join"] = np.where(joined, np.max(np.where(after, err, 0.0), axis=-1), np.inf)
+        m["path_error"] = m["max_path_error"] if obj.path_measure == "max" else m["rms_path_error"]
+    viol = constraint_violations(problem, rep, t)
+    bcs = [v for k, v in viol.items() if k.startswith("bc:")]
+    m["boundary_error"] = np.max(bcs, axis=0) if bcs else np.zeros_like(m["final_time"])
+    if viol:
+        stacked = np.stack(list(viol.values()), axis=0)
+        m["constraint_violation"] = stacked.max(axis=0)
+        names = np.array(list(viol) + ["none"])
+        worst = np.where(stacked.max(axis=0) > 0, np.argmax(stacked, axis=0), len(viol))
+        m["worst_constraint"] = names[worst]
+    else:
+        m["constraint_violation"] = np.zeros_like(m["final_time"])
+    m["objective"] = objective_value(problem, m)
+    return m
+
+
+def objective_value(problem: Problem, m: dict) -> np.ndarray:
+    """The weighted objective from metrics ``m`` (as computed by :func:`compute_metrics`)."""
+    total = np.zeros_like(np.asarray(m["final_time"], dtype=float))
+    for term, w in problem.objective.terms().items():
+        total = total + w * np.asarray(m[term], dtype=float)
+    return total
+
+
+def to_jsonable(m: dict) -> dict:
+    """Metrics of one motion as plain floats/lists (inf becomes None)."""
+    out = {}
+    for k, v in m.items():
+        a = np.asarray(v)
+        if a.dtype.kind in "US":
+            out[k] = a.tolist()
+        elif a.ndim == 0:
+            out[k] = float(a) if np.isfinite(a) else None
+        else:
+            out[k] = [float(z) if np.isfinite(z) else None for z in a.ravel()]
+    return out

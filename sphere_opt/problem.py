@@ -1,0 +1,130 @@
+"""The `Problem` type: model, horizon, boundary conditions, bounds, path and objective.
+
+A Problem holds no solver state. Solvers (``sphere_opt.solvers``) turn it into a
+:class:`~sphere_opt.result.Result`; switching solver is one argument of
+:func:`sphere_opt.solve`.
+
+Boundary conditions are written on the model's *report* quantities (``x``, ``v``,
+``a_shell``, ``alpha``, ``tau1``, ...), so the same mechanism serves every model.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .models.base import Model
+from .paths import Path
+from .torques import ControlLaw
+
+
+@dataclass(frozen=True)
+class Horizon:
+    """Final time T [s]: fixed (``free=False``, T = ``guess``) or a decision in [T_min, T_max]."""
+
+    guess: float
+    free: bool = False
+    T_min: float = 0.0
+    T_max: float = 0.0
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Bounds, None where absent.
+
+    tau: (lo, hi) on every motor torque [N m]. tau_rate: max |dtau/dt| [N m/s] (slew limit).
+    angles: report name -> (lo, hi) [rad], e.g. ``alpha`` (planar) or ``lam``, ``xi`` (full).
+    power: max |tau_i * rate_i| on each motor [W]. power_sum: max of |P1| + |P2| [W].
+    """
+
+    tau: tuple[float, float] = (-6.0, 6.0)
+    tau_rate: float | None = None
+    angles: dict[str, tuple[float, float]] = field(default_factory=dict)
+    power: float | None = None
+    power_sum: float | None = None
+
+
+@dataclass(frozen=True)
+class PathSpec:
+    """A path to follow.
+
+    error: ``radial`` (distance to the path) or ``reference`` (distance to the reference point
+    moving uniformly along it). tolerance: max error [m] enforced for t >= join_time [s], or
+    None. sweep: require the polar angle swept about the circle's centre to equal
+    2 pi laps (the circle's own ``laps``), i.e. "once around".
+    """
+
+    path: Path
+    error: str = "radial"
+    tolerance: float | None = None
+    join_time: float = 0.0
+    sweep: bool = True
+
+
+@dataclass(frozen=True)
+class Objective:
+    """Weighted sum of terms; weights of 0 switch a term off.
+
+    peak_power: max over t of |P_i| over the motors (``peak_power_mode="each"``), or of
+    |P1| + |P2| (``"sum"``, paper eq 40) [W]. final_time [s]. effort: int(sum tau^2) dt [N^2 m^2 s].
+    path_error: ``path_measure`` of the path error: ``max`` [m] or ``rms`` [m].
+    """
+
+    peak_power: float = 0.0
+    peak_power_mode: str = "each"
+    final_time: float = 0.0
+    effort: float = 0.0
+    path_error: float = 0.0
+    path_measure: str = "rms"
+
+    def terms(self) -> dict[str, float]:
+        return {k: w for k, w in (("peak_power", self.peak_power), ("final_time", self.final_time),
+                                  ("effort", self.effort), ("path_error", self.path_error)) if w}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """An optimal-control problem on a robot model.
+
+    Attributes:
+        name: identifier (the YAML file stem).
+        model: the robot model.
+        x0: initial state, shape (nx,), consistent with the rolling constraint.
+        horizon: the final time, fixed or free.
+        initial: extra conditions at t = 0 on report quantities (e.g. ``{"tau1": 0}``).
+        terminal: conditions at t = T on report quantities (e.g. ``{"x": 5, "v": 1.5}``).
+        steady_arrival: also require at T the pendulum at rest relative to the vertical and zero
+            torque, so that the robot keeps its speed after T (``model_steady_conditions``).
+        bounds, path, objective: see their types.
+        law, law_params: prescribed torques (a simulation problem), or None.
+        choices: the documented modelling choices, copied into results.
+    """
+
+    name: str
+    model: Model
+    x0: np.ndarray
+    horizon: Horizon
+    initial: dict[str, float] = field(default_factory=dict)
+    terminal: dict[str, float] = field(default_factory=dict)
+    steady_arrival: bool = False
+    bounds: Bounds = field(default_factory=Bounds)
+    path: PathSpec | None = None
+    objective: Objective = field(default_factory=Objective)
+    law: ControlLaw | None = None
+    law_params: np.ndarray | None = None
+    choices: tuple[str, ...] = ()
+
+    def terminal_conditions(self) -> dict[str, float]:
+        """Terminal conditions including the steady-arrival ones."""
+        out = dict(self.terminal)
+        if self.steady_arrival:
+            out.update(steady_conditions(self.model))
+        return out
+
+
+def steady_conditions(model: Model) -> dict[str, float]:
+    """Report quantities that vanish when the robot rolls on steadily with the motors idle."""
+    if model.planar:
+        return {"alpha": 0.0, "alpha_dot": 0.0, "tau1": 0.0}
+    return {"pend_dx": 0.0, "pend_dy": 0.0, "pend_wx": 0.0, "pend_wy": 0.0,
+            "tau1": 0.0, "tau2": 0.0}

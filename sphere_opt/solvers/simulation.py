@@ -1,0 +1,45 @@
+"""The `simulate` solver: prescribed torques, integrated forward (CVODES or RK4)."""
+from __future__ import annotations
+
+import time
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..problem import Problem
+from ..result import Result
+from ..simulate import RK4Rollout, simulate_cvodes
+
+
+class Options(BaseModel):
+    """Integrator settings: method, CVODES tolerances, RK4 step [s], output step [s]."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    method: Literal["cvodes", "rk4"] = "cvodes"
+    rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-8
+    atol: Annotated[float, Field(gt=0, lt=1)] = 1e-10
+    dt: Annotated[float, Field(gt=0)] = 0.02
+    compiled: bool = True
+    output_dt: Annotated[float, Field(gt=0)] = 0.02
+
+
+def solve(problem: Problem, options: Options, guess=None, progress: bool = False) -> Result:
+    """Integrate the problem's prescribed torques over [0, T]."""
+    if problem.law is None:
+        raise ValueError(f"problem {problem.name!r} prescribes no torques: it cannot be simulated")
+    T = problem.horizon.guess
+    t0 = time.perf_counter()
+    if options.method == "cvodes":
+        traj = simulate_cvodes(problem.model, problem.law, problem.law_params, T, problem.x0,
+                               options.output_dt, options.rtol, options.atol)
+    else:
+        ro = RK4Rollout(problem.model, problem.law, max(1, round(T / options.dt)), compiled=options.compiled)
+        traj = ro(problem.x0, problem.law_params, T)
+    wall = time.perf_counter() - t0
+    ok = traj.finite
+    return Result(
+        problem=problem, solver="simulate", success=ok,
+        message="integrated to the final time" if ok else "the state became non-finite",
+        status="ok" if ok else "non_finite", trajectory=traj, params=problem.law_params,
+        stats={"wall_time_s": wall, "n_samples": int(traj.t.size)}, settings=options.model_dump(),
+    )
