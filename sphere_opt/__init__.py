@@ -1,4 +1,29 @@
-"""sphere_opt: dynamics and trajectory optimisation of a pendulum-driven spherical robot."""
+"""sphere_opt: dynamics and trajectory optimisation of a pendulum-driven spherical robot.
+
+The library API in five names::
+
+    from sphere_opt import load_problem, solve
+    problem, cfg = load_problem("problems/straight_power.yaml")
+    result = solve(problem, "collocation")          # or "ga", "polynomial"
+    result.save("out/straight_power")
+
+Models (:func:`full_3d`, :func:`planar_exact`, :func:`planar_small_angle`), torque profiles
+(:mod:`sphere_opt.torques`) and integrators (:mod:`sphere_opt.simulate`) are usable on their own.
+"""
 from __future__ import annotations
 
 __version__ = "0.1.0"
+
+from .config import ConfigError, load_problem
+from .models import Model, build_model, full_3d, planar_exact, planar_small_angle
+from .params import RobotParams
+from .problem import Bounds, Horizon, Objective, PathSpec, Problem
+from .result import Result
+from .simulate import RK4Rollout, Trajectory, simulate_cvodes
+from .solvers import solve
+
+__all__ = [
+    "Bounds", "ConfigError", "Horizon", "Model", "Objective", "PathSpec", "Problem", "RK4Rollout", "Result",
+    "RobotParams", "Trajectory", "build_model", "full_3d", "load_problem", "planar_exact", "planar_small_angle",
+    "simulate_cvodes", "solve",
+]

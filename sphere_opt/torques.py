@@ -159,15 +159,23 @@ class Samples(TorqueProfile):
         self.param_names = tuple(f"tau_{i}" for i in range(self.times.size))
 
     def expr(self, t, p, T):
+        # A call to CasADi's linear interpolant with parametric values: O(log n) per evaluation,
+        # where a chain of if_else would cost O(n). Zero-order hold interpolates linearly on a
+        # grid with each value repeated just before the next time (a 1e-9-wide ramp).
         tk = self.times
-        out = p[0]
-        for i in range(1, tk.size):
-            if self.hold == "previous":
-                out = ca.if_else(t >= tk[i], p[i], out)
-            else:
-                lin = p[i - 1] + (p[i] - p[i - 1]) * (t - tk[i - 1]) / (tk[i] - tk[i - 1])
-                out = ca.if_else(t >= tk[i], p[i], ca.if_else(t >= tk[i - 1], lin, out))
-        return out
+        tc = ca.fmin(ca.fmax(t, tk[0]), tk[-1])
+        if self.hold == "linear":
+            return self._interp(tk)(tc, p)
+        eps = 1e-9 * np.min(np.diff(tk))
+        grid = np.empty(2 * tk.size - 1)
+        grid[0::2] = tk
+        grid[1::2] = tk[1:] - eps
+        idx = np.repeat(np.arange(tk.size), 2)[:-1]
+        return self._interp(grid)(tc, ca.vertcat(*[p[int(i)] for i in idx]))
+
+    @staticmethod
+    def _interp(grid: np.ndarray) -> ca.Function:
+        return ca.interpolant("samples", "linear", [grid])
 
     @staticmethod
     def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:

@@ -208,9 +208,14 @@ def test_batch_equals_single(full, compiled, tmp_path, monkeypatch):
 # 8. the Euler-angle singularity is harmless ------------------------------------------------
 
 def test_singularity_crossing_60s(full):
-    tr = simulate_cvodes(full, CONST2, [2.0, 2.0], 60.0, rest3d(), **TIGHT)
+    """2, 2 N m for 60 s passes within ~0.5 deg of theta = 90 deg (near t = 16.4 s), where the
+    Euler rates blow up; the quaternion state does not notice."""
+    h = 0.005  # a fine output grid resolves the close pass
+    tr = simulate_cvodes(full, CONST2, [2.0, 2.0], 60.0, rest3d(), dt_out=h, **TIGHT)
     r = tr.report
     assert np.max(np.abs(r["theta"])) > 1.5  # within 4 deg of the XYZ singularity [rad]
+    w = np.sqrt(r["wx"] ** 2 + r["wy"] ** 2 + r["wz"] ** 2)
+    assert np.max(np.abs(np.diff(r["psi"]))) / h > 10 * np.max(w)  # Euler rates >> |omega|
     assert tr.finite
     assert np.max(np.abs(r["quat_norm"] - 1.0)) < 1e-6
     assert rel_energy_residual(tr) <= 1e-6

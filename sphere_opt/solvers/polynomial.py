@@ -1,0 +1,161 @@
+"""The paper's polynomial baseline (section 7, Figs 6-7): a quintic X(t), inverted for the torque.
+
+1. Fit the quintic X(t) to X, Xdot, Xddot at t = 0 and t = T (the paper's conditions (39)-(40)).
+2. Invert the small-angle model (eqs 37-38) for the pendulum angle alpha(t) and torque M(t).
+   Subtracting (38) from (37) leaves the pendulum's internal dynamics along the prescribed X(t):
+
+       Mp l (Rs - l) alpha_ddot = c alpha_dot^2 alpha + Mp g l alpha + (J - c) phi_ddot,
+
+   with c = Mp Rs l and J = (Mp + Ms) Rs^2 + Is. Since l < Rs the left coefficient is positive
+   (0.24 kg m^2 for Table 1), so alpha has an unstable mode of sqrt(Mp g l / (Mp l (Rs - l))) = 9.9 rad/s: the system is
+   non-minimum-phase and integrating this equation forward from rest diverges
+   (``inversion: forward`` shows it). The paper's inversion must therefore have been
+   quasi-static (``inversion: quasi_static``, the default): drop alpha_ddot and the
+   alpha_dot^2 term, so alpha = -(J - c) phi_ddot / (Mp g l), then M = -J phi_ddot from (37)
+   (identical to (38) under the same approximation).
+3. Replay the torque open loop through CVODES on the problem's model, and also on the exact
+   planar model and on the full model (tau2 = 0, tau1 = -M), and report the velocity actually
+   reached against the desired one (the paper's Fig. 7).
+"""
+from __future__ import annotations
+
+import time
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from ..models import full_3d, planar_exact
+from ..problem import Problem
+from ..result import Result
+from ..simulate import Trajectory, simulate_cvodes
+from ..torques import Constant, ControlLaw, Samples
+
+
+class Options(BaseModel):
+    """inversion: ``quasi_static`` (the paper's, stable) or ``forward`` (integrates the unstable
+    internal dynamics: a demonstration). n_samples: torque samples over [0, T]."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    inversion: Literal["quasi_static", "forward"] = "quasi_static"
+    n_samples: Annotated[int, Field(ge=10)] = 701
+    rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-9
+    output_dt: Annotated[float, Field(gt=0)] = 0.02
+
+
+def quintic(T: float, start: tuple[float, float, float], end: tuple[float, float, float]) -> np.ndarray:
+    """Coefficients c0..c5 of X(t) = sum c_k t^k meeting (X, Xdot, Xddot) at 0 and T."""
+    rows = []
+    for t in (0.0, T):
+        rows.append([t**k for k in range(6)])
+        rows.append([k * t ** (k - 1) if k >= 1 else 0.0 for k in range(6)])
+        rows.append([k * (k - 1) * t ** (k - 2) if k >= 2 else 0.0 for k in range(6)])
+    A = np.array(rows)
+    b = np.array([start[0], start[1], start[2], end[0], end[1], end[2]])
+    return np.linalg.solve(A[[0, 1, 2, 3, 4, 5]], b)
+
+
+def _poly_eval(c: np.ndarray, t: np.ndarray, der: int = 0) -> np.ndarray:
+    p = np.polynomial.polynomial
+    return p.polyval(t, p.polyder(c, der) if der else c)
+
+
+def invert(problem: Problem, T: float, n: int, inversion: str) -> dict[str, np.ndarray]:
+    """Inverse dynamics along the quintic; returns arrays t, X, V, A, alpha, alpha_dot, M."""
+    p = problem.model.params
+    term = problem.terminal_conditions()
+    x0 = problem.model.evaluate_report(problem.x0[:, None], np.zeros((1, 1)))
+    start = (float(x0["x"][0]), float(x0["v"][0]), 0.0)
+    end = (term["x"], term["v"], term.get("a_shell", 0.0))
+    c = quintic(T, start, end)
+    t = np.linspace(0.0, T, n)
+    X, V, A = (_poly_eval(c, t, k) for k in range(3))
+    phdd = -A / p.Rs
+    J = (p.Mp + p.Ms) * p.Rs**2 + p.Is
+    cc = p.Mp * p.Rs * p.l
+    d = p.Mp * p.l * (p.Rs - p.l)  # > 0: the internal dynamics are unstable
+    if inversion == "quasi_static":
+        al = -(J - cc) * phdd / (p.Mp * p.g * p.l)
+        ald = np.gradient(al, t, edge_order=2)
+        M = -J * phdd
+    else:  # forward integration of the unstable internal dynamics (RK4 on the grid)
+        al, ald = np.zeros(n), np.zeros(n)
+
+        def rhs(k_t, y):
+            a_dd = (cc * y[1] ** 2 * y[0] + p.Mp * p.g * p.l * y[0] + (J - cc) * np.interp(k_t, t, phdd)) / d
+            return np.array([y[1], a_dd])
+
+        y = np.zeros(2)
+        for k in range(n - 1):
+            h = t[k + 1] - t[k]
+            k1 = rhs(t[k], y)
+            k2 = rhs(t[k] + h / 2, y + h / 2 * k1)
+            k3 = rhs(t[k] + h / 2, y + h / 2 * k2)
+            k4 = rhs(t[k] + h, y + h * k3)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            if not np.all(np.isfinite(y)) or abs(y[0]) > 1e6:
+                al[k + 1:], ald[k + 1:] = np.inf, np.inf
+                break
+            al[k + 1], ald[k + 1] = y
+        with np.errstate(invalid="ignore"):
+            aldd = np.gradient(ald, t)
+            M = -(J * phdd - cc * aldd + cc * ald**2 * al)
+    return {"t": t, "X": X, "V": V, "A": A, "alpha": al, "alpha_dot": ald, "M": M, "coefficients": c}
+
+
+def solve(problem: Problem, options: Options, guess=None, progress: bool = False) -> Result:
+    """The quintic-plus-inversion baseline on a straight-line problem."""
+    model = problem.model
+    if not model.planar or "x" not in problem.terminal or "v" not in problem.terminal:
+        raise ValueError(f"the polynomial baseline needs a straight-line problem (planar model, terminal x and v); "
+                         f"{problem.name!r} is not one")
+    T = problem.horizon.guess
+    t0 = time.perf_counter()
+    inv = invert(problem, T, options.n_samples, options.inversion)
+    t = inv["t"]
+    x = np.vstack([-inv["X"] / model.params.Rs, inv["alpha"], -inv["V"] / model.params.Rs, inv["alpha_dot"]])
+    u = inv["M"][None, :]
+    P = u[0] * (x[3] - x[2])
+    with np.errstate(invalid="ignore"):
+        work = np.concatenate([[0.0], np.cumsum(0.5 * (P[1:] + P[:-1]) * np.diff(t))])
+    planned = Trajectory(model, t, x, u, work)
+    finite = bool(np.all(np.isfinite(x)) and np.all(np.isfinite(u)))
+    stats = {"inversion": options.inversion, "T": T}
+    extra: dict = {"quintic_coefficients": inv["coefficients"].tolist()}
+    replay = None
+    if finite:
+        law = ControlLaw((Samples(t, "linear"),))
+        replay = simulate_cvodes(model, law, inv["M"], T, problem.x0, options.output_dt, options.rtol, 1e-11)
+        extra["replays"] = _cross_replays(problem, t, inv, T, options)
+    wall = time.perf_counter() - t0
+    stats["wall_time_s"] = wall
+    if finite:
+        msg = f"quintic X(t) inverted {options.inversion.replace('_', '-')}ly over T = {T:g} s"
+    else:
+        msg = "forward inversion diverged: the pendulum's internal dynamics are unstable along a prescribed X(t)"
+    return Result(problem=problem, solver="polynomial", success=finite, message=msg,
+                  status="ok" if finite else "diverged", trajectory=planned, replay=replay,
+                  stats=stats, settings=options.model_dump(), extra=extra)
+
+
+def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options: Options) -> dict:
+    """Open-loop replays of M(t) on the exact planar and the full model (Fig. 7)."""
+    out = {}
+    p = problem.model.params
+    desired_v = inv["V"][-1]
+    samples = Samples(t, "linear")
+    for name, model, law, params in (
+        ("planar_exact", planar_exact(p), ControlLaw((samples,)), inv["M"]),
+        ("full_3d", full_3d(p), ControlLaw((samples, Constant())), np.concatenate([-inv["M"], [0.0]])),
+    ):
+        x0 = np.zeros(model.nx)
+        if not model.planar:
+            x0[2] = 1.0
+        tr = simulate_cvodes(model, law, params, T, x0, options.output_dt, options.rtol, 1e-11)
+        rep = tr.report
+        v_des = np.interp(tr.t, t, inv["V"])
+        out[name] = {"final_x": float(rep["x"][-1]), "final_v": float(rep["v"][-1]), "desired_v": float(desired_v),
+                     "max_velocity_gap": float(np.max(np.abs(rep["v"] - v_des))),
+                     "peak_power1": float(np.max(np.abs(rep["power1"]))),
+                     "t": tr.t[::10].tolist(), "v": rep["v"][::10].tolist(), "v_desired": v_des[::10].tolist()}
+    return out
