@@ -1,0 +1,156 @@
+"""Regenerate the README's problem catalogue, results table and benchmark ratios.
+
+    python benchmarks/paper_tables.py            # run every paper problem, rewrite README.md
+    python benchmarks/paper_tables.py --catalogue-only
+
+Each paper experiment is run through ``sphere_opt.compare.run_compare`` (polynomial, GA at the
+paper's budget and a larger one, collocation, hybrid) into ``out/paper_tables/<problem>/``;
+the raw numbers go to ``benchmarks/results/paper_tables.json`` with seeds, versions and wall
+times, and the README sections between the ``<!-- name:start -->`` markers are rewritten.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import time
+from pathlib import Path
+
+from sphere_opt.compare import run_compare
+from sphere_opt.config import load_config
+from sphere_opt.result import atomic_write, versions
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEMS = ROOT / "problems"
+RESULTS = ROOT / "benchmarks" / "results"
+
+# (row label, problem file, metric reported, paper value key, paper-faithful GA problem file)
+ROWS = [
+    ("Table 2: peak power, straight line [W]", "straight_power", "peak_power", "peak_power_ga", "straight_power"),
+    ("Table 2 on the exact planar model [W]", "straight_power_exact", "peak_power", "peak_power_ga", "straight_power_exact"),
+    ("Table 3: least time, straight line [s]", "straight_time", "final_time", "final_time_ga", "straight_time"),
+    ("Table 3 on the exact planar model [s]", "straight_time_exact", "final_time", "final_time_ga", "straight_time_exact"),
+    ("Figs 13-15: circle 3.5 m, max path error [%]", "circle_3p5", "max_path_error_pct", "max_path_error_pct", "circle_3p5_paper"),
+    ("Figs 16-17: off-path circle 4.5 m, time to join [s]", "circle_4p5_offpath", "join_time", None, "circle_4p5_offpath_paper"),
+    ("Figs 16-17: off-path circle 4.5 m, max error after joining [m]", "circle_4p5_offpath", "max_path_error_after_join", None, "circle_4p5_offpath_paper"),
+    ("Table 4: circle 4.5 m, peak power motor 1 [W]", "circle_4p5_power", "peak_power1", "peak_power1_after", "circle_4p5_power_paper"),
+    ("Table 4: circle 4.5 m, peak power motor 2 [W]", "circle_4p5_power", "peak_power2", "peak_power2_after", "circle_4p5_power_paper"),
+]
+
+
+def replace_section(text: str, name: str, body: str) -> str:
+    pat = re.compile(rf"(<!-- {name}:start -->\n).*?(<!-- {name}:end -->)", re.S)
+    if not pat.search(text):
+        raise SystemExit(f"README.md has no <!-- {name}:start/end --> markers")
+    return pat.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
+
+
+def catalogue() -> str:
+    lines = ["## Problem catalogue", "", "Every file in `problems/`, with the choices it documents "
+             "(where the paper is silent or garbled, the choice is made once, in the file, and kept "
+             "everywhere).", ""]
+    for f in sorted(PROBLEMS.glob("*.yaml")):
+        cfg = load_config(f)
+        lines.append(f"### `{f.name}` — {cfg.kind}, model `{cfg.model.name}`")
+        lines.append("")
+        lines.append(" ".join(cfg.description.split()))
+        lines.append("")
+        lines += [f"- {c}" for c in cfg.choices]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _get(row: dict | None, key: str):
+    if not row or not row.get("success") and row.get("metrics_replayed") is None:
+        return None
+    return (row.get("metrics_replayed") or {}).get(key)
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def run_all(out: Path, seed: int) -> dict:
+    runs: dict[str, dict] = {}
+    needed = sorted({r[1] for r in ROWS} | {r[4] for r in ROWS})
+    for name in needed:
+        path = PROBLEMS / f"{name}.yaml"
+        if not path.exists():
+            print(f"skip {name}: no problem file")
+            continue
+        solvers = None if not name.endswith("_paper") else ("ga_paper",)
+        t0 = time.perf_counter()
+        print(f"== {name}", flush=True)
+        runs[name] = run_compare(path, out / name, solvers=solvers, seed=seed)
+        print(f"   {time.perf_counter() - t0:.1f} s", flush=True)
+    return {"runs": runs}
+
+
+def results_table(runs: dict) -> str:
+    def rowmap(comp):
+        return {r["solver"]: r for r in comp["rows"]} if comp else {}
+
+    head = ["experiment", "paper", "polynomial", "GA (paper-faithful)", "GA (ours, larger)", "collocation", "hybrid"]
+    lines = ["## Results: paper vs GA vs collocation", "",
+             "Regenerate with `python benchmarks/paper_tables.py` (seed, versions and wall times in "
+             "`benchmarks/results/paper_tables.json`). Every number is measured on the CVODES replay "
+             "of the solver's torques, not on the solver's own grid.", "",
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for label, name, key, paper_key, faithful in ROWS:
+        comp = runs.get(name)
+        if comp is None:
+            continue
+        rm, fm = rowmap(comp), rowmap(runs.get(faithful))
+        paper = comp["paper"].get(paper_key) if paper_key else None
+        cells = [label, _fmt(paper), _fmt(_get(rm.get("polynomial"), key)), _fmt(_get(fm.get("ga_paper"), key)),
+                 _fmt(_get(rm.get("ga_large"), key)), _fmt(_get(rm.get("collocation"), key)),
+                 _fmt(_get(rm.get("hybrid"), key))]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "A dash: not applicable, or the solver failed (see `out/paper_tables/<problem>/comparison.md`).", ""]
+    return "\n".join(lines)
+
+
+def benchmark_section() -> str:
+    lines = ["## Benchmarks", "", "Ratios measured side by side in one run on the 2-core machine "
+             "(absolute times drift on shared machines; ratios less so). Files in `benchmarks/results/`.", ""]
+    for f in sorted(RESULTS.glob("*.json")):
+        if f.name == "paper_tables.json":
+            continue
+        data = json.loads(f.read_text())
+        summary = data.get("summary")
+        if summary:
+            lines.append(f"**{f.stem}** (`python benchmarks/{f.stem}.py`):")
+            lines += [f"- {k}: {_fmt(v)}" for k, v in summary.items()]
+            lines.append("")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--catalogue-only", action="store_true")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--out", default=str(ROOT / "out" / "paper_tables"))
+    args = ap.parse_args()
+    readme = ROOT / "README.md"
+    text = replace_section(readme.read_text(), "catalogue", catalogue())
+    if not args.catalogue_only:
+        t0 = time.perf_counter()
+        data = run_all(Path(args.out), args.seed)
+        data.update({"seed": args.seed, "versions": versions(), "wall_time_s": time.perf_counter() - t0})
+        RESULTS.mkdir(parents=True, exist_ok=True)
+        atomic_write(RESULTS / "paper_tables.json", json.dumps(data, indent=1, default=str) + "\n")
+        text = replace_section(text, "results", results_table(data["runs"]))
+    elif (RESULTS / "paper_tables.json").exists():
+        text = replace_section(text, "results", results_table(json.loads((RESULTS / "paper_tables.json").read_text())["runs"]))
+    text = replace_section(text, "benchmarks", benchmark_section())
+    atomic_write(readme, text)
+    print("README.md updated")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
