@@ -15,7 +15,11 @@ import tempfile
 import warnings
 from pathlib import Path
 
+import ctypes
+import threading
+
 import casadi as ca
+import numpy as np
 
 
 def cache_dir() -> Path:
@@ -34,10 +38,16 @@ def find_compiler() -> str | None:
 
 def compile_function(F: ca.Function, flags: tuple[str, ...] = ("-O3", "-march=native")) -> ca.Function:
     """Return a native-code version of ``F``, or ``F`` itself (with a warning) if that fails."""
+    so = compile_to_library(F, flags)
+    return F if so is None else ca.external(F.name(), str(so))
+
+
+def compile_to_library(F: ca.Function, flags: tuple[str, ...] = ("-O3", "-march=native")) -> Path | None:
+    """Compile ``F`` to a cached shared object; returns its path, or None (with a warning)."""
     cc = find_compiler()
     if cc is None:
         warnings.warn("no C compiler found: running in CasADi's virtual machine (slower)", RuntimeWarning, stacklevel=2)
-        return F
+        return None
     with tempfile.TemporaryDirectory() as tmp:
         cname = f"{F.name()}.c"
         cg = ca.CodeGenerator(cname, {"with_header": False})
@@ -56,6 +66,54 @@ def compile_function(F: ca.Function, flags: tuple[str, ...] = ("-O3", "-march=na
             if proc.returncode != 0:
                 warnings.warn(f"C compilation failed, using CasADi's virtual machine: {proc.stderr.strip()[:200]}",
                               RuntimeWarning, stacklevel=2)
-                return F
+                return None
             os.replace(part, so)  # atomic: concurrent builders never see a half-written file
-    return ca.external(F.name(), str(so))
+    return so
+
+
+class NativeFunction:
+    """Call a compiled CasADi Function with dense NumPy buffers through ctypes.
+
+    CasADi's own ``external`` returns DM objects, whose conversion to NumPy costs more than the
+    rollout itself for long trajectories; here inputs and outputs are NumPy arrays passed by
+    pointer, and ctypes releases the GIL, so several threads evaluate at once. Results are
+    bit-identical to ``ca.external`` (the same machine code).
+    """
+
+    def __init__(self, so: Path, F: ca.Function):
+        self.lib = ctypes.CDLL(str(so))
+        name = F.name()
+        self.fn = getattr(self.lib, name)
+        self.fn.restype = ctypes.c_int
+        work = getattr(self.lib, f"{name}_work")
+        ints = [ctypes.c_longlong() for _ in range(4)]
+        if work(*[ctypes.byref(i) for i in ints]) != 0:
+            raise RuntimeError(f"{name}_work failed")
+        self.sz_arg, self.sz_res, self.sz_iw, self.sz_w = (i.value for i in ints)
+        self.n_in, self.n_out = F.n_in(), F.n_out()
+        self.shape_out = [(F.size1_out(i), F.size2_out(i)) for i in range(self.n_out)]
+        for i in range(self.n_in):
+            if not F.sparsity_in(i).is_dense():
+                raise ValueError("NativeFunction needs dense inputs")
+        self._local = threading.local()
+
+    def _buffers(self):
+        loc = self._local
+        if not hasattr(loc, "w"):
+            loc.iw = np.zeros(max(self.sz_iw, 1), dtype=np.int64)
+            loc.w = np.zeros(max(self.sz_w, 1))
+            loc.arg = (ctypes.c_void_p * max(self.sz_arg, 1))()
+            loc.res = (ctypes.c_void_p * max(self.sz_res, 1))()
+        return loc
+
+    def __call__(self, inputs: list[np.ndarray], outputs: list[np.ndarray]) -> None:
+        """Evaluate with C-contiguous float64 ``inputs`` (column-major data of each input) into
+        preallocated ``outputs`` (each ``size1 * size2`` doubles, column-major)."""
+        loc = self._buffers()
+        for i, a in enumerate(inputs):
+            loc.arg[i] = a.ctypes.data
+        for i, a in enumerate(outputs):
+            loc.res[i] = a.ctypes.data
+        if self.fn(loc.arg, loc.res, loc.iw.ctypes.data_as(ctypes.c_void_p),
+                   loc.w.ctypes.data_as(ctypes.c_void_p), 0) != 0:
+            raise RuntimeError("compiled function failed")

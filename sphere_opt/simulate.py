@@ -11,7 +11,9 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from .compile import compile_function
+from concurrent.futures import ThreadPoolExecutor
+
+from .compile import NativeFunction, compile_to_library
 from .models.base import Model
 from .torques import ControlLaw
 
@@ -98,7 +100,8 @@ class RK4Rollout:
 
     ``fn``: ``(x0[nx], p[np], T) -> (X[nx, N+1], U[nu, N+1], W[1, N+1])`` (W is motor work) with N steps of T/N, so T may
     differ per call (minimum-time problems). :meth:`batch` evaluates many (x0, p, T) columns in
-    one call through ``Function.map`` with threads.
+    one call: compiled rollouts run as native code through ctypes on ``n_threads`` threads
+    (no DM conversion); in the virtual machine through ``Function.map(B, "thread", n)``.
 
     Args:
         n_steps: number of RK4 steps N over [0, T].
@@ -128,15 +131,51 @@ class RK4Rollout:
         U = law.function().map(n_steps + 1)(tk, pm, Tm)
         fn = ca.Function(f"rollout_{model.name}_{law.n_params}_{n_steps}", [x0, pm, Tm], [X[:-1, :], U, X[-1, :]],
                          ["x0", "p", "T"], ["X", "U", "W"])
-        self.fn = compile_function(fn) if compiled else fn
+        self.fn = fn
+        self.native: NativeFunction | None = None
+        if compiled:
+            so = compile_to_library(fn)
+            if so is not None:
+                self.fn = ca.external(fn.name(), str(so))
+                self.native = NativeFunction(so, fn)
         self._batched: dict[int, ca.Function] = {}
+        self._pool = ThreadPoolExecutor(max_workers=n_threads) if self.native is not None and n_threads > 1 else None
+
+    def _native_run(self, X0: np.ndarray, P: np.ndarray, Tv: np.ndarray, b: slice, X, U, W) -> None:
+        for j in range(b.start, b.stop):
+            self.native([X0[j], P[j], Tv[j]], [X[j], U[j], W[j]])
+
+    def _run(self, X0: np.ndarray, P: np.ndarray, Tv: np.ndarray):
+        """Rollouts for row-stacked inputs X0 (B, nx), P (B, np), Tv (B, 1) -> X (B, nx, N+1),
+        U (B, nu, N+1), W (B, N+1)."""
+        B, n = X0.shape[0], self.n_steps + 1
+        if self.native is None:
+            if B not in self._batched:
+                self._batched[B] = self.fn.map(B, "thread", self.n_threads)
+            X, U, W = self._batched[B](X0.T, P.T, Tv.T)
+            X = np.asarray(X).reshape(self.model.nx, B, n).transpose(1, 0, 2)
+            U = np.asarray(U).reshape(self.model.nu, B, n).transpose(1, 0, 2)
+            return X, U, np.asarray(W).reshape(B, n)
+        # column-major (nx, N+1) per rollout is row-major (N+1, nx): write straight into it
+        X = np.empty((B, n, self.model.nx))
+        U = np.empty((B, n, self.model.nu))
+        W = np.empty((B, n))
+        X0, P, Tv = (np.ascontiguousarray(a, dtype=float) for a in (X0, P, Tv))
+        if self._pool is None or B == 1:
+            self._native_run(X0, P, Tv, slice(0, B), X, U, W)
+        else:
+            edges = np.linspace(0, B, min(self.n_threads, B) + 1).astype(int)
+            futs = [self._pool.submit(self._native_run, X0, P, Tv, slice(a, b), X, U, W)
+                    for a, b in zip(edges[:-1], edges[1:])]
+            for f in futs:
+                f.result()
+        return X.transpose(0, 2, 1), U.transpose(0, 2, 1), W
 
     def __call__(self, x0, p, T: float) -> Trajectory:
         """One rollout as a :class:`Trajectory`."""
         x0 = self.model.normalize_state(np.asarray(x0, dtype=float))
-        X, U, W = self.fn(x0, np.asarray(p, dtype=float), T)
-        return Trajectory(self.model, np.linspace(0, T, self.n_steps + 1), np.asarray(X), np.asarray(U),
-                          np.asarray(W).ravel())
+        X, U, W = self._run(x0[None, :], np.asarray(p, dtype=float).reshape(1, -1), np.array([[float(T)]]))
+        return Trajectory(self.model, np.linspace(0, T, self.n_steps + 1), X[0], U[0], W[0])
 
     def batch(self, x0, P, T) -> tuple[np.ndarray, np.ndarray]:
         """Many rollouts in one call.
@@ -150,11 +189,6 @@ class RK4Rollout:
         B = P.shape[1]
         x0 = self.model.normalize_state(np.asarray(x0, dtype=float))
         X0 = np.tile(x0[:, None], (1, B)) if x0.ndim == 1 else x0
-        Tv = np.broadcast_to(np.asarray(T, dtype=float), (B,))[None, :]
-        if B not in self._batched:
-            self._batched[B] = self.fn.map(B, "thread", self.n_threads)
-        X, U, _ = self._batched[B](X0, P, Tv)
-        n = self.n_steps + 1
-        X = np.asarray(X).reshape(self.model.nx, B, n).transpose(1, 0, 2)
-        U = np.asarray(U).reshape(self.model.nu, B, n).transpose(1, 0, 2)
+        Tv = np.broadcast_to(np.asarray(T, dtype=float), (B,))[:, None]
+        X, U, _ = self._run(X0.T, P.T, Tv)
         return X, U
