@@ -46,13 +46,17 @@ def save_figures(result, out: Path) -> list[Path]:
     ax.legend(fontsize=8)
     files.append(_save(fig, out / "path.png"))
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    names = ["alpha", "lam"] if traj.model.planar else ["phi", "theta", "psi", "lam", "xi"]
-    for k in names:
-        ax.plot(t, rep[k], label=k)
-    ax.set(xlabel="t [s]", ylabel="angle [rad]", title=title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    groups = [(["alpha", "lam"], "pendulum angle [rad]")] if traj.model.planar else [
+        (["phi", "theta", "psi"], "shell X-Y-Z Euler angles [rad]"), (["lam", "xi"], "joint angles [rad]")]
+    fig, axes = plt.subplots(len(groups), 1, figsize=(7, 3.2 * len(groups)), sharex=True, squeeze=False)
+    for ax, (names, label) in zip(axes[:, 0], groups):
+        for k in names:
+            ax.plot(t, rep[k], label=k)
+        ax.set(ylabel=label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0, 0].set_title(title)
+    axes[-1, 0].set_xlabel("t [s]")
     files.append(_save(fig, out / "angles.png"))
 
     motors = ["1"] if traj.model.planar else ["1", "2"]
