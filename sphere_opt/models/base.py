@@ -88,3 +88,15 @@ def named_function(name: str, inputs: dict[str, ca.SX], outputs: dict[str, ca.SX
     """
     return ca.Function(name, list(inputs.values()), list(outputs.values()), list(inputs), list(outputs),
                        {"allow_duplicate_io_names": True})
+
+
+def model_functions(x, u, xdot, ode, implicit, energy, power, report: dict) -> dict[str, ca.Function]:
+    """The five named Functions of a :class:`Model` from its symbolic expressions."""
+    return {
+        "ode": named_function("ode", {"x": x, "u": u}, {"xdot": ode}),
+        "implicit": named_function("implicit", {"x": x, "u": u, "xdot": xdot}, {"res": implicit}),
+        "energy": named_function("energy", {"x": x}, {"E": energy}),
+        "power": named_function("power", {"x": x, "u": u}, {"power": power}),
+        "report": named_function("report", {"x": x, "u": u}, report),
+        "report_names": tuple(report),
+    }

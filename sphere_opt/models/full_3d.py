@@ -19,7 +19,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ..params import RobotParams
-from .base import Model, named_function
+from .base import Model, model_functions
 from .kane import KaneSystem
 from .rotations import matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y
 
@@ -97,12 +97,7 @@ def full_3d(params: RobotParams | None = None) -> Model:
         state_units=STATE_UNITS,
         control_names=("tau1", "tau2"),
         control_units=("N m", "N m"),
-        ode=named_function("ode", {"x": x, "u": tau}, {"xdot": ode}),
-        implicit=named_function("implicit", {"x": x, "u": tau, "xdot": xdot}, {"res": implicit}),
-        energy=named_function("energy", {"x": x}, {"E": energy}),
-        power=named_function("power", {"x": x, "u": tau}, {"power": power}),
-        report=named_function("report", {"x": x, "u": tau}, rep),
-        report_names=REPORT_NAMES,
+        **model_functions(x, tau, xdot, ode, implicit, energy, power, rep),
         planar=False,
         quat_slice=slice(2, 6),
     )

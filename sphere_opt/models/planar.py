@@ -22,7 +22,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ..params import RobotParams
-from .base import Model, named_function
+from .base import Model, model_functions
 from .kane import KaneSystem
 
 STATE_NAMES = ("phi", "alpha", "phi_dot", "alpha_dot")
@@ -98,12 +98,7 @@ def _planar(p: RobotParams, small_angle: bool) -> Model:
         state_units=STATE_UNITS,
         control_names=("M",),
         control_units=("N m",),
-        ode=named_function("ode", {"x": x, "u": M}, {"xdot": ode}),
-        implicit=named_function("implicit", {"x": x, "u": M, "xdot": xdot}, {"res": implicit}),
-        energy=named_function("energy", {"x": x}, {"E": energy}),
-        power=named_function("power", {"x": x, "u": M}, {"power": power}),
-        report=named_function("report", {"x": x, "u": M}, rep),
-        report_names=REPORT_NAMES,
+        **model_functions(x, M, xdot, ode, implicit, energy, power, rep),
         planar=True,
     )
 
