@@ -38,6 +38,9 @@ def cmd_solve(args) -> int:
         for k in keys:
             print(f"  {k:22s} {_fmt(m[k])}")
         print(f"  wall time {result.stats.get('wall_time_s', float('nan')):.3f} s; results in {out}/")
+    if result.status == "interrupted":
+        print(f"error: {problem.name}: interrupted; the best result so far is in {out}/", file=sys.stderr)
+        return 130
     if not result.success:
         raise CLIError(f"{problem.name}: {name} failed: {result.message} (results written to {out}/)")
     return 0

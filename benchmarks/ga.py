@@ -1,0 +1,149 @@
+"""Benchmark of the GA solver at the paper's budget (population 20 x 100 generations, best of 2
+runs) on ``circle_3p5`` (full 3-D model, 30 s rollouts) and ``straight_power`` (small-angle
+planar model, 7 s).
+
+For each problem it reports the wall time of the whole solve (rollouts already compiled: the
+compile cache is warmed first, and the cold build time is reported apart), the GA's
+evaluations per second, the failed-rollout fraction, and the final objective replayed with
+CVODES, next to the collocation optimum of the same problem when ``sphere_opt.solvers.collocation``
+is available (the column is skipped otherwise, or with ``--no-collocation``). It also measures
+the RK4 step's effect on speed and on the objective of the GA's best candidate (RK4 at dt vs
+CVODES).
+
+Goal (issue 4): the paper's whole budget on the full model in under 10 s on a 2-core machine.
+The load average is recorded, since other processes on the machine slow the rollouts down.
+
+Usage: ``python benchmarks/ga.py [--problems circle_3p5 straight_power] [--no-collocation]
+[--quick]``; writes ``benchmarks/results/ga.json`` and prints a table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sphere_opt.config import load_problem, solver_options
+from sphere_opt.ga.fitness import BatchFitness
+from sphere_opt.solvers import available, ga, solve
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "benchmarks" / "results" / "ga.json"
+
+
+def ga_options(cfg, quick: bool) -> ga.Options:
+    section = {**(cfg.ga or {}), "output_dt": cfg.output_dt}
+    if quick:
+        section.update(pop_size=10, n_gen=10, n_runs=1)
+    return ga.Options.model_validate(section)
+
+
+def warm_build(problem, opts) -> float:
+    """Build (and compile, or load from the cache) the batched rollout; returns seconds."""
+    t0 = time.perf_counter()
+    BatchFitness(problem, ga.encoding_for(problem, opts), ga.fitness_settings(opts))
+    return time.perf_counter() - t0
+
+
+def dt_study(problem, opts, params, T: float, replay_obj: float) -> list[dict]:
+    """evals/s of a 20-candidate batch and the best candidate's RK4 objective per RK4 step."""
+    rows = []
+    enc = ga.encoding_for(problem, opts)
+    z = enc.encode(np.asarray(params)[None, :], [T])
+    for dt in (0.01, 0.02, 0.04, 0.05):
+        o = opts.model_copy(update={"dt": dt})
+        fit = BatchFitness(problem, enc, ga.fitness_settings(o))
+        Z = np.repeat(z, 20, axis=0)
+        fit.evaluate(Z)
+        t0 = time.perf_counter()
+        for _ in range(5):
+            ev = fit.evaluate(Z)
+        el = (time.perf_counter() - t0) / 5
+        obj = float(ev.metrics["objective"][0])
+        rows.append({"dt": dt, "evals_per_s": 20 / el, "objective_rk4": obj,
+                     "rel_error_vs_cvodes": abs(obj - replay_obj) / max(abs(replay_obj), 1e-12)})
+    return rows
+
+
+def collocation(problem, cfg) -> dict:
+    if "collocation" not in available():
+        return {"status": "skipped: sphere_opt.solvers.collocation is not available"}
+    try:
+        _, opts = solver_options(cfg, "collocation")
+        t0 = time.perf_counter()
+        res = solve(problem, "collocation", opts)
+        m = res.replay_metrics or res.metrics
+        return {"status": res.status, "success": bool(res.success), "objective": m.get("objective"),
+                "wall_time_s": time.perf_counter() - t0, "boundary_error": m.get("boundary_error"),
+                "constraint_violation": m.get("constraint_violation")}
+    except Exception as exc:  # report, never stop the benchmark
+        return {"status": f"error: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
+
+
+def run(name: str, quick: bool, with_colloc: bool) -> dict:
+    problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
+    opts = ga_options(cfg, quick)
+    build = warm_build(problem, opts)
+    load0 = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    res = ga.solve(problem, opts)
+    wall = time.perf_counter() - t0
+    m = res.replay_metrics
+    row = {
+        "problem": name, "model": problem.model.name,
+        "budget": {"pop_size": opts.pop_size, "n_gen": opts.n_gen, "n_runs": opts.n_runs},
+        "status": res.status, "success": bool(res.success), "message": res.message,
+        "wall_time_s": wall, "ga_time_s": res.stats["ga_time_s"], "replay_time_s": res.stats["replay_time_s"],
+        "build_time_s": build, "evaluations": res.stats["evaluations"], "evals_per_s": res.stats["evals_per_s"],
+        "failed_fraction": res.stats["failed_fraction"], "rk4_dt_s": res.stats["rk4_dt_s"],
+        "objective_replayed": m["objective"], "objective_rk4": res.metrics["objective"],
+        "replayed_metrics": {k: m.get(k) for k in ("max_path_error", "max_path_error_pct", "rms_path_error",
+                                                   "peak_power1", "peak_power2", "peak_power_sum", "final_time",
+                                                   "boundary_error", "constraint_violation", "worst_constraint")},
+        "params": [float(v) for v in res.params],
+        "loadavg_1min": [load0, os.getloadavg()[0]],
+        "paper": dict(cfg.paper),
+    }
+    row["collocation"] = collocation(problem, cfg) if with_colloc else {"status": "skipped (--no-collocation)"}
+    row["dt_study"] = dt_study(problem, opts, res.params, float(res.trajectory.t[-1]), m["objective"])
+    return row
+
+
+def table(rows: list[dict]) -> str:
+    head = (f"{'problem':16s} {'wall s':>7s} {'GA s':>6s} {'evals':>6s} {'evals/s':>8s} {'failed':>7s} "
+            f"{'GA obj (CVODES)':>16s} {'colloc obj':>11s} {'status':>10s}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        c = r["collocation"].get("objective")
+        lines.append(f"{r['problem']:16s} {r['wall_time_s']:7.2f} {r['ga_time_s']:6.2f} {r['evaluations']:6d} "
+                     f"{r['evals_per_s']:8.0f} {r['failed_fraction']:7.3f} {r['objective_replayed']:16.5g} "
+                     f"{(f'{c:.5g}' if c is not None else r['collocation']['status'][:11]):>11s} {r['status']:>10s}")
+    lines.append("")
+    for r in rows:
+        lines.append(f"{r['problem']}: RK4 step vs evals/s and objective error against CVODES (best candidate)")
+        for d in r["dt_study"]:
+            lines.append(f"  dt {d['dt']:.2f} s: {d['evals_per_s']:7.0f} evals/s, objective {d['objective_rk4']:.6g} "
+                         f"(rel. error {d['rel_error_vs_cvodes']:.1e})")
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problems", nargs="+", default=["circle_3p5", "straight_power"])
+    ap.add_argument("--no-collocation", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="10 x 10, one run (a smoke test, not the benchmark)")
+    args = ap.parse_args()
+    rows = [run(n, args.quick, not args.no_collocation) for n in args.problems]
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    doc = {"benchmark": "ga", "cpu_count": os.cpu_count(), "quick": args.quick, "results": rows,
+           "goal": "paper budget (20 x 100, best of 2) on the full model under 10 s"}
+    OUT.write_text(json.dumps(doc, indent=2, default=float) + "\n")
+    print(table(rows))
+    print(f"\nwritten {OUT.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

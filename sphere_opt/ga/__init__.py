@@ -1,0 +1,7 @@
+"""The genetic-algorithm machinery behind ``solver: ga`` (:mod:`sphere_opt.solvers.ga`).
+
+* :mod:`.encoding`: gene vector <-> torque-profile parameters (and T).
+* :mod:`.fitness`: a whole population's objectives and constraints from one batched rollout.
+* :mod:`.runner`: pymoo GA / NSGA-II runs with history, progress and clean interrupts.
+* :mod:`.two_stage`: the paper's section 11, path error first, then NSGA-II on peak powers.
+"""
