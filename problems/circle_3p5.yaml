@@ -26,4 +26,15 @@ path:
 bounds:
   tau: [-6.0, 6.0]
 objective: {path_error: 1.0, path_measure: rms}
+# collocation: Radau degree 3 on N = 100 intervals (0.3 s each) of the implicit Kane dynamics.
+# At N = 60 the NLP's motion is too coarse to survive an open-loop replay (0.5 m off by t = 20 s);
+# at N = 100 the CVODES replay stays within ~2 cm over the 30 s and the objective within 2 %.
+# The pendulum's xi is kept within 1.3 rad of down (the solver's xi_guard: the model is singular
+# at xi = +-90 deg).
+collocation: {scheme: radau, degree: 3, intervals: 100}
 paper: {max_path_error_pct: 3.14, figures: "Figs 13-15"}
+# solver: ga -- the paper's three-piece spline per motor, genes [M0, t1, M1, t2, M2, Mf] with the
+# knot times as fractions (0.5 s <= t1, t1 + 0.5 s <= t2 <= T - 0.5 s for every gene value) and the
+# torque genes within the torque bounds; the paper's budget, population 20 x 100 generations, best
+# of 2 runs (seeds 1, 2); SBX + polynomial mutation (pymoo defaults).
+ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, pop_size: 20, n_gen: 100, n_runs: 2}

@@ -26,4 +26,22 @@ path:
 bounds:
   tau: [-6.0, 6.0]
 objective: {path_error: 1.0, path_measure: rms}
+# collocation: Radau degree 3 on N = 200 intervals (0.15 s). Once the robot is on the circle the
+# RMS radial error has a flat optimum (any speed along the circle is as good), so a small
+# regulariser (0.05 x the mean square of tau / 6 N m, reported apart from the objective) picks
+# the gentle motion, and |xi| <= 1.0 rad keeps IPOPT away from the model's singularity at
+# xi = +-90 deg. Unregularised, or at N = 100, IPOPT finds motions with the same objective that
+# an open-loop replay cannot follow (it drifts metres off by t = 10 s). IPOPT's end game on the
+# flat optimum is long (1082 iterations at tol 1e-8), so tol 1e-6 / acceptable 1e-4 (5 iterations)
+# stop it after ~350 for an objective within 2 % of the tight one.
+collocation: {scheme: radau, degree: 3, intervals: 200, regularization: 0.05, xi_guard: 1.0, tol: 1.0e-6, acceptable_tol: 1.0e-4, ipopt: {acceptable_iter: 5}}
 paper: {figures: "Figs 16-17"}
+# solver: ga -- the paper's three-piece spline per motor, genes [M0, t1, M1, t2, M2, Mf] with the
+# knot times as fractions (0.5 s <= t1, t1 + 0.5 s <= t2 <= T - 0.5 s for every gene value) and the
+# torque genes (knot values) in [-2, 2] N m: a 6 N m knot value spins the robot far off any 4.5 m
+# circle, and at this budget the wider gene range left the GA in far loops (RMS error 2.5-12 m
+# against 1.5-1.8 m over 3 seeds); the +-6 N m bound still holds on the whole torque. Once around
+# within sweep_tol = 0.05 rad. The paper's budget, 20 x 100 generations, best of 2 runs (seeds 1,
+# 2); SBX + polynomial mutation (pymoo defaults).
+ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, tau_bounds: [-2.0, 2.0], sweep_tol: 0.05,
+     pop_size: 20, n_gen: 100, n_runs: 2}

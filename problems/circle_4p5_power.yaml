@@ -29,4 +29,18 @@ bounds:
   tau: [-6.0, 6.0]
   tau_rate: 10.0
 objective: {peak_power: 1.0, peak_power_mode: sum}
+# collocation: Radau degree 3 on N = 100 intervals, the torques as states (slew limit) and their
+# rates the controls; |xi| <= 1.0 rad keeps IPOPT off the model's singularity at xi = +-90 deg.
+# OPEN: this converges slowly (1356 IPOPT iterations, ~5 min) to a peak of 0.681 W that the
+# CVODES replay puts at 0.729 W (the minimised peak bulges between collocation points), so the
+# result is flagged. check_points: 2 removes the bulge but then IPOPT stops at max_iter (3000).
+collocation: {scheme: radau, degree: 3, intervals: 100, xi_guard: 1.0}
 paper: {peak_power1_before: 5.3260, peak_power1_after: 5.2535, peak_power2_before: 1.4507, peak_power2_after: 1.3502, table: "Table 4"}
+# solver: ga -- the paper's section 11 in two stages, each run: stage 1 (GA) minimises the path
+# error under all constraints, stage 2 (NSGA-II, seeded with stage 1's final population) minimises
+# (peak_power1, peak_power2) with the 0.05 m tolerance after join_time as a constraint; the
+# chosen point is the least peak_power_sum among the feasible Pareto points. Three-piece spline
+# per motor with M0 pinned to 0 (initial tau = 0), the other torque genes in [-2, 2] N m as in
+# circle_4p5_offpath; once around within sweep_tol = 0.05 rad; 20 x 100 per stage, best of 2 runs.
+ga: {profile: three_piece, two_stage: true, stage2_objectives: [peak_power1, peak_power2], tau_bounds: [-2.0, 2.0],
+     sweep_tol: 0.05, pop_size: 20, n_gen: 100, n_runs: 2}

@@ -33,6 +33,8 @@ bounds:
   tau: [0.0, 6.0]
   tau_rate: 10.0
 objective: {peak_power: 1.0, peak_power_mode: sum}
+# collocation (with --solver collocation): as circle_4p5_power.
+collocation: {scheme: radau, degree: 3, intervals: 100, xi_guard: 1.0}
 paper: {peak_power1_before: 5.3260, peak_power1_after: 5.2535, peak_power2_before: 1.4507, peak_power2_after: 1.3502, table: "Table 4"}
 solver: ga
 # solver: ga -- two stages as in circle_4p5_power, with the paper's genes and bounds.

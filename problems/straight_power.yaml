@@ -21,4 +21,16 @@ bounds:
   tau: [-6.0, 6.0]
   tau_rate: 10.0
 objective: {peak_power: 1.0}
+# collocation: Radau points of degree 3 on N = 100 intervals. The slew limit makes the peak
+# power settle with N: 4.667, 4.622, 4.608 W at N = 35, 70, 140 (Richardson limit ~4.605 W), so
+# N = 100 is within 0.2 % of the limit and still solves in well under 0.5 s.
+collocation: {scheme: radau, degree: 3, intervals: 100}
 paper: {peak_power_polynomial: 6.604, peak_power_ga: 6.11, reduction_pct: 7.7, table: "Table 2"}
+# solver: ga -- a natural cubic spline torque through K = 10 equally spaced knots on [0, T]; the
+# first and last knot are pinned to 0 (M(0) = 0, and M(T) = 0 of steady arrival), the other 8 are
+# genes in the torque bounds; the slew limit and the boundary conditions are constraints checked
+# on the RK4 grid (each equality within eq_tol = 0.01 in its unit: m, m/s, rad, rad/s). Every new
+# candidate is first moved onto the terminal conditions by 2 Gauss-Newton steps with a Jacobian
+# shared by its generation (repair: terminal); the GA then searches along them.
+ga: {profile: cubic_spline, n_knots: 10, eq_tol: 0.01, repair: terminal, repair_jacobian: shared, repair_iters: 2,
+     pop_size: 20, n_gen: 100, n_runs: 2}

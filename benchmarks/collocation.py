@@ -1,0 +1,123 @@
+"""Benchmark of the collocation solver on every shipped optimize problem.
+
+For each problem (its own ``collocation:`` section): build time, solve time (IPOPT only, the
+build excluded), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
+replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
+the explicit form of the full model's dynamics on one circle problem (expression nodes, build
+and solve time, iterations).
+
+    python benchmarks/collocation.py [--only NAME ...] [--dynamics] [--skip-full]
+
+Writes ``benchmarks/results/collocation.json`` and prints a table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import yaml
+
+from sphere_opt.config import load_problem, solver_options
+from sphere_opt.result import versions
+from sphere_opt.solvers import collocation as colloc
+from sphere_opt.solvers import solve
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "benchmarks" / "results" / "collocation.json"
+
+
+def optimize_problems() -> list[Path]:
+    return [p for p in sorted((ROOT / "problems").glob("*.yaml"))
+            if yaml.safe_load(p.read_text()).get("kind") == "optimize"]
+
+
+def run(path: Path, **override) -> dict:
+    problem, cfg = load_problem(path)
+    _, opts = solver_options(cfg, "collocation")
+    opts = opts.model_copy(update=override)
+    colloc._CACHE.clear()  # measure the build
+    r = solve(problem, "collocation", opts)
+    m, rm = r.metrics, r.replay_metrics or {}
+    row = {
+        "problem": problem.name, "model": problem.model.name, "success": r.success, "status": r.status,
+        "message": r.message, "scheme": opts.scheme, "degree": opts.degree, "N": opts.intervals,
+        "dynamics": r.settings["dynamics_form"], "regularization": opts.regularization,
+        "build_s": r.stats["build_time_s"], "solve_s": r.stats["solve_time_s"], "replay_s": r.stats["replay_time_s"],
+        "iterations": r.stats["iterations"], "n_variables": r.stats["n_variables"],
+        "objective": m["objective"], "objective_replay": rm.get("objective"),
+        "boundary_error": m["boundary_error"], "boundary_error_replay": rm.get("boundary_error"),
+        "final_time": m["final_time"], "peak_power1": rm.get("peak_power1"), "peak_power2": rm.get("peak_power2"),
+        "peak_power_sum": rm.get("peak_power_sum"),
+    }
+    for k in ("max_path_error", "max_path_error_pct", "join_time", "max_path_error_after_join", "swept_angle"):
+        if k in m:
+            row[k] = m[k]
+            row[f"{k}_replay"] = rm.get(k)
+    return row
+
+
+def dynamics_comparison(path: Path) -> list[dict]:
+    """Implicit (Kane's M udot = f) against explicit (udot = M^-1 f) collocation."""
+    problem, _ = load_problem(path)
+    m = problem.model
+    rows = []
+    for form in ("implicit", "explicit"):
+        row = run(path, dynamics=form)
+        fn = m.implicit if form == "implicit" else m.ode
+        row.update({"form": form, "model_nodes": fn.n_nodes(), "model_instructions": fn.n_instructions()})
+        rows.append(row)
+    return rows
+
+
+def fmt(v, spec=".4g"):
+    return "-" if v is None else (format(v, spec) if isinstance(v, float) else str(v))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", nargs="*", help="problem names to run")
+    ap.add_argument("--skip-full", action="store_true", help="planar problems only")
+    ap.add_argument("--dynamics", action="store_true", help="also compare implicit and explicit dynamics")
+    args = ap.parse_args()
+    rows = []
+    for path in optimize_problems():
+        if args.only and path.stem not in args.only:
+            continue
+        if args.skip_full and "circle" in path.stem:
+            continue
+        t0 = time.perf_counter()
+        rows.append(run(path))
+        print(f"{path.stem}: done in {time.perf_counter() - t0:.1f} s", flush=True)
+    out = {"machine": {"platform": platform.platform(), "processor": platform.processor()},
+           "versions": versions(), "problems": rows}
+    if args.dynamics:
+        out["dynamics_comparison"] = dynamics_comparison(ROOT / "problems" / "circle_3p5.yaml")
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    if OUT.exists() and args.only:  # keep the rows of problems not re-run
+        old = json.loads(OUT.read_text())
+        keep = [r for r in old.get("problems", []) if r["problem"] not in {r2["problem"] for r2 in rows}]
+        out["problems"] = sorted(keep + rows, key=lambda r: r["problem"])
+        if "dynamics_comparison" not in out and "dynamics_comparison" in old:
+            out["dynamics_comparison"] = old["dynamics_comparison"]
+    OUT.write_text(json.dumps(out, indent=2) + "\n")
+
+    hdr = (f"{'problem':28s} {'N':>4s} {'d':>2s} {'build s':>8s} {'solve s':>8s} {'iter':>5s} "
+           f"{'objective':>10s} {'replayed':>10s} {'bc err':>9s} {'bc replay':>9s} {'max err %':>9s} ok")
+    print(hdr)
+    print("-" * len(hdr))
+    for r in out["problems"]:
+        print(f"{r['problem']:28s} {r['N']:4d} {r['degree']:2d} {r['build_s']:8.2f} {r['solve_s']:8.2f} "
+              f"{r['iterations']:5d} {fmt(r['objective']):>10s} {fmt(r['objective_replay']):>10s} "
+              f"{fmt(r['boundary_error'], '.2e'):>9s} {fmt(r['boundary_error_replay'], '.2e'):>9s} "
+              f"{fmt(r.get('max_path_error_pct_replay'), '.3g'):>9s} {'yes' if r['success'] else 'NO'}")
+    for r in out.get("dynamics_comparison", []):
+        print(f"dynamics {r['form']:8s}: {r['model_nodes']} nodes, build {r['build_s']:.1f} s, "
+              f"solve {r['solve_s']:.1f} s, {r['iterations']} iterations, objective {r['objective']:.5g}")
+    print(f"wrote {OUT.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
