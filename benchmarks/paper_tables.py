@@ -111,6 +111,17 @@ def results_table(runs: dict) -> str:
                  _fmt(_get(rm.get("hybrid"), key))]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "A dash: not applicable, or the solver failed (see `out/paper_tables/<problem>/comparison.md`).", ""]
+    lines += ["### GA against collocation", "",
+              "Objective gap of the GA's replayed optimum over collocation's (%), wall-time ratio "
+              "GA / collocation, and the evaluations the GA needed to come within 1 % and 5 % of the "
+              "collocation optimum (— : never, within its budget).", "",
+              "| problem | GA budget | gap [%] | time ratio | evals to 5 % | evals to 1 % |", "|---|---|---|---|---|---|"]
+    for name, comp in runs.items():
+        for r in comp["rows"]:
+            if r["solver"].startswith("ga") and "gap_pct" in r:
+                lines.append(f"| {name} | {r['solver']} | {_fmt(r['gap_pct'])} | {_fmt(r['time_ratio'])} | "
+                             f"{_fmt(r['evals_to_5pct'])} | {_fmt(r['evals_to_1pct'])} |")
+    lines.append("")
     return "\n".join(lines)
 
 

@@ -92,6 +92,7 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
             if best_ga is None or _better(score, best_ga.replay_metrics or best_ga.metrics):
                 best_ga = res
     rows = [_row(e.label, e.result, cfg, e.error) for e in entries]
+    _ga_against_collocation(rows, entries)
     comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
             "rows": rows, "wall_time_s": time.perf_counter() - t0}
     from .result import versions
@@ -101,6 +102,33 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
     atomic_write(out / "comparison.md", comparison_markdown(comp))
     overlay_figures([e for e in entries if e.result is not None], out)
     return comp
+
+
+def evaluations_to_within(history: dict | None, target: float, frac: float) -> int | None:
+    """Evaluations spent (counted across the GA's runs, in order) until a run's best feasible
+    objective first came within ``frac`` of ``target``; None if it never did."""
+    if not history or target is None:
+        return None
+    for run in history.get("runs", [history]):
+        for best, cv, n in zip(run["best"], run.get("best_cv", [0.0] * len(run["best"])), run["n_evals"]):
+            if cv <= 0 and best <= target + frac * abs(target):
+                return int(n)
+    return None
+
+
+def _ga_against_collocation(rows: list[dict], entries: list[Entry]) -> None:
+    """Add gap_pct, time_ratio and evaluations to within 1 % / 5 % of collocation to GA rows."""
+    col = next((r for r in rows if r["solver"] == "collocation" and r.get("success")), None)
+    if col is None or col.get("objective_replayed") is None:
+        return
+    J, tc = col["objective_replayed"], col["wall_time_s"]
+    for r, e in zip(rows, entries):
+        if e.result is None or e.result.solver != "ga" or r.get("objective_replayed") is None:
+            continue
+        r["gap_pct"] = 100 * (r["objective_replayed"] - J) / abs(J) if J else None
+        r["time_ratio"] = r["wall_time_s"] / tc if tc else None
+        r["evals_to_1pct"] = evaluations_to_within(e.result.history, J, 0.01)
+        r["evals_to_5pct"] = evaluations_to_within(e.result.history, J, 0.05)
 
 
 def _better(a: dict, b: dict) -> bool:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -57,9 +57,13 @@ def collocation_front(problem_path: str | Path, caps, executor: Executor | None 
     Args:
         problem_path: a straight-line problem file (its bounds, model and boundary conditions).
         caps: peak-power caps [W], any order; solved from the largest down within each chain.
-        executor: a ``concurrent.futures.Executor`` (None: run in this process).
+        executor: a process-based ``concurrent.futures.Executor`` (None: run in this process).
+            Thread pools are refused: IPOPT's MUMPS is not thread-safe.
         n_chains: how many independent warm-started chains to split the caps into.
     """
+    if isinstance(executor, ThreadPoolExecutor):
+        raise ValueError("IPOPT with MUMPS is not thread-safe: pass a process-based executor "
+                         "(ProcessPoolExecutor, a Dask Client's executor), not a ThreadPoolExecutor")
     caps = sorted((float(c) for c in caps), reverse=True)
     chains = [list(c) for c in np.array_split(np.array(caps), max(1, min(n_chains, len(caps)))) if len(c)]
     if executor is None:
@@ -87,3 +91,22 @@ def hypervolume(points: np.ndarray, ref) -> float:
     P = np.asarray(points, dtype=float)
     P = P[np.all(P < np.asarray(ref), axis=1)]
     return float(HV(ref_point=np.asarray(ref, dtype=float))(P)) if len(P) else 0.0
+
+
+def nsga_front(problem_path: str | Path, options: dict | None = None) -> tuple[list[dict], dict]:
+    """NSGA-II front of (final_time, peak_power) over the torque spline with T a gene.
+
+    The problem file's power cap is lifted (the front spans the caps instead) and its horizon must
+    be free. Returns (the feasible non-dominated points as dicts, the GA's stats)."""
+    from .config import load_problem, solver_options
+    from .solvers import solve
+
+    problem, cfg = load_problem(problem_path)
+    if not problem.horizon.free:
+        raise ValueError(f"{problem.name}: the time-power front needs a free horizon")
+    problem = dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, power=None))
+    _, opts = solver_options(cfg, "ga")
+    opts = opts.model_copy(update={"objectives": ["final_time", "peak_power"], **(options or {})})
+    res = solve(problem, "ga", opts)
+    pts = [p for p in res.extra.get("pareto", []) if p.get("feasible")]
+    return pts, {**res.stats, "message": res.message}

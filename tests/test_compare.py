@@ -1,0 +1,61 @@
+"""`compare` and the Pareto fronts of final time against peak power (issue: paper end to end)."""
+from __future__ import annotations
+
+import json
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sphere_opt.compare import COLUMNS, run_compare
+from sphere_opt.pareto import collocation_front, hypervolume, non_dominated
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+def test_non_dominated_and_hypervolume():
+    P = np.array([[1.0, 5.0], [2.0, 3.0], [3.0, 4.0], [4.0, 1.0]])
+    assert non_dominated(P).tolist() == [True, True, False, True]
+    # staircase area up to (5, 6): 1*1 + 1*3 (x in [1,2)) ... computed by hand
+    hv = hypervolume(P[non_dominated(P)], [5.0, 6.0])
+    assert abs(hv - (1 * 1 + 2 * 3 + 1 * 5)) < 1e-12  # strips [4,5)x[1,6), [2,4)x[3,6), [1,2)x[5,6)
+
+
+@pytest.mark.slow
+def test_compare_straight_line_has_every_column(tmp_path):
+    comp = run_compare(PROBLEMS / "straight_power.yaml", tmp_path, large={"pop_size": 20, "n_gen": 30, "n_runs": 1})
+    labels = [r["solver"] for r in comp["rows"]]
+    assert labels == ["polynomial", "ga_paper", "ga_large", "collocation", "hybrid"]
+    md = (tmp_path / "comparison.md").read_text()
+    header = next(line for line in md.splitlines() if line.startswith("| solver"))
+    assert [c.strip() for c in header.strip("|").split("|")] == list(COLUMNS)
+    assert len([line for line in md.splitlines() if line.startswith("| ")]) == 1 + len(labels)
+    data = json.loads((tmp_path / "comparison.json").read_text())
+    for r in data["rows"]:
+        assert r["success"], r
+        assert r["objective_replayed"] is not None and r["wall_time_s"] > 0
+    col = {r["solver"]: r for r in data["rows"]}
+    # the gradient optimum is no worse than the GA's or the polynomial's (replayed, 1 % slack)
+    assert col["collocation"]["objective_replayed"] <= 1.01 * col["ga_paper"]["objective_replayed"]
+    assert col["collocation"]["objective_replayed"] <= col["polynomial"]["objective_replayed"]
+    for png in ("overlay_tau1.png", "overlay_power1.png", "overlay_v.png"):
+        assert (tmp_path / png).exists()
+
+
+def test_collocation_front_through_an_executor():
+    caps = [4.0, 5.0, 6.604, 9.0]
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=2, mp_context=ctx) as ex:
+        front = collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=ex, n_chains=2)
+    with ThreadPoolExecutor(max_workers=2) as ex, pytest.raises(ValueError, match="not thread-safe"):
+        collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=ex)
+    serial = collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=None, n_chains=2)
+    assert [r["cap"] for r in front] == sorted(caps)
+    assert all(r["success"] for r in front)
+    T = np.array([r["final_time"] for r in front])
+    assert np.all(np.diff(T) < 0), T  # a looser cap never takes longer
+    pts = np.array([[r["final_time"], r["peak_power"]] for r in front])
+    assert non_dominated(pts).all()
+    np.testing.assert_allclose(T, [r["final_time"] for r in serial], rtol=1e-6)
