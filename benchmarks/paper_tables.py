@@ -132,12 +132,30 @@ def benchmark_section() -> str:
         if f.name == "paper_tables.json":
             continue
         data = json.loads(f.read_text())
-        summary = data.get("summary")
+        summary = data.get("summary") or _summarise(f.stem, data)
         if summary:
             lines.append(f"**{f.stem}** (`python benchmarks/{f.stem}.py`):")
             lines += [f"- {k}: {_fmt(v)}" for k, v in summary.items()]
             lines.append("")
     return "\n".join(lines)
+
+
+def _summarise(stem: str, data: dict) -> dict | None:
+    """Headline figures of the collocation and GA benchmark files (they carry no summary)."""
+    out = {}
+    if stem == "collocation":
+        for r in data.get("problems", []):
+            out[r["problem"]] = (f"build {r['build_s']:.2f} s, solve {r['solve_s']:.2f} s, {r['iterations']} iterations, "
+                                 f"objective {r['objective']:.4g} (replayed {r['objective_replay']:.4g}), N = {r['N']}, "
+                                 f"{r['dynamics']} dynamics, {r['status']}")
+        for r in data.get("dynamics_comparison", []):
+            out[f"{r['problem']} {r['dynamics']}"] = f"build {r['build_s']:.1f} s, solve {r['solve_s']:.1f} s, {r['iterations']} iterations"
+    elif stem == "ga":
+        for r in data.get("results", []):
+            out[r["problem"]] = (f"paper budget {r['evaluations']} evaluations in {r['wall_time_s']:.1f} s "
+                                 f"({r['evals_per_s']:.0f}/s), replayed objective {r['objective_replayed']:.4g}, "
+                                 f"failed rollouts {100 * r['failed_fraction']:.1f} %")
+    return out or None
 
 
 def main() -> int:

@@ -18,7 +18,7 @@ from .result import atomic_write
 from .solvers import solve
 
 PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
-LARGE_BUDGET = {"pop_size": 60, "n_gen": 200, "n_runs": 2}
+LARGE_BUDGET = {"pop_size": 40, "n_gen": 150, "n_runs": 2}  # 3x the paper's evaluations
 COLUMNS = ("solver", "success", "objective", "objective_replayed", "paper", "boundary_error", "constraint_violation",
            "wall_time_s", "evaluations", "message")
 

@@ -59,3 +59,21 @@ def test_collocation_front_through_an_executor():
     pts = np.array([[r["final_time"], r["peak_power"]] for r in front])
     assert non_dominated(pts).all()
     np.testing.assert_allclose(T, [r["final_time"] for r in serial], rtol=1e-6)
+
+
+@pytest.mark.slow
+def test_nsga_front_is_non_dominated_and_collocation_dominates_it():
+    """NSGA-II (T a gene) traces a non-dominated time-power front; at each of its peak powers the
+    collocation sweep finds a time no longer than the GA's (0.5 % slack for the GA's RK4 grid)."""
+    from sphere_opt.pareto import nsga_front
+
+    pts, stats = nsga_front(PROBLEMS / "straight_time.yaml", {"pop_size": 24, "n_gen": 30, "n_runs": 1, "seed": 3})
+    assert len(pts) >= 2, stats
+    G = np.array([[p["final_time"], p["peak_power"]] for p in pts])
+    assert non_dominated(G).all()
+    caps = sorted({round(float(p), 4) for p in G[:, 1]})[:4]
+    front = collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=None, n_chains=1)
+    for r in front:
+        assert r["success"]
+        t_ga = G[np.isclose(np.round(G[:, 1], 4), r["cap"]), 0].min()
+        assert r["final_time"] <= 1.005 * t_ga, (r, t_ga)
