@@ -74,9 +74,11 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def run_all(out: Path, seed: int) -> dict:
+def run_all(out: Path, seed: int, only: list[str] | None = None) -> dict:
     runs: dict[str, dict] = {}
     needed = sorted({r[1] for r in ROWS} | {r[4] for r in ROWS})
+    if only:
+        needed = [n for n in needed if n in only]
     for name in needed:
         path = PROBLEMS / f"{name}.yaml"
         if not path.exists():
@@ -163,17 +165,20 @@ def main() -> int:
     ap.add_argument("--catalogue-only", action="store_true")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=str(ROOT / "out" / "paper_tables"))
+    ap.add_argument("--only", nargs="+", help="re-run only these problems, keeping the others' stored results")
     args = ap.parse_args()
     readme = ROOT / "README.md"
-    text = replace_section(readme.read_text(), "catalogue", catalogue())
     if not args.catalogue_only:
         t0 = time.perf_counter()
-        data = run_all(Path(args.out), args.seed)
+        data = run_all(Path(args.out), args.seed, args.only)
+        if args.only and (RESULTS / "paper_tables.json").exists():
+            old = json.loads((RESULTS / "paper_tables.json").read_text())
+            data["runs"] = {**old["runs"], **data["runs"]}
         data.update({"seed": args.seed, "versions": versions(), "wall_time_s": time.perf_counter() - t0})
         RESULTS.mkdir(parents=True, exist_ok=True)
         atomic_write(RESULTS / "paper_tables.json", json.dumps(data, indent=1, default=str) + "\n")
-        text = replace_section(text, "results", results_table(data["runs"]))
-    elif (RESULTS / "paper_tables.json").exists():
+    text = replace_section(readme.read_text(), "catalogue", catalogue())  # read late: keep edits made meanwhile
+    if (RESULTS / "paper_tables.json").exists():
         text = replace_section(text, "results", results_table(json.loads((RESULTS / "paper_tables.json").read_text())["runs"]))
     text = replace_section(text, "benchmarks", benchmark_section())
     atomic_write(readme, text)

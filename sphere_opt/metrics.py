@@ -73,7 +73,7 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray) -> dict[str, np.
     objective, final_time, final_position, distance, peak_power1, peak_power2, peak_power_sum,
     peak_power, effort, boundary_error, constraint_violation, worst_constraint, and with a path
     max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time (first time the
-    error is within tolerance), max_path_error_after_join.
+    error is within the path tolerance, 0.05 m without one), max_path_error_after_join.
     """
     x, y = rep["x"], rep["y"]
     p1, p2 = np.abs(rep["power1"]), np.abs(rep["power2"])
@@ -99,12 +99,11 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray) -> dict[str, np.
         if swept is not None:
             m["swept_angle"] = swept
         tol = spec.tolerance if spec.tolerance is not None else 0.05
-        outside = err > tol
-        # index of the first sample after which the error stays within tolerance
-        last_out = np.where(outside.any(axis=-1), outside.shape[-1] - 1 - np.argmax(outside[..., ::-1], axis=-1), -1)
-        idx = np.minimum(last_out + 1, outside.shape[-1] - 1)
+        # joined: the first sample within the tolerance; then the largest error from there on
+        within = err <= tol
+        joined = within.any(axis=-1)
+        idx = np.argmax(within, axis=-1)
         tt = np.broadcast_to(t, err.shape)
-        joined = last_out < outside.shape[-1] - 1
         m["join_time"] = np.where(joined, np.take_along_axis(tt, idx[..., None], -1)[..., 0], np.inf)
         after = np.arange(err.shape[-1]) >= idx[..., None]
         m["max_path_error_after_join"] = np.where(joined, np.max(np.where(after, err, 0.0), axis=-1), np.inf)
