@@ -112,7 +112,7 @@ def results_table(runs: dict) -> str:
                  _fmt(_get(rm.get("ga_large"), key)), _fmt(_get(rm.get("collocation"), key)),
                  _fmt(_get(rm.get("hybrid"), key))]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "A dash: not applicable, or the solver failed (see `out/paper_tables/<problem>/comparison.md`).", ""]
+    lines += ["", "A dash: not applicable, or no replay. Numbers of runs that ended flagged (infeasible, or a replay that disagrees with the solver) are shown too: each run's status is in `out/paper_tables/<problem>/comparison.md`; on `circle_4p5_power` every run is flagged.", ""]
     lines += ["### GA against collocation", "",
               "Objective gap of the GA's replayed optimum over collocation's (%), wall-time ratio "
               "GA / collocation, and the evaluations the GA needed to come within 1 % and 5 % of the "
