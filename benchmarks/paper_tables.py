@@ -16,7 +16,7 @@ import re
 import time
 from pathlib import Path
 
-from sphere_opt.compare import run_compare
+from sphere_opt.compare import format_cell, run_compare
 from sphere_opt.config import load_config
 from sphere_opt.result import atomic_write, versions
 
@@ -66,14 +66,6 @@ def _get(row: dict | None, key: str):
     return (row.get("metrics_replayed") or {}).get(key)
 
 
-def _fmt(v) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
-
-
 def run_all(out: Path, seed: int, only: list[str] | None = None) -> dict:
     runs: dict[str, dict] = {}
     needed = sorted({r[1] for r in ROWS} | {r[4] for r in ROWS})
@@ -108,9 +100,9 @@ def results_table(runs: dict) -> str:
             continue
         rm, fm = rowmap(comp), rowmap(runs.get(faithful))
         paper = comp["paper"].get(paper_key) if paper_key else None
-        cells = [label, _fmt(paper), _fmt(_get(rm.get("polynomial"), key)), _fmt(_get(fm.get("ga_paper"), key)),
-                 _fmt(_get(rm.get("ga_large"), key)), _fmt(_get(rm.get("collocation"), key)),
-                 _fmt(_get(rm.get("hybrid"), key))]
+        cells = [label, format_cell(paper), format_cell(_get(rm.get("polynomial"), key)), format_cell(_get(fm.get("ga_paper"), key)),
+                 format_cell(_get(rm.get("ga_large"), key)), format_cell(_get(rm.get("collocation"), key)),
+                 format_cell(_get(rm.get("hybrid"), key))]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "A dash: not applicable, or no replay. Numbers of runs that ended flagged (infeasible, or a replay that disagrees with the solver) are shown too: each run's status is in `out/paper_tables/<problem>/comparison.md`; on `circle_4p5_power` every run is flagged.", ""]
     lines += ["### GA against collocation", "",
@@ -121,8 +113,8 @@ def results_table(runs: dict) -> str:
     for name, comp in runs.items():
         for r in comp["rows"]:
             if r["solver"].startswith("ga") and "gap_pct" in r:
-                lines.append(f"| {name} | {r['solver']} | {_fmt(r['gap_pct'])} | {_fmt(r['time_ratio'])} | "
-                             f"{_fmt(r['evals_to_5pct'])} | {_fmt(r['evals_to_1pct'])} |")
+                lines.append(f"| {name} | {r['solver']} | {format_cell(r['gap_pct'])} | {format_cell(r['time_ratio'])} | "
+                             f"{format_cell(r['evals_to_5pct'])} | {format_cell(r['evals_to_1pct'])} |")
     lines.append("")
     return "\n".join(lines)
 
@@ -137,7 +129,7 @@ def benchmark_section() -> str:
         summary = data.get("summary") or _summarise(f.stem, data)
         if summary:
             lines.append(f"**{f.stem}** (`python benchmarks/{f.stem}.py`):")
-            lines += [f"- {k}: {_fmt(v)}" for k, v in summary.items()]
+            lines += [f"- {k}: {format_cell(v)}" for k, v in summary.items()]
             lines.append("")
     return "\n".join(lines)
 

@@ -146,7 +146,8 @@ def _default(o):
     return str(o)
 
 
-def _fmt(v) -> str:
+def format_cell(v) -> str:
+    """A table cell: 4 significant digits, yes/no, or a dash for None."""
     if v is None:
         return "—"
     if isinstance(v, bool):
@@ -161,7 +162,7 @@ def comparison_markdown(comp: dict) -> str:
     lines = [f"# {comp['problem']} ({comp['model']})", "",
              "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     for r in comp["rows"]:
-        lines.append("| " + " | ".join(_fmt(r.get(c)) for c in COLUMNS) + " |")
+        lines.append("| " + " | ".join(format_cell(r.get(c)) for c in COLUMNS) + " |")
     lines += ["", "Objective after replay: the solver's controls integrated open loop by CVODES.",
               f"Paper: {comp['paper']}", "", "Choices:"] + [f"- {c}" for c in comp["choices"]]
     return "\n".join(lines) + "\n"

@@ -31,7 +31,7 @@ class Strict(BaseModel):
 
 
 class ModelCfg(Strict):
-    name: Literal["full_3d", "planar_exact", "planar_small_angle"]
+    name: Literal[tuple(MODELS)]  # the model registry is the one list of names
     params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = {}
 
 
@@ -358,5 +358,3 @@ def json_schema() -> dict:
     """JSON Schema of problem files."""
     return ProblemCfg.model_json_schema()
 
-
-assert set(MODELS) == {"full_3d", "planar_exact", "planar_small_angle"}

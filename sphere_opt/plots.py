@@ -85,7 +85,8 @@ def save_figures(result, out: Path) -> list[Path]:
         if "mean" in hist:
             ax.plot(gen, hist["mean"], label="mean", alpha=0.7)
         ax.set(xlabel="generation", ylabel="objective", title=f"{title}: convergence")
-        ax.set_yscale("log") if np.all(np.asarray(hist["best"], dtype=float) > 0) else None
+        if np.all(np.asarray(hist["best"], dtype=float) > 0):
+            ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         files.append(_save(fig, out / "convergence.png"))

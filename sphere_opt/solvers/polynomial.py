@@ -52,7 +52,7 @@ def quintic(T: float, start: tuple[float, float, float], end: tuple[float, float
         rows.append([k * (k - 1) * t ** (k - 2) if k >= 2 else 0.0 for k in range(6)])
     A = np.array(rows)
     b = np.array([start[0], start[1], start[2], end[0], end[1], end[2]])
-    return np.linalg.solve(A[[0, 1, 2, 3, 4, 5]], b)
+    return np.linalg.solve(A, b)
 
 
 def _poly_eval(c: np.ndarray, t: np.ndarray, der: int = 0) -> np.ndarray:
