@@ -2,8 +2,9 @@
 
     python benchmarks/pareto.py [--problem problems/straight_time.yaml] [--workers 2]
 
-* collocation: an epsilon-constraint sweep (least time under each power cap), warm-started along
-  chains, the chains run through a ``concurrent.futures`` executor;
+* collocation: an epsilon-constraint sweep (least time under each power cap), climbing from the
+  front's low-power end (least peak power at any T in [T_min, T_max]), warm-started along chains,
+  the chains run through a ``concurrent.futures`` executor; caps below that end are infeasible;
 * NSGA-II over the cubic-spline torque knots with T a gene.
 
 Writes ``benchmarks/results/pareto.json`` (both fronts, hypervolumes against one reference point,
@@ -28,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problem", default=str(ROOT / "problems" / "straight_time.yaml"))
-    ap.add_argument("--caps", type=float, nargs="+", default=[3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.604, 7.5, 9.0, 11.0, 14.0])
+    ap.add_argument("--caps", type=float, nargs="+", default=[2.0, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.604, 7.5, 9.0, 11.0, 14.0])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--pop", type=int, default=60)
     ap.add_argument("--gens", type=int, default=150)
@@ -59,6 +60,10 @@ def main() -> int:
     out["summary"] = {
         "collocation front hypervolume": out["collocation"]["hypervolume"],
         "NSGA-II front hypervolume": out["nsga2"]["hypervolume"],
+        "collocation low-power end (T [s], P [W])": next(f"{r['final_time']:.4g}, {r['peak_power']:.4g}"
+                                                          for r in col if r.get("end_point")),
+        "caps infeasible (below the low-power end) [W]": [r["cap"] for r in col if r["final_time"] is None],
+        "caps failed": [r["cap"] for r in col if r["final_time"] is not None and not r["success"]],
         "collocation sweep wall time [s]": t_col, "NSGA-II wall time [s]": t_ga,
         "reference point (T [s], P [W])": ", ".join(f"{v:.3g}" for v in ref),
     }

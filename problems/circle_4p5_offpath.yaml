@@ -30,11 +30,18 @@ objective: {path_error: 1.0, path_measure: rms}
 # RMS radial error has a flat optimum (any speed along the circle is as good), so a small
 # regulariser (0.05 x the mean square of tau / 6 N m, reported apart from the objective) picks
 # the gentle motion, and |xi| <= 1.0 rad keeps IPOPT away from the model's singularity at
-# xi = +-90 deg. Unregularised, or at N = 100, IPOPT finds motions with the same objective that
-# an open-loop replay cannot follow (it drifts metres off by t = 10 s). IPOPT's end game on the
-# flat optimum is long (1082 iterations at tol 1e-8), so tol 1e-6 / acceptable 1e-4 (5 iterations)
-# stop it after ~350 for an objective within 2 % of the tight one.
-collocation: {scheme: radau, degree: 3, intervals: 200, regularization: 0.05, xi_guard: 1.0, tol: 1.0e-6, acceptable_tol: 1.0e-4, ipopt: {acceptable_iter: 5}}
+# xi = +-90 deg. Unregularised, or at N = 100 or 140, IPOPT finds motions that an open-loop
+# replay cannot follow (at N = 100 the replayed RMS error is 0.56 m against the NLP's 0.32 m).
+# Mesh sequencing: a warm-up stage on N = 50 (86 iterations, ~5 s; its own motion does not
+# replay, it is only a guess) starts the N = 200 solve, which then runs as a warm start: monotone
+# barrier from mu = 1e-5, bounds pushed in by 1e-6 only. From the interpolated guess directly,
+# N = 200 took 352 iterations (~106 s); the adaptive barrier, even from the N = 50 motion, first
+# throws the warm start away (123 iterations). IPOPT's end game on the flat optimum is long (1082
+# iterations at tol 1e-8), so tol 1e-6 / acceptable 1e-4 (5 iterations) stop it within 2 % of
+# the tight objective.
+collocation: {scheme: radau, degree: 3, intervals: 200, regularization: 0.05, xi_guard: 1.0, tol: 1.0e-6, acceptable_tol: 1.0e-4,
+              mu_strategy: monotone, ipopt: {acceptable_iter: 5, mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
+              warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {acceptable_iter: 5}}]}
 paper: {figures: "Figs 16-17"}
 # solver: ga -- the paper's three-piece spline per motor, genes [M0, t1, M1, t2, M2, Mf] with the
 # knot times as fractions (0.5 s <= t1, t1 + 0.5 s <= t2 <= T - 0.5 s for every gene value) and the

@@ -271,6 +271,27 @@ def test_warm_start_from_a_result():
     assert warm.stats["iterations"] < cold.stats["iterations"]
 
 
+def test_warm_up_stages_reach_the_same_optimum():
+    """Mesh sequencing: a coarse warm-up stage (N = 25) then the file's N = 100 reaches the
+    optimum of the cold N = 100 solve (1e-5 relative), records each stage, and starts the final
+    solve from the stage's motion; a stage with a bad option is refused like the option itself."""
+    problem, cfg = load("straight_power")
+    _, opts = solver_options(cfg, "collocation")
+    cold = solve(problem, "collocation", opts)
+    staged = solve(problem, "collocation", opts.model_copy(update={"warm_up": ({"intervals": 25},)}))
+    assert staged.success, staged.message
+    assert abs(staged.metrics["objective"] - cold.metrics["objective"]) / cold.metrics["objective"] < 1e-5
+    (stage,) = staged.stats["warm_up"]
+    assert stage["changes"] == {"intervals": 25} and stage["status"] == "Solve_Succeeded"
+    assert stage["nlp_objective"] > staged.metrics["objective"]  # the coarse mesh's peak is higher
+    assert staged.stats["guess"] == "trajectory"
+    assert staged.stats["iterations_total"] == staged.stats["iterations"] + stage["iterations"]
+    with pytest.raises(ValueError, match="intervals"):
+        colloc.Options(warm_up=[{"intervals": 1}])
+    with pytest.raises(ValueError, match="nope"):
+        colloc.Options(warm_up=[{"nope": 1}])
+
+
 # --- failure paths -----------------------------------------------------------------------------
 
 def infeasible_problem():

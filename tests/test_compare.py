@@ -45,20 +45,28 @@ def test_compare_straight_line_has_every_column(tmp_path):
 
 
 def test_collocation_front_through_an_executor():
-    caps = [4.0, 5.0, 6.604, 9.0]
+    """The sweep climbs from the least-peak-power end; a cap below that end is reported
+    infeasible, unsolved; a process pool gives the serial answer; a thread pool is refused."""
+    caps = [2.0, 4.0, 5.0, 6.604, 9.0]
     ctx = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=2, mp_context=ctx) as ex:
         front = collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=ex, n_chains=2)
     with ThreadPoolExecutor(max_workers=2) as ex, pytest.raises(ValueError, match="not thread-safe"):
         collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=ex)
     serial = collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=None, n_chains=2)
-    assert [r["cap"] for r in front] == sorted(caps)
-    assert all(r["success"] for r in front)
-    T = np.array([r["final_time"] for r in front])
+    end = [r for r in front if r.get("end_point")]
+    assert len(end) == 1 and end[0]["success"]
+    p_min = end[0]["cap"]
+    assert 2.0 < p_min < 4.0, p_min  # the least peak power over T in [1, 15] s
+    assert front[0]["cap"] == 2.0 and not front[0]["success"] and "infeasible" in front[0]["message"]
+    solved = front[1:]
+    assert [r["cap"] for r in solved] == sorted([p_min, *caps[1:]])
+    assert all(r["success"] for r in solved), [r["message"] for r in solved]
+    T = np.array([r["final_time"] for r in solved])
     assert np.all(np.diff(T) < 0), T  # a looser cap never takes longer
-    pts = np.array([[r["final_time"], r["peak_power"]] for r in front])
+    pts = np.array([[r["final_time"], r["peak_power"]] for r in solved])
     assert non_dominated(pts).all()
-    np.testing.assert_allclose(T, [r["final_time"] for r in serial], rtol=1e-6)
+    np.testing.assert_allclose(T, [r["final_time"] for r in serial[1:]], rtol=1e-6)
 
 
 @pytest.mark.slow
@@ -73,7 +81,7 @@ def test_nsga_front_is_non_dominated_and_collocation_dominates_it():
     assert non_dominated(G).all()
     caps = sorted({round(float(p), 4) for p in G[:, 1]})[:4]
     front = collocation_front(PROBLEMS / "straight_time.yaml", caps, executor=None, n_chains=1)
-    for r in front:
+    for r in (r for r in front if not r.get("end_point")):
         assert r["success"]
         t_ga = G[np.isclose(np.round(G[:, 1], 4), r["cap"]), 0].min()
         assert r["final_time"] <= 1.005 * t_ga, (r, t_ga)

@@ -14,10 +14,10 @@ whose largest path error differs by more than 2 cm.
 from __future__ import annotations
 
 import time
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..problem import Problem
 from ..result import Result, trajectory_metrics
@@ -67,6 +67,10 @@ class Options(BaseModel):
     check_points: path constraints (power, angles, path tolerance, peak epigraphs) are also
     enforced at this many points per interval between the collocation points, on the
     collocation polynomial, so that a peak cannot bulge between them.
+    warm_up: stages solved first, coarse to fine, each a set of these options that differ (for
+    example ``{intervals: 50}``); each stage starts from the previous one's NLP motion and the
+    last warm-starts this solve (mesh sequencing). A stage's result is not replayed or checked;
+    its status, iterations and times are kept in ``stats.warm_up``.
     replay_*: CVODES tolerances of the replay and
     the agreement tolerances (module docstring). output_dt: replay output step [s].
     """
@@ -92,6 +96,20 @@ class Options(BaseModel):
     replay_objective_rtol: Annotated[float, Field(gt=0)] = 0.02
     replay_path_tol: Annotated[float, Field(gt=0)] = 0.02
     output_dt: Annotated[float, Field(gt=0)] = 0.02
+    warm_up: tuple[dict[str, Any], ...] = ()
+
+    @field_validator("warm_up")
+    @classmethod
+    def _stages_are_options(cls, stages):
+        for k, stage in enumerate(stages):
+            if "warm_up" in stage:
+                raise ValueError(f"warm_up stage {k + 1} cannot have warm_up stages of its own")
+            Options(**stage)  # same names, types and ranges as the options themselves
+        return stages
+
+    def stage(self, k: int) -> "Options":
+        """The options of warm-up stage ``k``: these options with the stage's changes."""
+        return Options(**{**self.model_dump(exclude={"warm_up"}), **self.warm_up[k]})
 
     def ipopt_options(self) -> dict:
         return {**IPOPT_FIXED, "tol": self.tol, "acceptable_tol": self.acceptable_tol,
@@ -126,18 +144,20 @@ def transcription(problem: Problem, options: Options) -> tuple[Transcription, bo
 
 
 def _as_trajectory(guess) -> Trajectory | None:
+    """A guess as a trajectory: a collocation result gives its own NLP motion (a coarse one's
+    replay may have drifted far), any other result its trusted (replayed) trajectory."""
     if guess is None:
         return None
     if isinstance(guess, Trajectory):
         return guess
     if isinstance(guess, Result):
-        return guess.best
+        return guess.trajectory if guess.solver == "collocation" else guess.best
     raise TypeError(f"a guess must be a Result or a Trajectory, not {type(guess).__name__}")
 
 
 def initial_point(tr: Transcription, problem: Problem, g: guesses.Guess, floor: float):
     """(v0, sz, sw, sT): the guess sampled on the transcription's grid, and the scales."""
-    lay, nx, N = tr.layout, tr.nx, tr.st.N
+    lay, N = tr.layout, tr.st.N
     b = problem.bounds
     t_cols = lay.t_cols * g.T
     X = g.x(t_cols)
@@ -172,11 +192,29 @@ def _check_state_conditions(problem: Problem, tr: Transcription) -> None:
 
 
 def solve(problem: Problem, options: Options, guess=None, progress: bool = False) -> Result:
-    """Solve ``problem`` by direct collocation; see the module docstring."""
+    """Solve ``problem`` by direct collocation, after any warm-up stages; see the module docstring."""
     if problem.law is not None:
         raise ValueError(f"problem {problem.name!r} prescribes its torques: use the simulate solver")
     say = (lambda msg: print(msg, flush=True)) if progress else (lambda msg: None)
     t_start = time.perf_counter()
+    stages = []
+    for k in range(len(options.warm_up)):
+        sk = options.stage(k)
+        say(f"collocation: warm-up stage {k + 1}/{len(options.warm_up)}: {options.warm_up[k]}")
+        r = _solve_nlp(problem, sk, guess, say)
+        stages.append({"changes": dict(options.warm_up[k]), "status": r["status"], "iterations": r["iters"],
+                       "build_time_s": r["t_build"], "solve_time_s": r["t_solve"], "nlp_objective": r["nlp_obj"]})
+        guess = r["traj"]
+    res = _finish(problem, options, _solve_nlp(problem, options, guess, say), t_start, say)
+    if stages:
+        res.stats["warm_up"] = stages
+        res.stats["solve_time_total_s"] = res.stats["solve_time_s"] + sum(s["solve_time_s"] for s in stages)
+        res.stats["iterations_total"] = res.stats["iterations"] + sum(s["iterations"] for s in stages)
+    return res
+
+
+def _solve_nlp(problem: Problem, options: Options, guess, say) -> dict:
+    """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
     tr, built, t_build = transcription(problem, options)
     say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
         f"{f', {t_build:.2f} s' if built else ''})")
@@ -203,8 +241,15 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     terms = np.asarray(terms_v).ravel()
     term_vals = dict(zip(TERMS, terms.tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
-    traj = collocation_trajectory(tr, sol)
+    return {"tr": tr, "built": built, "t_build": t_build, "t_solve": t_solve, "status": status, "iters": iters,
+            "out": out, "lbg": lbg, "ubg": ubg, "sol": sol, "term_vals": term_vals, "nlp_obj": nlp_obj,
+            "reg": float(options.regularization * float(reg_v)), "guess": g.source,
+            "ipopt_t_wall_total": float(ist.get("t_wall_total", np.nan)), "traj": collocation_trajectory(tr, sol)}
 
+
+def _finish(problem: Problem, options: Options, r: dict, t_start: float, say) -> Result:
+    """Replay a solve's torques through CVODES, check agreement, and make the Result."""
+    tr, sol, traj, status, iters = r["tr"], r["sol"], r["traj"], r["status"], r["iters"]
     t0 = time.perf_counter()
     rep_traj, rep_msg = None, ""
     try:
@@ -218,9 +263,9 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     if ok:
         message = f"IPOPT: {status} in {iters} iterations"
     else:
-        message = f"IPOPT: {status} after {iters} iterations; " + worst_message(tr, out["g"], lbg, ubg, sol.T)
+        message = f"IPOPT: {status} after {iters} iterations; " + worst_message(tr, r["out"]["g"], r["lbg"], r["ubg"], sol.T)
     if rep_traj is not None:
-        nlp_m = {**trajectory_metrics(problem, traj), "objective": nlp_obj}
+        nlp_m = {**trajectory_metrics(problem, traj), "objective": r["nlp_obj"]}
         rep_m = trajectory_metrics(problem, rep_traj)
         agree, amsg, details = agreement(nlp_m, rep_m, options.replay_boundary_tol,
                                          options.replay_objective_rtol, options.replay_path_tol)
@@ -230,18 +275,17 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         ok, message = False, f"{message}, but the {rep_msg}"
     say(f"collocation: {message}")
 
-    stats = {"wall_time_s": time.perf_counter() - t_start, "build_time_s": t_build, "solve_time_s": t_solve,
-             "replay_time_s": t_replay, "iterations": iters, "nlp_built": built, "n_variables": tr.nv,
-             "n_constraints": tr.ng, "nlp_objective": nlp_obj,
-             "regularization_term": float(options.regularization * float(reg_v)), "guess": g.source,
-             "ipopt_t_wall_total": float(ist.get("t_wall_total", np.nan))}
+    stats = {"wall_time_s": time.perf_counter() - t_start, "build_time_s": r["t_build"], "solve_time_s": r["t_solve"],
+             "replay_time_s": t_replay, "iterations": iters, "nlp_built": r["built"], "n_variables": tr.nv,
+             "n_constraints": tr.ng, "nlp_objective": r["nlp_obj"], "regularization_term": r["reg"],
+             "guess": r["guess"], "ipopt_t_wall_total": r["ipopt_t_wall_total"]}
     settings = {**options.model_dump(), "ipopt_options": options.ipopt_options(),
                 "dynamics_form": tr.st.dynamics, "controls": "torque rate (torque as state)" if tr.st.continuous
                 else "torque, piecewise constant", "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol,
                                                                        "atol": options.replay_atol}}
-    extra = {"nlp_terms": term_vals, "control_law": sol.law_desc, "replay_check": details}
+    extra = {"nlp_terms": r["term_vals"], "control_law": sol.law_desc, "replay_check": details}
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
     return Result(problem=problem, solver="collocation", success=ok, message=message, status=status,
                   trajectory=traj, replay=rep_traj, params=sol.law_params, stats=stats, settings=settings,
-                  extra=extra, metrics_override={"objective": nlp_obj})
+                  extra=extra, metrics_override={"objective": r["nlp_obj"]})
