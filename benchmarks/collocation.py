@@ -1,7 +1,7 @@
 """Benchmark of the collocation solver on every shipped optimize problem.
 
 For each problem (its own ``collocation:`` section): build time, solve time (IPOPT only, the
-build excluded), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
+build excluded; both summed over any warm-up stages, which are listed too), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
 replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
 the explicit form of the full model's dynamics on one circle problem (expression nodes, build
 and solve time, iterations).
@@ -41,12 +41,15 @@ def run(path: Path, **override) -> dict:
     colloc._CACHE.clear()  # measure the build
     r = solve(problem, "collocation", opts)
     m, rm = r.metrics, r.replay_metrics or {}
+    stages = r.stats.get("warm_up", [])
     row = {
         "problem": problem.name, "model": problem.model.name, "success": r.success, "status": r.status,
         "message": r.message, "scheme": opts.scheme, "degree": opts.degree, "N": opts.intervals,
         "dynamics": r.settings["dynamics_form"], "regularization": opts.regularization,
-        "build_s": r.stats["build_time_s"], "solve_s": r.stats["solve_time_s"], "replay_s": r.stats["replay_time_s"],
-        "iterations": r.stats["iterations"], "n_variables": r.stats["n_variables"],
+        "build_s": r.stats["build_time_s"] + sum(s["build_time_s"] for s in stages),
+        "solve_s": r.stats.get("solve_time_total_s", r.stats["solve_time_s"]), "replay_s": r.stats["replay_time_s"],
+        "iterations": r.stats.get("iterations_total", r.stats["iterations"]), "n_variables": r.stats["n_variables"],
+        "warm_up": stages,
         "objective": m["objective"], "objective_replay": rm.get("objective"),
         "boundary_error": m["boundary_error"], "boundary_error_replay": rm.get("boundary_error"),
         "final_time": m["final_time"], "peak_power1": rm.get("peak_power1"), "peak_power2": rm.get("peak_power2"),

@@ -139,9 +139,13 @@ def _summarise(stem: str, data: dict) -> dict | None:
     out = {}
     if stem == "collocation":
         for r in data.get("problems", []):
+            stages = r.get("warm_up") or []
+            warm = "".join(f", after a warm-up on N = {s['changes'].get('intervals', r['N'])} ({s['iterations']} "
+                           f"iterations, {s['solve_time_s']:.1f} s)" for s in stages)
             out[r["problem"]] = (f"build {r['build_s']:.2f} s, solve {r['solve_s']:.2f} s, {r['iterations']} iterations, "
-                                 f"objective {r['objective']:.4g} (replayed {r['objective_replay']:.4g}), N = {r['N']}, "
-                                 f"{r['dynamics']} dynamics, {r['status']}")
+                                 f"objective {r['objective']:.4g} (replayed {r['objective_replay']:.4g}), N = {r['N']}"
+                                 f"{warm}, {r['dynamics']} dynamics, {r['status']}"
+                                 f"{'' if r['success'] else ', FLAGGED: ' + r['message'].split(', but ')[-1]}")
         for r in data.get("dynamics_comparison", []):
             out[f"{r['problem']} {r['dynamics']}"] = f"build {r['build_s']:.1f} s, solve {r['solve_s']:.1f} s, {r['iterations']} iterations"
     elif stem == "ga":

@@ -30,11 +30,18 @@ bounds:
   tau_rate: 10.0
 objective: {peak_power: 1.0, peak_power_mode: sum}
 # collocation: Radau degree 3 on N = 100 intervals, the torques as states (slew limit) and their
-# rates the controls; |xi| <= 1.0 rad keeps IPOPT off the model's singularity at xi = +-90 deg.
-# OPEN: this converges slowly (1356 IPOPT iterations, ~5 min) to a peak of 0.681 W that the
-# CVODES replay puts at 0.729 W (the minimised peak bulges between collocation points), so the
-# result is flagged. check_points: 2 removes the bulge but then IPOPT stops at max_iter (3000).
-collocation: {scheme: radau, degree: 3, intervals: 100, xi_guard: 1.0}
+# rates the controls; |xi| <= 1.0 rad keeps IPOPT off the model's singularity at xi = +-90 deg;
+# the regulariser of circle_4p5_offpath (0.05 x the mean square of the scaled torque rates).
+# Mesh sequencing as in circle_4p5_offpath: a warm-up stage on N = 50, then a warm-started
+# monotone-barrier solve on N = 100. It converges to a peak of 0.674 W in 82 + 168 iterations;
+# from the interpolated guess with the adaptive barrier it took 748 to 1,356 iterations to the
+# same peak. KNOWN LIMIT: the CVODES replay peaks 5 % higher (0.709 W at t = 17.9 s) with the path
+# within 1 mm: the pitch pendulum oscillates at 0.92 Hz, which intervals of 0.3 s (omega h = 1.7)
+# under-resolve, so the replay check flags the result. N = 150, N = 200 and degree 5 did not
+# converge within 10 min each.
+collocation: {scheme: radau, degree: 3, intervals: 100, xi_guard: 1.0, regularization: 0.05, mu_strategy: monotone,
+              ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
+              warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {}}]}
 paper: {peak_power1_before: 5.3260, peak_power1_after: 5.2535, peak_power2_before: 1.4507, peak_power2_after: 1.3502, table: "Table 4"}
 # solver: ga -- the paper's section 11 in two stages, each run: stage 1 (GA) minimises the path
 # error under all constraints, stage 2 (NSGA-II, seeded with stage 1's final population) minimises
