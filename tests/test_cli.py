@@ -47,6 +47,7 @@ def _write(tmp_path, text):
     return str(p)
 
 
+OPT = "kind: optimize\nmodel: {name: planar_exact}\nhorizon: {T: 1}\nterminal: {x: 0.5}\n"
 BASE = "kind: simulate\nmodel: {name: full_3d}\nfinal_time: 1.0\ntorques:\n  tau1: {type: constant, value: 1}\n  tau2: {type: constant, value: 1}\n"
 
 
@@ -64,6 +65,8 @@ BASE = "kind: simulate\nmodel: {name: full_3d}\nfinal_time: 1.0\ntorques:\n  tau
     ("- just\n- a list\n", "mapping"),
     ("kind: [unclosed\n", "invalid YAML"),
     ("!!python/object/apply:os.system ['echo pwned']\n", "invalid YAML"),
+    (OPT + "collocation: {warm_up: [{intervals: 1}]}\n", "collocation.warm_up.intervals"),
+    (OPT + "collocation: {warm_up: [{nope: 50}]}\n", "collocation.warm_up.nope: unknown key"),
 ])
 def test_bad_config_gives_one_line_error(tmp_path, capsys, text, fragment):
     rc = main(["solve", _write(tmp_path, text), "--out", str(tmp_path / "o"), "--quiet"])
