@@ -37,8 +37,9 @@ objective: {peak_power: 1.0, peak_power_mode: sum}
 # from the interpolated guess with the adaptive barrier it took 748 to 1,356 iterations to the
 # same peak. KNOWN LIMIT: the CVODES replay peaks 5 % higher (0.709 W at t = 17.9 s) with the path
 # within 1 mm: the pitch pendulum oscillates at 0.92 Hz, which intervals of 0.3 s (omega h = 1.7)
-# under-resolve, so the replay check flags the result. N = 150, N = 200 and degree 5 did not
-# converge within 10 min each.
+# under-resolve (L-stable Radau damps it), so the replay check flags the result. Legendre points,
+# warm-started from these stages, converge in 575 iterations (117 s) with the replay 2.25 % off.
+# N = 150, N = 200 and degree 5 did not converge within 10 min each.
 collocation: {scheme: radau, degree: 3, intervals: 100, xi_guard: 1.0, regularization: 0.05, mu_strategy: monotone,
               ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
               warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {}}]}
