@@ -41,11 +41,15 @@ def _record(cap: float, res, t0: float, **extra) -> dict:
             "wall_time_s": time.perf_counter() - t0, **extra}
 
 
-def _load(problem_path: str, options: dict | None):
+def _load(problem_path: str, solver: str, options: dict | None):
+    """(problem, the file's options for ``solver`` updated by ``options``); the front needs a
+    free horizon."""
     from .config import load_problem, solver_options
 
     problem, cfg = load_problem(problem_path)
-    _, opts = solver_options(cfg, "collocation")
+    if not problem.horizon.free:
+        raise ValueError(f"{problem.name}: the time-power front needs a free horizon")
+    _, opts = solver_options(cfg, solver)
     return problem, (opts.model_copy(update=options) if options else opts)
 
 
@@ -54,7 +58,7 @@ def _chain(problem_path: str, caps: list[float], options: dict | None, guess) ->
     (the first from ``guess``)."""
     from .solvers import solve
 
-    problem, opts = _load(problem_path, options)
+    problem, opts = _load(problem_path, "collocation", options)
     out = []
     for cap in caps:
         t0 = time.perf_counter()
@@ -70,9 +74,7 @@ def least_power_point(problem_path: str | Path, options: dict | None = None) -> 
     Returns (its record, with ``cap`` = its peak power; the collocation Result)."""
     from .solvers import solve
 
-    problem, opts = _load(str(problem_path), options)
-    if not problem.horizon.free:
-        raise ValueError(f"{problem.name}: the time-power front needs a free horizon")
+    problem, opts = _load(str(problem_path), "collocation", options)
     t0 = time.perf_counter()
     res = solve(_with_cap(problem, None), "collocation", opts)
     return _record(res.metrics["peak_power"], res, t0, end_point=True), res
@@ -138,15 +140,10 @@ def nsga_front(problem_path: str | Path, options: dict | None = None) -> tuple[l
 
     The problem file's power cap is lifted (the front spans the caps instead) and its horizon must
     be free. Returns (the feasible non-dominated points as dicts, the GA's stats)."""
-    from .config import load_problem, solver_options
     from .solvers import solve
 
-    problem, cfg = load_problem(problem_path)
-    if not problem.horizon.free:
-        raise ValueError(f"{problem.name}: the time-power front needs a free horizon")
+    problem, opts = _load(str(problem_path), "ga", {"objectives": ["final_time", "peak_power"], **(options or {})})
     problem = dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, power=None))
-    _, opts = solver_options(cfg, "ga")
-    opts = opts.model_copy(update={"objectives": ["final_time", "peak_power"], **(options or {})})
     res = solve(problem, "ga", opts)
     pts = [p for p in res.extra.get("pareto", []) if p.get("feasible")]
     return pts, {**res.stats, "message": res.message}

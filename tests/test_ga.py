@@ -76,11 +76,16 @@ def test_torque_conditions_pinned(straight):
 
 # batched fitness --------------------------------------------------------------------------------
 
+def _spline_fitness(problem, seed: int, n: int):
+    """(encoding, batched fitness, n random gene rows at 0.3 of their ranges) on ``problem``."""
+    enc = Encoding(problem, EncodingSettings("cubic_spline", n_knots=8))
+    fit = BatchFitness(problem, enc, FitnessSettings())
+    Z = np.random.default_rng(seed).uniform(enc.lower, enc.upper, (n, enc.n_var)) * 0.3
+    return enc, fit, Z
+
+
 def test_batched_fitness_equals_one_by_one(straight):
-    enc = Encoding(straight, EncodingSettings("cubic_spline", n_knots=8))
-    fit = BatchFitness(straight, enc, FitnessSettings())
-    rng = np.random.default_rng(3)
-    Z = rng.uniform(enc.lower, enc.upper, (7, enc.n_var)) * 0.3
+    enc, fit, Z = _spline_fitness(straight, 3, 7)
     ev = fit.evaluate(Z)
     assert not ev.failed.any()
     for j in range(len(Z)):
@@ -96,10 +101,7 @@ def test_batched_fitness_equals_one_by_one(straight):
 
 
 def test_failing_rollouts_are_flagged_and_do_not_disturb_others(straight):
-    enc = Encoding(straight, EncodingSettings("cubic_spline", n_knots=8))
-    fit = BatchFitness(straight, enc, FitnessSettings())
-    rng = np.random.default_rng(4)
-    Z = rng.uniform(enc.lower, enc.upper, (6, enc.n_var)) * 0.3
+    _, fit, Z = _spline_fitness(straight, 4, 6)
     good = fit.evaluate(Z)
     Zbad = Z.copy()
     Zbad[2, 1] = np.nan  # a NaN torque knot: the rollout becomes NaN
