@@ -14,6 +14,7 @@ whose largest path error differs by more than 2 cm.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -28,7 +29,7 @@ from ..transcription.diagnostics import worst_message
 from ..transcription.numbers import constraint_bounds, variable_bounds
 from ..transcription.points import report_function
 from ..transcription.scaling import scales
-from ..transcription.solution import agreement, collocation_trajectory, replay, unscale
+from ..transcription.solution import Solution, agreement, collocation_trajectory, replay, unscale
 from ..transcription.structure import TERMS, effective_angles, structure_of
 
 # IPOPT options fixed for reproducible iteration counts: no time limits, a fixed linear solver
@@ -202,9 +203,8 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         sk = options.stage(k)
         say(f"collocation: warm-up stage {k + 1}/{len(options.warm_up)}: {options.warm_up[k]}")
         r = _solve_nlp(problem, sk, guess, say)
-        stages.append({"changes": dict(options.warm_up[k]), "status": r["status"], "iterations": r["iters"],
-                       "build_time_s": r["t_build"], "solve_time_s": r["t_solve"], "nlp_objective": r["nlp_obj"]})
-        guess = r["traj"]
+        stages.append({"changes": dict(options.warm_up[k]), "status": r.status, **r.stats()})
+        guess = r.traj
     res = _finish(problem, options, _solve_nlp(problem, options, guess, say), t_start, say)
     if stages:
         res.stats["warm_up"] = stages
@@ -213,7 +213,37 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     return res
 
 
-def _solve_nlp(problem: Problem, options: Options, guess, say) -> dict:
+@dataclass
+class _Solve:
+    """One IPOPT solve: its transcription, solution and motion, status, constraint values and
+    bounds (for the failure message), and its figures."""
+
+    tr: Transcription
+    sol: Solution
+    traj: Trajectory
+    status: str
+    iters: int
+    g: object
+    lbg: np.ndarray
+    ubg: np.ndarray
+    built: bool
+    t_build: float
+    t_solve: float
+    nlp_obj: float
+    term_vals: dict
+    reg: float
+    guess: str
+    ipopt_t_wall_total: float
+
+    def stats(self) -> dict:
+        """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
+        return {"build_time_s": self.t_build, "solve_time_s": self.t_solve, "iterations": self.iters,
+                "nlp_built": self.built, "n_variables": self.tr.nv, "n_constraints": self.tr.ng,
+                "nlp_objective": self.nlp_obj, "regularization_term": self.reg, "guess": self.guess,
+                "ipopt_t_wall_total": self.ipopt_t_wall_total}
+
+
+def _solve_nlp(problem: Problem, options: Options, guess, say) -> _Solve:
     """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
     tr, built, t_build = transcription(problem, options)
     say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
@@ -241,15 +271,14 @@ def _solve_nlp(problem: Problem, options: Options, guess, say) -> dict:
     terms = np.asarray(terms_v).ravel()
     term_vals = dict(zip(TERMS, terms.tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
-    return {"tr": tr, "built": built, "t_build": t_build, "t_solve": t_solve, "status": status, "iters": iters,
-            "out": out, "lbg": lbg, "ubg": ubg, "sol": sol, "term_vals": term_vals, "nlp_obj": nlp_obj,
-            "reg": float(options.regularization * float(reg_v)), "guess": g.source,
-            "ipopt_t_wall_total": float(ist.get("t_wall_total", np.nan)), "traj": collocation_trajectory(tr, sol)}
+    return _Solve(tr, sol, collocation_trajectory(tr, sol), status, iters, out["g"], lbg, ubg, built, t_build, t_solve,
+                  nlp_obj, term_vals, float(options.regularization * float(reg_v)), g.source,
+                  float(ist.get("t_wall_total", np.nan)))
 
 
 def _finish(problem: Problem, options: Options, r: dict, t_start: float, say) -> Result:
     """Replay a solve's torques through CVODES, check agreement, and make the Result."""
-    tr, sol, traj, status, iters = r["tr"], r["sol"], r["traj"], r["status"], r["iters"]
+    tr, sol, traj, status, iters = r.tr, r.sol, r.traj, r.status, r.iters
     t0 = time.perf_counter()
     rep_traj, rep_msg = None, ""
     try:
@@ -263,9 +292,9 @@ def _finish(problem: Problem, options: Options, r: dict, t_start: float, say) ->
     if ok:
         message = f"IPOPT: {status} in {iters} iterations"
     else:
-        message = f"IPOPT: {status} after {iters} iterations; " + worst_message(tr, r["out"]["g"], r["lbg"], r["ubg"], sol.T)
+        message = f"IPOPT: {status} after {iters} iterations; " + worst_message(tr, r.g, r.lbg, r.ubg, sol.T)
     if rep_traj is not None:
-        nlp_m = {**trajectory_metrics(problem, traj), "objective": r["nlp_obj"]}
+        nlp_m = {**trajectory_metrics(problem, traj), "objective": r.nlp_obj}
         rep_m = trajectory_metrics(problem, rep_traj)
         agree, amsg, details = agreement(nlp_m, rep_m, options.replay_boundary_tol,
                                          options.replay_objective_rtol, options.replay_path_tol)
@@ -275,17 +304,14 @@ def _finish(problem: Problem, options: Options, r: dict, t_start: float, say) ->
         ok, message = False, f"{message}, but the {rep_msg}"
     say(f"collocation: {message}")
 
-    stats = {"wall_time_s": time.perf_counter() - t_start, "build_time_s": r["t_build"], "solve_time_s": r["t_solve"],
-             "replay_time_s": t_replay, "iterations": iters, "nlp_built": r["built"], "n_variables": tr.nv,
-             "n_constraints": tr.ng, "nlp_objective": r["nlp_obj"], "regularization_term": r["reg"],
-             "guess": r["guess"], "ipopt_t_wall_total": r["ipopt_t_wall_total"]}
+    stats = {"wall_time_s": time.perf_counter() - t_start, **r.stats(), "replay_time_s": t_replay}
     settings = {**options.model_dump(), "ipopt_options": options.ipopt_options(),
                 "dynamics_form": tr.st.dynamics, "controls": "torque rate (torque as state)" if tr.st.continuous
                 else "torque, piecewise constant", "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol,
                                                                        "atol": options.replay_atol}}
-    extra = {"nlp_terms": r["term_vals"], "control_law": sol.law_desc, "replay_check": details}
+    extra = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
     return Result(problem=problem, solver="collocation", success=ok, message=message, status=status,
                   trajectory=traj, replay=rep_traj, params=sol.law_params, stats=stats, settings=settings,
-                  extra=extra, metrics_override={"objective": r["nlp_obj"]})
+                  extra=extra, metrics_override={"objective": r.nlp_obj})
