@@ -169,7 +169,8 @@ def comparison_markdown(comp: dict) -> str:
 
 
 def overlay_figures(entries: list[Entry], out: Path) -> None:
-    """Overlay torques, powers, paths and (planar) velocities of every solver's replay."""
+    """Overlay torques, powers, velocities (planar) or speeds (full model) and paths of every
+    solver's replay."""
     if not entries:
         return
     from .plots import _plt, _save
@@ -179,8 +180,7 @@ def overlay_figures(entries: list[Entry], out: Path) -> None:
     panels = [("tau1", "torque 1 [N m]"), ("power1", "power 1 [W]")]
     if not planar:
         panels += [("tau2", "torque 2 [N m]"), ("power2", "power 2 [W]")]
-    else:
-        panels += [("v", "centre velocity [m/s]")]
+    panels += [("v", "centre velocity [m/s]" if planar else "centre speed [m/s]")]
     for key, label in panels:
         fig, ax = plt.subplots(figsize=(7, 4))
         for e in entries:
