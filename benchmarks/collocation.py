@@ -1,6 +1,6 @@
 """Benchmark of the collocation solver on every shipped optimize problem.
 
-For each problem (its own ``collocation:`` section): build time, solve time (IPOPT only, the
+For each problem but the ``*_paper`` variants (its own ``collocation:`` section): build time, solve time (IPOPT only, the
 build excluded; both summed over any warm-up stages, which are listed too), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
 replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
 the explicit form of the full model's dynamics on one circle problem (expression nodes, build
@@ -30,8 +30,10 @@ OUT = ROOT / "benchmarks" / "results" / "collocation.json"
 
 
 def optimize_problems() -> list[Path]:
+    """The optimize problems, without the ``*_paper`` variants: those exist for the
+    paper-faithful GA (the paper's GA bounds); collocation's yardstick is their base problem."""
     return [p for p in sorted((ROOT / "problems").glob("*.yaml"))
-            if yaml.safe_load(p.read_text()).get("kind") == "optimize"]
+            if yaml.safe_load(p.read_text()).get("kind") == "optimize" and not p.stem.endswith("_paper")]
 
 
 def run(path: Path, **override) -> dict:

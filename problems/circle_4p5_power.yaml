@@ -29,20 +29,20 @@ bounds:
   tau: [-6.0, 6.0]
   tau_rate: 10.0
 objective: {peak_power: 1.0, peak_power_mode: sum}
-# collocation: Radau degree 3 on N = 100 intervals, the torques as states (slew limit) and their
-# rates the controls; |xi| <= 1.0 rad keeps IPOPT off the model's singularity at xi = +-90 deg;
-# the regulariser of circle_4p5_offpath (0.05 x the mean square of the scaled torque rates).
-# Mesh sequencing as in circle_4p5_offpath: a warm-up stage on N = 50, then a warm-started
-# monotone-barrier solve on N = 100. It converges to a peak of 0.674 W in 82 + 168 iterations;
-# from the interpolated guess with the adaptive barrier it took 748 to 1,356 iterations to the
-# same peak. KNOWN LIMIT: the CVODES replay peaks 5 % higher (0.709 W at t = 17.9 s) with the path
-# within 1 mm: the pitch pendulum oscillates at 0.92 Hz, which intervals of 0.3 s (omega h = 1.7)
-# under-resolve (L-stable Radau damps it), so the replay check flags the result. Legendre points,
-# warm-started from these stages, converge in 575 iterations (117 s) with the replay 2.25 % off.
-# N = 150, N = 200 and degree 5 did not converge within 10 min each.
-collocation: {scheme: radau, degree: 3, intervals: 100, xi_guard: 1.0, regularization: 0.05, mu_strategy: monotone,
+# collocation: Radau degree 3 on N = 200 intervals (0.15 s), the torques as states (slew limit)
+# and their rates the controls; the peak constraints also hold at 2 check points per interval
+# between the collocation points; |xi| <= 1.0 rad keeps IPOPT off the model's singularity at
+# xi = +-90 deg; the regulariser of circle_4p5_offpath (0.05 x the mean square of the scaled
+# torque rates). Mesh sequencing as in circle_4p5_offpath: a warm-up stage on N = 50, then a
+# warm-started monotone-barrier solve. Why N = 200 and the check points (measured, README): the
+# pitch pendulum oscillates at 0.92 Hz and Radau IIA (L-stable) damps it on coarse intervals,
+# 27 % over 30 s at N = 100 (omega h = 1.7), 1 % at N = 200; the NLP then plans a motion
+# steadier than the real one, and at N = 100 the CVODES replay peaks 10 % above the NLP. At
+# N = 200 the replay is 1.3 % above, 0.4 % with the check points (the rest was the power
+# bulging between collocation points).
+collocation: {scheme: radau, degree: 3, intervals: 200, check_points: 2, xi_guard: 1.0, regularization: 0.05, mu_strategy: monotone,
               ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
-              warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {}}]}
+              warm_up: [{intervals: 50, check_points: 0, mu_strategy: adaptive, ipopt: {}}]}
 paper: {peak_power1_before: 5.3260, peak_power1_after: 5.2535, peak_power2_before: 1.4507, peak_power2_after: 1.3502, table: "Table 4"}
 # solver: ga -- the paper's section 11 in two stages, each run: stage 1 (GA) minimises the path
 # error under all constraints, stage 2 (NSGA-II, seeded with stage 1's final population) minimises

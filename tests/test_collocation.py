@@ -347,16 +347,8 @@ def check_result_folder(out: Path, has_path: bool) -> dict:
 
 
 # The *_paper variants exist for the paper-faithful GA (solver: ga, the paper's [0, 6] N m
-# bounds); collocation's yardstick is their base problem. circle_4p5_power converges (82 + 168
-# IPOPT iterations) but its replayed peak is ~5 % above the NLP's (a 0.92 Hz pitch oscillation
-# that 0.3 s intervals under-resolve), which the replay check flags: a strict expected failure,
-# run, so that the day it passes the marker has to go.
-COLLOCATION_E2E = [
-    pytest.param(n, marks=pytest.mark.xfail(strict=True, raises=AssertionError, reason="known limit: the replayed peak power is "
-                                           "~5 % above the NLP's on circle_4p5_power, so the result is flagged"))
-    if n == "circle_4p5_power" else n
-    for n in OPTIMIZE if not n.endswith("_paper")
-]
+# bounds); collocation's yardstick is their base problem.
+COLLOCATION_E2E = [n for n in OPTIMIZE if not n.endswith("_paper")]
 
 
 @pytest.mark.slow

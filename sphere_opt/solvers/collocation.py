@@ -33,10 +33,14 @@ from ..transcription.solution import Solution, agreement, collocation_trajectory
 from ..transcription.structure import TERMS, effective_angles, structure_of
 
 # IPOPT options fixed for reproducible iteration counts: no time limits, a fixed linear solver
-# and its (default) pivoting/scaling, exact Hessians, and a fixed barrier strategy.
+# and its pivoting/scaling, exact Hessians, and a fixed barrier strategy. MUMPS's pivot tolerance
+# is raised from IPOPT's default 1e-6 to 1e-3 (pivoting for stability over sparsity): at 1e-6 the
+# full-model NLPs with N = 200 crept for thousands of iterations with the inertia correction at
+# 1e2-1e8 (an inaccurate factorisation miscounts the inertia); at 1e-3 the correction is not
+# needed and they converge in 50-130 iterations (README, "Full-model solve times").
 IPOPT_FIXED = {
     "linear_solver": "mumps",
-    "mumps_pivtol": 1e-6,
+    "mumps_pivtol": 1e-3,
     "mumps_pivtolmax": 0.1,
     "mumps_permuting_scaling": 7,
     "mumps_scaling": 77,
