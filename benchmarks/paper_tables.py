@@ -155,16 +155,18 @@ def results_table(runs: dict, direct: dict | None = None) -> str:
                  format_cell(_get(rm.get("ga_large"), key)), format_cell(_get(rm.get("collocation"), key)),
                  format_cell(_get(rm.get("hybrid"), key)), f"`{name}`" + (f": {departs}" if departs else ": no").replace("|", "\\|")]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "A dash: not applicable, or no replay. Numbers of runs that ended flagged (infeasible, or a replay that disagrees with the solver) are shown too: each run's status is in `out/paper_tables/<problem>/comparison.md`; on `circle_4p5_power` every run is flagged.", ""]
+    lines += ["", "A dash: not applicable, or no replay. Numbers of runs that ended flagged (infeasible, or a replay that disagrees with the solver) are shown too: each run's status is in `out/paper_tables/<problem>/comparison.md`."
+              + "".join(f" On `{n}` every run is flagged." for n, comp in runs.items()
+                        if comp["rows"] and not any(r.get("success") for r in comp["rows"])), ""]
     lines += direct_table(direct or {})
     lines += ["### GA against collocation", "",
               "Objective gap of the GA's replayed optimum over collocation's (%), wall-time ratio "
               "GA / collocation, and the evaluations the GA needed to come within 1 % and 5 % of the "
-              "collocation optimum (— : never, within its budget).", "",
+              "collocation optimum (— : never, within its budget). Infeasible GA results are left out.", "",
               "| problem | GA budget | gap [%] | time ratio | evals to 5 % | evals to 1 % |", "|---|---|---|---|---|---|"]
     for name, comp in runs.items():
         for r in comp["rows"]:
-            if r["solver"].startswith("ga") and "gap_pct" in r:
+            if r["solver"].startswith("ga") and "gap_pct" in r and r.get("success"):
                 lines.append(f"| {name} | {r['solver']} | {format_cell(r['gap_pct'])} | {format_cell(r['time_ratio'])} | "
                              f"{format_cell(r['evals_to_5pct'])} | {format_cell(r['evals_to_1pct'])} |")
     lines.append("")

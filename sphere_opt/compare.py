@@ -106,10 +106,15 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
 
 def evaluations_to_within(history: dict | None, target: float, frac: float) -> int | None:
     """Evaluations spent (counted across the GA's runs, in order) until a run's best feasible
-    objective first came within ``frac`` of ``target``; None if it never did."""
+    objective first came within ``frac`` of ``target``; None if it never did, or if the history
+    keeps no per-generation best of that objective (the two-stage GA: stage 1 records the path
+    error, stage 2 a Pareto set)."""
     if not history or target is None:
         return None
-    for run in history.get("runs", [history]):
+    runs = history.get("runs", [history])
+    if not all("best" in run for run in runs):
+        return None
+    for run in runs:
         for best, cv, n in zip(run["best"], run.get("best_cv", [0.0] * len(run["best"])), run["n_evals"]):
             if cv <= 0 and best <= target + frac * abs(target):
                 return int(n)
@@ -117,14 +122,15 @@ def evaluations_to_within(history: dict | None, target: float, frac: float) -> i
 
 
 def _ga_against_collocation(rows: list[dict], entries: list[Entry]) -> None:
-    """Add gap_pct, time_ratio and evaluations to within 1 % / 5 % of collocation to GA rows."""
+    """Add gap_pct, time_ratio and evaluations to within 1 % / 5 % of collocation to the rows of
+    feasible GA results."""
     col = next((r for r in rows if r["solver"] == "collocation" and r.get("success")), None)
     if col is None or col.get("objective_replayed") is None:
         return
     J, tc = col["objective_replayed"], col["wall_time_s"]
     for r, e in zip(rows, entries):
-        if e.result is None or e.result.solver != "ga" or r.get("objective_replayed") is None:
-            continue
+        if e.result is None or e.result.solver != "ga" or not r.get("success") or r.get("objective_replayed") is None:
+            continue  # an infeasible GA result has no gap to speak of
         r["gap_pct"] = 100 * (r["objective_replayed"] - J) / abs(J) if J else None
         r["time_ratio"] = r["wall_time_s"] / tc if tc else None
         r["evals_to_1pct"] = evaluations_to_within(e.result.history, J, 0.01)

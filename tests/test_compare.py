@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt.compare import COLUMNS, run_compare
+from sphere_opt.compare import COLUMNS, evaluations_to_within, run_compare
 from sphere_opt.pareto import collocation_front, hypervolume, non_dominated
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -21,6 +21,17 @@ def test_non_dominated_and_hypervolume():
     # staircase area up to (5, 6): 1*1 + 1*3 (x in [1,2)) ... computed by hand
     hv = hypervolume(P[non_dominated(P)], [5.0, 6.0])
     assert abs(hv - (1 * 1 + 2 * 3 + 1 * 5)) < 1e-12  # strips [4,5)x[1,6), [2,4)x[3,6), [1,2)x[5,6)
+
+
+def test_evaluations_to_within_counts_feasible_bests_only():
+    """The first evaluation count at which a run's best feasible objective is within the
+    fraction of the target; None when never, and None for a two-stage GA's history, which keeps
+    no per-generation best of the objective compared."""
+    run = {"best": [9.0, 5.2, 5.04, 5.0], "best_cv": [0.0, 0.1, 0.0, 0.0], "n_evals": [20, 40, 60, 80]}
+    assert evaluations_to_within({"runs": [run]}, 5.0, 0.01) == 60  # 5.2 at 40 is infeasible
+    assert evaluations_to_within({"runs": [run]}, 5.0, 0.05) == 60
+    assert evaluations_to_within({"runs": [run]}, 4.0, 0.01) is None
+    assert evaluations_to_within({"runs": [{"stage1": run}]}, 5.0, 0.05) is None
 
 
 @pytest.mark.slow
