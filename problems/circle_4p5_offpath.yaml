@@ -32,13 +32,14 @@ objective: {path_error: 1.0, path_measure: rms}
 # the gentle motion, and |xi| <= 1.0 rad keeps IPOPT away from the model's singularity at
 # xi = +-90 deg. Unregularised, or at N = 100 or 140, IPOPT finds motions that an open-loop
 # replay cannot follow (at N = 100 the replayed RMS error is 0.56 m against the NLP's 0.32 m).
-# Mesh sequencing: a warm-up stage on N = 50 (86 iterations, ~5 s; its own motion does not
+# Mesh sequencing: a warm-up stage on N = 50 (73 iterations, 3.4 s; its own motion does not
 # replay, it is only a guess) starts the N = 200 solve, which then runs as a warm start: monotone
-# barrier from mu = 1e-5, bounds pushed in by 1e-6 only. From the interpolated guess directly,
-# N = 200 took 352 iterations (~106 s); the adaptive barrier, even from the N = 50 motion, first
-# throws the warm start away (123 iterations). IPOPT's end game on the flat optimum is long (1082
-# iterations at tol 1e-8), so tol 1e-6 / acceptable 1e-4 (5 iterations) stop it within 2 % of
-# the tight objective.
+# barrier from mu = 1e-5, bounds pushed in by 1e-6 only; 131 iterations and 12.7 s in all. From
+# the interpolated guess directly N = 200 takes 90 iterations to the same optimum (19 s, measured
+# beside another job). Measured at MUMPS's older pivot tolerance 1e-6 (the solver now fixes
+# 1e-3): 352 iterations from the interpolated guess, and a long end game on the flat optimum
+# (1082 iterations at tol 1e-8), hence tol 1e-6 / acceptable 1e-4 (5 iterations), which stop
+# within 2 % of the tight objective.
 collocation: {scheme: radau, degree: 3, intervals: 200, regularization: 0.05, xi_guard: 1.0, tol: 1.0e-6, acceptable_tol: 1.0e-4,
               mu_strategy: monotone, ipopt: {acceptable_iter: 5, mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
               warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {acceptable_iter: 5}}]}

@@ -31,7 +31,9 @@ bounds:
   tau: [0.0, 6.0]
 objective: {path_error: 1.0, path_measure: rms}
 # collocation (with --solver collocation): as circle_4p5_offpath.
-collocation: {scheme: radau, degree: 3, intervals: 200, regularization: 0.05, xi_guard: 1.0, tol: 1.0e-6, acceptable_tol: 1.0e-4, ipopt: {acceptable_iter: 5}}
+collocation: {scheme: radau, degree: 3, intervals: 200, regularization: 0.05, xi_guard: 1.0, tol: 1.0e-6, acceptable_tol: 1.0e-4,
+              mu_strategy: monotone, ipopt: {acceptable_iter: 5, mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
+              warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {acceptable_iter: 5}}]}
 paper: {figures: "Figs 16-17"}
 solver: ga
 # solver: ga -- the paper's genes and bounds: torque knots in [0, 6] N m, t1, t2 in [0, 30] s (repaired).

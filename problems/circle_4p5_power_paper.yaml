@@ -34,7 +34,9 @@ bounds:
   tau_rate: 10.0
 objective: {peak_power: 1.0, peak_power_mode: sum}
 # collocation (with --solver collocation): as circle_4p5_power.
-collocation: {scheme: radau, degree: 3, intervals: 100, xi_guard: 1.0}
+collocation: {scheme: radau, degree: 3, intervals: 200, check_points: 2, xi_guard: 1.0, regularization: 0.05, mu_strategy: monotone,
+              ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
+              warm_up: [{intervals: 50, check_points: 0, mu_strategy: adaptive, ipopt: {}}]}
 paper: {peak_power1_before: 5.3260, peak_power1_after: 5.2535, peak_power2_before: 1.4507, peak_power2_after: 1.3502, table: "Table 4"}
 solver: ga
 # solver: ga -- two stages as in circle_4p5_power, with the paper's genes and bounds.
