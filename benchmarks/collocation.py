@@ -1,7 +1,8 @@
 """Benchmark of the collocation solver on every shipped optimize problem.
 
-For each problem but the ``*_paper`` variants (its own ``collocation:`` section): build time, solve time (IPOPT only, the
-build excluded; both summed over any warm-up stages, which are listed too), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
+For each problem but the ``*_paper`` variants (its own ``collocation:`` section): build time,
+solve time (IPOPT only, the build excluded; both summed over any warm-up stages, which are
+listed too), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
 replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
 the explicit form of the full model's dynamics on one circle problem (expression nodes, build
 and solve time, iterations).

@@ -37,7 +37,7 @@ from ..transcription.structure import TERMS, effective_angles, structure_of
 # is raised from IPOPT's default 1e-6 to 1e-3 (pivoting for stability over sparsity): at 1e-6 the
 # full-model NLPs with N = 200 crept for thousands of iterations with the inertia correction at
 # 1e2-1e8 (an inaccurate factorisation miscounts the inertia); at 1e-3 the correction is not
-# needed and they converge in 50-130 iterations (README, "Full-model solve times").
+# needed and the circles converge in 30-170 iterations in all (README, "Full-model solve times").
 IPOPT_FIXED = {
     "linear_solver": "mumps",
     "mumps_pivtol": 1e-3,
