@@ -87,6 +87,8 @@ def direct_table(direct: dict) -> list[str]:
             f"{format_cell(ex['final_v'])} / {format_cell(full['final_v'])} | the planned torque, open loop; tau2 = 0 on the full model |",
         ]
     return lines + [""]
+
+
 def replace_section(text: str, name: str, body: str) -> str:
     pat = re.compile(rf"(<!-- {name}:start -->\n).*?(<!-- {name}:end -->)", re.S)
     if not pat.search(text):

@@ -280,7 +280,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say) -> _Solve:
                   float(ist.get("t_wall_total", np.nan)))
 
 
-def _finish(problem: Problem, options: Options, r: dict, t_start: float, say) -> Result:
+def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) -> Result:
     """Replay a solve's torques through CVODES, check agreement, and make the Result."""
     tr, sol, traj, status, iters = r.tr, r.sol, r.traj, r.status, r.iters
     t0 = time.perf_counter()
