@@ -14,6 +14,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
+from . import objectives
 from .document import read_document
 from .models import MODELS, build_model
 from .overrides import OverrideError, apply_overrides
@@ -189,13 +190,12 @@ class PathCfg(Strict):
         return self
 
 
-class ObjectiveCfg(Strict):
-    peak_power: NonNegative = 0.0
-    peak_power_mode: Literal["each", "sum"] = "each"
-    final_time: NonNegative = 0.0
-    effort: NonNegative = 0.0
-    path_error: NonNegative = 0.0
-    path_measure: Literal["max", "rms"] = "rms"
+ObjectiveCfg = create_model(
+    "ObjectiveCfg", __base__=Strict, __doc__="The objective: a weight per term (objective-term registry), and the "
+                                             "terms' options.",
+    **{t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
+       for t in objectives.TERMS},
+    **{name: (Literal[choices], default) for name, choices, default in objectives.options()})
 
 
 class _ProblemFields(Strict):
@@ -422,7 +422,6 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
             horizon = Horizon(h.T)
     if cfg.path is not None and model.planar and cfg.path.type not in ("line", "polyline"):
         raise ConfigError(f"path: a planar model cannot follow a {cfg.path.type}")
-    o = cfg.objective
     b = cfg.bounds
     return Problem(
         name=cfg.name or "problem",
@@ -436,7 +435,7 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
                       b.friction),
         path=None if cfg.path is None else _path(cfg.path, (float(x0[0]), float(x0[1]) if not model.planar else 0.0),
                                                  Path(base_dir)),
-        objective=Objective(o.peak_power, o.peak_power_mode, o.final_time, o.effort, o.path_error, o.path_measure),
+        objective=Objective(**cfg.objective.model_dump()),
         law=law,
         law_params=law_params,
         choices=tuple(cfg.choices),

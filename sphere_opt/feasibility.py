@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import interrupts
+from .constraints import AngleBound
 
 ITERATIONS = 600
 FEASIBLE = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -31,17 +32,17 @@ def groups(tr, problem) -> list[tuple[str, np.ndarray, np.ndarray]]:
     b, nx = problem.bounds, tr.nx
 
     def rows(pred):
-        sel = [np.arange(blk.start, blk.start + blk.n) for blk in tr.blocks if pred(blk.name)]
+        sel = [np.arange(blk.start, blk.start + blk.n) for blk in tr.blocks if blk.owner is not None and pred(blk.owner)]
         return np.concatenate(sel) if sel else none
 
-    def quantities(suffix):
-        return ", ".join(blk.name[3:-len(suffix)] for blk in tr.blocks
-                         if blk.name.startswith("bc:") and blk.name.endswith(suffix))
+    def conditions(at):
+        return lambda c: c.kind == "boundary" and c.at == at
 
-    out = [(f"the terminal conditions ({quantities('@T')})", none,
-            rows(lambda n: n.startswith("bc:") and n.endswith("@T"))),
-           (f"the initial conditions ({quantities('@0')})", none,
-            rows(lambda n: n.startswith("bc:") and n.endswith("@0")))]
+    def quantities(at):
+        return ", ".join(blk.owner.quantity for blk in tr.blocks if blk.owner is not None and conditions(at)(blk.owner))
+
+    out = [(f"the terminal conditions ({quantities('T')})", none, rows(conditions("T"))),
+           (f"the initial conditions ({quantities('0')})", none, rows(conditions("0")))]
     tau = f"the torque bound [{b.tau[0]:g}, {b.tau[1]:g}] N m"
     if tr.st.continuous:
         torque = np.concatenate([idx["Zk"][nx:].ravel(), idx["Zc"][nx:].ravel()])
@@ -50,8 +51,8 @@ def groups(tr, problem) -> list[tuple[str, np.ndarray, np.ndarray]]:
         out.append((tau, idx["W"].ravel(), none))
     for name, label in (("power", f"the power cap {b.power} W"), ("power_sum", f"the summed power cap {b.power_sum} W"),
                         ("path_tolerance", "the path tolerance"), ("sweep", "the swept angle (laps)")):
-        out.append((label, none, rows(lambda n, name=name: n == name)))
-    out.append(("the angle bounds", none, rows(lambda n: n.startswith("angle:"))))
+        out.append((label, none, rows(lambda c, name=name: c.name == name)))
+    out.append(("the angle bounds", none, rows(lambda c: isinstance(c, AngleBound))))
     if problem.horizon.free:
         h = problem.horizon
         out.append((f"the horizon bounds [{h.T_min:g}, {h.T_max:g}] s", idx["T"].ravel(), none))

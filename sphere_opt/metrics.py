@@ -8,24 +8,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import objectives
+from .constraints import contact_weight, friction_violation, problem_constraints
+from .motion import Motion
 from .problem import Problem
-
-
-def _trapz(y: np.ndarray, t: np.ndarray) -> np.ndarray:
-    return np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t, axis=-1), axis=-1)
 
 
 def path_errors(problem: Problem, rep: dict, t: np.ndarray) -> np.ndarray | None:
     """Path error at every sample [m], shape like rep['x'], or None without a path."""
-    if problem.path is None:
-        return None
-    spec = problem.path
-    x, y = rep["x"], rep["y"]
-    if spec.error == "reference":
-        T = t[..., -1:]
-        xr, yr = spec.path.reference(t, T)
-        return np.hypot(x - xr, y - yr)
-    return spec.path.distance(x, y)
+    return Motion(problem, rep, t).path_error
 
 
 def join_time(err: np.ndarray, t: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
@@ -49,59 +40,13 @@ def join_time(err: np.ndarray, t: np.ndarray, tol: float) -> tuple[np.ndarray, n
     return np.where(joined, t_join, np.inf), np.where(joined, worst_after, np.inf)
 
 
-def constraint_violations(problem: Problem, rep: dict, t: np.ndarray) -> dict[str, np.ndarray]:
-    """Named constraint violations, each >= 0 (0 when satisfied), in the constraint's own units.
-
-    Keys: ``bc:<name>@0`` / ``bc:<name>@T`` (boundary conditions), ``tau``, ``tau_rate``,
-    ``angle:<name>``, ``power``, ``power_sum``, ``path_tolerance``, ``sweep`` (rad), ``friction``
-    (:func:`friction_violation`, a fraction of the robot's weight).
-    """
-    b = problem.bounds
-    out: dict[str, np.ndarray] = {}
-    for name, val in problem.initial.items():
-        out[f"bc:{name}@0"] = np.abs(rep[name][..., 0] - val)
-    for name, val in problem.terminal_conditions().items():
-        out[f"bc:{name}@T"] = np.abs(rep[name][..., -1] - val)
-    taus = [rep["tau1"]] if problem.model.planar else [rep["tau1"], rep["tau2"]]
-    lo, hi = b.tau
-    out["tau"] = np.max([np.max(np.maximum(tk - hi, lo - tk), axis=-1) for tk in taus], axis=0).clip(0)
-    if b.tau_rate is not None:
-        rates = [np.max(np.abs(np.diff(tk, axis=-1) / np.diff(t, axis=-1)), axis=-1) for tk in taus]
-        out["tau_rate"] = (np.max(rates, axis=0) - b.tau_rate).clip(0)
-    for name, (alo, ahi) in b.angles.items():
-        a = rep[name]
-        out[f"angle:{name}"] = np.max(np.maximum(a - ahi, alo - a), axis=-1).clip(0)
-    p1, p2 = np.abs(rep["power1"]), np.abs(rep["power2"])
-    if b.power is not None:
-        out["power"] = (np.maximum(p1.max(axis=-1), p2.max(axis=-1)) - b.power).clip(0)
-    if b.power_sum is not None:
-        out["power_sum"] = ((p1 + p2).max(axis=-1) - b.power_sum).clip(0)
-    if b.friction is not None:
-        out["friction"] = friction_violation(problem, rep, b.friction)
-    spec = problem.path
-    if spec is not None:
-        err = path_errors(problem, rep, t)
-        if spec.tolerance is not None:
-            late = np.broadcast_to(t >= spec.join_time - 1e-12, err.shape)
-            out["path_tolerance"] = (np.max(np.where(late, err, 0.0), axis=-1) - spec.tolerance).clip(0)
-        swept = spec.path.swept_angle(rep["x"], rep["y"])
-        if spec.sweep and swept is not None:
-            out["sweep"] = np.abs(swept - 2 * np.pi * spec.path.laps)
-    return out
-
-
-def contact_weight(problem: Problem) -> float:
-    """The robot's weight (Ms + Mp) g [N], the scale of the contact forces."""
-    p = problem.model.params
-    return (p.Ms + p.Mp) * p.g
-
-
-def friction_violation(problem: Problem, rep: dict, mu: float) -> np.ndarray:
-    """max over t of (|F_t| - mu N) / ((Ms + Mp) g), clipped at 0: zero when the contact force
-    stays in the friction cone at every sample, positive when it leaves it, and positive
-    whatever mu when N < 0 (the shell would have to be pulled down onto the ground)."""
-    F = np.hypot(rep["contact_Fx"], rep["contact_Fy"])
-    return (np.max(F - mu * rep["contact_N"], axis=-1) / contact_weight(problem)).clip(0)
+def constraint_violations(problem: Problem, rep: dict, t: np.ndarray, motion: Motion | None = None) -> dict[str, np.ndarray]:
+    """Named constraint violations, each >= 0 (0 when satisfied), in the constraint's own units:
+    one per constraint of :func:`sphere_opt.constraints.problem_constraints`, under its name
+    (``bc:<name>@0`` / ``bc:<name>@T``, ``tau``, ``tau_rate``, ``angle:<name>``, ``power``,
+    ``power_sum``, ``friction`` (a fraction of the robot's weight), ``path_tolerance``, ``sweep``
+    (rad)). ``motion``: the :class:`Motion` of (rep, t), if one is at hand (its results are shared)."""
+    return (motion or Motion(problem, rep, t)).violations
 
 
 def contact_metrics(rep: dict) -> dict[str, np.ndarray]:
@@ -115,19 +60,21 @@ def contact_metrics(rep: dict) -> dict[str, np.ndarray]:
             "tangential_force_max": F.max(axis=-1), "friction_required": ratio.max(axis=-1)}
 
 
-def compute_metrics(problem: Problem, rep: dict, t: np.ndarray) -> dict[str, np.ndarray]:
+def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion | None = None) -> dict[str, np.ndarray]:
     """All metrics of a motion (or a batch of them) against ``problem``.
 
     Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)):
-    objective, final_time, final_position, distance, peak_power1, peak_power2, peak_power_sum,
-    peak_power, effort, boundary_error, constraint_violation, worst_constraint, and with a path
-    max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time and
+    final_time, final_position, distance, peak_power1, peak_power2, peak_power_sum, every
+    objective term's value (``sphere_opt.objectives``: peak_power, effort, energy, and with a
+    path path_error), boundary_error, constraint_violation, worst_constraint, objective, and
+    with a path max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time and
     max_path_error_after_join (:func:`join_time`, with the path tolerance, 0.05 m without one);
     with the contact force in ``rep`` (``contact_N``, ...), :func:`contact_metrics`.
+    ``motion``: the :class:`Motion` of (rep, t), if one is at hand (its results are shared).
     """
+    mo = motion or Motion(problem, rep, t)
     x, y = rep["x"], rep["y"]
     p1, p2 = np.abs(rep["power1"]), np.abs(rep["power2"])
-    taus = rep["tau1"] ** 2 + rep["tau2"] ** 2
     m: dict[str, np.ndarray] = {
         "final_time": np.asarray(t[..., -1], dtype=float),
         "final_position": np.stack([x[..., -1], y[..., -1]], axis=-1),
@@ -135,25 +82,24 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray) -> dict[str, np.
         "peak_power1": p1.max(axis=-1),
         "peak_power2": p2.max(axis=-1),
         "peak_power_sum": (p1 + p2).max(axis=-1),
-        "effort": _trapz(taus, t),
     }
-    obj = problem.objective
-    m["peak_power"] = m["peak_power_sum"] if obj.peak_power_mode == "sum" else np.maximum(m["peak_power1"], m["peak_power2"])
     spec = problem.path
     if spec is not None:
-        err = path_errors(problem, rep, t)
+        err = mo.path_error
         m["max_path_error"] = err.max(axis=-1)
         m["max_path_error_pct"] = 100 * m["max_path_error"] / spec.path.scale
-        m["rms_path_error"] = np.sqrt(_trapz(err**2, t) / t[..., -1])
-        swept = spec.path.swept_angle(x, y)
-        if swept is not None:
-            m["swept_angle"] = swept
+        m["rms_path_error"] = np.sqrt(mo.integral(err**2) / t[..., -1])
+        if mo.swept_angle is not None:
+            m["swept_angle"] = mo.swept_angle
         m["join_time"], m["max_path_error_after_join"] = join_time(err, t, spec.tolerance if spec.tolerance is not None else 0.05)
-        m["path_error"] = m["max_path_error"] if obj.path_measure == "max" else m["rms_path_error"]
+    for term in objectives.TERMS:
+        if spec is not None or not term.needs_path:
+            m[term.name] = term.metric(mo, problem.objective)
     if "contact_N" in rep:
         m.update(contact_metrics(rep))
-    viol = constraint_violations(problem, rep, t)
-    bcs = [v for k, v in viol.items() if k.startswith("bc:")]
+    cons = problem_constraints(problem)
+    viol = mo.violations
+    bcs = [viol[c.name] for c in cons if c.kind == "boundary"]
     m["boundary_error"] = np.max(bcs, axis=0) if bcs else np.zeros_like(m["final_time"])
     if viol:
         stacked = np.stack(list(viol.values()), axis=0)

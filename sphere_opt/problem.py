@@ -9,11 +9,12 @@ Boundary conditions are written on the model's *report* quantities (``x``, ``v``
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, make_dataclass
 from typing import Any, Mapping
 
 import numpy as np
 
+from . import objectives
 from .models.base import Model
 from .paths import Path
 from .torques import ControlLaw
@@ -65,25 +66,23 @@ class PathSpec:
     sweep: bool = True
 
 
-@dataclass(frozen=True)
-class Objective:
-    """Weighted sum of terms; weights of 0 switch a term off.
-
-    peak_power: max over t of |P_i| over the motors (``peak_power_mode="each"``), or of
-    |P1| + |P2| (``"sum"``, paper eq 40) [W]. final_time [s]. effort: int(sum tau^2) dt [N^2 m^2 s].
-    path_error: ``path_measure`` of the path error: ``max`` [m] or ``rms`` [m].
-    """
-
-    peak_power: float = 0.0
-    peak_power_mode: str = "each"
-    final_time: float = 0.0
-    effort: float = 0.0
-    path_error: float = 0.0
-    path_measure: str = "rms"
+def _objective_type():
+    """The Objective dataclass, from the objective-term registry (``sphere_opt.objectives``): a
+    weight per term (0 switches it off), then the terms' own options."""
+    fields = [(t.name, float, field(default=0.0)) for t in objectives.TERMS]
+    fields += [(name, str, field(default=default)) for name, _, default in objectives.options()]
 
     def terms(self) -> dict[str, float]:
-        return {k: w for k, w in (("peak_power", self.peak_power), ("final_time", self.final_time),
-                                  ("effort", self.effort), ("path_error", self.path_error)) if w}
+        """The active terms: name -> weight (nonzero), in registry order."""
+        return {t.name: getattr(self, t.name) for t in objectives.TERMS if getattr(self, t.name)}
+
+    doc = "Weighted sum of terms; weights of 0 switch a term off.\n\n" + "\n".join(
+        f"{t.name} [{t.unit}]: {t.description}." for t in objectives.TERMS)
+    return make_dataclass("Objective", fields, frozen=True, namespace={"terms": terms, "__doc__": doc,
+                                                                       "__module__": __name__})
+
+
+Objective = _objective_type()
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,8 @@ solver reports.
   their bound: tau by max|tau bound|, tau_rate, power, power_sum and path_tolerance by their
   limits, angles by 1 rad. Equalities (boundary conditions ``bc:<q>@0/T`` and the swept angle)
   become |h| - eps <= 0, divided by eps: g = |h| / eps - 1, with eps = ``eq_tol`` (or a per
-  quantity ``bc_tol``) and ``sweep_tol`` [rad].
+  quantity ``bc_tol``) and ``sweep_tol`` [rad]. Each constraint object says which
+  (``Constraint.ga_scale``, :mod:`sphere_opt.constraints`).
 """
 from __future__ import annotations
 
@@ -32,7 +33,9 @@ import casadi as ca
 import numpy as np
 
 from ..compile import compile_function
+from ..constraints import problem_constraints
 from ..metrics import compute_metrics, constraint_violations
+from ..motion import Motion
 from ..models.base import Model, named_function
 from ..problem import Problem
 from ..simulate import RK4Rollout, Trajectory
@@ -152,28 +155,14 @@ class BatchRollout:
 
 
 class Constraints:
-    """The problem's constraint keys and their normalisation: g = v / scale - offset."""
+    """The problem's constraints (``sphere_opt.constraints``) and their normalisation:
+    g = v / scale - offset (each constraint's ``ga_scale``)."""
 
     def __init__(self, problem: Problem, s: FitnessSettings):
-        n = 4
-        dummy = {k: np.zeros((1, n)) for k in problem.model.report_names}
-        self.keys = tuple(constraint_violations(problem, dummy, np.linspace(0, 1, n)[None, :]))
-        b, bc_tol = problem.bounds, s.bc_tol or {}
-        scale, offset = [], []
-        for k in self.keys:
-            if k.startswith("bc:"):
-                q = k[3:].split("@")[0]
-                scale.append(float(bc_tol.get(q, s.eq_tol)))
-                offset.append(1.0)
-            elif k == "sweep":
-                scale.append(s.sweep_tol)
-                offset.append(1.0)
-            else:
-                scale.append({"tau": max(abs(b.tau[0]), abs(b.tau[1])), "tau_rate": b.tau_rate, "power": b.power,
-                              "power_sum": b.power_sum,
-                              "path_tolerance": problem.path.tolerance if problem.path else None}.get(k) or 1.0)
-                offset.append(0.0)
-        self.scale, self.offset = np.array(scale, dtype=float), np.array(offset)
+        cons = problem_constraints(problem)
+        self.keys = tuple(c.name for c in cons)
+        scale, offset = zip(*(c.ga_scale(s) for c in cons))
+        self.scale, self.offset = np.array(scale, dtype=float), np.array(offset, dtype=float)
 
     def normalised(self, viol: dict) -> np.ndarray:
         """(B, n_g) from constraint_violations output (arrays of shape (B,) or ())."""
@@ -240,8 +229,9 @@ class BatchFitness:
             if lim is not None:
                 failed |= amax[:, i] >= lim
         with np.errstate(all="ignore"):
-            m = compute_metrics(self.problem, rep, t)
-            G = self.constraints.normalised(constraint_violations(self.problem, rep, t))
+            motion = Motion(self.problem, rep, t)  # path errors and violations computed once per batch
+            m = compute_metrics(self.problem, rep, t, motion)
+            G = self.constraints.normalised(motion.violations)
             F = np.stack([np.asarray(m[k], dtype=float) for k in self.objectives], axis=1)
         failed |= ~np.all(np.isfinite(F), axis=1) | ~np.all(np.isfinite(G), axis=1)
         F[failed] = WORST_F

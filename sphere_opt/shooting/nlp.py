@@ -34,6 +34,7 @@ import casadi as ca
 import numpy as np
 
 from ..compile import cache_dir, find_compiler
+from ..constraints import by_name, problem_constraints
 from ..ga.encoding import Encoding
 from ..paths import Circle
 from ..problem import Problem
@@ -231,21 +232,24 @@ class ShootingNLP:
         return ca.vertcat(*[a * power[0, :] + b * power[1, :] for a in (1, -1) for b in (1, -1)])
 
     def _bounds_and_conditions(self, add, X, U, tgrid, T, w) -> None:
-        """Boundary conditions (those that depend on w) and the torque and slew bounds."""
+        """Boundary conditions (those that depend on w), within +-eq_tol, and the torque and slew
+        bounds: the problem's constraint objects (``sphere_opt.constraints``)."""
         problem = self.problem
-        for when, conds, k in (("0", problem.initial, 0), ("T", problem.terminal_conditions(), -1)):
+        cons = problem_constraints(problem)
+        for when, k in (("0", 0), ("T", -1)):
+            conds = {c.quantity: c for c in cons if c.kind == "boundary" and c.at == when}
             names = tuple(n for n in problem.model.report_names if n in conds)
             if not names:
                 continue
             vals = report_function(problem.model, names)(X[:, k], U[:, k])
             for i, n in enumerate(names):
                 if ca.depends_on(vals[i], w):
-                    tol = self.settings.eq_tol
-                    add(f"bc:{n}@{when}", vals[i], conds[n] - tol, conds[n] + tol)
-        lo, hi = problem.bounds.tau
-        add("tau", U, lo, hi)
-        if problem.bounds.tau_rate is not None:
-            r = problem.bounds.tau_rate
+                    (lo, hi), = conds[n].nlp_bounds(None, self.settings.eq_tol)
+                    add(conds[n].name, vals[i], lo, hi)
+        by = by_name(cons)
+        add("tau", U, by["tau"].lo, by["tau"].hi)
+        if "tau_rate" in by:
+            r = by["tau_rate"].rate
             add("tau_rate", ca.diff(U, 1, 1) / ca.repmat(ca.diff(tgrid, 1, 1), U.shape[0], 1), -r, r)
 
     def _segment_map(self, model, law, N: int, n_seg: int) -> ca.Function:

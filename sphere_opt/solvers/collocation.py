@@ -31,11 +31,11 @@ from ..stats import Stats, Status
 from ..transcription import guess as guesses
 from ..transcription.collocation import Transcription
 from ..transcription.diagnostics import worst_message
-from ..transcription.numbers import constraint_bounds, variable_bounds
+from ..transcription.bounds import constraint_bounds, variable_bounds
 from ..transcription.points import report_function
 from ..transcription.scaling import scales
 from ..transcription.solution import Solution, agreement, collocation_trajectory, replay, unscale
-from ..transcription.structure import TERMS, effective_angles, structure_of
+from ..transcription.structure import effective_angles, structure_of
 from .iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
 from .registry import SolverOptions
 
@@ -221,11 +221,12 @@ def initial_point(tr: Transcription, problem: Problem, g: guesses.Guess, floor: 
         Z = X / sz[:, None]
         W = np.clip(g.u((np.arange(N) + 0.5) / N * g.T), *b.tau)
     parts = {"Zk": Z[:, :tr.mesh_vars], "Zc": Z[:, N + 1:], "W": W / sw[:, None], "T": 1.0}
-    if tr.unpack(np.zeros(tr.nv))["E"].size:
-        P = np.abs(np.asarray(problem.model.power.map(t_cols.size)(X, tau)))
-        parts["E"] = float(np.max(P.sum(axis=0) if problem.objective.peak_power_mode == "sum" else P))
-    if tr.unpack(np.zeros(tr.nv))["S"].size:
-        parts["S"] = 1.0
+    if tr.peak_terms or tr.slack_terms:  # each objective term's variables at the guess' value
+        P = np.asarray(problem.model.power.map(t_cols.size)(X, tau))
+        for t in tr.peak_terms:
+            parts[tr.peak_part(t)] = t.epigraph_start(problem.objective, P)
+        for t in tr.slack_terms:
+            parts[tr.slack_part(t)] = t.slack_start(problem.objective, P[:, N + 1:])
     return tr.pack(**parts), sz, sw, sT
 
 
@@ -345,7 +346,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     sol = unscale(tr, v, sz, sw, sT, problem.horizon.guess)
     terms_v, reg_v = tr.terms_fn(v, p)
     terms = np.asarray(terms_v).ravel()
-    term_vals = dict(zip(TERMS, terms.tolist()))
+    term_vals = dict(zip(tr.term_names, terms.tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
     return _Solve(tr, sol, collocation_trajectory(tr, sol), status, iters, out["g"], lbg, ubg, built, t_build, t_solve,
                   nlp_obj, term_vals, float(options.regularization * float(reg_v)), g.source,

@@ -2,9 +2,11 @@
 
 Decision variables (all scaled, ``x = s * z``): the states at the mesh points Zk (nz, N+1) and
 at the collocation points Zc (nz, N d), the controls W (nw, N), held constant on each interval,
-the final time T when it is free (a parameter when fixed), and epigraph variables for a peak
-power (E) and a max path error (S). T, E and S have one copy per interval, chained by equalities:
-a single variable shared by every interval would be a dense column of the KKT matrix. With a slew limit the torques are states (nz = nx + nu) and
+the final time T when it is free (a parameter when fixed), an epigraph variable ``e_<term>`` for
+each peak objective term (a peak power, a max path error) and slack variables ``s_<term>``
+(n, N d) for each abs-integral term (energy; ``sphere_opt.objectives``). T and the epigraph
+variables have one copy per interval, chained by equalities: a single variable shared by every
+interval would be a dense column of the KKT matrix. With a slew limit the torques are states (nz = nx + nu) and
 W their rates; otherwise W are the torques themselves.
 
 Constraints are stacked in named blocks (:attr:`Transcription.blocks`), so a failed solve can
@@ -23,8 +25,10 @@ from ..compile import NLP_FLAGS, cached_library, compile_functions
 from .layout import Layout
 from .local import DERIVATIVE_NAMES, LocalNLP
 from .scheme import make_scheme
-from .structure import TERMS, Structure
-from .terms import ACCUMULATORS, collocation_terms
+from .. import objectives
+from ..objectives import PointQuantities
+from .structure import Structure
+from .terms import accumulators, collocation_terms
 
 BUILDS = ("auto", "local", "codegen", "expand", "mx")
 
@@ -32,12 +36,19 @@ BUILDS = ("auto", "local", "codegen", "expand", "mx")
 @dataclass(frozen=True)
 class Block:
     """A block of constraint rows: ``name`` (e.g. ``dynamics``, ``bc:x@T``, ``power``), its
-    offset and length in g, and for point blocks the number of rows per point."""
+    offset and length in g, and for point blocks the number of rows per point. ``owner``: the
+    constraint (its shape, ``sphere_opt.constraints``) whose part ``part`` the rows are, its
+    bounds the problem's numbers; or None, and then the rows' bounds are the fixed ``lo``, ``hi``
+    (the dynamics, the chains, an objective term's epigraph or slack rows)."""
 
     name: str
     start: int
     n: int
     per_point: int = 0
+    owner: object = None
+    part: int = 0
+    lo: object = None
+    hi: object = None
 
 
 class Transcription:
@@ -60,31 +71,73 @@ class Transcription:
         # every mesh point is a variable, also under Radau (where it equals the last collocation
         # point): eliminating them was measured to cost IPOPT iterations and save no time
         self.mesh_vars = N + 1
-        nE = N if "peak_power" in st.terms else 0
-        nS = N if ("path_error" in st.terms and st.path_measure == "max") else 0
-        shapes = [("Zk", (nz, N + 1)), ("Zc", (nz, N * d)), ("W", (nw, N)), ("T", (1, N if st.free_T else 0)),
-                  ("E", (1, nE)), ("S", (1, nS))]
+        terms = [objectives.get(k) for k in st.terms]
+        self.peak_terms = tuple(t for t in terms if t.form(st.objective) == "peak")
+        self.slack_terms = tuple(t for t in terms if t.form(st.objective) == "abs_integral")
+        shapes = [("Zk", (nz, N + 1)), ("Zc", (nz, N * d)), ("W", (nw, N)), ("T", (1, N if st.free_T else 0))]
+        shapes += [(self.peak_part(t), (1, N)) for t in self.peak_terms]
+        shapes += [(self.slack_part(t), (self._abs_size(t), N * d)) for t in self.slack_terms]
         self._shapes, self._offset, o = dict(shapes), {}, 0
         for name, (r, c) in shapes:
             self._offset[name] = o
             o += r * c
-        self.nv, self.np = o, len(TERMS) + nz + nw + 3
+        self.nv, self.np = o, len(objectives.TERMS) + nz + nw + 3
         self.blocks: list[Block] = []
-        terms, outer = collocation_terms(self)
+        local_terms, outer = collocation_terms(self)
         self.ng = sum(b.n for b in self.blocks)
         self.V, self.P = V, P = ca.MX.sym("V", self.nv), ca.MX.sym("P", self.np)
-        self.local = LocalNLP(self.nv, self.np, self.ng, len(ACCUMULATORS), terms, outer)
+        self.local = LocalNLP(self.nv, self.np, self.ng, len(accumulators()), local_terms, outer)
         self.functions = self.local.functions(V, P)
         f, g = self.functions["nlp"](V, P)
-        effort, ms, regsq = ca.vertsplit(self.functions["acc"](V, P))
-        E0 = V[self._offset["E"]] if nE else ca.MX(0)
+        acc = dict(zip(accumulators(), ca.vertsplit(self.functions["acc"](V, P))))
         T = P[-3] * V[self._offset["T"]] if st.free_T else P[-2]  # sT times the first copy, or the fixed pT
-        rms = ca.sqrt(ms) if st.path_measure == "rms" or not nS else V[self._offset["S"]]
-        terms_v = ca.vertcat(E0, T, effort, rms if st.path is not None else ca.MX(0))
-        self.terms_fn = ca.Function("terms", [V, P], [terms_v, regsq])
+        values = {t.name: self._term_value(t, V, T, acc) for t in objectives.TERMS}
+        self.term_names = tuple(k for k, v in values.items() if v is not None)
+        self.terms_fn = ca.Function("terms", [V, P], [ca.vertcat(*[values[k] for k in self.term_names]), acc["regsq"]])
         self.g_fn = ca.Function("g", [V, P], [g])
         self.nlp = {"x": V, "p": P, "f": f, "g": g}
         self.solver = None
+
+    def _term_value(self, t, V, T, acc):
+        """The NLP's value of objective term ``t`` (MX), or None when the NLP does not carry it:
+        a peak term's epigraph variable (its first copy), T, an integral's quadrature (the RMS
+        from a mean square), or an abs-integral term's slack quadrature."""
+        st = self.st
+        if t in self.peak_terms:
+            return V[self._offset[self.peak_part(t)]]
+        if t.form(st.objective) == "time":
+            return T
+        if t.needs_path and st.path is None:
+            return ca.MX(0)
+        if t.quadrature == "integral":
+            return acc[t.name]
+        if t.quadrature == "mean":
+            return ca.sqrt(acc[t.name])
+        if t in self.slack_terms:
+            N, d = st.N, st.degree
+            B = np.repeat(np.tile(self.scheme.B, N), self._abs_size(t))
+            return T / N * ca.dot(ca.DM(B), V[self.slack_index(t).ravel().tolist()])
+        return None
+
+    def _abs_size(self, t) -> int:
+        """Rows of abs-integral term ``t`` at a point."""
+        q = PointQuantities(ca.SX.sym("P", self.nu), ca.SX.sym("u", self.nu), ca.SX(0), ca.SX(0), False)
+        return t.abs_rows(self.st.objective, q).numel()
+
+    @staticmethod
+    def peak_part(t) -> str:
+        """The variable part of peak term ``t``'s epigraph variable."""
+        return f"e_{t.name}"
+
+    @staticmethod
+    def slack_part(t) -> str:
+        """The variable part of abs-integral term ``t``'s slacks."""
+        return f"s_{t.name}"
+
+    def slack_index(self, t) -> np.ndarray:
+        """(N d, n) indices in V of term ``t``'s slacks at each collocation point."""
+        r, c = self._shapes[self.slack_part(t)]
+        return self._offset[self.slack_part(t)] + np.arange(r * c).reshape(c, r)
 
     # --- construction helpers (used by ``terms``) -------------------------------------------
     def var_size(self, name: str) -> int:
@@ -97,10 +150,10 @@ class Transcription:
         base = self._offset["Zk"] + c * nz if c <= N else self._offset["Zc"] + (c - N - 1) * nz
         return base + np.arange(nz)
 
-    def add_block(self, name: str, n: int, per_point: int = 0) -> int:
-        """Register the next block of rows; returns its start."""
+    def add_block(self, name: str, n: int, per_point: int = 0, owner=None, part: int = 0, lo=None, hi=None) -> int:
+        """Register the next block of rows (see :class:`Block`); returns its start."""
         start = sum(b.n for b in self.blocks)
-        self.blocks.append(Block(name, start, n, per_point))
+        self.blocks.append(Block(name, start, n, per_point, owner, part, lo, hi))
         return start
 
     def interval_residuals(self, zk, zc, zn, w, T, sz, sw):
@@ -167,7 +220,8 @@ class Transcription:
 
     # --- packing ---------------------------------------------------------------------------
     def pack(self, **parts) -> np.ndarray:
-        """Variable vector from named parts (Zk, Zc, W, T, E, S); missing parts are zero."""
+        """Variable vector from named parts (Zk, Zc, W, T, and those of the objective terms:
+        :meth:`peak_part`, :meth:`slack_part`); missing parts are zero."""
         out = []
         for name, shape in self._shapes.items():
             v = np.asarray(parts.get(name, np.zeros(shape)), dtype=float)
@@ -185,7 +239,8 @@ class Transcription:
         return np.hstack([parts["Zk"], parts["Zc"]])
 
     def params(self, weights: dict[str, float], sz, sw, sT: float, T_fixed: float, reg: float) -> np.ndarray:
-        return np.concatenate([[weights.get(k, 0.0) for k in TERMS], sz, sw, [sT, T_fixed, reg]])
+        """p = [a weight per registered objective term (registry order), sz, sw, sT, pT, reg]."""
+        return np.concatenate([[weights.get(t.name, 0.0) for t in objectives.TERMS], sz, sw, [sT, T_fixed, reg]])
 
     def block(self, name: str) -> Block | None:
         return next((b for b in self.blocks if b.name == name), None)

@@ -6,15 +6,15 @@ state, scales) enter only as variable bounds, constraint bounds and parameters.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..paths import Circle
-from ..problem import Problem
+from .. import objectives
+from ..constraints import Constraint, path_constraints, problem_constraints, sweeps
+from ..problem import Objective, Problem
 from .points import depends_on_control
-
-TERMS = ("peak_power", "final_time", "effort", "path_error")
 
 
 @dataclass(frozen=True)
@@ -30,19 +30,15 @@ class Structure:
     free_T: bool
     continuous: bool  # torque carried as a state, its rate the control (slew limit)
     angle_names: tuple[str, ...]
-    has_power: bool
-    has_power_sum: bool
+    path_constraints: tuple[Constraint, ...]  # their shapes (no numbers), in row order
     bc0: tuple[str, ...]  # initial conditions that depend on the torque (constraint rows)
     bcT: tuple[str, ...]
     path: object | None  # the Path object (geometry is structural)
     path_error: str | None
-    has_tolerance: bool
     sweep: bool
-    terms: tuple[str, ...]  # active objective terms, in TERMS order
-    peak_mode: str
-    path_measure: str
+    terms: tuple[str, ...]  # active objective terms, in registry order (``sphere_opt.objectives``)
+    objective: Objective  # the terms' options (weights zeroed: they are parameters)
     ipopt: tuple[tuple[str, object], ...]
-    has_friction: bool = False  # friction cone |F_t| <= mu N at every path point
 
 
 def effective_angles(problem: Problem, xi_guard: float | None) -> dict[str, tuple[float, float]]:
@@ -58,20 +54,22 @@ def effective_angles(problem: Problem, xi_guard: float | None) -> dict[str, tupl
 def structure_of(problem: Problem, scheme: str, degree: int, N: int, dynamics: str, build: str,
                  ipopt: dict, xi_guard: float | None = None, extra_points: int = 0) -> Structure:
     """The structure of ``problem`` under the given transcription settings."""
-    m, b, spec, obj = problem.model, problem.bounds, problem.path, problem.objective
+    m, b, spec = problem.model, problem.bounds, problem.path
     active = problem.objective.terms()
-    terms = tuple(t for t in TERMS if t in active)
-    if "path_error" in terms and spec is None:
-        raise ValueError(f"problem {problem.name!r}: a path_error objective needs a path")
-    sweep = bool(spec is not None and spec.sweep and isinstance(spec.path, Circle))  # polylines sweep nothing
+    terms = tuple(t.name for t in objectives.TERMS if t.name in active)
+    needs = [t for t in terms if objectives.get(t).needs_path]
+    if needs and spec is None:
+        raise ValueError(f"problem {problem.name!r}: a {needs[0]} objective needs a path")
+    angles = effective_angles(problem, xi_guard)
+    shapes = tuple(c.shape() for c in path_constraints(problem_constraints(problem, angles)))
     return Structure(
         model=m.name, params=tuple(sorted(m.params.as_dict().items())), scheme=scheme, degree=degree, N=N,
         dynamics=dynamics, extra_points=extra_points, build=build, free_T=problem.horizon.free, continuous=b.tau_rate is not None,
-        angle_names=tuple(sorted(effective_angles(problem, xi_guard))), has_power=b.power is not None, has_power_sum=b.power_sum is not None,
+        angle_names=tuple(sorted(angles)), path_constraints=shapes,
         bc0=tuple(n for n in problem.initial if depends_on_control(m, n)),
         bcT=tuple(problem.terminal_conditions()),
         path=None if spec is None else spec.path, path_error=None if spec is None else spec.error,
-        has_tolerance=spec is not None and spec.tolerance is not None, sweep=sweep,
-        terms=terms, peak_mode=obj.peak_power_mode, path_measure=obj.path_measure,
-        ipopt=tuple(sorted(ipopt.items())), has_friction=b.friction is not None,
+        sweep=sweeps(problem), terms=terms,
+        objective=dataclasses.replace(problem.objective, **{t.name: 0.0 for t in objectives.TERMS}),
+        ipopt=tuple(sorted(ipopt.items())),
     )

@@ -4,31 +4,41 @@ One term per kind of place, each a small SX Function mapped over its instances:
 
 * ``interval`` (N): collocation residuals and continuity of interval k, and the regulariser's
   share of its control;
-* ``chain_T``, ``chain_E``, ``chain_S`` (N - 1): the equalities chaining the per-interval copies;
+* ``chain_T`` and one ``chain_<term>`` per peak objective term (N - 1): the equalities chaining
+  the per-interval copies of T and of the epigraph variables;
 * ``bc0``, ``bcT`` (1): boundary conditions on torque-dependent report quantities;
-* ``point`` (constraint points) and ``check`` (check points): the path constraints at a point
-  (angles, powers, friction cone, power sums, peak-power epigraph, path tolerance, max-error
-  epigraph);
+* ``point`` (constraint points) and ``check`` (check points): the rows at a path point of every
+  path constraint (``sphere_opt.constraints``: angles, powers, friction cone, power sums, path
+  tolerance) and of every peak objective term (``sphere_opt.objectives``: its epigraph rows),
+  in the order of their ``rank``;
 * ``sweep`` (pairs of consecutive trajectory points): the atan2 increment of the swept angle,
   all adding into the one ``sweep`` row;
-* ``quad`` (N d collocation points): the quadrature weights of the effort and mean-square path
-  error (objective and accumulators);
-* ``objective`` (1): the terms read off one variable (peak E, final time T, max error S).
+* ``quad`` (N d collocation points): the quadrature of the integral terms (objective and
+  accumulators), and the slack rows of the abs-integral terms;
+* ``objective`` (1): the terms read off one variable (a peak's epigraph variable, the final time T).
 
-The rows keep the block order of :attr:`Transcription.blocks`, whose names the bounds
-(``numbers``) and the diagnostics read. Parameters p = [weights (len TERMS), sz, sw, sT, pT, reg].
+The rows keep the block order of :attr:`Transcription.blocks`; a block names its constraint (or
+carries fixed bounds), which the bounds (``bounds``) and the diagnostics read. Parameters
+p = [a weight per registered objective term, sz, sw, sT, pT, reg].
 """
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
 
+from .. import objectives
+from ..constraints import BoundaryCondition, Sweep
+from ..objectives import PointQuantities
 from .local import Term, make_term
 from .points import point_function, report_function, signed_error
-from .structure import TERMS
 
 RMS_EPS = 1e-12  # sqrt(MS + eps) when an RMS path error is one of several objective terms
-ACCUMULATORS = ("effort", "ms", "regsq")
+INF = np.inf
+
+
+def accumulators() -> tuple[str, ...]:
+    """Names of the accumulated sums: each registered term with a quadrature, then ``regsq``."""
+    return tuple(t.name for t in objectives.TERMS if t.quadrature) + ("regsq",)
 
 
 class _Vars:
@@ -51,67 +61,78 @@ class _Vars:
         return np.hstack(self.idx) if self.idx else np.zeros((self.M, 0), dtype=int)
 
 
-def _sums(power):
-    """Rows whose max is |P1| + |P2| (all sign combinations); |P1| for one motor."""
-    if power.numel() == 1:
-        return ca.vertcat(power, -power)
-    p1, p2 = power[0], power[1]
-    return ca.vertcat(p1 + p2, p1 - p2, -p1 + p2, -p1 - p2)
+def _point_sources(tr):
+    """The sources of a path point's rows, in row order: (rank, constraint or term)."""
+    src = [(c.rank, c) for c in tr.st.path_constraints] + [(t.rank, t) for t in tr.peak_terms]
+    return [s for _, s in sorted(src, key=lambda z: z[0])]
 
 
 def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
     """(terms, outer) of Transcription ``tr``; registers ``tr.blocks`` in row order. ``outer``
-    (a, p) -> f is the objective part that is not a sum (an RMS path error among other terms)."""
+    (a, p) -> f is the objective part that is not a sum (an RMS term among other terms)."""
     st, model, spec, lay = tr.st, tr.model, tr.spec, tr.layout
-    N, d, nx, nz, nw, nu = st.N, st.degree, tr.nx, tr.nz, tr.nw, tr.nu
+    N, d, nx, nz, nw = st.N, st.degree, tr.nx, tr.nz, tr.nw
+    obj = st.objective
     off = tr._offset
     signed = signed_error(spec) if st.path is not None else False
-    nE, nS = tr.var_size("E"), tr.var_size("S")
-    ns = 2 if nu == 1 else 4
-    npk = (ns if st.peak_mode == "sum" else 2 * nu) if nE else 0
     M, Mc = lay.point_t.size, lay.con_cols.size
-    start = {}
-
-    def block(name, n, per_point=0):
-        start[name] = tr.add_block(name, n, per_point)
-
-    block("dynamics", N * d * nz)
-    block("continuity", N * nz)
-    if st.free_T:
-        block("chain:T", N - 1)
-    for names, at in ((st.bc0, "0"), (st.bcT, "T")):
-        for n in names:
-            block(f"bc:{n}@{at}", 1)
-    for n in st.angle_names:
-        block(f"angle:{n}", M, 1)
-    if st.has_power:
-        block("power", M * nu, nu)
-    if st.has_friction:  # the friction cone as N >= 0 and |F_t|^2 / N^2 <= mu^2 (mu^2 is the bound)
-        block("contact_normal", M, 1)
-        block("friction", M, 1)
-    if st.has_power_sum:
-        block("power_sum", M * ns, ns)
-    if nE:
-        block("peak_power", M * npk, npk)
-        block("chain:E", N - 1)
-    if st.has_tolerance:
-        block("path_tolerance", M, 1)
-    n_max = (2 if signed else 1) if nS else 0
-    if nS:
-        block("path_max", M * n_max, n_max)
-        block("chain:S", N - 1)
-    if st.sweep:
-        block("sweep", 1)
-
-    p = ca.SX.sym("p", tr.np)
-    w_of = {k: p[i] for i, k in enumerate(TERMS)}
-    sz, sw = p[len(TERMS):len(TERMS) + nz], p[len(TERMS) + nz:len(TERMS) + nz + nw]
-    sT, pT, reg = p[-3], p[-2], p[-1]
-    col = np.array([tr.column_index(c) for c in range(lay.n_cols)])  # (n_cols, nz)
-    wi = off["W"] + np.arange(N * nw).reshape(N, nw)
-    one = {k: off[k] + np.arange(tr.var_size(k)) for k in ("T", "E", "S")}
     pt_path = point_function(model, spec if st.path is not None else None, st.angle_names)
     pt_quad = point_function(model, spec if st.path is not None else None, ())
+    sources = _point_sources(tr)
+    start = {}
+
+    def block(name, n, per_point=0, owner=None, part=0, lo=None, hi=None):
+        start[name] = tr.add_block(name, n, per_point, owner, part, lo, hi)
+
+    def quantities(x, u, t, T, pt=pt_path, angle_names=st.angle_names):
+        power, angles, _, err2, errs = pt(x, u, t, T)
+        return PointQuantities(power, u, err2, errs, signed, x, {n: angles[j] for j, n in enumerate(angle_names)})
+
+    def rows_at(q, e_of):
+        """[(block, rows, lo, hi)] of every point source at a point; e_of(term) its epigraph variable."""
+        out = []
+        for s in sources:
+            if isinstance(s, objectives.ObjectiveTerm):
+                r, lo, hi = s.peak_rows(obj, q, e_of(s))
+                out.append((s.name, r, lo, hi))
+            else:
+                out += [(name, fn(q, model), None, None) for name, fn in s.parts]
+        return out
+
+    block("dynamics", N * d * nz, lo=0.0, hi=0.0)
+    block("continuity", N * nz, lo=0.0, hi=0.0)
+    if st.free_T:
+        block("chain:T", N - 1, lo=0.0, hi=0.0)
+    bcs = {at: [BoundaryCondition(n, at) for n in names] for names, at in ((st.bc0, "0"), (st.bcT, "T"))}
+    for at in ("0", "T"):
+        for c in bcs[at]:
+            block(c.name, 1, owner=c)
+    probe = rows_at(quantities(ca.SX.sym("x", nx), ca.SX.sym("u", tr.nu), ca.SX.sym("t"), ca.SX.sym("T")),
+                    lambda t: ca.SX.sym("e"))
+    parts_of = {s.name: [name for name, _ in s.parts] for s in sources if not isinstance(s, objectives.ObjectiveTerm)}
+    for name, r, lo, hi in probe:
+        n = r.numel()
+        owner = next((c for c in st.path_constraints if name in parts_of.get(c.name, ())), None)
+        if owner is not None:
+            block(name, M * n, n, owner, parts_of[owner.name].index(name))
+        else:
+            block(name, M * n, n, lo=np.tile(np.broadcast_to(lo, (n,)), M), hi=np.tile(np.broadcast_to(hi, (n,)), M))
+            block(f"chain:{name}", N - 1, lo=0.0, hi=0.0)
+    if st.sweep:
+        block("sweep", 1, owner=Sweep())
+    n_abs = {t.name: tr.var_size(tr.slack_part(t)) // (N * d) for t in tr.slack_terms}
+    for t in tr.slack_terms:  # sigma - a >= 0 and sigma + a >= 0 at every collocation point
+        block(t.name, N * d * 2 * n_abs[t.name], 2 * n_abs[t.name], lo=0.0, hi=INF)
+
+    p = ca.SX.sym("p", tr.np)
+    n_terms = len(objectives.TERMS)
+    w_of = {t.name: p[i] for i, t in enumerate(objectives.TERMS)}
+    sz, sw = p[n_terms:n_terms + nz], p[n_terms + nz:n_terms + nz + nw]
+    sT, pT, reg = p[-3], p[-2], p[-1]
+    na = len(accumulators())
+    col = np.array([tr.column_index(c) for c in range(lay.n_cols)])  # (n_cols, nz)
+    wi = off["W"] + np.arange(N * nw).reshape(N, nw)
+    one = {k: off[k] + np.arange(tr.var_size(k)) for k in ["T"] + [tr.peak_part(t) for t in tr.peak_terms]}
     none = ca.SX(0, 1)
     terms = []
 
@@ -133,17 +154,17 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
     rows = np.hstack([start["dynamics"] + ks[:, None] * nz * d + np.arange(nz * d),
                       start["continuity"] + ks[:, None] * nz + np.arange(nz)])
     regsq = ca.sumsqr(w) / (N * nw)
-    terms.append(make_term("interval", loc.v(), p, none, res, reg * regsq, ca.vertcat(0, 0, regsq),
+    terms.append(make_term("interval", loc.v(), p, none, res, reg * regsq, ca.vertcat(*([0] * (na - 1)), regsq),
                            loc.index(), rows, np.zeros((N, 0))))
 
     # --- chains of the per-interval copies ------------------------------------------------------
-    for k in ("T", "E", "S"):
-        if tr.var_size(k) and f"chain:{k}" in start:
+    for k, chain in [("T", "chain:T")] + [(tr.peak_part(t), f"chain:{t.name}") for t in tr.peak_terms]:
+        if tr.var_size(k) and chain in start:
             loc = _Vars(N - 1)
             a = loc.add("a", one[k][:-1])
             b = loc.add("b", one[k][1:])
-            terms.append(make_term(f"chain_{k}", loc.v(), p, none, b - a, 0, ca.SX.zeros(3),
-                                   loc.index(), start[f"chain:{k}"] + np.arange(N - 1), np.zeros((N - 1, 0))))
+            terms.append(make_term(f"chain_{k}", loc.v(), p, none, b - a, 0, ca.SX.zeros(na),
+                                   loc.index(), start[chain] + np.arange(N - 1), np.zeros((N - 1, 0))))
 
     # --- boundary conditions --------------------------------------------------------------------
     for names, c, k, at in ((st.bc0, 0, 0, "0"), (st.bcT, N, N - 1, "T")):
@@ -151,8 +172,8 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
             loc = _Vars(1)
             xs = sz * loc.add("z", col[[c]])
             r = report_function(model, names)(xs[:nx], control(loc, xs, [k]))
-            terms.append(make_term(f"bc{at}", loc.v(), p, none, r, 0, ca.SX.zeros(3), loc.index(),
-                                   [[start[f"bc:{n}@{at}"] for n in names]], np.zeros((1, 0))))
+            terms.append(make_term(f"bc{at}", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
+                                   [[start[b.name] for b in bcs[at]]], np.zeros((1, 0))))
 
     # --- path points (constraint points, then check points) -------------------------------------
     i_pts = np.arange(M)
@@ -174,35 +195,13 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         xs = sz * ca.mtimes(Zs, c[1:])
         u = control(loc, xs, ctrl)
         T = horizon(loc, ctrl)
-        power, angles, _, err2, errs = pt_path(xs[:nx], u, c[0] * T, T)
-        r, rr = [], []
-        for j, n in enumerate(st.angle_names):
-            r.append(angles[j])
-            rr.append(start[f"angle:{n}"] + ii[:, None])
-        if st.has_power:
-            r.append(power)
-            rr.append(start["power"] + ii[:, None] * nu + np.arange(nu))
-        if st.has_friction:
-            Nc, Fc = model.contact(xs[:nx], u)
-            r += [Nc, ca.sumsqr(Fc) / Nc**2]
-            rr += [start["contact_normal"] + ii[:, None], start["friction"] + ii[:, None]]
-        if st.has_power_sum:
-            r.append(_sums(power))
-            rr.append(start["power_sum"] + ii[:, None] * ns + np.arange(ns))
-        if nE:
-            pk = _sums(power) if st.peak_mode == "sum" else ca.vertcat(power, -power)
-            r.append(pk - loc.add("E", one["E"][ctrl]))
-            rr.append(start["peak_power"] + ii[:, None] * npk + np.arange(npk))
-        if st.has_tolerance:
-            r.append(errs if signed else err2)
-            rr.append(start["path_tolerance"] + ii[:, None])
-        if nS:
-            s = loc.add("S", one["S"][ctrl])
-            r.append(ca.vertcat(errs - s, errs + s) if signed else err2 - s**2)
-            rr.append(start["path_max"] + ii[:, None] * n_max + np.arange(n_max))
+        at_point = rows_at(quantities(xs[:nx], u, c[0] * T, T),
+                           lambda t: loc.add(tr.peak_part(t), one[tr.peak_part(t)][ctrl]))
+        r = [rk for _, rk, _, _ in at_point]
+        rr = [start[b] + ii[:, None] * rk.numel() + np.arange(rk.numel()) for b, rk, _, _ in at_point]
         if r:
             data = np.hstack([lay.point_t[sel][:, None], weights])
-            terms.append(make_term(name, loc.v(), p, c, ca.vertcat(*r), 0, ca.SX.zeros(3), loc.index(),
+            terms.append(make_term(name, loc.v(), p, c, ca.vertcat(*r), 0, ca.SX.zeros(na), loc.index(),
                                    np.hstack(rr), data))
 
     # --- swept angle: one atan2 increment per pair of consecutive trajectory points -------------
@@ -215,40 +214,58 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
             _, _, q, _, _ = pt_quad(xs[:nx], control(loc, xs, lay.traj_ctrl[sl]), 0, 1)
             xy.append(q)
         r = spec.path.swept_angle(ca.vertcat(xy[0][0], xy[1][0]), ca.vertcat(xy[0][1], xy[1][1]))
-        terms.append(make_term("sweep", loc.v(), p, none, r, 0, ca.SX.zeros(3), loc.index(),
+        terms.append(make_term("sweep", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
                                np.full((Mt - 1, 1), start["sweep"]), np.zeros((Mt - 1, 0))))
 
-    # --- quadrature over the collocation points: effort and mean-square path error --------------
-    q = np.arange(N * d)
+    # --- quadrature over the collocation points: the integral terms, and the slack rows ---------
+    q_idx = np.arange(N * d)
     ctrl = lay.coll_ctrl
-    loc = _Vars(q.size)
-    xs = sz * loc.add("z", col[N + 1 + q])
+    loc = _Vars(q_idx.size)
+    xs = sz * loc.add("z", col[N + 1 + q_idx])
     u = control(loc, xs, ctrl)
     T = horizon(loc, ctrl)
     c = ca.SX.sym("c", 2)  # [t / T, quadrature weight B_j]
-    _, _, _, e2, _ = pt_quad(xs[:nx], u, c[0] * T, T)
-    effort, ms = c[1] * T * ca.sumsqr(u) / N, c[1] * e2 / N
+    q = quantities(xs[:nx], u, c[0] * T, T, pt_quad, ())
     several = len(st.terms) > 1
-    f = w_of["effort"] * effort if "effort" in st.terms else 0
-    if "path_error" in st.terms and st.path_measure != "max" and not several:
-        f = f + w_of["path_error"] * ms  # minimising the mean square minimises the RMS
-    terms.append(make_term("quad", loc.v(), p, c, none, f, ca.vertcat(effort, ms, 0), loc.index(),
-                           np.zeros((q.size, 0)), np.column_stack([lay.t_coll, np.tile(tr.scheme.B, N)])))
+    acc, f = [], 0
+    for t in objectives.TERMS:
+        if not t.quadrature:
+            continue
+        a = c[1] * T * t.integrand(obj, q) / N if t.quadrature == "integral" else c[1] * t.integrand(obj, q) / N
+        acc.append(a)
+        if t.name in st.terms and (t.form(obj) == "integral" or (t.form(obj) == "rms" and not several)):
+            f = f + w_of[t.name] * a  # a single rms term: minimising the mean square minimises the RMS
+    r_slack, rr_slack = [], []
+    for t in tr.slack_terms:
+        a = t.abs_rows(obj, q)
+        sigma = loc.add(tr.slack_part(t), tr.slack_index(t))
+        f = f + w_of[t.name] * c[1] * T * ca.sum1(sigma) / N
+        r_slack.append(ca.vertcat(sigma - a, sigma + a))
+        n = 2 * n_abs[t.name]
+        rr_slack.append(start[t.name] + q_idx[:, None] * n + np.arange(n))
+    terms.append(make_term("quad", loc.v(), p, c, ca.vertcat(*r_slack) if r_slack else none, f,
+                           ca.vertcat(*acc, 0), loc.index(),
+                           np.hstack(rr_slack) if rr_slack else np.zeros((q_idx.size, 0)),
+                           np.column_stack([lay.t_coll, np.tile(tr.scheme.B, N)])))
 
     # --- terms read off one variable ------------------------------------------------------------
     loc = _Vars(1)
     f = 0
-    if "peak_power" in st.terms:
-        f = f + w_of["peak_power"] * loc.add("E", one["E"][:1])
-    if "final_time" in st.terms:
-        f = f + w_of["final_time"] * horizon(loc, [0])
-    if "path_error" in st.terms and st.path_measure == "max":
-        f = f + w_of["path_error"] * loc.add("S", one["S"][:1])
-    terms.append(make_term("objective", loc.v(), p, none, none, f, ca.SX.zeros(3), loc.index(),
+    for t in objectives.TERMS:
+        if t.name not in st.terms:
+            continue
+        if t.form(obj) == "peak":
+            f = f + w_of[t.name] * loc.add(tr.peak_part(t), one[tr.peak_part(t)][:1])
+        elif t.form(obj) == "time":
+            f = f + w_of[t.name] * horizon(loc, [0])
+    terms.append(make_term("objective", loc.v(), p, none, none, f, ca.SX.zeros(na), loc.index(),
                            np.zeros((1, 0)), np.zeros((1, 0))))
 
     outer = None
-    if "path_error" in st.terms and st.path_measure != "max" and several:
-        a = ca.SX.sym("a", len(ACCUMULATORS))
-        outer = ca.Function("outer", [a, p], [w_of["path_error"] * ca.sqrt(a[1] + RMS_EPS)], ["a", "p"], ["f"])
+    rms = [t for t in objectives.TERMS if t.name in st.terms and t.form(obj) == "rms"]
+    if rms and several:
+        a = ca.SX.sym("a", na)
+        names = accumulators()
+        f = sum(w_of[t.name] * ca.sqrt(a[names.index(t.name)] + RMS_EPS) for t in rms)
+        outer = ca.Function("outer", [a, p], [f], ["a", "p"], ["f"])
     return terms, outer

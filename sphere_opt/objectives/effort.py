@@ -1,0 +1,21 @@
+"""effort [N^2 m^2 s]: int (tau1^2 + tau2^2) dt."""
+from __future__ import annotations
+
+import casadi as ca
+
+from .base import ObjectiveTerm
+
+
+class Effort(ObjectiveTerm):
+    def metric(self, motion, objective):
+        return motion.integral(motion.rep["tau1"] ** 2 + motion.rep["tau2"] ** 2)
+
+    def form(self, objective) -> str:
+        return "integral"
+
+    def integrand(self, objective, q):
+        return ca.sumsqr(q.u)
+
+
+TERM = Effort("effort", "N^2 m^2 s", "int (tau1^2 + tau2^2) dt, the torques squared",
+              quadrature="integral")
