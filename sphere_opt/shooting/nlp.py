@@ -199,6 +199,9 @@ class ShootingNLP:
             values["final_time"] = T
         if "path_error" in terms and "path_error" not in values:
             values["path_error"] = ca.sqrt(ca.sum2(0.5 * (err2[:, 1:] + err2[:, :-1]) * dt) / T)
+        missing = [k for k in terms if k not in values]
+        if missing:
+            raise ValueError(f"the shooting NLP does not carry the objective term {missing[0]!r}; use collocation")
         f = sum(wt * values[k] for k, wt in terms.items())
         self.g_names = names
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)

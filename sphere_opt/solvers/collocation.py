@@ -9,7 +9,7 @@ Replay tolerances (``replay_*``): the replay integrates the same torques open lo
 differs from the NLP by the collocation error, which an open-loop 30 s motion of the full model
 amplifies (the heading drifts); the defaults flag a result whose replayed boundary conditions
 are off by more than 1e-3 (in their own units), whose objective differs by more than
-1e-3 + 2 % of it (``replay_objective_atol`` in the objective's unit, m, W or s, plus
+1e-3 + 2 % of it (``replay_objective_atol`` in the objective's unit, m, W, s or J, plus
 ``replay_objective_rtol``: the floor keeps a near-zero objective, a path error of 0.1 mm, from
 being judged by its relative change alone), or whose largest path error differs by more than 2 cm.
 """
