@@ -7,7 +7,8 @@ runs, 4,000 rollouts):
 * per 20-candidate batch, CPU and wall time of: the compiled rollout alone
   (``RK4Rollout``, guarded model), the rollout plus the report outputs the metrics read
   (``BatchRollout.evaluate``, one compiled Function), the NumPy metrics and constraints
-  (``compute_metrics`` + ``constraint_violations``), and all of ``BatchFitness.evaluate``;
+  (``compute_metrics`` + ``constraint_violations``, sharing one ``Motion``), and all of
+  ``BatchFitness.evaluate``;
   with 1 and 2 threads;
 * one whole GA run (``solvers.ga``, one run of the budget): its wall and CPU time, and the part
   spent in ``BatchFitness.evaluate``; the rest is pymoo and the solver's own bookkeeping.
@@ -33,8 +34,15 @@ from sphere_opt.config import load_problem
 from sphere_opt.ga import fitness as fitness_mod
 from sphere_opt.ga.fitness import BatchFitness, guarded_model
 from sphere_opt.metrics import compute_metrics, constraint_violations
+from sphere_opt.motion import Motion
 from sphere_opt.simulate import RK4Rollout
 from sphere_opt.solvers import ga
+
+
+def shared_metrics(problem, rep, t):
+    """The metrics and the constraints of a batch, sharing one Motion (as BatchFitness does)."""
+    motion = Motion(problem, rep, t)
+    return compute_metrics(problem, rep, t, motion), constraint_violations(problem, rep, t, motion)
 
 
 def clocked(fn, k: int) -> dict:
@@ -68,8 +76,7 @@ def main() -> None:
         out["per_batch"][f"{n}_threads"] = {
             "rollout_only": clocked(lambda: rk.batch(problem.x0, P.T, T), a.repeats),
             "rollout_and_report": clocked(lambda: fit.rollout.evaluate(P, T), a.repeats),
-            "numpy_metrics": clocked(lambda: (compute_metrics(problem, rep, t), constraint_violations(problem, rep, t)),
-                                     a.repeats),
+            "numpy_metrics": clocked(lambda: shared_metrics(problem, rep, t), a.repeats),
             "evaluate": clocked(lambda: fit.evaluate(Z), a.repeats)}
     spent = {"wall_s": 0.0, "cpu_s": 0.0, "calls": 0}
     inner = fitness_mod.BatchFitness.evaluate

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import objectives
-from .constraints import contact_weight, friction_violation, problem_constraints
+from .constraints import contact_weight, friction_violation, problem_constraints  # noqa: F401 (the metrics API)
 from .motion import Motion
 from .problem import Problem
 

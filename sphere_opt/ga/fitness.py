@@ -62,17 +62,27 @@ class FitnessSettings:
     max_position: float = 1000.0
 
 
-def guarded_model(model: Model, max_rate: float, max_position: float) -> Model:
-    """A copy of ``model`` whose ODE right-hand side is zero outside the range box."""
-    x, u = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu)
-    ok = ca.SX(1)
+def state_limits(model: Model, max_rate: float, max_position: float) -> dict[int, float]:
+    """The range box: state index -> limit on |x_i| (states not listed are free): the shell and
+    joint rates max_rate [rad/s], x and y max_position [m], and on a planar model phi
+    max_position / Rs [rad] (x = -Rs phi)."""
+    out = {}
     for i, name in enumerate(model.state_names):
         if name in RATE_STATES:
-            ok = ca.logic_and(ok, ca.fabs(x[i]) < max_rate)
+            out[i] = max_rate
         elif name in ("x", "y"):
-            ok = ca.logic_and(ok, ca.fabs(x[i]) < max_position)
+            out[i] = max_position
         elif name == "phi" and model.planar:  # x = -Rs phi
-            ok = ca.logic_and(ok, ca.fabs(x[i]) < max_position / model.params.Rs)
+            out[i] = max_position / model.params.Rs
+    return out
+
+
+def guarded_model(model: Model, max_rate: float, max_position: float) -> Model:
+    """A copy of ``model`` whose ODE right-hand side is zero outside the range box (:func:`state_limits`)."""
+    x, u = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu)
+    ok = ca.SX(1)
+    for i, lim in state_limits(model, max_rate, max_position).items():
+        ok = ca.logic_and(ok, ca.fabs(x[i]) < lim)
     ode = named_function("ode", {"x": x, "u": u}, {"xdot": ca.if_else(ok, model.ode(x, u), 0)})
     return dataclasses.replace(model, ode=ode)
 
@@ -211,6 +221,7 @@ class BatchFitness:
                              f"{' (it has no path)' if problem.path is None else ''}")
         self.rollout = rollout or BatchRollout(problem, encoding, s)
         self.constraints = Constraints(problem, s)
+        self.limits = state_limits(problem.model, s.max_rate, s.max_position)
         self.n_constr = len(self.constraints.keys) + 1
         self.n_evals = 0
         self.n_failed = 0
@@ -224,10 +235,8 @@ class BatchFitness:
         rep, t, amax = self.rollout.evaluate(P, T)
         failed = ~np.all([np.all(np.isfinite(v), axis=1) for v in rep.values()], axis=0)
         failed |= ~np.all(np.isfinite(amax), axis=1)
-        for i, name in enumerate(self.problem.model.state_names):
-            lim = self._limit(name)
-            if lim is not None:
-                failed |= amax[:, i] >= lim
+        for i, lim in self.limits.items():
+            failed |= amax[:, i] >= lim
         with np.errstate(all="ignore"):
             motion = Motion(self.problem, rep, t)  # path errors and violations computed once per batch
             m = compute_metrics(self.problem, rep, t, motion)
@@ -245,16 +254,6 @@ class BatchFitness:
         for z, o, c, f in zip(Z, obj, ev.cv, failed):
             self._seen[z.tobytes()] = (float(o), float(c), bool(f))
         return ev
-
-    def _limit(self, name: str):
-        s = self.settings
-        if name in RATE_STATES:
-            return s.max_rate
-        if name in ("x", "y"):
-            return s.max_position
-        if name == "phi" and self.problem.model.planar:
-            return s.max_position / self.problem.model.params.Rs
-        return None
 
     def lookup(self, Z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(problem objective, cv, failed) of already evaluated genes (NaN where unknown)."""
