@@ -52,7 +52,7 @@ def one(name: str, build: str) -> dict:
     r = colloc.solve(problem, opts)
     s = r.stats
     stages = s.get("warm_up", [])
-    tr, _, _ = colloc.transcription(problem, opts)
+    tr, _, _ = colloc.cached_transcription(problem, opts)
     ist = tr.solver.stats()
     iters = s.get("iterations_total", s["iterations"])
     solve_s = s.get("solve_time_total_s", s["solve_time_s"])
@@ -78,7 +78,7 @@ def build_only(name: str, build: str) -> dict:
 
     w, c = time.perf_counter(), cpu()
     for o in [opts.stage(k) for k in range(len(opts.warm_up))] + [opts]:
-        colloc.transcription(problem, o)
+        colloc.cached_transcription(problem, o)
     return {"problem": name, "build": build, "build_wall_s": time.perf_counter() - w, "build_cpu_s": cpu() - c}
 
 

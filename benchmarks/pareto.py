@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.pareto import collocation_front, hypervolume, non_dominated, nsga_front
+from sphere_opt.dominance import non_dominated
+from sphere_opt.pareto import collocation_front, hypervolume, nsga_front
 from sphere_opt.result import atomic_write, versions
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -39,7 +39,7 @@ def point(problem, opts, N: int, expand: bool, repeats: int) -> dict:
         if expand:
             colloc._CACHE.clear()
             t0 = time.perf_counter()
-            colloc.transcription(problem, o.model_copy(update={"build": "expand"}))
+            colloc.cached_transcription(problem, o.model_copy(update={"build": "expand"}))
             row["build_expand_s"] = min(row.get("build_expand_s", 1e9), time.perf_counter() - t0)
     return row
 

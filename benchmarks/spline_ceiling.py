@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from sphere_opt.config import load_problem, solver_options
-from sphere_opt.ga.finish import jsonable
+from sphere_opt.result import jsonable
 from sphere_opt.result import git_commit, versions
 from sphere_opt.solvers import solve
 

@@ -20,7 +20,6 @@ from .overrides import OverrideError, apply_overrides
 from .params import RobotParams
 from .paths import Circle, Lemniscate, Polyline, Spline, read_points_csv
 from .problem import Bounds, Horizon, Objective, PathSpec, Problem
-from .state import initial_state
 from .torques import Constant, ControlLaw, CubicSpline, Samples, Sine, ThreePieceSpline
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -386,12 +385,18 @@ def _path(cfg: PathCfg, x0_xy: tuple[float, float], base_dir: Path = Path(".")) 
     return PathSpec(path, cfg.error, cfg.tolerance, cfg.join_time, cfg.sweep)
 
 
+def _ground_position(model, x0: np.ndarray) -> tuple[float, float]:
+    """The shell centre's ground position (x, y) [m] in the state x0 (y = 0 on a line)."""
+    rep = model.evaluate_report(np.asarray(x0, dtype=float)[:, None], np.zeros((model.nu, 1)))
+    return float(rep["x"][0]), float(rep["y"][0])
+
+
 def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
     """Turn a validated config into a :class:`Problem` (raises ConfigError on bad values)."""
     params = RobotParams().with_overrides(**cfg.model.params)
     model = build_model(cfg.model.name, params)
     try:
-        x0 = initial_state(model, cfg.initial_state.model_dump(exclude_none=True))
+        x0 = model.state_from(cfg.initial_state.model_dump(exclude_none=True))
     except ValueError as exc:
         raise ConfigError(f"initial_state: {exc}") from None
     valid = set(model.report_names)
@@ -405,7 +410,7 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
             raise ConfigError(f"bounds.angles: {name!r} does not exist in model {model.name}")
     law, law_params = None, None
     if cfg.kind == "simulate":
-        names = ("tau1",) if model.planar else ("tau1", "tau2")
+        names = tuple(m.torque for m in model.motors)
         extra = sorted(set(cfg.torques) - set(names))
         missing = [n for n in names if n not in cfg.torques]
         if extra or missing:
@@ -420,8 +425,8 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
             horizon = Horizon(h.guess or 0.5 * (h.T_min + h.T_max), True, h.T_min, h.T_max)
         else:
             horizon = Horizon(h.T)
-    if cfg.path is not None and model.planar and cfg.path.type not in ("line", "polyline"):
-        raise ConfigError(f"path: a planar model cannot follow a {cfg.path.type}")
+    if cfg.path is not None and len(model.ground) == 1 and cfg.path.type not in ("line", "polyline"):
+        raise ConfigError(f"path: {model.name} rolls along a line (a planar model cannot follow a {cfg.path.type})")
     o = cfg.objective
     b = cfg.bounds
     return Problem(
@@ -434,8 +439,7 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
         steady_arrival=cfg.steady_arrival,
         bounds=Bounds(tuple(b.tau), b.tau_rate, {k: tuple(v) for k, v in b.angles.items()}, b.power, b.power_sum,
                       b.friction),
-        path=None if cfg.path is None else _path(cfg.path, (float(x0[0]), float(x0[1]) if not model.planar else 0.0),
-                                                 Path(base_dir)),
+        path=None if cfg.path is None else _path(cfg.path, _ground_position(model, x0), Path(base_dir)),
         objective=Objective(o.peak_power, o.peak_power_mode, o.final_time, o.effort, o.path_error, o.path_measure),
         law=law,
         law_params=law_params,

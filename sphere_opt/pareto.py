@@ -116,16 +116,6 @@ def collocation_front(problem_path: str | Path, caps, executor: Executor | None 
     return sorted([*below, end, *(r for part in parts for r in part)], key=lambda r: r["cap"])
 
 
-def non_dominated(points: np.ndarray) -> np.ndarray:
-    """Boolean mask of the non-dominated rows of ``points`` (n, k), all objectives minimised."""
-    P = np.asarray(points, dtype=float)
-    keep = np.ones(len(P), dtype=bool)
-    for i, p in enumerate(P):
-        if np.any(np.all(P <= p, axis=1) & np.any(P < p, axis=1)):
-            keep[i] = False
-    return keep
-
-
 def hypervolume(points: np.ndarray, ref) -> float:
     """Hypervolume dominated by ``points`` (n, 2) up to reference point ``ref`` (pymoo's HV)."""
     from pymoo.indicators.hv import HV

@@ -21,12 +21,18 @@ from .torques import ControlLaw
 
 @dataclass(frozen=True)
 class Horizon:
-    """Final time T [s]: fixed (``free=False``, T = ``guess``) or a decision in [T_min, T_max]."""
+    """Final time [s]: fixed at ``T`` (``free=False``), or a decision in [T_min, T_max] that
+    starts from ``T``."""
 
-    guess: float
+    T: float
     free: bool = False
     T_min: float = 0.0
     T_max: float = 0.0
+
+    @property
+    def guess(self) -> float:
+        """Deprecated name of :attr:`T`, kept until no caller reads it."""
+        return self.T
 
 
 @dataclass(frozen=True)
@@ -98,7 +104,7 @@ class Problem:
         initial: extra conditions at t = 0 on report quantities (e.g. ``{"tau1": 0}``).
         terminal: conditions at t = T on report quantities (e.g. ``{"x": 5, "v": 1.5}``).
         steady_arrival: also require at T the pendulum at rest relative to the vertical and zero
-            torque, so that the robot keeps its speed after T (``model_steady_conditions``).
+            torque, so that the robot keeps its speed after T (``model.steady``).
         bounds, path, objective: see their types.
         law, law_params: prescribed torques (a simulation problem), or None.
         choices: the documented modelling choices, copied into results.
@@ -131,13 +137,5 @@ class Problem:
         """Terminal conditions including the steady-arrival ones."""
         out = dict(self.terminal)
         if self.steady_arrival:
-            out.update(steady_conditions(self.model))
+            out.update(self.model.steady)
         return out
-
-
-def steady_conditions(model: Model) -> dict[str, float]:
-    """Report quantities that vanish when the robot rolls on steadily with the motors idle."""
-    if model.planar:
-        return {"alpha": 0.0, "alpha_dot": 0.0, "tau1": 0.0}
-    return {"pend_dx": 0.0, "pend_dy": 0.0, "pend_wx": 0.0, "pend_wy": 0.0,
-            "tau1": 0.0, "tau2": 0.0}

@@ -41,9 +41,8 @@ class Trajectory:
     def report(self) -> dict[str, np.ndarray]:
         """The model's report outputs (x, y, angles, torques, powers, energy, ...), each (n,)."""
         rep = self.model.evaluate_report(self.x, self.u)
-        for k in ("phi", "psi"):  # Euler angles wrap; unwrap for readable plots and CSVs
-            if not self.model.planar:
-                rep[k] = np.unwrap(rep[k])
+        for k in self.model.unwrap:  # Euler angles wrap; unwrap for readable plots and CSVs
+            rep[k] = np.unwrap(rep[k])
         return {"t": self.t, **rep}
 
     def energy_work_residual(self) -> float:

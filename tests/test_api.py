@@ -167,7 +167,7 @@ def test_dense_output_interpolates_between_samples():
     assert np.max(err) < np.max(lin) / 10, (err, lin)
     assert np.array_equal(coarse.at(coarse.trajectory.t[5]).x[:, 0], coarse.trajectory.x[:, 5])
     with pytest.raises(ValueError, match="sampled on"):
-        coarse.at(problem.horizon.guess + 1.0)
+        coarse.at(problem.horizon.T + 1.0)
 
 
 def test_print_result_is_a_short_summary(straight):

@@ -24,7 +24,8 @@ from sphere_opt.models.base import named_function
 from sphere_opt.problem import Bounds, Horizon, Objective, Problem
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
-from sphere_opt.transcription.guess import along_path, rolling_states
+from sphere_opt.models.rolling import rolling_states
+from sphere_opt.transcription.guess import along_path
 from sphere_opt.transcription.scheme import make_scheme
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from sphere_opt.compare import comparison_columns, comparison_markdown, evaluations_to_within, run_compare
-from sphere_opt.pareto import collocation_front, hypervolume, non_dominated
+from sphere_opt.dominance import non_dominated
+from sphere_opt.pareto import collocation_front, hypervolume
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 

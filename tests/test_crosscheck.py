@@ -32,10 +32,10 @@ def _simulate(tmp_path, name: str, model: str, torques: dict, T: float):
 
 def _fig4(tmp_path, T: float = 20.0):
     problem, _ = load_problem(PROBLEMS / "paper_fig4_forward.yaml")
-    if T != problem.horizon.guess:
+    if T != problem.horizon.T:
         import dataclasses
 
-        problem = dataclasses.replace(problem, horizon=dataclasses.replace(problem.horizon, guess=T))
+        problem = dataclasses.replace(problem, horizon=dataclasses.replace(problem.horizon, T=T))
     res = solve(problem, "simulate", {"rtol": 1e-10, "atol": 1e-12})
     return res.save(tmp_path / f"fig4_{T:g}", figures=False)
 

@@ -25,13 +25,6 @@ from .mjmodel import MujocoSettings
 from .replay import MujocoRun, mujoco_replay
 
 
-def _result_lam_xi(res: ResultFolder) -> tuple[np.ndarray, np.ndarray]:
-    c = res.columns
-    if res.planar:
-        return -c["lam"], np.zeros_like(c["lam"])
-    return c["lam"], c["xi"]
-
-
 def _on(t: np.ndarray, run: MujocoRun, y: np.ndarray) -> np.ndarray:
     return np.interp(t, run.t, y)
 
@@ -50,7 +43,7 @@ def compare_runs(res: ResultFolder, run: MujocoRun) -> dict:
     c, t = res.columns, res.t
     x, y = _on(t, run, run.x[0]), _on(t, run, run.x[1])
     d = np.hypot(x - c["x"], y - c.get("y", np.zeros_like(t)))
-    lam, xi = _result_lam_xi(res)
+    lam, xi = res.full_columns["lam"], res.full_columns["xi"]
     out = {
         "path_diff_max": float(d.max()), "path_diff_final": float(d[-1]),
         "lam_diff_max": float(np.max(np.abs(_on(t, run, run.x[6]) - lam))),

@@ -50,8 +50,7 @@ def overlay_figures(summary: dict, res, run, out: Path) -> list[Path]:
     ax.legend(fontsize=8)
     files.append(_save(fig, out / "crosscheck_energy.png"))
 
-    lam = -c["lam"] if res.planar else c["lam"]
-    xi = np.zeros_like(t) if res.planar else c["xi"]
+    lam, xi = res.full_columns["lam"], res.full_columns["xi"]
     fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
     for ax, name, yr, ym in ((axes[0], "lam", lam, run.x[6]), (axes[1], "xi", xi, run.x[7])):
         ax.plot(t, yr, lw=2.5, alpha=0.6, label=lab_r)

@@ -8,11 +8,13 @@ from __future__ import annotations
 import csv
 import json
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from ..models import Model, build_model
 from ..models.rotations import euler_xyz_to_quat
 from ..params import RobotParams
 
@@ -42,22 +44,24 @@ class ResultFolder:
     integrator: str
     metrics: dict
 
-    @property
-    def planar(self) -> bool:
-        return self.model.startswith("planar")
+    @cached_property
+    def robot_model(self) -> Model:
+        """The model the result was computed with."""
+        return build_model(self.model, self.params)
+
+    @cached_property
+    def full_columns(self) -> dict[str, np.ndarray]:
+        """trajectory.csv as the full model's columns (:meth:`Model.to_full_3d`: a planar motion
+        is mapped onto the x-z plane, theta = -phi, lam = -(alpha - phi), README "Conventions")."""
+        return self.robot_model.to_full_3d(self.columns)
 
     @property
     def t(self) -> np.ndarray:
         return self.columns["t"]
 
     def full_state0(self) -> np.ndarray:
-        """The initial state as a full-model state (13,); a planar motion is mapped onto the
-        x-z plane (theta = -phi, lam = -(alpha - phi), README "Conventions")."""
-        c = {k: v[0] for k, v in self.columns.items()}
-        if self.planar:
-            phi_dot = -c["v"] / self.params.Rs
-            quat = euler_xyz_to_quat(0.0, -c["phi"], 0.0)
-            return np.array([c["x"], 0.0, *quat, -c["lam"], 0.0, 0.0, -phi_dot, 0.0, -c["lam_dot"], 0.0])
+        """The initial state as a full-model state (13,), from :attr:`full_columns`."""
+        c = {k: v[0] for k, v in self.full_columns.items()}
         quat = euler_xyz_to_quat(c["phi"], c["theta"], c["psi"])
         return np.array([c["x"], c["y"], *quat, c["lam"], c["xi"], c["wx"], c["wy"], c["wz"], c["lam_dot"], c["xi_dot"]])
 
@@ -77,9 +81,9 @@ class ResultFolder:
             vals = np.atleast_2d(np.asarray(law["values"], dtype=float))
         else:
             times, hold = self.t, "spline"
-            vals = np.vstack([self.columns["tau1"], self.columns.get("tau2", np.zeros_like(self.t))])
-        if self.planar:
-            vals = np.vstack([-vals[0], np.zeros_like(vals[0])])
+            vals = np.vstack([self.columns[m.torque] for m in self.robot_model.motors])
+        full = self.robot_model.to_full_3d({m.torque: v for m, v in zip(self.robot_model.motors, vals)})
+        vals = np.vstack([full["tau1"], full["tau2"]])
         if hold == "spline":
             F = ca.interpolant("tau", "bspline", [times], vals.T.ravel().tolist())
             return lambda t: np.asarray(F(min(max(t, times[0]), times[-1]))).ravel()

@@ -137,8 +137,11 @@ def joint_addresses(model) -> dict[str, tuple[int, int]]:
     return out
 
 
-def quat_to_matrix_np(q: np.ndarray) -> np.ndarray:
-    """Rotation matrix (3, 3) of a unit quaternion (w, x, y, z)."""
+def mujoco_quat_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix (3, 3) of the quaternion q (w, x, y, z), normalised first, by MuJoCo's own
+    ``mju_quat2Mat``: the states set into and read out of MuJoCo follow the engine's arithmetic
+    (it differs from :func:`sphere_opt.models.rotations.quat_matrix_np` by up to 1 ulp, so
+    using that one would move the cross-check's numbers in their last digits)."""
     import mujoco
 
     R = np.zeros(9)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import RobotParams
-from .mjmodel import MujocoSettings, build_model, joint_addresses, quat_to_matrix_np
+from .mjmodel import MujocoSettings, build_model, joint_addresses, mujoco_quat_matrix
 
 
 @dataclass
@@ -52,7 +52,7 @@ def _set_state(model, data, x: np.ndarray, addr: dict, z0: float) -> None:
     qf, vf = addr["free"]
     quat = x[2:6] / np.linalg.norm(x[2:6])
     data.qpos[qf:qf + 7] = [x[0], x[1], z0, *quat]
-    R = quat_to_matrix_np(quat)
+    R = mujoco_quat_matrix(quat)
     omega = x[8:11]
     v = np.cross(omega, [0.0, 0.0, z0])  # rolling: v_O = omega x (O - contact)
     data.qvel[vf:vf + 6] = [v[0], v[1], 0.0, *(R.T @ omega)]
@@ -65,7 +65,7 @@ def _set_state(model, data, x: np.ndarray, addr: dict, z0: float) -> None:
 def _get_state(data, addr: dict) -> np.ndarray:
     qf, vf = addr["free"]
     quat = np.array(data.qpos[qf + 3:qf + 7])
-    omega = quat_to_matrix_np(quat) @ np.array(data.qvel[vf + 3:vf + 6])
+    omega = mujoco_quat_matrix(quat) @ np.array(data.qvel[vf + 3:vf + 6])
     lam, xi = (data.qpos[addr[n][0]] for n in ("lam", "xi"))
     lamd, xid = (data.qvel[addr[n][1]] for n in ("lam", "xi"))
     return np.array([data.qpos[qf], data.qpos[qf + 1], *quat, lam, xi, *omega, lamd, xid])

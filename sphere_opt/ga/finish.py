@@ -16,23 +16,10 @@ import numpy as np
 
 from ..metrics import compute_metrics
 from ..problem import Problem
-from ..result import Result
+from ..result import Result, jsonable
 from ..simulate import Trajectory, simulate_cvodes
 from ..stats import Status
 from .fitness import BatchFitness
-
-
-def jsonable(o):
-    """Nested dicts/lists with non-finite floats replaced by None (strict JSON)."""
-    if isinstance(o, dict):
-        return {k: jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [jsonable(v) for v in o]
-    if isinstance(o, (float, np.floating)):
-        return float(o) if np.isfinite(o) else None
-    if isinstance(o, np.integer):
-        return int(o)
-    return o
 
 
 def replay(problem: Problem, fitness: BatchFitness, p, T: float, opts) -> tuple[Trajectory | None, str]:

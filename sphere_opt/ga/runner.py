@@ -23,6 +23,7 @@ from pymoo.operators.mutation.pm import PM
 from pymoo.operators.sampling.lhs import LHS
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
+from ..dominance import non_dominated
 from .fitness import WORST_F, BatchFitness
 
 
@@ -183,14 +184,6 @@ def pick_best(runs) -> int:
     return min(range(len(runs)), key=lambda i: keys[i])
 
 
-def nondominated(F: np.ndarray) -> np.ndarray:
-    """Boolean mask of the rows of F (minimised) that no other row dominates."""
-    keep = np.ones(F.shape[0], dtype=bool)
-    for i in range(F.shape[0]):
-        keep[i] = not np.any(np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1))
-    return keep
-
-
 def choose_from_front(fitness: BatchFitness, runs) -> tuple[np.ndarray, int, list[dict]]:
     """The Pareto set of several multi-objective runs and its chosen point.
 
@@ -203,7 +196,7 @@ def choose_from_front(fitness: BatchFitness, runs) -> tuple[np.ndarray, int, lis
     ev = fitness.evaluate(Z)
     feas = ev.cv <= 0
     if feas.any():
-        idx = np.flatnonzero(feas)[nondominated(ev.F[feas])]
+        idx = np.flatnonzero(feas)[non_dominated(ev.F[feas])]
     else:
         idx = np.flatnonzero(ev.cv == ev.cv.min())
     obj = np.asarray(ev.metrics["objective"], dtype=float)

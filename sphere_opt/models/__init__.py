@@ -1,10 +1,14 @@
-"""Robot models: each a :class:`Model` of named CasADi Functions."""
+"""Robot models: each a :class:`Model` of named CasADi Functions and the physics callers need.
+
+Adding a model: one file here with a :class:`Model` subclass and its factory, and one line in
+:data:`MODELS`.
+"""
 from __future__ import annotations
 
 from collections.abc import Callable
 
 from ..params import RobotParams
-from .base import Model
+from .base import Model, Motor, PlotGroup
 from .full_3d import full_3d
 from .planar import planar_exact, planar_small_angle
 
@@ -24,4 +28,4 @@ def build_model(name: str, params: RobotParams | None = None) -> Model:
     return factory(params)
 
 
-__all__ = ["MODELS", "Model", "build_model", "full_3d", "planar_exact", "planar_small_angle"]
+__all__ = ["MODELS", "Model", "Motor", "PlotGroup", "build_model", "full_3d", "planar_exact", "planar_small_angle"]

@@ -1,12 +1,46 @@
-"""The `Model` type: named CasADi Functions of one robot model, plus labels and units."""
+"""The `Model` type: named CasADi Functions of one robot model, plus labels and units, and what
+callers would otherwise derive by hand from the model's physics (its motors, its steady
+conditions, the state from position and speed, the reference motion of an initial guess, the
+embedding of its motion into the full 3-D model, its plot groups).
+
+A model is one file in this package: a subclass of :class:`Model` that fills the fields and
+implements the three methods :meth:`Model.state_from`, :meth:`Model.reference_motion` and
+:meth:`Model.to_full_3d`, and a factory ``f(params) -> Model`` registered in ``MODELS``
+(``models/__init__.py``). Nothing outside ``models/`` branches on the kind of model.
+"""
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ..params import RobotParams
+
+if TYPE_CHECKING:
+    from ..problem import PathSpec
+
+TimeFunction = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Motor:
+    """One motor, by the report names of its torque [N m], power [W] and joint rate [rad/s]."""
+
+    torque: str
+    power: str
+    rate: str
+
+
+@dataclass(frozen=True)
+class PlotGroup:
+    """One panel of the angles-and-rates figure: quantities (report or state names) drawn
+    together, all in the same unit, and a caption saying what they show."""
+
+    names: tuple[str, ...]
+    caption: str
 
 
 @dataclass(frozen=True)
@@ -35,6 +69,23 @@ class Model:
         params: the robot parameters the Functions were built with.
         state_names, state_units, control_names, control_units: labels, one per entry.
         report_names: names of the ``report`` outputs, in order.
+        motors: the motors, in control order (one :class:`Motor` per control).
+        ground: report names of the shell centre's ground position: ``("x",)`` for a model
+            that rolls along a line, ``("x", "y")`` for one that moves in the plane.
+        steady: report quantities that vanish when the robot rolls on steadily with the motors
+            idle (the ``steady_arrival`` conditions).
+        position_scale: the states that measure how far the robot has travelled, each with the
+            metres one unit of it stands for (``{"x": 1, "y": 1}``; ``{"phi": Rs}`` when
+            x = -Rs phi).
+        guard_angle: the report angle whose +-90 deg makes the model singular (the transcriptions'
+            ``xi_guard`` bounds it), or None.
+        unwrap: report angles that wrap at +-pi and are unwrapped in trajectories.
+        dynamics_form: the collocation form that suits the model by default: ``explicit`` (the
+            ODE) or ``implicit`` (the residual, smaller when the ODE hides a symbolic solve).
+        torque_profile: the torque profile the GA and shooting use by default
+            (``cubic_spline`` or ``three_piece``).
+        plot_groups: the panels of the angles-and-rates figure.
+        quat_slice: where the attitude quaternion sits in the state, or None.
     """
 
     name: str
@@ -50,7 +101,15 @@ class Model:
     report: ca.Function
     report_names: tuple[str, ...]
     contact: ca.Function
-    planar: bool
+    motors: tuple[Motor, ...]
+    ground: tuple[str, ...]
+    steady: Mapping[str, float]
+    position_scale: Mapping[str, float]
+    guard_angle: str | None
+    unwrap: tuple[str, ...]
+    dynamics_form: str
+    torque_profile: str
+    plot_groups: tuple[PlotGroup, ...]
     quat_slice: slice | None = None
 
     @property
@@ -60,6 +119,42 @@ class Model:
     @property
     def nu(self) -> int:
         return len(self.control_names)
+
+    @property
+    def planar(self) -> bool:
+        """Whether the model rolls along a line (deprecated: use :attr:`ground`, :attr:`motors`
+        and the other fields instead of branching; kept until no caller reads it)."""
+        return self.ground == ("x",)
+
+    @property
+    def state_keys(self) -> frozenset[str]:
+        """The quantities :meth:`state_from` accepts."""
+        raise NotImplementedError
+
+    def state_from(self, spec: Mapping[str, object]) -> np.ndarray:
+        """The state (nx,) from physical quantities (position, speed, angles, rates; one of
+        :attr:`state_keys` each); missing ones are zero (at rest, pendulum down).
+
+        Raises:
+            ValueError: on a key the model lacks, or values that break its constraints.
+        """
+        raise NotImplementedError
+
+    def reference_motion(self, x0: np.ndarray, T: float, terminal: Mapping[str, float],
+                         path: PathSpec | None) -> tuple[TimeFunction, TimeFunction]:
+        """A smooth, kinematically consistent motion from the state ``x0`` (nx,) over [0, T] [s]
+        towards the ``terminal`` report conditions or along ``path``, for an initial guess.
+
+        Returns:
+            ``(x(t), u(t))``: functions of times t (n,) giving states (nx, n) and torques (nu, n).
+        """
+        raise NotImplementedError
+
+    def to_full_3d(self, columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """This model's motion as the full 3-D model's: from report columns (each (n,); those
+        given) to the full model's x, y, phi, theta, psi, lam, xi, wx, wy, wz, lam_dot, xi_dot,
+        tau1, tau2 (each (n,)), for cross-checks against engines that simulate the full robot."""
+        raise NotImplementedError
 
     def index(self, state: str) -> int:
         """Index of a named state."""
@@ -85,6 +180,13 @@ class Model:
             q = x[self.quat_slice]
             x[self.quat_slice] = q / np.linalg.norm(q, axis=0)
         return x
+
+
+def check_state_keys(model: Model, spec: Mapping[str, object]) -> None:
+    """Raise ValueError naming the first key of ``spec`` that is not in ``model.state_keys``."""
+    bad = sorted(set(spec) - model.state_keys)
+    if bad:
+        raise ValueError(f"{bad[0]!r} is not a state quantity of model {model.name}; use {sorted(model.state_keys)}")
 
 
 def named_function(name: str, inputs: dict[str, ca.SX], outputs: dict[str, ca.SX]) -> ca.Function:

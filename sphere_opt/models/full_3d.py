@@ -16,12 +16,17 @@ the shell's angular velocity in world axes [rad/s]. Control u (2): [tau1, tau2] 
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+
 import casadi as ca
+import numpy as np
 
 from ..params import RobotParams
-from .base import Model, contact_forces, contact_report, model_functions
+from .base import Model, Motor, PlotGroup, check_state_keys, contact_forces, contact_report, model_functions
 from .kane import KaneSystem
-from .rotations import matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y
+from .rolling import ground_reference, rolling_states
+from .rotations import euler_xyz_to_quat, matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y
 
 STATE_NAMES = ("x", "y", "qw", "qx", "qy", "qz", "lam", "xi", "wx", "wy", "wz", "lam_dot", "xi_dot")
 STATE_UNITS = ("m", "m", "-", "-", "-", "-", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad/s", "rad/s")
@@ -30,6 +35,54 @@ REPORT_NAMES = (
     "power1", "power2", "wx", "wy", "wz", "vx", "vy", "v", "energy", "quat_norm",
     "pend_dx", "pend_dy", "pend_wx", "pend_wy", "pend_wz", "contact_N", "contact_Fx", "contact_Fy",
 )
+STATE_KEYS = frozenset({"x", "y", "phi", "theta", "psi", "lam", "xi", "omega", "lam_dot", "xi_dot", "velocity"})
+FULL_3D_KEYS = ("x", "y", "phi", "theta", "psi", "lam", "xi", "wx", "wy", "wz", "lam_dot", "xi_dot", "tau1", "tau2")
+
+
+@dataclass(frozen=True)
+class Full3DModel(Model):
+    """The full 3-D model; see the module docstring for conventions and state layout."""
+
+    @property
+    def state_keys(self) -> frozenset[str]:
+        return STATE_KEYS
+
+    def state_from(self, spec: Mapping[str, object]) -> np.ndarray:
+        """The state from x, y [m]; phi, theta, psi [rad] (X-Y-Z Euler); lam, xi [rad]; omega (3,)
+        world-axes shell angular velocity [rad/s]; lam_dot, xi_dot [rad/s]; velocity (vx, vy)
+        [m/s], which must satisfy rolling: vx = Rs wy, vy = -Rs wx (scalars only)."""
+        check_state_keys(self, spec)
+        g = lambda k: float(spec.get(k, 0.0))  # noqa: E731
+        Rs = self.params.Rs
+        omega = np.asarray(spec.get("omega", (0.0, 0.0, 0.0)), dtype=float)
+        if "velocity" in spec:
+            v = np.asarray(spec["velocity"], dtype=float)
+            v_roll = np.array([Rs * omega[1], -Rs * omega[0]])
+            if not np.allclose(v, v_roll, atol=1e-9):
+                raise ValueError(f"velocity {v.tolist()} breaks the rolling constraint: with omega "
+                                 f"{omega.tolist()} it must be {v_roll.tolist()} m/s")
+        q = euler_xyz_to_quat(g("phi"), g("theta"), g("psi"))
+        return np.concatenate([[g("x"), g("y")], q, [g("lam"), g("xi")], omega, [g("lam_dot"), g("xi_dot")]])
+
+    def reference_motion(self, x0, T, terminal, path):
+        """Rolling without slip from x0's position and attitude onto ``path`` (staying put
+        without one; :mod:`.rolling`), sampled every 5 ms (at least 3001 samples) and
+        interpolated; the pendulum hangs straight down, offset to x0's lam and xi; zero torques.
+        ``terminal`` unused."""
+        n = max(3001, int(T / 0.005) + 1)
+        tf = np.linspace(0.0, T, n)
+        pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf)
+        X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float))
+        X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
+
+        def x_of(t):
+            return self.normalize_state(np.vstack([np.interp(t, tf, row) for row in X]))
+
+        return x_of, lambda t: np.zeros((self.nu, np.size(t)))
+
+    def to_full_3d(self, columns):
+        """The columns themselves (those of :data:`FULL_3D_KEYS` given)."""
+        return {k: np.asarray(columns[k], dtype=float) for k in FULL_3D_KEYS if k in columns}
 
 
 def kinematics(p: RobotParams, q: ca.SX, u: ca.SX) -> dict[str, ca.SX]:
@@ -92,7 +145,7 @@ def full_3d(params: RobotParams | None = None) -> Model:
         **contact_report(*contact),
     )
     assert tuple(rep) == REPORT_NAMES
-    return Model(
+    return Full3DModel(
         name="full_3d",
         params=p,
         state_names=STATE_NAMES,
@@ -100,6 +153,16 @@ def full_3d(params: RobotParams | None = None) -> Model:
         control_names=("tau1", "tau2"),
         control_units=("N m", "N m"),
         **model_functions(x, tau, xdot, ode, implicit, energy, power, rep, contact),
-        planar=False,
+        motors=(Motor("tau1", "power1", "lam_dot"), Motor("tau2", "power2", "xi_dot")),
+        ground=("x", "y"),
+        steady={"pend_dx": 0.0, "pend_dy": 0.0, "pend_wx": 0.0, "pend_wy": 0.0, "tau1": 0.0, "tau2": 0.0},
+        position_scale={"x": 1.0, "y": 1.0},
+        guard_angle="xi",
+        unwrap=("phi", "psi"),
+        dynamics_form="implicit",
+        torque_profile="three_piece",
+        plot_groups=(PlotGroup(("xi",), "pendulum angle ξ (λ winds up: see its rate)"),
+                     PlotGroup(("lam_dot", "xi_dot"), "joint rates"),
+                     PlotGroup(("wx", "wy", "wz"), "shell angular velocity (world axes)")),
         quat_slice=slice(2, 6),
     )

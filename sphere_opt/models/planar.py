@@ -19,18 +19,112 @@ State x (4): [phi, alpha, phi_dot, alpha_dot] [rad, rad/s]. Control u (1): [M] [
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+
 import casadi as ca
+import numpy as np
 
 from ..params import RobotParams
-from .base import Model, contact_forces, contact_report, model_functions
+from .base import Model, Motor, PlotGroup, check_state_keys, contact_forces, contact_report, model_functions
 from .kane import KaneSystem
 
 STATE_NAMES = ("phi", "alpha", "phi_dot", "alpha_dot")
 STATE_UNITS = ("rad", "rad", "rad/s", "rad/s")
+STATE_KEYS = frozenset({"x", "v", "alpha", "alpha_dot"})
 REPORT_NAMES = (
     "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi_dot", "tau1", "tau2",
     "power1", "power2", "alpha", "alpha_dot", "v", "a_shell", "energy", "contact_N", "contact_Fx", "contact_Fy",
 )
+
+
+def rolling_inertia(p: RobotParams) -> float:
+    """J = Mp Rs^2 + Ms Rs^2 + Is [kg m^2]: the inertia of shell and mass about the contact
+    line, the coefficient of phi_ddot in eq (34)."""
+    return p.Mp * p.Rs**2 + p.Ms * p.Rs**2 + p.Is
+
+
+def line_position(p: RobotParams, phi):
+    """The centre's position x = -Rs phi [m] along the line from the shell angle phi [rad]
+    (also speed from rate, and acceleration from angular acceleration); NumPy or CasADi."""
+    return -p.Rs * phi
+
+
+def shell_angle(p: RobotParams, x):
+    """The inverse of :func:`line_position`: phi = -x / Rs [rad] from x [m] (or rate from speed)."""
+    return -x / p.Rs
+
+
+def quasi_static_lean(p: RobotParams, phi_ddot):
+    """The pendulum lean alpha [rad] that drives the shell at phi_ddot [rad/s^2] with the
+    pendulum quasi-static (eqs 37-38 with alpha_ddot and the alpha_dot^2 term dropped):
+    alpha = (c - J) phi_ddot / (Mp g l), c = Mp Rs l. Linear: a phi_dddot gives alpha_dot."""
+    return (p.Mp * p.Rs * p.l - rolling_inertia(p)) * phi_ddot / (p.Mp * p.g * p.l)
+
+
+def quasi_static_torque(p: RobotParams, phi_ddot):
+    """The motor torque M = -J phi_ddot [N m] of the same quasi-static motion (eq 37)."""
+    return -rolling_inertia(p) * phi_ddot
+
+
+@dataclass(frozen=True)
+class PlanarModel(Model):
+    """A planar straight-line model: states [phi, alpha, phi_dot, alpha_dot], control [M]."""
+
+    @property
+    def state_keys(self) -> frozenset[str]:
+        return STATE_KEYS
+
+    def state_from(self, spec: Mapping[str, object]) -> np.ndarray:
+        """The state from x [m], v [m/s], alpha [rad], alpha_dot [rad/s]. Values may be arrays
+        of one shape (n,): the states are then (4, n)."""
+        check_state_keys(self, spec)
+        g = {k: np.asarray(spec.get(k, 0.0), dtype=float) for k in STATE_KEYS}
+        p = self.params
+        return np.array([shell_angle(p, g["x"]), g["alpha"], shell_angle(p, g["v"]), g["alpha_dot"]])
+
+    def reference_motion(self, x0, T, terminal, path):
+        """Quintic X(t) from (x0, v0, 0) to the terminal (x, v, 0) (accelerations zero at both
+        ends; missing targets: the uniform motion), the pendulum quasi-static; ``path`` unused."""
+        p = self.params
+        X0, V0 = line_position(p, x0[0]), line_position(p, x0[2])
+        XT, VT = terminal.get("x", X0 + V0 * T), terminal.get("v", V0)
+        # quintic with X, X', X'' given at both ends (accelerations zero)
+        A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
+        c3, c4, c5 = np.linalg.solve(A, [XT - X0 - V0 * T, VT - V0, 0.0])
+
+        def kin(t):
+            t = np.asarray(t, dtype=float)
+            X = X0 + V0 * t + c3 * t**3 + c4 * t**4 + c5 * t**5
+            V = V0 + 3 * c3 * t**2 + 4 * c4 * t**3 + 5 * c5 * t**4
+            Acc = 6 * c3 * t + 12 * c4 * t**2 + 20 * c5 * t**3
+            Jrk = 6 * c3 + 24 * c4 * t + 60 * c5 * t**2
+            return X, V, Acc, Jrk
+
+        def x_of(t):
+            X, V, Acc, Jrk = kin(t)
+            phdd, phddd = shell_angle(p, Acc), shell_angle(p, Jrk)
+            return self.state_from({"x": X, "v": V, "alpha": quasi_static_lean(p, phdd),
+                                    "alpha_dot": quasi_static_lean(p, phddd)})  # alpha_ddot ~ 0
+
+        def u_of(t):
+            return np.atleast_2d(quasi_static_torque(p, shell_angle(p, kin(t)[2])))
+
+        return x_of, u_of
+
+    def to_full_3d(self, columns):
+        """The motion in the full model's x-z plane: theta = -phi, lam = -lam (= -(alpha - phi)),
+        wy = v / Rs, tau1 = -M; y, phi, psi, xi, wx, wz, tau2 and their rates zero."""
+        n = np.size(next(iter(columns.values())))
+        zero = np.zeros(n)
+        sign = {"x": ("x", 1), "theta": ("phi", -1), "lam": ("lam", -1), "lam_dot": ("lam_dot", -1),
+                "tau1": ("tau1", -1)}
+        out = {k: zero for k in ("x", "y", "phi", "theta", "psi", "lam", "xi", "wx", "wy", "wz",
+                                 "lam_dot", "xi_dot", "tau1", "tau2")}
+        out.update({k: s * np.asarray(columns[c], dtype=float) for k, (c, s) in sign.items() if c in columns})
+        if "v" in columns:
+            out["wy"] = -shell_angle(self.params, np.asarray(columns["v"], dtype=float))
+        return out
 
 
 def paper_residuals(p: RobotParams, x: ca.SX, M: ca.SX, xdot: ca.SX, small_angle: bool) -> ca.SX:
@@ -38,7 +132,7 @@ def paper_residuals(p: RobotParams, x: ca.SX, M: ca.SX, xdot: ca.SX, small_angle
     _, al, _, ald = x[0], x[1], x[2], x[3]
     phdd, aldd = xdot[2], xdot[3]
     s, c = (al, 1) if small_angle else (ca.sin(al), ca.cos(al))
-    J = p.Mp * p.Rs**2 + p.Ms * p.Rs**2 + p.Is
+    J = rolling_inertia(p)
     e34 = J * phdd - p.Mp * p.Rs * p.l * aldd * c + p.Mp * p.Rs * p.l * ald**2 * s + M
     e35 = -p.Mp * p.g * p.l * s + p.Mp * p.Rs * p.l * phdd * c - p.Mp * p.l**2 * aldd + M
     return ca.vertcat(e34, e35)
@@ -77,7 +171,7 @@ def _planar(p: RobotParams, small_angle: bool) -> Model:
     M = ca.SX.sym("u", 1)
     phi, al, phd, ald = x[0], x[1], x[2], x[3]
     c = p.Mp * p.Rs * p.l
-    J = p.Mp * p.Rs**2 + p.Ms * p.Rs**2 + p.Is
+    J = rolling_inertia(p)
     if small_angle:
         res = paper_residuals(p, x, M, xdot, small_angle=True)
         A = ca.jacobian(res, xdot[2:])
@@ -97,12 +191,12 @@ def _planar(p: RobotParams, small_angle: bool) -> Model:
     power = M * (ald - phd)
     z = ca.SX.zeros(1)
     rep = dict(
-        x=-p.Rs * phi, y=z, phi=phi, theta=z, psi=z, lam=al - phi, xi=z, lam_dot=ald - phd, xi_dot=z,
-        tau1=M, tau2=z, power1=power, power2=z, alpha=al, alpha_dot=ald, v=-p.Rs * phd,
-        a_shell=-p.Rs * acc[0], energy=energy, **contact_report(*contact),
+        x=line_position(p, phi), y=z, phi=phi, theta=z, psi=z, lam=al - phi, xi=z, lam_dot=ald - phd, xi_dot=z,
+        tau1=M, tau2=z, power1=power, power2=z, alpha=al, alpha_dot=ald, v=line_position(p, phd),
+        a_shell=line_position(p, acc[0]), energy=energy, **contact_report(*contact),
     )
     assert tuple(rep) == REPORT_NAMES
-    return Model(
+    return PlanarModel(
         name="planar_small_angle" if small_angle else "planar_exact",
         params=p,
         state_names=STATE_NAMES,
@@ -110,7 +204,16 @@ def _planar(p: RobotParams, small_angle: bool) -> Model:
         control_names=("M",),
         control_units=("N m",),
         **model_functions(x, M, xdot, ode, implicit, energy, power, rep, contact),
-        planar=True,
+        motors=(Motor("tau1", "power1", "lam_dot"),),
+        ground=("x",),
+        steady={"alpha": 0.0, "alpha_dot": 0.0, "tau1": 0.0},
+        position_scale={"phi": p.Rs},
+        guard_angle=None,
+        unwrap=(),
+        dynamics_form="explicit",
+        torque_profile="cubic_spline",
+        plot_groups=(PlotGroup(("alpha",), "pendulum angle from the vertical"),
+                     PlotGroup(("phi_dot", "lam_dot"), "rates (φ winds up as the shell rolls)")),
     )
 
 

@@ -61,6 +61,21 @@ def matrix_to_euler_xyz(R):
     return phi, theta, psi
 
 
+def quat_mul_np(p: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Hamilton product p r (4,) of two quaternions (w, x, y, z), NumPy."""
+    w1, v1 = p[0], p[1:]
+    w2, v2 = r[0], r[1:]
+    return np.concatenate([[w1 * w2 - v1 @ v2], w1 * v2 + w2 * v1 + np.cross(v1, v2)])
+
+
+def quat_matrix_np(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix (3, 3) of the quaternion q (4,) (w, x, y, z), normalised first, NumPy."""
+    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array([[w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z]])
+
+
 def euler_xyz_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:
     """Quaternion (w, x, y, z) of R = Rx(phi) Ry(theta) Rz(psi), as a NumPy array (4,)."""
 
@@ -70,9 +85,4 @@ def euler_xyz_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:
         q[1 + axis] = np.sin(a / 2)
         return q
 
-    def mul(p: np.ndarray, r: np.ndarray) -> np.ndarray:
-        w1, v1 = p[0], p[1:]
-        w2, v2 = r[0], r[1:]
-        return np.concatenate([[w1 * w2 - v1 @ v2], w1 * v2 + w2 * v1 + np.cross(v1, v2)])
-
-    return mul(mul(axis_quat(0, phi), axis_quat(1, theta)), axis_quat(2, psi))
+    return quat_mul_np(quat_mul_np(axis_quat(0, phi), axis_quat(1, theta)), axis_quat(2, psi))

@@ -25,11 +25,12 @@ def desired(result, n: int = 600):
 
 
 def path_figure(result):
-    """Full model: the ground path (x, y) with the desired path, start and end, and the
-    reference point's position at the final time. Planar: x(t) and v(t) with the terminal
-    targets of the problem (X at T, the arrival speed) and the horizon."""
+    """A model that moves in the plane (full model): the ground path (x, y) with the desired
+    path, start and end, and the reference point's position at the final time. One that rolls
+    along a line (planar): x(t) and v(t) with the terminal targets of the problem (X at T, the
+    arrival speed) and the horizon."""
     plt = style.plt()
-    if result.problem.model.planar:
+    if len(result.problem.model.ground) == 1:
         return _line_figure(result, plt)
     fig, ax = plt.subplots(figsize=(6.4, 5.6))
     ref = desired(result)
@@ -123,8 +124,8 @@ def plan_replay_figure(result):
     if result.replay is None:
         return None
     plt = style.plt()
-    planar = result.problem.model.planar
-    keys = ("x", "v") if planar else ("x", "y")
+    ground = result.problem.model.ground
+    keys = ground if len(ground) == 2 else (*ground, "v")
     fig, axes = plt.subplots(3, 1, figsize=(7, 7.2), sharex=True)
     for ax, key in zip(axes, keys):
         for traj, st in curves(result):
@@ -133,10 +134,7 @@ def plan_replay_figure(result):
         ax.legend(loc="best")
     plan, rep = result.trajectory.report, result.replay.report
     t = plan["t"]
-    if planar:
-        gap = np.abs(plan["x"] - np.interp(t, rep["t"], rep["x"]))
-    else:
-        gap = np.hypot(plan["x"] - np.interp(t, rep["t"], rep["x"]), plan["y"] - np.interp(t, rep["t"], rep["y"]))
+    gap = np.linalg.norm([plan[k] - np.interp(t, rep["t"], rep[k]) for k in ground], axis=0)
     ax = axes[2]
     ax.plot(t, np.maximum(gap, 1e-9), color="k", lw=1.2, label="|plan − replay| (position)")
     tol = result.settings.get("replay_path_tol")

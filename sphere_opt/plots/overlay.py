@@ -39,17 +39,19 @@ def overlay_signal_figure(entries, key: str):
     if key in term:
         ax.axhline(term[key], color="firebrick", ls=":", lw=0.9, label=f"target {style.symbol(key)}(T) = {term[key]:g}")
     unit = "m/s" if key == "v" else None
-    what = ("centre velocity" if prob.model.planar else "centre speed") if key == "v" else style.symbol(key)
+    on_line = len(prob.model.ground) == 1  # v is then a signed velocity
+    what = ("centre velocity" if on_line else "centre speed") if key == "v" else style.symbol(key)
     ax.set(xlabel="t [s]", ylabel=label(key, unit), title=f"{prob.name}: {what}, every solver's replay")
     ax.legend(loc="best")
     return fig
 
 
 def overlay_path_figure(entries):
-    """Ground paths of every result with the desired path; None on a planar model."""
+    """Ground paths of every result with the desired path; None on a model that rolls along a
+    line."""
     pairs = _pairs(entries)
     prob = pairs[0][1].problem
-    if prob.model.planar:
+    if len(prob.model.ground) < 2:
         return None
     plt = style.plt()
     fig, ax = plt.subplots(figsize=(6.4, 6))
@@ -74,8 +76,7 @@ def overlay_figures(entries, out: Path, formats=("png",)) -> list[Path]:
     if not pairs:
         return []
     fmts = style.parse_formats(formats)
-    planar = pairs[0][1].problem.model.planar
-    keys = ["tau1", "power1"] + ([] if planar else ["tau2", "power2"]) + ["v"]
+    keys = [k for m in pairs[0][1].problem.model.motors for k in (m.torque, m.power)] + ["v"]
     files = []
     for key in keys:
         files += style.save(overlay_signal_figure(pairs, key), Path(out), f"overlay_{key}", fmts)

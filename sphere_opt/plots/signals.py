@@ -12,28 +12,29 @@ from .style import hline_bounds, symbol, title
 MOTOR_COLORS = ("#1f77b4", "#d62728")
 
 
-def _motors(result) -> tuple[str, ...]:
-    return ("1",) if result.problem.model.planar else ("1", "2")
+def _motors(result):
+    return result.problem.model.motors
+
+
+def _signal(traj, name: str) -> np.ndarray:
+    """A report quantity of the trajectory, else one of its states, (n,)."""
+    rep = traj.report
+    return rep[name] if name in rep else traj.x[traj.model.index(name)]
 
 
 def angles_figure(result):
-    """Planar: the pendulum angle alpha (with its bounds), then the rates phi_dot (shell) and
-    lam_dot (motor). Full model: the pendulum angle xi (with its bounds and the solver's guard),
-    the joint rates lam_dot, xi_dot, and the shell's angular velocity (world axes)."""
+    """The model's plot groups (:attr:`Model.plot_groups`), one panel each, with the angle
+    bounds on a single-angle panel and the solver's guard on the model's guarded angle. Planar:
+    the pendulum angle alpha, then the rates phi_dot (shell) and lam_dot (motor). Full model:
+    the pendulum angle xi, the joint rates lam_dot, xi_dot, and the shell's angular velocity
+    (world axes)."""
     plt = style.plt()
-    prob, rep = result.problem, result.best.report
-    t = rep["t"]
-    planar = prob.model.planar
-    if planar:
-        phi_dot = np.gradient(rep["phi"], t)
-        panels = [(("alpha",), "pendulum angle from the vertical", {"alpha": rep["alpha"]}),
-                  (("phi_dot", "lam_dot"), "rates (φ winds up as the shell rolls)", {"phi_dot": phi_dot, "lam_dot": rep["lam_dot"]})]
-    else:
-        panels = [(("xi",), "pendulum angle ξ (λ winds up: see its rate)", {"xi": rep["xi"]}),
-                  (("lam_dot", "xi_dot"), "joint rates", {"lam_dot": rep["lam_dot"], "xi_dot": rep["xi_dot"]}),
-                  (("wx", "wy", "wz"), "shell angular velocity (world axes)", {k: rep[k] for k in ("wx", "wy", "wz")})]
+    prob, traj = result.problem, result.best
+    t = traj.report["t"]
+    panels = [(g.names, g.caption, {n: _signal(traj, n) for n in g.names}) for g in prob.model.plot_groups]
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.6 * len(panels) + 0.6), sharex=True)
-    guard = None if planar else result.settings.get("xi_guard")
+    guarded = prob.model.guard_angle
+    guard = None if guarded is None else result.settings.get("xi_guard")
     for ax, (names, what, data) in zip(axes, panels):
         for k, name in enumerate(names):
             ax.plot(t, data[name], color=style.COLORS[k], ls=style.DASHES[k], lw=1.4, label=symbol(name))
@@ -44,7 +45,7 @@ def angles_figure(result):
         if len(names) == 1 and names[0] in prob.bounds.angles:
             lo, hi = prob.bounds.angles[names[0]]
             hline_bounds(ax, lo, hi, f"bound [{lo:g}, {hi:g}] rad")
-        if names == ("xi",) and guard is not None:
+        if names == (guarded,) and guard is not None:
             for v in (-guard, guard):
                 ax.axhline(v, color="0.5", lw=0.8, ls=":", label=f"solver guard ±{guard:g} rad" if v < 0 else None)
         ax.legend(loc="upper right")
@@ -64,7 +65,7 @@ def torques_figure(result):
     fig, axes = plt.subplots(n, 1, figsize=(7, 3.4 * n + 0.4), sharex=True, squeeze=False)
     ax = axes[0, 0]
     for k, m in enumerate(_motors(result)):
-        ax.plot(t, rep[f"tau{m}"], color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.5, label=symbol(f"tau{m}"))
+        ax.plot(t, rep[m.torque], color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.5, label=symbol(m.torque))
     lo, hi = b.tau
     hline_bounds(ax, lo, hi, f"bounds {lo:g} … {hi:g} N·m" if lo != -hi else f"bounds ±{hi:g} N·m")
     ax.set(ylabel="torque [N·m]", title=title(result, "motor torques"))
@@ -72,8 +73,8 @@ def torques_figure(result):
     if n == 2:
         ax = axes[1, 0]
         for k, m in enumerate(_motors(result)):
-            ax.plot(t, np.gradient(rep[f"tau{m}"], t), color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.2,
-                    label=f"d{symbol(f'tau{m}')}/dt")
+            ax.plot(t, np.gradient(rep[m.torque], t), color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.2,
+                    label=f"d{symbol(m.torque)}/dt")
         hline_bounds(ax, -b.tau_rate, b.tau_rate, f"slew limit ±{b.tau_rate:g} N·m/s")
         ax.set(ylabel="torque rate [N·m/s]")
         ax.legend(loc="best")
@@ -90,14 +91,16 @@ def powers_figure(result):
     rep = result.best.report
     t = rep["t"]
     fig, ax = plt.subplots(figsize=(7, 4.2))
-    for k, m in enumerate(_motors(result)):
-        p = rep[f"power{m}"]
-        ax.plot(t, p, color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.5, label=symbol(f"power{m}"))
+    motors = _motors(result)
+    for k, m in enumerate(motors):
+        p = rep[m.power]
+        ax.plot(t, p, color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.5, label=symbol(m.power))
         i = int(np.argmax(np.abs(p)))
         ax.plot(t[i], p[i], "o", color=MOTOR_COLORS[k], ms=6, zorder=5,
-                label=f"peak |{symbol(f'power{m}')}| = {abs(p[i]):.3g} W at t = {t[i]:.2f} s")
-    if not prob.model.planar and (b.power_sum is not None or prob.objective.peak_power_mode == "sum"):
-        ax.plot(t, np.abs(rep["power1"]) + np.abs(rep["power2"]), color="0.3", lw=1.0, label="|P₁| + |P₂|")
+                label=f"peak |{symbol(m.power)}| = {abs(p[i]):.3g} W at t = {t[i]:.2f} s")
+    if len(motors) > 1 and (b.power_sum is not None or prob.objective.peak_power_mode == "sum"):
+        ax.plot(t, sum(np.abs(rep[m.power]) for m in motors), color="0.3", lw=1.0,
+                label=" + ".join(f"|{symbol(m.power)}|" for m in motors))
         if b.power_sum is not None:
             ax.axhline(b.power_sum, color="darkorange", ls=(0, (4, 2)), lw=1.0, label=f"cap on |P₁| + |P₂|: {b.power_sum:g} W")
     if b.power is not None:

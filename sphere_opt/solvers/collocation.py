@@ -162,7 +162,7 @@ class Options(SolverOptions):
     def dynamics_form(self, problem: Problem) -> str:
         if self.dynamics != "auto":
             return self.dynamics
-        return "explicit" if problem.model.planar else "implicit"
+        return problem.model.dynamics_form
 
 
 _CACHE: dict = {}
@@ -170,7 +170,7 @@ _CACHE_MAX = 16
 BUILD_COUNT = {"n": 0}  # NLPs built in this process (tests check reuse)
 
 
-def transcription(problem: Problem, options: Options, progress: bool = False) -> tuple[Transcription, bool, float]:
+def cached_transcription(problem: Problem, options: Options, progress: bool = False) -> tuple[Transcription, bool, float]:
     """(transcription, built now?, build time [s]) for ``problem``, from the cache if possible;
     with ``progress``, a build longer than a second is announced on stderr."""
     st = structure_of(problem, options.scheme, options.degree, options.intervals,
@@ -307,7 +307,7 @@ class _Solve:
 
 def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
     """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
-    tr, built, t_build = transcription(problem, options, say is not _silent)
+    tr, built, t_build = cached_transcription(problem, options, say is not _silent)
     say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
         f"{f', {t_build:.2f} s' if built else ''})")
     _check_state_conditions(problem, tr)
@@ -342,7 +342,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
         diagnosis = feasibility.diagnose(tr, problem, (feasibility.rest_point(tr, problem, sz), v0),
                                          tr.params({}, sz, sw, sT, problem.horizon.guess, 0.0), lbx, ubx, lbg, ubg)
     v = np.asarray(out["x"]).ravel()
-    sol = unscale(tr, v, sz, sw, sT, problem.horizon.guess)
+    sol = unscale(tr, v, sz, sw, sT, problem.horizon.T)
     terms_v, reg_v = tr.terms_fn(v, p)
     terms = np.asarray(terms_v).ravel()
     term_vals = dict(zip(TERMS, terms.tolist()))

@@ -159,7 +159,7 @@ class Options(SolverOptions):
 
 
 def encoding_for(problem: Problem, opts: Options) -> Encoding:
-    profile = opts.profile if opts.profile != "auto" else ("cubic_spline" if problem.model.planar else "three_piece")
+    profile = opts.profile if opts.profile != "auto" else problem.model.torque_profile
     return Encoding(problem, EncodingSettings(profile, opts.n_knots, opts.knot_encoding, opts.min_knot_gap,
                                               opts.tau_bounds, opts.knot_time_bounds, opts.pin_torque_conditions))
 

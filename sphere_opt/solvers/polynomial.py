@@ -26,6 +26,7 @@ import numpy as np
 from pydantic import ConfigDict, Field
 
 from ..models import full_3d, planar_exact
+from ..models.planar import quasi_static_lean, quasi_static_torque, rolling_inertia, shell_angle
 from ..problem import Problem
 from ..result import Result
 from ..simulate import Trajectory, simulate_cvodes
@@ -37,8 +38,12 @@ WARM_START = False  # a closed-form construction: nothing to warm-start
 
 
 def applies(problem: Problem) -> bool:
-    """Straight-line problems: a planar model with terminal x and v."""
-    return problem.law is None and problem.model.planar and {"x", "v"} <= set(problem.terminal)
+    """Straight-line problems: a model that rolls along a line, with terminal x and v."""
+    return problem.law is None and _straight(problem)
+
+
+def _straight(problem: Problem) -> bool:
+    return problem.model.ground == ("x",) and {"x", "v"} <= set(problem.terminal)
 
 
 class Options(SolverOptions):
@@ -76,21 +81,20 @@ def invert(problem: Problem, T: float, n: int, inversion: str) -> dict[str, np.n
     """Inverse dynamics along the quintic; returns arrays t, X, V, A, alpha, alpha_dot, M."""
     p = problem.model.params
     term = problem.terminal_conditions()
-    x0 = problem.model.evaluate_report(problem.x0[:, None], np.zeros((1, 1)))
+    x0 = problem.model.evaluate_report(problem.x0[:, None], np.zeros((problem.model.nu, 1)))
     start = (float(x0["x"][0]), float(x0["v"][0]), 0.0)
     end = (term["x"], term["v"], term.get("a_shell", 0.0))
     c = quintic(T, start, end)
     t = np.linspace(0.0, T, n)
     X, V, A = (_poly_eval(c, t, k) for k in range(3))
-    phdd = -A / p.Rs
-    J = (p.Mp + p.Ms) * p.Rs**2 + p.Is
-    cc = p.Mp * p.Rs * p.l
-    d = p.Mp * p.l * (p.Rs - p.l)  # > 0: the internal dynamics are unstable
+    phdd = shell_angle(p, A)
     if inversion == "quasi_static":
-        al = -(J - cc) * phdd / (p.Mp * p.g * p.l)
+        al = quasi_static_lean(p, phdd)
         ald = np.gradient(al, t, edge_order=2)
-        M = -J * phdd
+        M = quasi_static_torque(p, phdd)
     else:  # forward integration of the unstable internal dynamics (RK4 on the grid)
+        J, cc = rolling_inertia(p), p.Mp * p.Rs * p.l
+        d = p.Mp * p.l * (p.Rs - p.l)  # > 0: the internal dynamics are unstable
         al, ald = np.zeros(n), np.zeros(n)
 
         def rhs(k_t, y):
@@ -118,16 +122,16 @@ def invert(problem: Problem, T: float, n: int, inversion: str) -> dict[str, np.n
 def solve(problem: Problem, options: Options, guess=None, progress: bool = False) -> Result:
     """The quintic-plus-inversion baseline on a straight-line problem."""
     model = problem.model
-    if not model.planar or "x" not in problem.terminal or "v" not in problem.terminal:
+    if not _straight(problem):
         raise ValueError(f"the polynomial baseline needs a straight-line problem (planar model, terminal x and v); "
                          f"{problem.name!r} is not one")
-    T = problem.horizon.guess
+    T = problem.horizon.T
     t0 = time.perf_counter()
     inv = invert(problem, T, options.n_samples, options.inversion)
     t = inv["t"]
-    x = np.vstack([-inv["X"] / model.params.Rs, inv["alpha"], -inv["V"] / model.params.Rs, inv["alpha_dot"]])
+    x = model.state_from({"x": inv["X"], "v": inv["V"], "alpha": inv["alpha"], "alpha_dot": inv["alpha_dot"]})
     u = inv["M"][None, :]
-    P = u[0] * (x[3] - x[2])
+    P = np.sum(np.asarray(model.power.map(t.size)(x, u)), axis=0)
     with np.errstate(invalid="ignore"):
         work = np.concatenate([[0.0], np.cumsum(0.5 * (P[1:] + P[:-1]) * np.diff(t))])
     planned = Trajectory(model, t, x, u, work)
@@ -168,9 +172,7 @@ def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options
         ("planar_exact", planar_exact(p), ControlLaw((samples,)), inv["M"]),
         ("full_3d", full_3d(p), ControlLaw((samples, Constant())), np.concatenate([-inv["M"], [0.0]])),
     ):
-        x0 = np.zeros(model.nx)
-        if not model.planar:
-            x0[2] = 1.0
+        x0 = model.state_from({})  # at rest at the origin
         tr = simulate_cvodes(model, law, params, T, x0, options.output_dt, options.rtol, 1e-11)
         rep = tr.report
         v_des = np.interp(tr.t, t, inv["V"])

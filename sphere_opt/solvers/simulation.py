@@ -40,7 +40,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     """Integrate the problem's prescribed torques over [0, T]."""
     if problem.law is None:
         raise ValueError(f"problem {problem.name!r} prescribes no torques: it cannot be simulated")
-    T = problem.horizon.guess
+    T = problem.horizon.T
     t0 = time.perf_counter()
     if options.method == "cvodes":
         traj = simulate_cvodes(problem.model, problem.law, problem.law_params, T, problem.x0,
