@@ -82,9 +82,8 @@ def _number(default=None):
 
 
 def _torques(motion) -> list[np.ndarray]:
-    """The motors' torques in the report: tau1 alone on a planar model."""
-    rep = motion.rep
-    return [rep["tau1"]] if motion.problem.model.planar else [rep["tau1"], rep["tau2"]]
+    """The torques of the model's motors, from the report."""
+    return [motion.rep[m.torque] for m in motion.problem.model.motors]
 
 
 def contact_weight(problem: Problem) -> float:

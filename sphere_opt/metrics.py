@@ -143,9 +143,11 @@ def steady_accelerations(problem: Problem, n_dirs: int = 144) -> np.ndarray:
     each of ``n_dirs`` rays of the (lam, xi) plane the tilt is bisected out to where a torque
     reaches its bound (or to 1.5 rad)."""
     m = problem.model
-    if m.planar:
-        raise ValueError("steady accelerations are computed for the full 3-D model")
-    ix = {k: m.state_names.index(k) for k in ("lam", "xi", "wx", "wy", "lam_dot", "xi_dot")}
+    names = ("lam", "xi", "wx", "wy", "lam_dot", "xi_dot")
+    if not set(names) <= set(m.state_names):
+        raise ValueError(f"steady accelerations are computed for the full 3-D model (states {', '.join(names)}), "
+                         f"not {m.name}")
+    ix = {k: m.state_names.index(k) for k in names}
     lo, hi = problem.bounds.tau
     beta = np.linspace(0.0, 2 * np.pi, n_dirs, endpoint=False)
     ode = m.ode.map(n_dirs)

@@ -64,16 +64,14 @@ class FitnessSettings:
 
 def state_limits(model: Model, max_rate: float, max_position: float) -> dict[int, float]:
     """The range box: state index -> limit on |x_i| (states not listed are free): the shell and
-    joint rates max_rate [rad/s], x and y max_position [m], and on a planar model phi
-    max_position / Rs [rad] (x = -Rs phi)."""
+    joint rates max_rate [rad/s], and the states that measure the distance travelled
+    (``model.position_scale``: x and y [m], or phi [rad] with x = -Rs phi) max_position [m]."""
     out = {}
     for i, name in enumerate(model.state_names):
         if name in RATE_STATES:
             out[i] = max_rate
-        elif name in ("x", "y"):
-            out[i] = max_position
-        elif name == "phi" and model.planar:  # x = -Rs phi
-            out[i] = max_position / model.params.Rs
+        elif name in model.position_scale:
+            out[i] = max_position / model.position_scale[name]
     return out
 
 

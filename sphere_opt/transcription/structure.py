@@ -42,12 +42,14 @@ class Structure:
 
 
 def effective_angles(problem: Problem, xi_guard: float | None) -> dict[str, tuple[float, float]]:
-    """The problem's angle bounds, plus |xi| <= xi_guard on the full model (the transcription's
-    guard against the model's singularity at xi = +-90 deg; see ``solvers.collocation``)."""
+    """The problem's angle bounds, plus |angle| <= xi_guard on the model's ``guard_angle`` (xi
+    on the full model: the transcription's guard against its singularity at xi = +-90 deg; see
+    ``solvers.collocation``)."""
     out = dict(problem.bounds.angles)
-    if xi_guard is not None and "xi" in problem.model.report_names and not problem.model.planar:
-        lo, hi = out.get("xi", (-np.inf, np.inf))
-        out["xi"] = (max(lo, -xi_guard), min(hi, xi_guard))
+    g = problem.model.guard_angle
+    if xi_guard is not None and g is not None:
+        lo, hi = out.get(g, (-np.inf, np.inf))
+        out[g] = (max(lo, -xi_guard), min(hi, xi_guard))
     return out
 
 
