@@ -6,12 +6,16 @@ choices:
   - "Torque bounds 0 <= tau1, tau2 <= 6 N m (paper eqs 43-44), on the knot values (the GA genes) and, as a constraint, on the torque over the whole RK4 grid; the paper bounds only the knot values, and the spline's quartic middle piece can overshoot between knots."
   - "GA genes as in the paper: [M0, t1, M1, t2, M2, Mf] per motor with t1, t2 in [0, 30] s (eq 44). The spline needs 0 < t1 < t2 < T, so the knot times are repaired on decoding: sorted, then kept 0.5 s apart and 0.5 s from 0 and T."
   - "GA budget as in the paper: population 20, 100 generations, best of 2 runs; SBX crossover and polynomial mutation (pymoo's defaults: the paper names no operators)."
-  - "Placement: centre (0, -3.5) m, counter-clockwise, so the robot sets off along -x and turns left. Under 0 <= tau <= 6 the torques' signs fix where the robot can go: tau1 >= 0 held rolls it along -x (a forward simulation of tau1 = 0.5 N m), so the base's placement (centre (0, 3.5), setting off along +x) is out of reach. Collocation under these bounds (benchmarks/placements.py, results in benchmarks/results/placements.json) found no motion for the base's placement or for centre (0, -3.5) clockwise, (3.5, 0) counter-clockwise and (0, 3.5) clockwise (the side of the paper's printed centre '(-2, 2.5)') on a coarse mesh; for this placement it found one (N = 40, then N = 100) whose CVODES replay does not follow it. No placement tried is shown feasible; this one is kept because it is the only one the NLP solves. The paper's figures are not available here to say which placement they show."
+  - "Placement: the base's circle, centre (0, 3.5) m, travelled clockwise: the robot sets off along -x and turns right. The paper's bounds imply it: under 0 <= tau1, tau2 <= 6 the torques' signs fix where the robot can go. From rest, constant torques (CVODES, 10 s; benchmarks/placements.py, torque_signs in benchmarks/results/placements.json) take it along -x (tau1 = 0.5 N m), along +y (tau2 = 0.5 N m), and with both into x < 0, y > 0, turning right (tau = (0.5, 0.2) and (0.5, 0.5) N m): so it sets off along -x or +y or between, and turns clockwise, as Example 2's circles do (feasible clockwise only, same file). This is the base's optimum mirrored in x (x -> -x, tau1 -> -tau1): its tau1, about -3 N m for 5 s and then near 0, becomes about +3 and then near 0. The paper's figures are not available here; its printed centre '(-2, 2.5)' is garbled, and of it this placement keeps the side y > 0."
+  - "Proof that this placement is feasible: collocation under 0 <= tau <= 6 with this file's options, replayed (benchmarks/placements.py --fine-only, record 'centre +y cw' in benchmarks/results/placements.json): IPOPT converges and the CVODES replay agrees (status success), the replayed torques within [0, 6], the largest radial error 0.77 mm (0.022 % of the radius) once around. The file's collocation section adds one warm-up stage, the same placement solved under the base's |tau| <= 6 (a continuation in the bounds): from the path guess alone IPOPT wandered (600 iterations, the RMS error rising to 10 m, stopped). The same records show which other placements were tried and how they ended."
 bounds:
   tau: [0.0, 6.0]
 path:
-  center: [0.0, -3.5]
-  direction: ccw
+  direction: cw
 solver: ga
 # solver: ga -- the paper's genes and bounds: torque knots in [0, 6] N m, t1, t2 in [0, 30] s (repaired).
 ga: {knot_encoding: sorted, knot_time_bounds: [0.0, 30.0]}
+# collocation: the base's mesh; a warm-up stage solves the same placement under the base's bounds
+# |tau| <= 6 first and warm-starts the solve under [0, 6] (a continuation in the bounds; from the
+# path guess alone IPOPT wanders). The result is solved, replayed and judged under [0, 6].
+collocation: {warm_up: [{tau_bounds: [-6.0, 6.0]}]}

@@ -70,7 +70,10 @@ def test_paper_variants_are_their_base_with_the_papers_bounds(name):
     assert base is not None and base.name == name.removesuffix("_paper") + ".yaml"
     v, b = load_config(f), load_config(base)
     assert v.bounds.tau == (0.0, 6.0) and b.bounds.tau == (-6.0, 6.0)
-    assert v.model == b.model and v.horizon == b.horizon and v.collocation == b.collocation and v.paper == b.paper
+    assert v.model == b.model and v.horizon == b.horizon and v.paper == b.paper
+    # the same collocation mesh and settings; a variant may add warm-up stages (circle_3p5_paper's
+    # continuation from the base's bounds, see its choices)
+    assert v.collocation.model_copy(update={"warm_up": ()}) == b.collocation.model_copy(update={"warm_up": ()})
     assert v.ga["knot_encoding"] == "sorted" and tuple(v.ga["knot_time_bounds"]) == (0.0, 30.0) and v.solver == "ga"
 
 

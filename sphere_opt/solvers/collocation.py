@@ -16,7 +16,7 @@ being judged by its relative change alone), or whose largest path error differs 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -90,6 +90,10 @@ class Options(SolverOptions):
     example ``{intervals: 50}``); each stage starts from the previous one's NLP motion and the
     last warm-starts this solve (mesh sequencing). A stage's result is not replayed or checked;
     its status, iterations and times are kept in ``stats.warm_up``.
+    tau_bounds: torque bounds (lo, hi) [N m] in place of the problem's, for a warm-up stage only:
+    a continuation in the bounds (e.g. ``warm_up: [{tau_bounds: [-6, 6]}]`` before the paper's
+    0 <= tau <= 6, a start IPOPT need not find from the path guess); the result is always solved,
+    replayed and judged under the problem's own bounds.
     replay_*: CVODES tolerances of the replay and
     the agreement tolerances (module docstring): replay_boundary_tol and replay_path_tol [m] are
     absolute, the objective's is replay_objective_atol + replay_objective_rtol * |objective|. output_dt: replay output step [s].
@@ -138,9 +142,19 @@ class Options(SolverOptions):
     replay_path_tol: Annotated[float, Field(gt=0)] = Field(
         0.02, description="largest difference of the replayed max path error from the NLP's [m]")
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
+    tau_bounds: tuple[float, float] | None = Field(
+        None, description="warm-up stages only: torque bounds (lo, hi) replacing the problem's [N m] (a continuation "
+                          "in the bounds); null: the problem's")
     warm_up: tuple[dict[str, Any], ...] = Field(
         (), description="mesh sequencing: stages solved first, coarse to fine, each a set of changes to these "
                         "options (e.g. {intervals: 50}); each warm-starts the next")
+
+    @field_validator("tau_bounds")
+    @classmethod
+    def _ordered(cls, b):
+        if b is not None and not b[0] < b[1]:
+            raise ValueError(f"tau_bounds must be (lo, hi) with lo < hi, got {list(b)}")
+        return b
 
     @field_validator("warm_up")
     @classmethod
@@ -250,6 +264,9 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     ``callback(Progress)`` is called after every IPOPT iteration (True stops IPOPT)."""
     if problem.law is not None:
         raise ValueError(f"problem {problem.name!r} prescribes its torques: use the simulate solver")
+    if options.tau_bounds is not None:
+        raise ValueError("collocation: tau_bounds is for warm_up stages only (the result is judged under the "
+                         "problem's own bounds)")
     say = (lambda msg: print(msg, flush=True)) if progress else _silent
     t_start = time.perf_counter()
     stages = []
@@ -307,6 +324,8 @@ class _Solve:
 
 def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
     """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
+    if options.tau_bounds is not None:  # a warm-up stage's continuation in the torque bounds
+        problem = replace(problem, bounds=replace(problem.bounds, tau=tuple(options.tau_bounds)))
     tr, built, t_build = transcription(problem, options, say is not _silent)
     say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
         f"{f', {t_build:.2f} s' if built else ''})")
