@@ -124,16 +124,25 @@ class RK4Rollout:
         x, t, p, T, u, xdot, power = _ode_with_law(model, law)
         xa = ca.SX.sym("xa", model.nx + 1)  # the state, then the motor work
         f = ca.Function("f", [xa, t, p, T], [ca.substitute(ca.vertcat(xdot, power), x, xa[:-1])])
-        x = xa
-        step = ca.Function("rk4_step", [x, t, p, T], [rk4_step(f, x, t, p, T, T / n_steps)],
-                           ["x", "t", "p", "T"], ["xnext"])
+        # One step as a function of (x, t) and of c(p, T), the parts that depend on the law's
+        # parameters and the horizon alone (the spline's coefficients, the step h): those are
+        # computed once per rollout rather than in every step (CasADi's extract_parametric), and
+        # common subexpressions are merged (k2 and k3 evaluate the law at the same time, and the
+        # inlined ODE copies share terms). The same operations on the same numbers as a plain step.
+        u_t = ca.substitute(u, t, t)  # the torque at the step's start, output on the grid
+        xnext, u_t = ca.cse([rk4_step(f, xa, t, p, T, T / n_steps), u_t])
+        (xnext, u_t), c_syms, c_exprs = ca.extract_parametric([xnext, u_t], ca.vertcat(p, T),
+                                                                 {"extract_trivial": True})
+        c = ca.vertcat(ca.SX.sym("c_unused"), *c_syms)  # never empty
+        coeffs = ca.Function("rk4_coefficients", [p, T], [ca.vertcat(0, *c_exprs)], ["p", "T"], ["c"])
+        step = ca.Function("rk4_step", [xa, t, c], [xnext, u_t], ["x", "t", "c"], ["xnext", "u"])
         acc = step.mapaccum("rk4_acc", n_steps)
         x0 = ca.MX.sym("x0", model.nx)
         pm, Tm = ca.MX.sym("p", law.n_params), ca.MX.sym("T")
         tk = ca.DM(np.linspace(0, 1, n_steps + 1)).T * Tm
-        Xs = acc(ca.vertcat(x0, 0), tk[:, :-1], ca.repmat(pm, 1, n_steps), ca.repmat(Tm, 1, n_steps))
+        Xs, Us = acc(ca.vertcat(x0, 0), tk[:, :-1], ca.repmat(coeffs(pm, Tm), 1, n_steps))
         X = ca.horzcat(ca.vertcat(x0, 0), Xs)
-        U = law.function().map(n_steps + 1)(tk, pm, Tm)
+        U = ca.horzcat(Us, law.function()(tk[:, -1], pm, Tm))
         fn = ca.Function(f"rollout_{model.name}_{law.n_params}_{n_steps}", [x0, pm, Tm], [X[:-1, :], U, X[-1, :]],
                          ["x0", "p", "T"], ["X", "U", "W"])
         self.fn = fn

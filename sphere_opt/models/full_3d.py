@@ -20,7 +20,7 @@ import casadi as ca
 
 from ..params import RobotParams
 from .base import Model, contact_forces, contact_report, model_functions
-from .kane import KaneSystem
+from .kane import KaneSystem, solve_ldlt
 from .rotations import matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y
 
 STATE_NAMES = ("x", "y", "qw", "qx", "qy", "qz", "lam", "xi", "wx", "wy", "wz", "lam_dot", "xi_dot")
@@ -75,7 +75,7 @@ def full_3d(params: RobotParams | None = None) -> Model:
 
     x = ca.vertcat(q, u)
     xdot = ca.SX.sym("xdot", 13)
-    ode = ca.vertcat(qdot, ca.solve(M, f))
+    ode = ca.vertcat(qdot, solve_ldlt(M, f))
     implicit = ca.vertcat(xdot[:8] - qdot, M @ xdot[8:] - ca.substitute(f, udot, xdot[8:]))
     contact = contact_forces(p, x, ode, p.Ms * k["v_O"] + p.Mp * k["v_P"])
     z_P = k["r_OP"][2]

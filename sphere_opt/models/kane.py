@@ -92,3 +92,29 @@ class KaneSystem:
             if b.omega is not None and b.inertia is not None:
                 T += 0.5 * ca.dot(b.omega, b.inertia @ b.omega)
         return T
+
+
+def solve_ldlt(M: ca.SX, b: ca.SX) -> ca.SX:
+    """``M^-1 b`` for a symmetric positive definite ``M`` (n x n; a mass matrix), written out as
+    a symbolic LDL^T factorisation without pivoting, then forward and back substitution.
+
+    A mass matrix is positive definite wherever the model is regular, so no pivoting is needed;
+    unrolled for a small n this costs about a third of the instructions of a general symbolic
+    ``ca.solve`` (QR), with one division per row (by D_j, as a reciprocal).
+    """
+    n = M.shape[0]
+    L = [[None] * n for _ in range(n)]
+    inv_d = [None] * n
+    d = [None] * n
+    for j in range(n):
+        d[j] = M[j, j] - sum((L[j][k] * L[j][k] * d[k] for k in range(j)), ca.SX(0))
+        inv_d[j] = 1 / d[j]
+        for i in range(j + 1, n):
+            L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] * d[k] for k in range(j)), ca.SX(0))) * inv_d[j]
+    y = [None] * n
+    for i in range(n):
+        y[i] = b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))
+    x = [None] * n
+    for i in reversed(range(n)):
+        x[i] = y[i] * inv_d[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))
+    return ca.vertcat(*x)
