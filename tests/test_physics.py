@@ -161,11 +161,8 @@ def test_planar_exact_satisfies_paper_equations(exact):
 def test_mirror_symmetry_in_tau2(full):
     pm = list(P_SINES)
     pm[4], pm[7] = -pm[4], -pm[7]  # tau2 -> -tau2 (amplitude and offset)
-    # tolerances tighter than TIGHT: over this 11 m motion CVODES at rtol 1e-10 leaves ~1e-8 m of
-    # (asymmetric) integration error, as large as the bound; at 1e-12 it is ~1e-10 m
-    tighter = dict(rtol=1e-12, atol=1e-14)
-    a = simulate_cvodes(full, SINES, P_SINES, 20.0, rest3d(), **tighter)
-    b = simulate_cvodes(full, SINES, pm, 20.0, rest3d(), **tighter)
+    a = simulate_cvodes(full, SINES, P_SINES, 20.0, rest3d(), **TIGHT)
+    b = simulate_cvodes(full, SINES, pm, 20.0, rest3d(), **TIGHT)
     assert np.max(np.abs(a.x[1])) > 1.0  # the path is really curved [m]
     assert np.max(np.abs(a.x[0] - b.x[0])) < 1e-8  # x unchanged [m]
     assert np.max(np.abs(a.x[1] + b.x[1])) < 1e-8  # y -> -y [m]

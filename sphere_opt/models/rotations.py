@@ -26,17 +26,16 @@ def rot_z(a):
 def quat_to_matrix(q):
     """Rotation matrix of a quaternion q = (w, x, y, z), exact for any non-zero norm.
 
-    Dividing by |q|^2 makes R orthogonal even when integration lets |q| drift. Written as
-    R = I + s K with s = 2 / |q|^2 (so (w^2 + x^2 - y^2 - z^2) / |q|^2 = 1 - s (y^2 + z^2)): one
-    division instead of nine, and fewer in its derivatives.
+    Dividing by |q|^2 makes R orthogonal even when integration lets |q| drift.
     """
     w, x, y, z = q[0], q[1], q[2], q[3]
-    s = 2 / (w * w + x * x + y * y + z * z)
-    return ca.vertcat(
-        ca.horzcat(1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)),
-        ca.horzcat(s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x)),
-        ca.horzcat(s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y)),
+    n = w * w + x * x + y * y + z * z
+    R = ca.vertcat(
+        ca.horzcat(w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)),
+        ca.horzcat(2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)),
+        ca.horzcat(2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z),
     )
+    return R / n
 
 
 def quat_rate_world(q, omega, gain: float = 1.0):
