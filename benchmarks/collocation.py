@@ -2,7 +2,10 @@
 
 For each problem but the ``*_paper`` variants (its own ``collocation:`` section): build time,
 solve time (IPOPT only, the build excluded; both summed over any warm-up stages, which are
-listed too), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
+listed too), the whole call's wall and CPU time (``wall_s``, ``cpu_s``: build, solves, replay;
+the machine is shared, CPU time is what the work costs), which derivatives IPOPT got
+(``nlp_build``: ``codegen`` when the compiled library was already in the on-disk cache
+``$SPHERE_OPT_CACHE``, else ``local``), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
 replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
 the explicit form of the full model's dynamics on one circle problem (expression nodes, build
 and solve time, iterations).
@@ -15,17 +18,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import time
 from pathlib import Path
 
+from meta import RESULTS, ROOT, finish, header
 from sphere_opt.config import load_config, load_problem, solver_options, variant_base
-from sphere_opt.result import versions
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
 
-ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "benchmarks" / "results" / "collocation.json"
+OUT = RESULTS / "collocation.json"
 
 
 def optimize_problems() -> list[Path]:
@@ -40,13 +41,16 @@ def run(path: Path, **override) -> dict:
     _, opts = solver_options(cfg, "collocation")
     opts = opts.model_copy(update=override)
     colloc._CACHE.clear()  # measure the build
+    w, c = time.perf_counter(), time.process_time()
     r = solve(problem, "collocation", opts)
+    w, c = time.perf_counter() - w, time.process_time() - c
     m, rm = r.metrics, r.replay_metrics or {}
     stages = r.stats.get("warm_up", [])
     row = {
         "problem": problem.name, "model": problem.model.name, "success": r.success, "status": r.status,
         "message": r.message, "scheme": opts.scheme, "degree": opts.degree, "N": opts.intervals,
-        "dynamics": r.settings["dynamics_form"], "build": opts.build, "regularization": opts.regularization,
+        "dynamics": r.settings["dynamics_form"], "build": opts.build, "nlp_build": r.settings["nlp_build"],
+        "regularization": opts.regularization, "wall_s": w, "cpu_s": c,
         "build_s": r.stats["build_time_s"] + sum(s["build_time_s"] for s in stages),
         "solve_s": r.stats.get("solve_time_total_s", r.stats["solve_time_s"]), "replay_s": r.stats["replay_time_s"],
         "iterations": r.stats.get("iterations_total", r.stats["iterations"]), "n_variables": r.stats["n_variables"],
@@ -86,7 +90,7 @@ def main() -> None:
     ap.add_argument("--skip-full", action="store_true", help="planar problems only")
     ap.add_argument("--dynamics", action="store_true", help="also compare implicit and explicit dynamics")
     args = ap.parse_args()
-    rows = []
+    t_run, rows = time.perf_counter(), []
     for path in optimize_problems():
         if args.only and path.stem not in args.only:
             continue
@@ -95,8 +99,7 @@ def main() -> None:
         t0 = time.perf_counter()
         rows.append(run(path))
         print(f"{path.stem}: done in {time.perf_counter() - t0:.1f} s", flush=True)
-    out = {"machine": {"platform": platform.platform(), "processor": platform.processor()},
-           "versions": versions(), "problems": rows}
+    out = {**header(), "problems": rows}
     if args.dynamics:
         out["dynamics_comparison"] = dynamics_comparison(ROOT / "problems" / "circle_3p5.yaml")
     OUT.parent.mkdir(parents=True, exist_ok=True)
@@ -106,6 +109,7 @@ def main() -> None:
         out["problems"] = sorted(keep + rows, key=lambda r: r["problem"])
         if "dynamics_comparison" not in out and "dynamics_comparison" in old:
             out["dynamics_comparison"] = old["dynamics_comparison"]
+    finish(out, time.perf_counter() - t_run)
     OUT.write_text(json.dumps(out, indent=2) + "\n")
 
     hdr = (f"{'problem':28s} {'N':>4s} {'d':>2s} {'build s':>8s} {'solve s':>8s} {'iter':>5s} "

@@ -2,7 +2,7 @@
 runs) on ``circle_3p5`` (full 3-D model, 30 s rollouts) and ``straight_power`` (small-angle
 planar model, 7 s).
 
-For each problem it reports the wall time of the whole solve (rollouts already compiled: the
+For each problem it reports the wall and CPU time of the whole solve (rollouts already compiled: the
 compile cache is warmed first, and the cold build time is reported apart), the GA's
 evaluations per second, the failed-rollout fraction, and the final objective replayed with
 CVODES, next to the collocation optimum of the same problem when ``sphere_opt.solvers.collocation``
@@ -10,7 +10,8 @@ is available (the column is skipped otherwise, or with ``--no-collocation``). It
 the RK4 step's effect on speed and on the objective of the GA's best candidate (RK4 at dt vs
 CVODES).
 
-Goal (issue 4): the paper's whole budget on the full model in under 10 s on a 2-core machine.
+Goal: the paper's whole budget on the full model in under 10 s on a 2-core machine (issue 4), under
+5 s (issue 13).
 The load average is recorded, since other processes on the machine slow the rollouts down.
 
 Usage: ``python benchmarks/ga.py [--problems circle_3p5 straight_power] [--no-collocation]
@@ -26,12 +27,13 @@ from pathlib import Path
 
 import numpy as np
 
+from meta import RESULTS, finish, header
 from sphere_opt.config import load_problem, solver_options
 from sphere_opt.ga.fitness import BatchFitness
 from sphere_opt.solvers import available, ga, solve
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "benchmarks" / "results" / "ga.json"
+OUT = RESULTS / "ga.json"
 
 
 def ga_options(cfg, quick: bool) -> ga.Options:
@@ -88,15 +90,15 @@ def run(name: str, quick: bool, with_colloc: bool) -> dict:
     opts = ga_options(cfg, quick)
     build = warm_build(problem, opts)
     load0 = os.getloadavg()[0]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = ga.solve(problem, opts)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     m = res.replay_metrics
     row = {
         "problem": name, "model": problem.model.name,
         "budget": {"pop_size": opts.pop_size, "n_gen": opts.n_gen, "n_runs": opts.n_runs},
         "status": res.status, "success": bool(res.success), "message": res.message,
-        "wall_time_s": wall, "ga_time_s": res.stats["ga_time_s"], "replay_time_s": res.stats["replay_time_s"],
+        "wall_time_s": wall, "cpu_time_s": cpu, "ga_time_s": res.stats["ga_time_s"], "replay_time_s": res.stats["replay_time_s"],
         "build_time_s": build, "evaluations": res.stats["evaluations"], "evals_per_s": res.stats["evals_per_s"],
         "failed_fraction": res.stats["failed_fraction"], "rk4_dt_s": res.stats["rk4_dt_s"],
         "objective_replayed": m["objective"], "objective_rk4": res.metrics["objective"],
@@ -113,12 +115,12 @@ def run(name: str, quick: bool, with_colloc: bool) -> dict:
 
 
 def table(rows: list[dict]) -> str:
-    head = (f"{'problem':16s} {'wall s':>7s} {'GA s':>6s} {'evals':>6s} {'evals/s':>8s} {'failed':>7s} "
+    head = (f"{'problem':16s} {'wall s':>7s} {'CPU s':>6s} {'GA s':>6s} {'evals':>6s} {'evals/s':>8s} {'failed':>7s} "
             f"{'GA obj (CVODES)':>16s} {'colloc obj':>11s} {'status':>10s}")
     lines = [head, "-" * len(head)]
     for r in rows:
         c = r["collocation"].get("objective")
-        lines.append(f"{r['problem']:16s} {r['wall_time_s']:7.2f} {r['ga_time_s']:6.2f} {r['evaluations']:6d} "
+        lines.append(f"{r['problem']:16s} {r['wall_time_s']:7.2f} {r['cpu_time_s']:6.2f} {r['ga_time_s']:6.2f} {r['evaluations']:6d} "
                      f"{r['evals_per_s']:8.0f} {r['failed_fraction']:7.3f} {r['objective_replayed']:16.5g} "
                      f"{(f'{c:.5g}' if c is not None else r['collocation']['status'][:11]):>11s} {r['status']:>10s}")
     lines.append("")
@@ -136,10 +138,12 @@ def main():
     ap.add_argument("--no-collocation", action="store_true")
     ap.add_argument("--quick", action="store_true", help="10 x 10, one run (a smoke test, not the benchmark)")
     args = ap.parse_args()
+    t0, out = time.perf_counter(), header()
     rows = [run(n, args.quick, not args.no_collocation) for n in args.problems]
     OUT.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"benchmark": "ga", "cpu_count": os.cpu_count(), "quick": args.quick, "results": rows,
-           "goal": "paper budget (20 x 100, best of 2) on the full model under 10 s"}
+    doc = finish({"benchmark": "ga", **out, "quick": args.quick, "results": rows,
+                  "goal": "paper budget (20 x 100, best of 2) on the full model under 5 s (issue 13)"},
+                 time.perf_counter() - t0)
     OUT.write_text(json.dumps(doc, indent=2, default=float) + "\n")
     print(table(rows))
     print(f"\nwritten {OUT.relative_to(ROOT)}")
