@@ -5,7 +5,9 @@ solve time (IPOPT only, the build excluded; both summed over any warm-up stages,
 listed too), the whole call's wall and CPU time (``wall_s``, ``cpu_s``: build, solves, replay;
 the machine is shared, CPU time is what the work costs), which derivatives IPOPT got
 (``nlp_build``: ``codegen`` when the compiled library was already in the on-disk cache
-``$SPHERE_OPT_CACHE``, else ``local``), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
+``$SPHERE_OPT_CACHE``, else ``local``), the CPU time IPOPT spent in each NLP function in the
+last stage (``last_stage_eval_cpu_s``: f, g, grad_f, jac_g, hess_l; the rest of its time is its
+own algebra, mostly MUMPS), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
 replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
 the explicit form of the full model's dynamics on one circle problem (expression nodes, build
 and solve time, iterations).
@@ -44,6 +46,8 @@ def run(path: Path, **override) -> dict:
     w, c = time.perf_counter(), time.process_time()
     r = solve(problem, "collocation", opts)
     w, c = time.perf_counter() - w, time.process_time() - c
+    ist = list(colloc._CACHE.values())[-1].solver.stats()  # the last stage's IPOPT
+    evals = {k[len("t_proc_nlp_"):]: v for k, v in ist.items() if k.startswith("t_proc_nlp_") and k != "t_proc_nlp_grad"}
     m, rm = r.metrics, r.replay_metrics or {}
     stages = r.stats.get("warm_up", [])
     row = {
@@ -51,6 +55,7 @@ def run(path: Path, **override) -> dict:
         "message": r.message, "scheme": opts.scheme, "degree": opts.degree, "N": opts.intervals,
         "dynamics": r.settings["dynamics_form"], "build": opts.build, "nlp_build": r.settings["nlp_build"],
         "regularization": opts.regularization, "wall_s": w, "cpu_s": c,
+        "last_stage_eval_cpu_s": evals,
         "build_s": r.stats["build_time_s"] + sum(s["build_time_s"] for s in stages),
         "solve_s": r.stats.get("solve_time_total_s", r.stats["solve_time_s"]), "replay_s": r.stats["replay_time_s"],
         "iterations": r.stats.get("iterations_total", r.stats["iterations"]), "n_variables": r.stats["n_variables"],
@@ -90,7 +95,7 @@ def main() -> None:
     ap.add_argument("--skip-full", action="store_true", help="planar problems only")
     ap.add_argument("--dynamics", action="store_true", help="also compare implicit and explicit dynamics")
     args = ap.parse_args()
-    t_run, rows = time.perf_counter(), []
+    t_run, out, rows = time.perf_counter(), header(), []
     for path in optimize_problems():
         if args.only and path.stem not in args.only:
             continue
@@ -99,7 +104,7 @@ def main() -> None:
         t0 = time.perf_counter()
         rows.append(run(path))
         print(f"{path.stem}: done in {time.perf_counter() - t0:.1f} s", flush=True)
-    out = {**header(), "problems": rows}
+    out["problems"] = rows
     if args.dynamics:
         out["dynamics_comparison"] = dynamics_comparison(ROOT / "problems" / "circle_3p5.yaml")
     OUT.parent.mkdir(parents=True, exist_ok=True)
