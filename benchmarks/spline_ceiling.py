@@ -20,16 +20,17 @@ every solver's rollouts by kind (GA evaluations, repair steps and their Jacobian
 objective, constraint, gradient and Jacobian evaluations). Wall times are measured on a shared
 2-core machine: compare them within one run only.
 
-``circle_3p5`` is run with the radial error, once around, its objective the largest radial
-error (``circle_3p5_radial``, built here from the current file with ``dataclasses.replace``).
+``circle_3p5`` is the file itself (radial error, once around, RMS objective; the table's figure
+the largest radial error in % of the radius). ``shooting_alone`` is shooting from the
+Latin-hypercube starts only (no guess). ``ga_seed_spread``: the file's GA at the paper's budget
+over ``--spread-seeds`` on straight_power, straight_time and circle_3p5.
 
-Usage: ``python benchmarks/spline_ceiling.py [--problems ...] [--starts 8] [--variants] [--only ROW ...]``;
+Usage: ``python benchmarks/spline_ceiling.py [--problems ...] [--starts 8] [--variants] [--only ROW ...] [--spread-seeds 1 2 3 4 5]``;
 writes ``benchmarks/results/spline_ceiling.json``.
 """
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import time
@@ -44,36 +45,32 @@ from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "spline_ceiling.json"
-PROBLEMS = ("straight_power", "straight_time", "straight_power_exact", "straight_time_exact", "circle_3p5_radial")
+PROBLEMS = ("straight_power", "straight_time", "straight_power_exact", "straight_time_exact", "circle_3p5")
+SPREAD_PROBLEMS = ("straight_power", "straight_time", "circle_3p5")
 PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
 VARIANTS = {
     "cmaes": {"algorithm": "cmaes", "repair": "none"},
     "cmaes_ipop": {"algorithm": "cmaes", "repair": "none", "restarts": 3},
 }
-# shooting settings per problem where the defaults are not enough: the circle's 30 s open-loop
-# motion needs multiple shooting (10 segments of 3 s); its NLP is evaluated in CasADi's virtual
-# machine on a 0.05 s grid (compiling its 50 MB of generated C took longer than solving on the
-# loaded machine); the CVODES replay decides the reported number either way
-SHOOTING = {"circle_3p5_radial": {"segments": 10, "dt": 0.05, "compiled": False}}
+# shooting settings per problem where the defaults are not enough: the circle's objective (RMS
+# radial error) is a sum of squares, so shooting's method auto is penalised least squares in
+# single shooting; on a 0.05 s RK4 grid (600 steps; the GA's 0.02 s makes every rollout 2.5x
+# dearer); the CVODES replay decides the reported number either way
+SHOOTING = {"circle_3p5": {"dt": 0.05}}
 
 
 def load(name: str):
-    """(problem, config); ``circle_3p5_radial`` is circle_3p5 with the radial error, the sweep
-    once around and the largest error as the objective."""
-    base = name.removesuffix("_radial")
-    p, cfg = load_problem(ROOT / "problems" / f"{base}.yaml")
-    if name.endswith("_radial"):
-        p = dataclasses.replace(p, name=name, path=dataclasses.replace(p.path, error="radial", sweep=True),
-                                objective=dataclasses.replace(p.objective, path_measure="max"))
-    return p, cfg
+    """(problem, config) of ``problems/<name>.yaml``."""
+    return load_problem(ROOT / "problems" / f"{name}.yaml")
 
 
-def row(label: str, res, t0: float) -> dict:
+def row(label: str, res, t0: float, c0: float) -> dict:
     m = res.replay_metrics or res.metrics
     keys = ("objective", "final_time", "peak_power", "max_path_error_pct", "swept_angle", "boundary_error",
             "constraint_violation")
     return {"solver": label, "status": res.status, "success": bool(res.success), "message": res.message,
             **{k: m.get(k) for k in keys}, "wall_time_s": time.perf_counter() - t0,
+            "cpu_time_s": time.process_time() - c0, "load_average": os.getloadavg(),
             "rollouts": res.stats.get("rollouts"), "rollouts_by_kind": res.stats.get("rollouts_by_kind"),
             "evaluations": res.stats.get("evaluations"), "iterations": res.stats.get("iterations_total"),
             "spread": res.stats.get("spread"), "history": res.history if label.startswith("ga") else None,
@@ -123,24 +120,47 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
     # the ceiling: the family fitted to collocation's torques (its motion seeds the segments),
     # then the Latin-hypercube starts
     plan.append(("shooting", "shooting", sh.model_copy(update={"n_starts": starts, "seed": seed, **like})))
+    # shooting alone: the Latin-hypercube starts only, no guess (the "under a minute" target)
+    plan.append(("shooting_alone", "shooting", sh.model_copy(update={"n_starts": starts, "seed": seed, **like})))
     col = None
     for label, solver, opts in plan:
         if only and label not in only:
             continue
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
-            res = solve(p, solver, opts, guess=col if solver == "shooting" else None)
+            res = solve(p, solver, opts, guess=col if label == "shooting" else None)
             if solver == "collocation" and res.success:
                 col = res
         except (ValueError, RuntimeError) as exc:
             rows.append({"solver": label, "success": False, "message": str(exc).splitlines()[0]})
             continue
-        rows.append(row(label, res, t0))
+        rows.append(row(label, res, t0, c0))
         r = rows[-1]
         print(f"{name:22s} {label:12s} {r['status']:18s} obj {r['objective']!s:.10} rollouts {r['rollouts']} "
               f"{r['wall_time_s']:.1f} s", flush=True)
     gaps(rows)
     return {"problem": name, "model": p.model.name, "paper": cfg.paper, "rows": rows}
+
+
+def seed_spread(name: str, seeds: list[int]) -> dict:
+    """The file's GA at the paper's budget over ``seeds`` (each run's seeds from
+    ``sphere_opt.seeds.run_seeds``): every seed's replayed objective, and best, median, worst."""
+    p, cfg = load(name)
+    _, ga_opts = solver_options(cfg, "ga")
+    runs = []
+    for s in seeds:
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = solve(p, "ga", ga_opts.model_copy(update={**PAPER_BUDGET, "seed": s}))
+        m = res.replay_metrics or res.metrics
+        runs.append({"seed": s, "status": res.status, "success": bool(res.success), "objective": m.get("objective"),
+                     "max_path_error_pct": m.get("max_path_error_pct"), "wall_time_s": time.perf_counter() - t0,
+                     "cpu_time_s": time.process_time() - c0})
+        print(f"{name:22s} GA seed {s}: {res.status} obj {m.get('objective')}", flush=True)
+    ok = np.array([r["objective"] for r in runs if r["success"] and r["objective"] is not None])
+    summary = {"seeds": seeds, "n_success": int(ok.size)}
+    if ok.size:
+        summary.update(best=float(ok.min()), median=float(np.median(ok)), worst=float(ok.max()))
+    return {"runs": runs, "summary": summary}
 
 
 def main() -> None:
@@ -150,15 +170,21 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--variants", action="store_true", help="also the CMA-ES variants")
     ap.add_argument("--only", nargs="+", default=(), help="run only these rows (e.g. ga_paper collocation)")
+    ap.add_argument("--spread-seeds", type=int, nargs="*", default=[1, 2, 3, 4, 5],
+                    help="seeds of the GA's spread on %s (none: skip)" % ", ".join(SPREAD_PROBLEMS))
     args = ap.parse_args()
-    t0 = time.perf_counter()
+    commit = git_commit(ROOT) or "unknown"
     old = json.loads(OUT.read_text()) if OUT.exists() else {}
     results = dict(old.get("results", {}))
     for name in args.problems:
+        t1 = time.perf_counter()
         results[name] = run_problem(name, args.starts, args.variants, args.seed, tuple(args.only))
-        results[name]["wall_time_s"] = time.perf_counter() - t0
-    commit = git_commit(ROOT) or "unknown"
+        if name in SPREAD_PROBLEMS and args.spread_seeds:
+            results[name]["ga_seed_spread"] = seed_spread(name, list(args.spread_seeds))
+        results[name].update(wall_time_s=time.perf_counter() - t1, commit=commit, versions=versions())
+    results.pop("circle_3p5_radial", None)  # superseded: circle_3p5 itself is radial now
     out = {"benchmark": "spline_ceiling", "commit": commit, "versions": versions(), "seed": args.seed,
+           "note_commits": "each problem records the commit and versions it was run at (--problems reruns only those)",
            "starts": args.starts, "cpu_count": os.cpu_count(), "load_average": os.getloadavg(),
            "note": "wall times on a shared 2-core machine; compare within one problem's rows only",
            "results": results}

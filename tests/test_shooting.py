@@ -10,6 +10,7 @@ import pytest
 
 from sphere_opt.config import load_problem, solver_options
 from sphere_opt.metrics import compute_metrics
+from sphere_opt.problem import Objective
 from sphere_opt.solvers import shooting
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,6 +103,25 @@ def test_objective_is_the_metric_on_the_grid(straight_result):
     assert res.stats["rollouts"] > 0 and res.stats["spread"]["converged"] >= 1
 
 
+def test_least_squares_meets_ipopt_on_a_sum_of_squares():
+    """method least_squares (penalised Gauss-Newton) finds IPOPT's optimum of a sum-of-squares
+    objective (straight_power with the effort as its objective), its constraints met; ``auto``
+    picks it for such objectives and IPOPT for a peak."""
+    p, cfg = _load("straight_power")
+    _, opts = solver_options(cfg, "shooting")
+    o = opts.model_copy(update={"n_starts": 0, "dt": 0.05, "compiled": False})
+    assert shooting.method_of(shooting.nlp_for(p, o)[0], o) == "ipopt"
+    q = dataclasses.replace(p, objective=Objective(effort=1.0))
+    assert shooting.method_of(shooting.nlp_for(q, o)[0], o) == "least_squares"
+    z0 = np.full(shooting.nlp_for(q, o)[0].n_z, 1.0)
+    a = shooting.solve_start(q, o.model_copy(update={"method": "least_squares"}), z0)
+    b = shooting.solve_start(q, o.model_copy(update={"method": "ipopt"}), z0)
+    assert a["status"] == "Least_Squares_Converged" and b["status"] == "Solve_Succeeded", (a["status"], b["status"])
+    assert a["grid_violation"] < 1e-6
+    assert a["evals"]["n_call_nlp_f"] > 0 and a["evals"]["n_call_nlp_grad_f"] > 0
+    assert abs(a["objective"] - b["objective"]) <= 1e-3 * b["objective"], (a["objective"], b["objective"])
+
+
 @pytest.mark.slow
 def test_fine_spline_comes_within_2pct_of_collocation():
     from sphere_opt.solvers import solve
@@ -122,28 +142,29 @@ def test_fine_spline_comes_within_2pct_of_collocation():
 
 @pytest.mark.slow
 def test_circle_ceiling_is_replayed_and_agrees():
-    """The ceiling benchmarks/spline_ceiling.py reports on circle_3p5 (radial): its spline,
-    replayed by CVODES, gives the reported largest error, below the paper's 3.14 %, once around;
-    and the RK4 grid motion the NLP optimised agrees with the replay (2 cm)."""
+    """The ceiling benchmarks/spline_ceiling.py reports on circle_3p5 (radial error, RMS
+    objective): its spline, replayed by CVODES, gives the reported objective and largest error,
+    below the issue's 0.5 % target, once around; and the RK4 grid motion the shooting solver
+    optimised (0.05 s, as the benchmark's) agrees with the replay (1 cm)."""
     import json
 
     from sphere_opt.simulate import simulate_cvodes
 
     rows = json.loads((ROOT / "benchmarks" / "results" / "spline_ceiling.json").read_text())
-    row = {r["solver"]: r for r in rows["results"].get("circle_3p5_radial", {}).get("rows", [])}.get("shooting")
-    if row is None or not row["success"]:
-        pytest.xfail("spline_ceiling.json has no successful circle_3p5_radial shooting row yet (see the README)")
-    p, cfg = circle_radial()
+    row = {r["solver"]: r for r in rows["results"].get("circle_3p5", {}).get("rows", [])}.get("shooting")
+    assert row is not None and row["success"], "spline_ceiling.json has no successful circle_3p5 shooting row"
+    p, cfg = _load("circle_3p5")
     _, opts = solver_options(cfg, "shooting")
-    opts = opts.model_copy(update={"compiled": False, "dt": 0.05})
-    nlp, _, _ = shooting.nlp_for(p, opts)
+    nlp, _, _ = shooting.nlp_for(p, opts.model_copy(update={"compiled": False, "dt": 0.05}))
     params = np.asarray(row["params"])
     rep = simulate_cvodes(p.model, nlp.enc.law, params, 30.0, p.x0, 0.02, 1e-9, 1e-11)
     m = compute_metrics(p, rep.report, rep.t)
     assert abs(float(m["max_path_error_pct"]) - row["max_path_error_pct"]) < 1e-6 * max(row["max_path_error_pct"], 1.0)
-    assert float(m["max_path_error_pct"]) < 3.14
-    assert abs(float(m["swept_angle"]) - 2 * np.pi) < 0.1
+    assert abs(float(m["objective"]) - row["objective"]) < 1e-6 * max(row["objective"], 1e-3)
+    assert float(m["max_path_error_pct"]) < 0.5
+    assert abs(float(m["swept_angle"]) - 2 * np.pi) < 0.05
+    assert np.max(np.abs(rep.u)) <= 6.0 + 1e-9
     z = nlp.enc.encode(params[None, :])[0]
     grid = shooting.grid_trajectory(nlp, nlp.initial_w(z))
     g = compute_metrics(p, grid.report, grid.t)
-    assert abs(float(g["max_path_error"]) - float(m["max_path_error"])) < 0.02
+    assert abs(float(g["max_path_error"]) - float(m["max_path_error"])) < 0.01

@@ -68,6 +68,24 @@ def compiled_dependencies(solver: ca.Function, flags: tuple[str, ...] = ("-O1",)
     A full-model NLP's Jacobian runs ~10x faster compiled than in CasADi's virtual machine
     (0.23 s against 2.7 s at N = 1500, measured), but its C is 50-60 MB: gcc -O1 took 80 s for
     single shooting and over 12 minutes for 10 segments on a loaded machine."""
+    return _compiled(solver.generate_dependencies, flags)
+
+
+def compiled_functions(fns: list[ca.Function], flags: tuple[str, ...] = ("-O1",)) -> list[ca.Function] | None:
+    """The Functions ``fns`` as native code (one shared object, cached as in
+    :func:`compiled_dependencies`), loaded under their own names; None when compiling fails."""
+    def generate(name: str) -> None:
+        cg = ca.CodeGenerator(name)
+        for fn in fns:
+            cg.add(fn)
+        cg.generate()
+
+    so = _compiled(generate, flags)
+    return None if so is None else [ca.external(fn.name(), str(so)) for fn in fns]
+
+
+def _compiled(generate, flags: tuple[str, ...]) -> Path | None:
+    """``generate(filename)`` writes C into the current directory; compiled and cached by hash."""
     cc = find_compiler()
     if cc is None:
         return None
@@ -76,7 +94,7 @@ def compiled_dependencies(solver: ca.Function, flags: tuple[str, ...] = ("-O1",)
         cwd = os.getcwd()
         try:
             os.chdir(tmp)
-            solver.generate_dependencies(src.name)
+            generate(src.name)
         finally:
             os.chdir(cwd)
         key = hashlib.sha256(src.read_bytes() + " ".join(flags).encode()).hexdigest()[:20]
@@ -111,7 +129,8 @@ def decode_sym(enc: Encoding, z):
 
 class ShootingNLP:
     """The NLP of one problem and encoding; ``solver`` is an IPOPT ``nlpsol``; ``motion(w)``
-    gives the grid states; ``lbw, ubw, lbg, ubg`` the bounds. ``n_w, n_z``: sizes."""
+    gives the grid states; ``lbw, ubw, lbg, ubg`` the bounds. ``n_w, n_z``: sizes. ``squares_fn``
+    (or None): the objective as a norm of residuals, for ``method: least_squares``."""
 
     def __init__(self, problem: Problem, enc: Encoding, s: NLPSettings, ipopt: dict):
         self.problem, self.enc, self.settings = problem, enc, s
@@ -199,6 +218,7 @@ class ShootingNLP:
         if "path_error" in terms and "path_error" not in values:
             values["path_error"] = ca.sqrt(ca.sum2(0.5 * (err2[:, 1:] + err2[:, :-1]) * dt) / T)
         f = sum(wt * values[k] for k, wt in terms.items())
+        self.squares_fn = self._squares(terms, w, err2, errs, U, dt, T)
         self.g_names = names
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
         lo_e = np.zeros(len(peak))
@@ -207,13 +227,40 @@ class ShootingNLP:
         gx = ca.vertcat(*g)
         self.g_fn = ca.Function("constraints", [w], [gx], ["w"], ["g"])
         self.f_fn = ca.Function("objective", [w], [f], ["w"], ["f"])
-        self.solver = ca.nlpsol("shooting", "ipopt", {"x": w, "f": f, "g": gx}, ipopt)
+        self._nlp, self._ipopt, self._solver = {"x": w, "f": f, "g": gx}, ipopt, None
         self.compiled = False
-        if s.compiled and s.integrator == "rk4":
-            so = compiled_dependencies(self.solver)
-            if so is not None:
-                self.solver = ca.nlpsol("shooting", "ipopt", str(so), ipopt)
-                self.compiled = True
+        self.lsq = None  # the least-squares form (sphere_opt.shooting.least_squares), made on first use
+
+    @property
+    def solver(self) -> ca.Function:
+        """The IPOPT ``nlpsol``, built (and compiled, RK4 only) on first use."""
+        if self._solver is None:
+            self._solver = ca.nlpsol("shooting", "ipopt", self._nlp, self._ipopt)
+            if self.settings.compiled and self.settings.integrator == "rk4":
+                so = compiled_dependencies(self._solver)
+                if so is not None:
+                    self._solver = ca.nlpsol("shooting", "ipopt", str(so), self._ipopt)
+                    self.compiled = True
+        return self._solver
+
+    def _squares(self, terms, w, err2, errs, U, dt, T) -> ca.Function | None:
+        """``w -> r``: residuals with ||r|| = the objective when it is one term and a root of a
+        trapezoid-rule sum of squares (``path_error`` with ``path_measure: rms``: r_k =
+        wt sqrt(c_k / T) e_k; ``effort``: wt^(1/2) sqrt(c_k) tau_k, so ||r||^2 = the objective),
+        c_k the trapezoid weights of the grid; None for any other objective."""
+        if len(terms) != 1:
+            return None
+        (name, wt), = terms.items()
+        c = ca.horzcat(0.5 * dt[:, :1], 0.5 * (dt[:, 1:] + dt[:, :-1]), 0.5 * dt[:, -1:])
+        if name == "path_error" and "path_error" not in self.peak:
+            # unsigned: sqrt(e^2 + eps^2) - eps (eps = 1 nm), differentiable where e = 0 (the start)
+            e = errs if signed_error(self.problem.path) else ca.sqrt(err2 + 1e-18) - 1e-9
+            r = wt * ca.sqrt(c / T) * e
+        elif name == "effort":
+            r = np.sqrt(wt) * ca.repmat(ca.sqrt(c), U.shape[0], 1) * U
+        else:
+            return None
+        return ca.Function("squares", [w], [ca.vec(r)], ["w"], ["r"])
 
     def _angles(self) -> dict[str, tuple[float, float]]:
         out = dict(self.problem.bounds.angles)

@@ -38,12 +38,13 @@ from ..metrics import constraint_violations
 from ..problem import Problem
 from ..result import Result, trajectory_metrics
 from ..simulate import Trajectory, simulate_cvodes
+from ..shooting.least_squares import PenalisedLeastSquares
 from ..shooting.nlp import NLPSettings, ShootingNLP
 from ..transcription.solution import agreement
 from ..stats import Status
 from .registry import SolverOptions
 
-SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Least_Squares_Converged")
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
 EVAL_KINDS = ("n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_jac_g", "n_call_nlp_hess_l")
 
@@ -91,6 +92,11 @@ class Options(SolverOptions):
     n_starts: Annotated[int, Field(ge=0, strict=True)] = Field(8,
         description="multi-start: Latin-hypercube starts besides the guess [-]")
     seed: Annotated[int, Field(ge=0, strict=True)] = Field(1, description="seed of the Latin-hypercube starts")
+    method: Literal["auto", "ipopt", "least_squares"] = Field("auto",
+        description="ipopt: the NLP by IPOPT; least_squares: penalised Gauss-Newton (sphere_opt.shooting.least_squares); "
+                    "auto: least_squares for a sum-of-squares objective in single shooting, else ipopt")
+    penalty: Annotated[float, Field(gt=0)] = Field(1.0,
+        description="least_squares: first penalty weight on the constraint violations [1 / row unit]")
     hessian: Literal["limited-memory", "exact"] = Field("limited-memory",
         description="IPOPT Hessian: limited-memory (L-BFGS) or exact")
     tol: Annotated[float, Field(gt=0)] = Field(1e-8, description="IPOPT tol [scaled NLP units]")
@@ -154,6 +160,8 @@ def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Traject
     multiple shooting the segment states start on ``motion`` (a guess's), else along the path
     (``segment_states: path``, collocation's own guess) or on the rollout of ``z0``."""
     nlp, built, t_build = nlp_for(problem, opts)
+    if method_of(nlp, opts) == "least_squares":
+        return _solve_least_squares(nlp, opts, z0, built, t_build)
     states = None
     if opts.segments > 1 and motion is not None:
         from ..transcription.guess import from_trajectory
@@ -175,6 +183,33 @@ def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Traject
             "status": str(st.get("return_status", "unknown")), "iterations": int(st.get("iter_count", -1)),
             "grid_violation": viol, "solve_time_s": t_solve, "build_time_s": t_build, "built": built,
             "evals": {k: int(st.get(k, 0)) for k in EVAL_KINDS}}
+
+
+def method_of(nlp: ShootingNLP, opts: Options) -> str:
+    """The method ``auto`` stands for: least_squares when the objective is one sum of squares
+    (:meth:`ShootingNLP._squares`) and the shooting is single, else ipopt."""
+    if opts.method != "auto":
+        return opts.method
+    return "least_squares" if nlp.squares_fn is not None and nlp.M == 1 else "ipopt"
+
+
+def _solve_least_squares(nlp: ShootingNLP, opts: Options, z0: np.ndarray, built: bool, t_build: float) -> dict:
+    """One penalised least-squares solve (:mod:`sphere_opt.shooting.least_squares`), reported as
+    :func:`solve_start` reports IPOPT's: residual evaluations count as objective evaluations,
+    Jacobians as gradient evaluations (one rollout with sensitivities each)."""
+    if nlp.lsq is None:
+        nlp.lsq = PenalisedLeastSquares(nlp)
+    t0 = time.perf_counter()
+    out = nlp.lsq.solve(z0, opts.penalty, max_nfev=opts.max_iter, tol=opts.tol)
+    w = nlp.initial_w(out["z"])
+    f = float(nlp.f_fn(w))
+    g = np.asarray(nlp.g_fn(w)).ravel()
+    viol = float(np.max(np.concatenate([[0.0], nlp.lbg - g, g - nlp.ubg])))
+    evals = dict.fromkeys(EVAL_KINDS, 0)
+    evals.update(n_call_nlp_f=out["nfev"], n_call_nlp_grad_f=out["njev"])
+    return {"w": w, "z0": np.asarray(z0, dtype=float), "objective": f if np.isfinite(f) else None,
+            "status": out["status"], "iterations": out["nfev"], "grid_violation": viol,
+            "solve_time_s": time.perf_counter() - t0, "build_time_s": t_build, "built": built, "evals": evals}
 
 
 def _motion(guess) -> Trajectory | None:
