@@ -6,10 +6,10 @@ For each problem, side by side in one run:
   operators and repair);
 * GA variants on the same budget of evaluations and the same seeds (``--variants``): CMA-ES
   (pymoo's CMAES over ``cma``, feasibility-first scalar), CMA-ES with IPOP restarts;
-* ``shooting``: multi-start shooting over the same spline family (the file's GA profile), its
-  best start the family's ceiling, with the spread of the starts; the starts are a fit of the
-  family to collocation's torques (its motion seeding the segment states) and ``--starts``
-  seeded Latin-hypercube points;
+* ``shooting``: shooting over the same spline family (the file's GA profile) from a fit of the
+  family to collocation's torques (its motion seeding the segment states): the family's ceiling;
+* ``shooting_alone``: multi-start shooting from ``--starts`` seeded Latin-hypercube points only
+  (no guess), with the spread of the starts;
 * ``ga_polish``: the paper-budget GA polished by shooting from its best (memetic);
 * ``collocation``: free torques (the file's collocation section).
 
@@ -21,9 +21,8 @@ objective, constraint, gradient and Jacobian evaluations). Wall times are measur
 2-core machine: compare them within one run only.
 
 ``circle_3p5`` is the file itself (radial error, once around, RMS objective; the table's figure
-the largest radial error in % of the radius). ``shooting_alone`` is shooting from the
-Latin-hypercube starts only (no guess). ``ga_seed_spread``: the file's GA at the paper's budget
-over ``--spread-seeds`` on straight_power, straight_time and circle_3p5.
+the largest radial error in % of the radius). ``ga_seed_spread``: the file's GA at the paper's
+budget over ``--spread-seeds`` on ``--spread-problems``.
 
 Usage: ``python benchmarks/spline_ceiling.py [--problems ...] [--starts 8] [--variants] [--only ROW ...] [--spread-seeds 1 2 3 4 5]``;
 writes ``benchmarks/results/spline_ceiling.json``.
@@ -117,9 +116,8 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
     plan.append(("ga_polish", "ga", ga_opts.model_copy(update={"polish": "shooting", "polish_options": like})))
     _, co = solver_options(cfg, "collocation")
     plan.append(("collocation", "collocation", co))
-    # the ceiling: the family fitted to collocation's torques (its motion seeds the segments),
-    # then the Latin-hypercube starts
-    plan.append(("shooting", "shooting", sh.model_copy(update={"n_starts": starts, "seed": seed, **like})))
+    # the ceiling: the family fitted to collocation's torques (its motion seeds the segments)
+    plan.append(("shooting", "shooting", sh.model_copy(update={"n_starts": 0, "seed": seed, **like})))
     # shooting alone: the Latin-hypercube starts only, no guess (the "under a minute" target)
     plan.append(("shooting_alone", "shooting", sh.model_copy(update={"n_starts": starts, "seed": seed, **like})))
     col = None
@@ -166,12 +164,13 @@ def seed_spread(name: str, seeds: list[int]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", nargs="+", default=list(PROBLEMS))
-    ap.add_argument("--starts", type=int, default=8, help="Latin-hypercube starts (besides the fit)")
+    ap.add_argument("--starts", type=int, default=8, help="Latin-hypercube starts of shooting_alone")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--variants", action="store_true", help="also the CMA-ES variants")
     ap.add_argument("--only", nargs="+", default=(), help="run only these rows (e.g. ga_paper collocation)")
     ap.add_argument("--spread-seeds", type=int, nargs="*", default=[1, 2, 3, 4, 5],
-                    help="seeds of the GA's spread on %s (none: skip)" % ", ".join(SPREAD_PROBLEMS))
+                    help="seeds of the GA's spread (none: skip)")
+    ap.add_argument("--spread-problems", nargs="*", default=list(SPREAD_PROBLEMS), help="problems of the GA's spread")
     args = ap.parse_args()
     commit = git_commit(ROOT) or "unknown"
     old = json.loads(OUT.read_text()) if OUT.exists() else {}
@@ -179,9 +178,12 @@ def main() -> None:
     for name in args.problems:
         t1 = time.perf_counter()
         results[name] = run_problem(name, args.starts, args.variants, args.seed, tuple(args.only))
-        if name in SPREAD_PROBLEMS and args.spread_seeds:
-            results[name]["ga_seed_spread"] = seed_spread(name, list(args.spread_seeds))
         results[name].update(wall_time_s=time.perf_counter() - t1, commit=commit, versions=versions())
+    for name in args.spread_problems if args.spread_seeds else ():
+        t1 = time.perf_counter()
+        results.setdefault(name, {"problem": name, "rows": []})["ga_seed_spread"] = {
+            **seed_spread(name, list(args.spread_seeds)), "wall_time_s": time.perf_counter() - t1, "commit": commit,
+            "versions": versions()}
     results.pop("circle_3p5_radial", None)  # superseded: circle_3p5 itself is radial now
     out = {"benchmark": "spline_ceiling", "commit": commit, "versions": versions(), "seed": args.seed,
            "note_commits": "each problem records the commit and versions it was run at (--problems reruns only those)",
