@@ -128,9 +128,9 @@ class RK4Rollout:
         # parameters and the horizon alone (the spline's coefficients, the step h): those are
         # computed once per rollout rather than in every step (CasADi's extract_parametric), and
         # common subexpressions are merged (k2 and k3 evaluate the law at the same time, and the
-        # inlined ODE copies share terms). The same operations on the same numbers as a plain step.
-        u_t = ca.substitute(u, t, t)  # the torque at the step's start, output on the grid
-        xnext, u_t = ca.cse([rk4_step(f, xa, t, p, T, T / n_steps), u_t])
+        # inlined ODE copies share terms). The same arithmetic as a plain step. The step also
+        # outputs the torque at its start time (k1's), which gives the torque grid.
+        xnext, u_t = ca.cse([rk4_step(f, xa, t, p, T, T / n_steps), u])
         (xnext, u_t), c_syms, c_exprs = ca.extract_parametric([xnext, u_t], ca.vertcat(p, T),
                                                                  {"extract_trivial": True})
         c = ca.vertcat(ca.SX.sym("c_unused"), *c_syms)  # never empty
