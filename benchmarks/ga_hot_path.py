@@ -9,6 +9,7 @@ runs, 4,000 rollouts):
   (``BatchRollout.evaluate``, one compiled Function), the NumPy metrics and constraints
   (``compute_metrics`` + ``constraint_violations``), and all of ``BatchFitness.evaluate``;
   with 1 and 2 threads;
+* the SX instruction counts of the model's ODE and of the rollout's step (load-independent);
 * one whole GA run (``solvers.ga``, one run of the budget): its wall and CPU time, and the part
   spent in ``BatchFitness.evaluate``; the rest is pymoo and the solver's own bookkeeping.
 
@@ -43,6 +44,15 @@ def clocked(fn, k: int) -> dict:
     return {"wall_s": t["best"], "cpu_s": t["cpu_best"]}
 
 
+def instructions(problem, enc, s) -> dict:
+    """SX instruction counts, a load-independent measure of the work: the model's ODE, and the
+    RK4 rollout's Functions (its step, run every step; the law's parameter-only part, once per
+    rollout; the law itself, once at the end)."""
+    rk = RK4Rollout(guarded_model(problem.model, s.max_rate, s.max_position), enc.law, 10, compiled=False)
+    fns = {f.name(): f.n_instructions() for f in rk.fn.find_functions() if f.is_a("SXFunction")}
+    return {"ode": problem.model.ode.n_instructions(), **fns}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problem", default="circle_3p5")
@@ -56,7 +66,7 @@ def main() -> None:
     Z = enc.lower + np.random.default_rng(0).random((opts.pop_size, enc.n_var)) * (enc.upper - enc.lower)
     P, T = enc.decode(Z)
     out = {**header(), "description": __doc__.split("\n\n")[0], "problem": a.problem, "batch": opts.pop_size,
-           "dt": base.dt, "repeats": a.repeats, "per_batch": {}}
+           "dt": base.dt, "repeats": a.repeats, "instructions": instructions(problem, enc, base), "per_batch": {}}
     for n in (1, 2):
         s = dataclasses.replace(base, n_threads=n)
         fit = BatchFitness(problem, enc, s)
