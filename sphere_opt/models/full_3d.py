@@ -75,7 +75,7 @@ def full_3d(params: RobotParams | None = None) -> Model:
 
     x = ca.vertcat(q, u)
     xdot = ca.SX.sym("xdot", 13)
-    ode = ca.vertcat(qdot, solve_ldlt(M, f))
+    ode = ca.cse(ca.vertcat(qdot, solve_ldlt(M, f)))  # shared terms merged: same arithmetic, fewer steps
     implicit = ca.vertcat(xdot[:8] - qdot, M @ xdot[8:] - ca.substitute(f, udot, xdot[8:]))
     contact = contact_forces(p, x, ode, p.Ms * k["v_O"] + p.Mp * k["v_P"])
     z_P = k["r_OP"][2]
