@@ -15,10 +15,11 @@ angle) and ``where`` it applies, and:
   ``nlp_bounds(context)`` their (lo, hi), one pair per part;
 * for ``boundary`` and ``terminal`` constraints, ``nlp_bounds`` likewise (one part, the name).
 
-:func:`problem_constraints` lists a problem's constraints, in the order of its violation keys;
-:func:`nlp_constraints` those the NLPs enforce (with the transcription's xi guard). The
-structure of an NLP keeps :meth:`Constraint.shape` (the constraint without its numbers), so that
-one built NLP serves other numbers.
+:func:`problem_constraints` lists a problem's constraints, in the order of its violation keys
+(with ``angles``, the angle bounds an NLP enforces, its xi guard included). The structure of an
+NLP keeps :meth:`Constraint.shape` (the constraint without its numbers), so that one built NLP
+serves other numbers. Names are built here and nowhere parsed: code that needs a constraint's
+quantity, end or kind reads the object's fields.
 """
 from __future__ import annotations
 

@@ -89,14 +89,16 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         return PointQuantities(power, u, err2, errs, signed, x, {n: angles[j] for j, n in enumerate(angle_names)})
 
     def rows_at(q, e_of):
-        """[(block, rows, lo, hi)] of every point source at a point; e_of(term) its epigraph variable."""
+        """[(block, rows, owner, part, lo, hi)] of every point source at a point: a constraint's
+        parts (their bounds the problem's), a peak term's rows (fixed bounds lo, hi); e_of(term)
+        is the term's epigraph variable."""
         out = []
         for s in sources:
             if isinstance(s, objectives.ObjectiveTerm):
                 r, lo, hi = s.peak_rows(obj, q, e_of(s))
-                out.append((s.name, r, lo, hi))
+                out.append((s.name, r, None, 0, lo, hi))
             else:
-                out += [(name, fn(q, model), None, None) for name, fn in s.parts]
+                out += [(name, fn(q, model), s, k, None, None) for k, (name, fn) in enumerate(s.parts)]
         return out
 
     block("dynamics", N * d * nz, lo=0.0, hi=0.0)
@@ -109,12 +111,10 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
             block(c.name, 1, owner=c)
     probe = rows_at(quantities(ca.SX.sym("x", nx), ca.SX.sym("u", tr.nu), ca.SX.sym("t"), ca.SX.sym("T")),
                     lambda t: ca.SX.sym("e"))
-    parts_of = {s.name: [name for name, _ in s.parts] for s in sources if not isinstance(s, objectives.ObjectiveTerm)}
-    for name, r, lo, hi in probe:
+    for name, r, owner, part, lo, hi in probe:
         n = r.numel()
-        owner = next((c for c in st.path_constraints if name in parts_of.get(c.name, ())), None)
         if owner is not None:
-            block(name, M * n, n, owner, parts_of[owner.name].index(name))
+            block(name, M * n, n, owner, part)
         else:
             block(name, M * n, n, lo=np.tile(np.broadcast_to(lo, (n,)), M), hi=np.tile(np.broadcast_to(hi, (n,)), M))
             block(f"chain:{name}", N - 1, lo=0.0, hi=0.0)
@@ -197,8 +197,8 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         T = horizon(loc, ctrl)
         at_point = rows_at(quantities(xs[:nx], u, c[0] * T, T),
                            lambda t: loc.add(tr.peak_part(t), one[tr.peak_part(t)][ctrl]))
-        r = [rk for _, rk, _, _ in at_point]
-        rr = [start[b] + ii[:, None] * rk.numel() + np.arange(rk.numel()) for b, rk, _, _ in at_point]
+        r = [rk for _, rk, *_ in at_point]
+        rr = [start[b] + ii[:, None] * rk.numel() + np.arange(rk.numel()) for b, rk, *_ in at_point]
         if r:
             data = np.hstack([lay.point_t[sel][:, None], weights])
             terms.append(make_term(name, loc.v(), p, c, ca.vertcat(*r), 0, ca.SX.zeros(na), loc.index(),
