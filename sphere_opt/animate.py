@@ -23,6 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .models import build_model
+from .params import RobotParams
+
 
 @dataclass
 class Motion:
@@ -69,15 +72,13 @@ def read_motion(folder: str | Path) -> Motion:
     if rows.size < 2 or not need <= set(rows.dtype.names or ()):
         raise ValueError(f"{folder}/trajectory.csv: needs columns {sorted(need)} and two rows at least")
     p = meta.get("params_robot", {})
-    model = str(meta.get("model", ""))
+    model = str(meta.get("model", "full_3d"))
     col = {k: np.asarray(rows[k], dtype=float) for k in need}
-    if model.startswith("planar"):
-        # planar: phi is the shell's angle about -y, lam = alpha - phi (models/planar.py); in
-        # full-model terms theta = -phi and lam = -(alpha - phi)
-        zero = np.zeros_like(col["t"])
-        phi, theta, psi, lam, xi = zero, -col["phi"], zero, -col["lam"], zero
-    else:
-        phi, theta, psi, lam, xi = (col[k] for k in ("phi", "theta", "psi", "lam", "xi"))
+    try:  # in the full model's terms (a planar motion: theta = -phi, lam = -(alpha - phi))
+        full = build_model(model, RobotParams(**p)).to_full_3d(col)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{folder}/result.json: {str(exc).splitlines()[0]}") from None
+    phi, theta, psi, lam, xi = (full[k] for k in ("phi", "theta", "psi", "lam", "xi"))
     R = _rot(0, phi) @ _rot(1, theta) @ _rot(2, psi)  # R_s = Rx(phi) Ry(theta) Rz(psi)
     Rp = R @ _rot(1, lam) @ _rot(0, xi)  # R_p = R_s Ry(lam) Rx(xi); the mass along -z7
     d = -Rp[:, :, 2]

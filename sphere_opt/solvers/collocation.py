@@ -68,8 +68,8 @@ class Options(SolverOptions):
 
     scheme, degree, intervals: Legendre or Radau points of degree d on N uniform intervals.
     dynamics: ``implicit`` collocates ``model.implicit`` (Kane's M(q) udot = f), ``explicit``
-    the explicit ``model.ode``; ``auto`` takes the faster measured form (implicit on the full
-    model, explicit on the planar ones; see the README). build: how IPOPT's derivatives are made
+    the explicit ``model.ode``; ``auto`` takes the model's ``dynamics_form``, the faster measured
+    form (implicit on the full model, explicit on the planar ones; see the README). build: how IPOPT's derivatives are made
     (``transcription.collocation.BUILDS``): ``local`` assembles them from each interval's and
     point's own SX derivatives (measured fastest build + solve from a cold cache), ``codegen``
     compiles those to C (gcc, cached on disk: slow the first time, then the fastest), ``auto``
@@ -101,8 +101,8 @@ class Options(SolverOptions):
     intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(60, description="uniform mesh intervals "
                                                                                          "N [-]")
     dynamics: Literal["auto", "implicit", "explicit"] = Field(
-        "auto", description="implicit: Kane's M(q) udot = f; explicit: the model's ode; auto: implicit on the full "
-                            "model, explicit on planar ones")
+        "auto", description="implicit: Kane's M(q) udot = f; explicit: the model's ode; auto: the model's "
+                            "dynamics_form, implicit on the full model, explicit on planar ones")
     build: Literal["auto", "local", "codegen", "expand", "mx"] = Field(
         "auto", description="how IPOPT's derivatives are made: local (assembled from each interval's and point's "
                             "own), codegen (the same compiled with gcc, cached on disk), auto (codegen when cached, "

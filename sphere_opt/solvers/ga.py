@@ -50,7 +50,8 @@ class Options(SolverOptions):
     Operators: SBX (crossover_prob per mating, crossover_prob_var per variable, crossover_eta)
     and polynomial mutation (mutation_prob per individual, mutation_prob_var per variable,
     default 1/n_var, mutation_eta); initial sampling ``random`` or ``lhs``.
-    Encoding: profile (``auto``: three_piece on the 3-D model, cubic_spline on planar ones),
+    Encoding: profile (``auto``: the model's ``torque_profile``, three_piece on the 3-D model,
+    cubic_spline on the planar ones),
     n_knots (cubic spline), knot_encoding, min_knot_gap [s], tau_bounds [N m] (default the
     problem's), knot_time_bounds [s] (``sorted`` encoding; default [0, T]),
     pin_torque_conditions (see :mod:`sphere_opt.ga.encoding`).
@@ -88,8 +89,8 @@ class Options(SolverOptions):
     sampling: Literal["random", "lhs"] = Field("random", description="initial population: uniform random or Latin "
                                                                      "hypercube")
     profile: Literal["auto", "three_piece", "cubic_spline"] = Field(
-        "auto", description="torque profile per motor (auto: three_piece on the 3-D model, cubic_spline on planar "
-                            "ones)")
+        "auto", description="torque profile per motor (auto: the model's torque_profile, three_piece on the 3-D "
+                            "model, cubic_spline on planar ones)")
     n_knots: Annotated[int, Field(ge=2, le=40, strict=True)] = Field(8, description="cubic-spline knots K [-]")
     knot_encoding: Literal["fractions", "sorted"] = Field(
         "fractions", description="three_piece knot-time genes: gap-respecting fractions, or the paper's sorted "
