@@ -151,9 +151,10 @@ class Model:
         raise NotImplementedError
 
     def to_full_3d(self, columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """This model's motion as the full 3-D model's: from report columns (each (n,); those
-        given) to the full model's x, y, phi, theta, psi, lam, xi, wx, wy, wz, lam_dot, xi_dot,
-        tau1, tau2 (each (n,)), for cross-checks against engines that simulate the full robot."""
+        """This model's motion as the full 3-D model's: from report columns (each (n,)) to those
+        of the full model's x, y, phi, theta, psi, lam, xi, wx, wy, wz, lam_dot, xi_dot, tau1,
+        tau2 (each (n,)) that follow from the columns given, for cross-checks against engines
+        that simulate the full robot."""
         raise NotImplementedError
 
     def index(self, state: str) -> int:

@@ -113,14 +113,13 @@ class PlanarModel(Model):
         return x_of, u_of
 
     def to_full_3d(self, columns):
-        """The motion in the full model's x-z plane: theta = -phi, lam = -lam (= -(alpha - phi)),
-        wy = v / Rs, tau1 = -M; y, phi, psi, xi, wx, wz, tau2 and their rates zero."""
-        n = np.size(next(iter(columns.values())))
-        zero = np.zeros(n)
+        """The motion in the full model's x-z plane: x = x, theta = -phi, lam = -lam
+        (= -(alpha - phi)), lam_dot = -lam_dot, wy = v / Rs, tau1 = -M, each when its column is
+        given; y, phi, psi, xi, wx, wz, xi_dot and tau2 are zero."""
+        zero = np.zeros(np.size(next(iter(columns.values()))))
         sign = {"x": ("x", 1), "theta": ("phi", -1), "lam": ("lam", -1), "lam_dot": ("lam_dot", -1),
                 "tau1": ("tau1", -1)}
-        out = {k: zero for k in ("x", "y", "phi", "theta", "psi", "lam", "xi", "wx", "wy", "wz",
-                                 "lam_dot", "xi_dot", "tau1", "tau2")}
+        out = {k: zero for k in ("y", "phi", "psi", "xi", "wx", "wz", "xi_dot", "tau2")}
         out.update({k: s * np.asarray(columns[c], dtype=float) for k, (c, s) in sign.items() if c in columns})
         if "v" in columns:
             out["wy"] = -shell_angle(self.params, np.asarray(columns["v"], dtype=float))
