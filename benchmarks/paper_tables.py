@@ -48,7 +48,7 @@ ROWS = [
     ("Figs 13-15: circle 3.5 m, largest radial error [% of r]", "circle_3p5", "max_path_error_pct", "max_path_error_pct",
      "circle_3p5_paper", "no timing law: once around in 30 s, the speed along the circle free (the paper does not say "
      "how it timed the path); the torques within +-6 N m (the paper's [0, 6] in the paper-faithful column, on the circle "
-     "centred at (0, -3.5): see circle_3p5_paper)"),
+     "travelled clockwise: see circle_3p5_paper)"),
     ("Circle 3.5 m timed: largest distance to a reference point moving uniformly [% of r]", "circle_3p5_timed",
      "max_path_error_pct", None, None, "TIMED"),
     ("Figs 16-17: off-path circle 4.5 m, time to join [s]", "circle_4p5_offpath", "join_time", None, "circle_4p5_offpath_paper",

@@ -129,8 +129,20 @@ def _placed(name: str, data: dict, place: dict, changes: dict | None):
     return build_problem(cfg, ROOT / "problems"), opts.model_copy(update=changes or {})
 
 
-def try_placement(name: str, data: dict, place: dict, coarse: int | None, say, changes: dict | None = None) -> dict:
-    """Solve one placement (after a coarse solve, if ``coarse``) and judge its replay."""
+def _save(res, path: Path) -> None:
+    """The NLP's motion and its CVODES replay (times [s], states, torques [N m]) as an .npz."""
+    arrays = {"t": res.trajectory.t, "x": res.trajectory.x, "u": res.trajectory.u,
+              "state_names": np.array(res.trajectory.model.state_names)}
+    if res.replay is not None:
+        arrays.update(replay_t=res.replay.t, replay_x=res.replay.x, replay_u=res.replay.u)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(path, **arrays)
+
+
+def try_placement(name: str, data: dict, place: dict, coarse: int | None, say, changes: dict | None = None,
+                  save: Path | None = None) -> dict:
+    """Solve one placement (after a coarse solve, if ``coarse``) and judge its replay; with
+    ``save``, the judged solve's motions go to ``save/<problem>_<label>.npz``."""
     problem, opts = _placed(name, data, place, changes)
     rec = {**place, "collocation_changes": changes or {},
            "start": (f"a coarse solve (N = {coarse}, no warm-up stages) from the path guess" if coarse else
@@ -153,6 +165,8 @@ def try_placement(name: str, data: dict, place: dict, coarse: int | None, say, c
     res = solve(problem, "collocation", opts, guess=guess)
     rec["fine"] = {"intervals": opts.intervals, **_summary(res), "total_s": time.perf_counter() - t0}
     rec["feasible"] = bool(res.success)
+    if save is not None:
+        _save(res, save / f"{name}_{place['label'].replace(' ', '_')}.npz")
     rec["verdict"] = ("feasible: IPOPT converged and the CVODES replay agrees" if res.success
                       else f"not shown feasible: {res.message}")
     say(f"  N = {opts.intervals}: {res.message} ({rec['fine']['total_s']:.1f} s)")
@@ -177,6 +191,7 @@ def main() -> int:
     ap.add_argument("--only", nargs="+", help="only the placements whose label contains one of these")
     ap.add_argument("--collocation", type=json.loads, default=None,
                     help="changes to the file's collocation options, as JSON (recorded with the placement)")
+    ap.add_argument("--save", type=Path, help="folder for each judged solve's NLP motion and replay (.npz)")
     args = ap.parse_args()
     stored = json.loads(OUT.read_text()) if OUT.exists() else {"problems": {}}
     for name in args.problems:
@@ -193,7 +208,7 @@ def main() -> int:
             print(f"== {name}: {place['label']} ({set_off(place['center'], place['direction'], data['path']['radius'])})",
                   flush=True)
             rec = try_placement(name, data, place, None if args.fine_only else args.coarse, lambda m: print(m, flush=True),
-                                args.collocation)
+                                args.collocation, args.save)
             rec["wall_time_s"] = time.perf_counter() - t_place
             recs = [r for r in recs if _key(r) != _key(rec)] + [rec]
             for r in recs:  # derived from the placement, in words

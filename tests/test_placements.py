@@ -71,3 +71,18 @@ def test_collocation_follows_circle_3p5_paper_under_the_papers_bounds(tmp_path):
         assert -1e-6 <= tau[k].min() and tau[k].max() <= 6.0 + 1e-6
     rec = _record("circle_3p5_paper")["fine"]
     assert abs(rep["max_path_error"] - rec["replayed_max_path_error"]) < 1e-3  # the recorded proof, reproduced
+
+
+def test_tau_bounds_is_a_warm_up_stage_option_only():
+    """The continuation circle_3p5_paper uses: a stage may solve under other torque bounds, the
+    result itself never (it is judged under the problem's own)."""
+    from sphere_opt.config import load_problem
+    from sphere_opt.solvers import collocation as colloc
+
+    opts = colloc.Options(warm_up=[{"tau_bounds": [-6.0, 6.0]}])
+    assert opts.stage(0).tau_bounds == (-6.0, 6.0) and opts.tau_bounds is None
+    with pytest.raises(ValueError, match="lo < hi"):
+        colloc.Options(warm_up=[{"tau_bounds": [6.0, 0.0]}])
+    problem, _ = load_problem(PROBLEMS / "circle_3p5_paper.yaml")
+    with pytest.raises(ValueError, match="warm_up stages only"):
+        colloc.solve(problem, colloc.Options(tau_bounds=(-6.0, 6.0)))
