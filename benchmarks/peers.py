@@ -88,7 +88,7 @@ class PlainOpti:
         Xc = opti.variable(5, N * d)
         U = opti.variable(1, N)  # dM/dt
         free = problem.horizon.free
-        T = opti.variable() if free else problem.horizon.guess
+        T = opti.variable() if free else problem.horizon.T
         self.target, self.cap = opti.parameter(), opti.parameter()
         h = T / N
 
@@ -122,7 +122,7 @@ class PlainOpti:
         opti.subject_to(xT[4] == 0)
         if free:
             opti.subject_to(opti.bounded(problem.horizon.T_min, T, problem.horizon.T_max))
-            opti.set_initial(T, problem.horizon.guess)
+            opti.set_initial(T, problem.horizon.T)
             opti.minimize(T)
         else:
             opti.minimize(E)
@@ -151,7 +151,7 @@ class PlainRockit:
         m, b = problem.model, problem.bounds
         Rs = m.params.Rs
         free = problem.horizon.free
-        ocp = Ocp(T=FreeTime(problem.horizon.guess) if free else problem.horizon.guess)
+        ocp = Ocp(T=FreeTime(problem.horizon.T) if free else problem.horizon.T)
         q = [ocp.state() for _ in range(4)]  # phi, alpha, phi_dot, alpha_dot
         x = ca.vertcat(*q)
         M = ocp.state()
@@ -181,7 +181,7 @@ class PlainRockit:
             ocp.subject_to(-E <= (P <= E))
             ocp.add_objective(E)
             self.objective = E
-        ocp.set_initial(q[0], -problem.terminal["x"] / Rs * ocp.t / problem.horizon.guess)
+        ocp.set_initial(q[0], -problem.terminal["x"] / Rs * ocp.t / problem.horizon.T)
         ocp.set_value(self.target, problem.terminal["x"])
         ocp.set_value(self.cap, b.power if b.power is not None else 0.0)
         ocp.solver("ipopt", {"print_time": False, "expand": True, "ipopt": IPOPT})

@@ -48,7 +48,7 @@ def _values_per_sample(model) -> int:
 
 def _horizon(problem) -> float:
     h = problem.horizon
-    return float(h.T_max if h.free else h.guess)
+    return float(h.T_max if h.free else h.T)
 
 
 def estimate(problem, solver: str, options) -> Estimate:

@@ -190,7 +190,7 @@ def timed_lag_floor(problem: Problem) -> dict:
     if spec is None or spec.error != "reference" or not hasattr(spec.path, "radius"):
         raise ValueError("timed_lag_floor needs a circle with a timed reference point")
     acc = steady_accelerations(problem)
-    r, T = spec.path.radius, problem.horizon.guess
+    r, T = spec.path.radius, problem.horizon.T
     w = 2 * np.pi * spec.path.laps / T
     t = np.linspace(1e-6, T / 2, 20001)
     xr, yr = spec.path.reference(t, T)

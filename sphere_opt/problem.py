@@ -30,11 +30,6 @@ class Horizon:
     T_min: float = 0.0
     T_max: float = 0.0
 
-    @property
-    def guess(self) -> float:
-        """Deprecated name of :attr:`T`, kept until no caller reads it."""
-        return self.T
-
 
 @dataclass(frozen=True)
 class Bounds:

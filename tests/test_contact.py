@@ -21,9 +21,7 @@ W0 = (P.Ms + P.Mp) * P.g
 @pytest.mark.parametrize("factory", [full_3d, planar_exact, planar_small_angle])
 def test_at_rest_the_ground_carries_the_weight(factory):
     m = factory()
-    x = np.zeros(m.nx)
-    if not m.planar:
-        x[2] = 1.0
+    x = m.state_from({})
     out = m.contact(x=x, u=np.zeros(m.nu))
     assert float(out["N"]) == pytest.approx(W0, rel=1e-12)
     assert np.allclose(np.asarray(out["F_t"]), 0.0, atol=1e-12)
@@ -36,13 +34,11 @@ def test_contact_force_is_the_rate_of_momentum(factory):
     m = factory()
     law = ControlLaw((Sine(),) * m.nu)
     p = np.tile([1.5, 2.0, 0.3, 0.5], m.nu)
-    x0 = np.zeros(m.nx)
-    if not m.planar:
-        x0[2] = 1.0
+    x0 = m.state_from({})
     tr = simulate_cvodes(m, law, p, 3.0, x0, dt_out=1e-3, rtol=1e-11, atol=1e-12)
     rep = tr.report
     # centre of mass of shell + pendulum, from the report's positions
-    if m.planar:
+    if len(m.ground) == 1:  # the planar kinematics
         xm = rep["x"] + P.l * np.sin(rep["alpha"])
         ym = np.zeros_like(xm)
         zm = P.Rs - P.l * np.cos(rep["alpha"])

@@ -60,7 +60,7 @@ class Encoding:
 
     def __init__(self, problem: Problem, s: EncodingSettings):
         self.problem, self.settings = problem, s
-        motors = ("tau1",) if problem.model.planar else ("tau1", "tau2")
+        motors = tuple(m.torque for m in problem.model.motors)
         self.motors = motors
         if s.profile == "three_piece":
             profiles = tuple(ThreePieceSpline() for _ in motors)
@@ -71,9 +71,9 @@ class Encoding:
         self.law = ControlLaw(profiles)
         h = problem.horizon
         self.free_T = bool(h.free)
-        self.T_fixed = None if h.free else float(h.guess)
-        T_max = float(h.T_max if h.free else h.guess)
-        self.T_min = float(h.T_min if h.free else h.guess)
+        self.T_fixed = None if h.free else float(h.T)
+        T_max = float(h.T_max if h.free else h.T)
+        self.T_min = float(h.T_min if h.free else h.T)
         if 3 * s.min_knot_gap >= self.T_min and s.profile == "three_piece":
             raise ValueError(f"min_knot_gap {s.min_knot_gap} s is too large for a horizon of {self.T_min} s")
         tau_lo, tau_hi = s.tau_bounds if s.tau_bounds is not None else problem.bounds.tau

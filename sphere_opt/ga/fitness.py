@@ -102,7 +102,7 @@ class BatchRollout:
     def __init__(self, problem: Problem, encoding: Encoding, s: FitnessSettings):
         self.problem, self.settings = problem, s
         model = problem.model
-        T_ref = float(problem.horizon.T_max if problem.horizon.free else problem.horizon.guess)
+        T_ref = float(problem.horizon.T_max if problem.horizon.free else problem.horizon.T)
         self.n_steps = max(1, int(round(T_ref / s.dt)))
         self.law = encoding.law
         # the rollout (RK4Rollout's mapaccum), then the report on its grid, compiled as ONE

@@ -121,12 +121,6 @@ class Model:
         return len(self.control_names)
 
     @property
-    def planar(self) -> bool:
-        """Whether the model rolls along a line (deprecated: use :attr:`ground`, :attr:`motors`
-        and the other fields instead of branching; kept until no caller reads it)."""
-        return self.ground == ("x",)
-
-    @property
     def state_keys(self) -> frozenset[str]:
         """The quantities :meth:`state_from` accepts."""
         raise NotImplementedError

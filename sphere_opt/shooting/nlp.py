@@ -40,6 +40,7 @@ from ..paths import Circle
 from ..problem import Problem
 from ..simulate import rk4_step
 from ..transcription.points import point_function, report_function, signed_error, sweep_function
+from ..transcription.structure import effective_angles
 
 
 @dataclass(frozen=True)
@@ -137,7 +138,7 @@ class ShootingNLP:
         self.problem, self.enc, self.settings = problem, enc, s
         model, law = problem.model, enc.law
         h = problem.horizon
-        T_ref = float(h.T_max if h.free else h.guess)
+        T_ref = float(h.T_max if h.free else h.T)
         M = s.segments
         n_seg = int(np.ceil(max(1, round(T_ref / s.dt)) / M))
         N = M * n_seg
@@ -267,12 +268,7 @@ class ShootingNLP:
         return ca.Function("squares", [w], [ca.vec(r)], ["w"], ["r"])
 
     def _angles(self) -> dict[str, tuple[float, float]]:
-        out = dict(self.problem.bounds.angles)
-        xg = self.settings.xi_guard
-        if xg is not None and not self.problem.model.planar:
-            lo, hi = out.get("xi", (-np.inf, np.inf))
-            out["xi"] = (max(lo, -xg), min(hi, xg))
-        return out
+        return effective_angles(self.problem, self.settings.xi_guard)
 
     @staticmethod
     def _sum_combos(power):

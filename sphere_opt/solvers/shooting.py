@@ -126,7 +126,7 @@ def defaults_from(cfg) -> dict:
 
 def encoding_for(problem: Problem, opts) -> Encoding:
     """The GA encoding of the same family, with three-piece knots in fraction coordinates."""
-    profile = opts.profile if opts.profile != "auto" else ("cubic_spline" if problem.model.planar else "three_piece")
+    profile = opts.profile if opts.profile != "auto" else problem.model.torque_profile
     return Encoding(problem, EncodingSettings(profile, opts.n_knots, "fractions", opts.min_knot_gap,
                                               opts.tau_bounds, None, opts.pin_torque_conditions))
 
