@@ -224,8 +224,8 @@ class FrictionCone(Constraint):
 
     @property
     def parts(self):
-        return (("contact_normal", lambda q, model: model.contact(q.x, q.u)[0]),
-                ("friction", lambda q, model: _friction_ratio(*model.contact(q.x, q.u))))
+        return (("contact_normal", lambda q, model: q.contact(model)[0]),
+                ("friction", lambda q, model: _friction_ratio(*q.contact(model))))
 
     def nlp_bounds(self, ctx):
         return (0.0, INF), (-INF, self.mu**2)

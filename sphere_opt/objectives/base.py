@@ -30,7 +30,7 @@ import casadi as ca
 FORMS = ("time", "peak", "integral", "rms", "abs_integral")
 
 
-@dataclass(frozen=True)
+@dataclass
 class PointQuantities:
     """CasADi quantities at a point (columns: one per point): power (nu, .) [W] the motor
     powers, u (nu, .) [N m] the torques, err2 the squared path error [m^2], errs the signed
@@ -44,6 +44,13 @@ class PointQuantities:
     signed: bool
     x: object = None
     angles: dict | None = None
+    _contact: tuple | None = None
+
+    def contact(self, model) -> tuple:
+        """(N, F_t) of ``model.contact`` at the point, computed once per point."""
+        if self._contact is None:
+            self._contact = model.contact(self.x, self.u)
+        return self._contact
 
 
 def sum_combinations(power):
