@@ -96,7 +96,7 @@ def gaps(rows: list[dict]) -> None:
         ok = r["success"] and r["objective"] is not None
         r["gap_to_ceiling_pct"] = 100 * (r["objective"] - ceil) / abs(ceil) if ok and ceil else None
         r["gap_to_collocation_pct"] = 100 * (r["objective"] - col) / abs(col) if ok and col else None
-        if r["solver"].startswith("ga") and r["solver"] != "ga_polish":
+        if r["solver"].startswith("ga") and r["solver"] != "ga_polish" and "history" in r:
             r["evals_to_5pct_of_ceiling"] = evals_to_within(r["history"], ceil, 0.05)
             r["evals_to_1pct_of_ceiling"] = evals_to_within(r["history"], ceil, 0.01)
         r.pop("history", None)
@@ -177,8 +177,15 @@ def main() -> None:
     results = dict(old.get("results", {}))
     for name in args.problems:
         t1 = time.perf_counter()
-        results[name] = run_problem(name, args.starts, args.variants, args.seed, tuple(args.only))
-        results[name].update(wall_time_s=time.perf_counter() - t1, commit=commit, versions=versions())
+        new = run_problem(name, args.starts, args.variants, args.seed, tuple(args.only))
+        for r in new["rows"]:
+            r.update(commit=commit, versions=versions())
+        if args.only and name in results:  # rerun rows replace their old selves, the others stay
+            kept = [r for r in results[name]["rows"] if r["solver"] not in args.only]
+            new["rows"] = kept + new["rows"]
+            gaps(new["rows"])
+            new["ga_seed_spread"] = results[name].get("ga_seed_spread")
+        results[name] = {**new, "wall_time_s": time.perf_counter() - t1}
     for name in args.spread_problems if args.spread_seeds else ():
         t1 = time.perf_counter()
         results.setdefault(name, {"problem": name, "rows": []})["ga_seed_spread"] = {

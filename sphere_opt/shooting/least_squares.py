@@ -10,10 +10,12 @@ r the objective's residuals, v(z) the violation of every constraint row g of the
 included), with scipy's trust-region-reflective ``least_squares`` and the exact Jacobian through
 the RK4 rollout (CasADi forward mode, one rollout with sensitivities per Jacobian). Gauss-Newton
 uses the residuals' structure: its model J^T J is the curvature L-BFGS has to learn, which over
-a 30 s open-loop motion it does not (IPOPT from a 0.4 % circle start moved to 40 %, measured).
+a 30 s open-loop motion it does not (on circle_3p5, IPOPT with L-BFGS from a spline with 0.41 %
+largest error raised the RMS error from 0.006 m to 1.3 m in 16 iterations, measured).
 The penalty rho starts at ``rho0`` and is multiplied by 10, warm-starting from the last
-solution, until the largest violation is within ``viol_tol`` (at most ``rounds`` rounds; near a solution the violation falls ~10x a round, measured). With
-``compiled`` (RK4) the residual and its Jacobian run as native code (compiled once, cached).
+solution, until the largest violation is within ``viol_tol`` (at most ``rounds`` rounds; near
+a solution the violation falls ~10x a round, measured). With ``compiled`` (RK4) the residual and
+its Jacobian run as native code (compiled once, cached).
 """
 from __future__ import annotations
 
@@ -56,11 +58,15 @@ class PenalisedLeastSquares:
         """From genes z0: {z, status, violation (largest, in the rows' units), nfev, njev,
         rounds, penalty}; ``max_nfev`` per round, ``tol`` scipy's ftol = xtol = gtol. The status
         is the last round's (``Maximum_Evaluations_Exceeded`` when it stopped at max_nfev)
-        once the violation is within ``viol_tol``, else ``Infeasible_Penalty_Solution``."""
+        once the violation is within ``viol_tol``, else ``Infeasible_Penalty_Solution``;
+        ``Invalid_Number_Detected`` when the rollout of z0 is not finite."""
         nlp = self.nlp
         z = np.clip(np.asarray(z0, dtype=float), nlp.enc.lower, nlp.enc.upper)
         nfev = njev = 0
         rho, status, viol = rho0, -1, np.inf
+        if not np.all(np.isfinite(np.asarray(self.r_fn(z, rho)[0]))):  # the rollout of z0 diverges
+            return {"z": z, "status": "Invalid_Number_Detected", "violation": viol, "nfev": 1, "njev": 0,
+                    "rounds": 0, "penalty": rho}
         for k in range(rounds):
             fit = least_squares(lambda zz: np.asarray(self.r_fn(zz, rho)[0]).ravel(), z,
                                 jac=lambda zz: np.asarray(self.j_fn(zz, rho)), bounds=(nlp.enc.lower, nlp.enc.upper),

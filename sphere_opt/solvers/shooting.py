@@ -1,10 +1,18 @@
-"""The `shooting` solver: gradient search (IPOPT, exact derivatives through the integrator) over
+"""The `shooting` solver: gradient search (IPOPT or Gauss-Newton, exact derivatives through the integrator) over
 the GA's own torque family, from many starts.
 
 * **Decision variables**: the genes of the GA's encoding (:mod:`sphere_opt.ga.encoding`), by
   default the problem file's ``ga`` section's profile, knots, knot gap, torque-gene bounds and
   pins (:func:`defaults_from`), so that ``--solver shooting`` and ``--solver ga`` search the same
   family; with a free horizon T is a decision too. The NLP: :mod:`sphere_opt.shooting.nlp`.
+* **Method** (``method``): ``ipopt``, the NLP with its constraints by IPOPT; ``least_squares``,
+  penalised bounded Gauss-Newton over the genes (:mod:`sphere_opt.shooting.least_squares`), for
+  objectives that are one sum of squares (RMS path error, effort) in single shooting; ``auto``
+  (default) picks least_squares for those and IPOPT otherwise. On circle_3p5 (30 s open loop,
+  RMS radial error) IPOPT with L-BFGS, single or multiple shooting, left every start it was
+  given (RMS error 0.006 m to 1.3 m from a 0.41 % start; 30 segments from the fit to collocation's
+  torques diverged)
+  while Gauss-Newton converged from the fit (measured; benchmarks/spline_ceiling.py).
 * **Integration**: ``rk4`` (``mapaccum``, exact AD derivatives of the RK4 map, step ``dt``) or
   ``cvodes`` (forward sensitivities); single shooting, or multiple shooting over ``segments``.
 * **Multi-start**: ``n_starts`` gene vectors from a seeded Latin hypercube over the gene box
@@ -99,8 +107,10 @@ class Options(SolverOptions):
         description="least_squares: first penalty weight on the constraint violations [1 / row unit]")
     hessian: Literal["limited-memory", "exact"] = Field("limited-memory",
         description="IPOPT Hessian: limited-memory (L-BFGS) or exact")
-    tol: Annotated[float, Field(gt=0)] = Field(1e-8, description="IPOPT tol [scaled NLP units]")
-    max_iter: Annotated[int, Field(ge=1, strict=True)] = Field(300, description="IPOPT iteration limit per start [-]")
+    tol: Annotated[float, Field(gt=0)] = Field(1e-8,
+        description="IPOPT tol [scaled NLP units]; least_squares: scipy ftol = xtol = gtol")
+    max_iter: Annotated[int, Field(ge=1, strict=True)] = Field(300,
+        description="IPOPT iteration limit per start (least_squares: residual evaluations per penalty round) [-]")
     ipopt: dict = Field({}, description="raw IPOPT options, added last")
     replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9,
         description="CVODES relative tolerance of the replay [-]")
