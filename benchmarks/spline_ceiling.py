@@ -181,11 +181,12 @@ def main() -> None:
         for r in new["rows"]:
             r.update(commit=commit, versions=versions())
         if args.only and name in results:  # rerun rows replace their old selves, the others stay
-            kept = [r for r in results[name]["rows"] if r["solver"] not in args.only]
+            kept = [{"commit": results[name].get("commit"), "versions": results[name].get("versions"), **r}
+                    for r in results[name]["rows"] if r["solver"] not in args.only]
             new["rows"] = kept + new["rows"]
             gaps(new["rows"])
             new["ga_seed_spread"] = results[name].get("ga_seed_spread")
-        results[name] = {**new, "wall_time_s": time.perf_counter() - t1}
+        results[name] = {**new, "wall_time_s": time.perf_counter() - t1, "commit": commit, "versions": versions()}
     for name in args.spread_problems if args.spread_seeds else ():
         t1 = time.perf_counter()
         results.setdefault(name, {"problem": name, "rows": []})["ga_seed_spread"] = {
