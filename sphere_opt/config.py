@@ -8,6 +8,7 @@ size after aliases, no non-finite number anywhere); every float of the schema is
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -16,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 
 from . import objectives
 from .document import read_document
-from .models import MODELS, build_model
+from .models import MODELS, ModelEntry, StateField, build_model
 from .overrides import OverrideError, apply_overrides
 from .params import RobotParams
 from .paths import Circle, Lemniscate, Polyline, Spline, read_points_csv
@@ -41,26 +42,30 @@ class ModelCfg(Strict):
     params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = {}
 
 
-class InitialStateCfg(Strict):
-    """Initial state. Full model: x, y [m]; phi, theta, psi (X-Y-Z Euler) [rad]; lam, xi [rad];
-    omega (shell angular velocity, world axes) [rad/s]; lam_dot, xi_dot [rad/s]; velocity
-    (vx, vy) [m/s], optional, checked against rolling. Planar: x [m], v [m/s], alpha [rad],
-    alpha_dot [rad/s]. Everything defaults to rest with the pendulum down."""
+def initial_state_cfg(models: Mapping[str, ModelEntry]) -> type[Strict]:
+    """The schema of ``initial_state``: every quantity some model's :attr:`Model.state_fields`
+    declares (a number, or a list of ``size`` numbers), each optional; which model takes which
+    is checked on conversion (:meth:`Model.state_from`). A key two models declare with
+    different sizes or units is a TypeError."""
+    merged: dict[str, tuple[StateField, dict[str, list[str]]]] = {}
+    for name, entry in models.items():
+        for f in entry.kind.state_fields:
+            first, uses = merged.setdefault(f.name, (f, {}))
+            if (f.size, f.unit) != (first.size, first.unit):
+                raise TypeError(f"state quantity {f.name!r}: {name} declares size {f.size} [{f.unit}], "
+                                f"another model size {first.size} [{first.unit}]")
+            uses.setdefault(f.description, []).append(name)
+    fields = {}
+    for key, (f, uses) in merged.items():
+        kind = Finite if f.size == 1 else tuple[(Finite,) * f.size]
+        text = "; ".join(f"{d} ({', '.join(names)})" for d, names in uses.items())
+        fields[key] = (kind | None, Field(None, description=f"[{f.unit}] {text}"))
+    return create_model("InitialStateCfg", __base__=Strict, __doc__=(
+        "Initial state: the quantities of the chosen model (see each field). Everything missing "
+        "defaults to rest with the pendulum down."), **fields)
 
-    x: Finite = 0.0
-    y: Finite | None = None
-    phi: Finite | None = None
-    theta: Finite | None = None
-    psi: Finite | None = None
-    lam: Finite | None = None
-    xi: Finite | None = None
-    omega: tuple[Finite, Finite, Finite] | None = None
-    lam_dot: Finite | None = None
-    xi_dot: Finite | None = None
-    velocity: tuple[Finite, Finite] | None = None
-    v: Finite | None = None
-    alpha: Finite | None = None
-    alpha_dot: Finite | None = None
+
+InitialStateCfg = initial_state_cfg(MODELS)
 
 
 class ConstantCfg(Strict):

@@ -1,31 +1,29 @@
 """Robot models: each a :class:`Model` of named CasADi Functions and the physics callers need.
 
-Adding a model: one file here with a :class:`Model` subclass and its factory, and one line in
-:data:`MODELS`.
+Adding a model: one file here with a :class:`Model` subclass (with its
+:attr:`~Model.state_fields`) and its factory, and one line in :data:`MODELS`.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
-
 from ..params import RobotParams
-from .base import Model, Motor, PlotGroup
-from .full_3d import full_3d
-from .planar import planar_exact, planar_small_angle
+from .base import Model, ModelEntry, Motor, PlotGroup, StateField
+from .full_3d import Full3DModel, full_3d
+from .planar import PlanarModel, planar_exact, planar_small_angle
 
-MODELS: dict[str, Callable[[RobotParams | None], Model]] = {
-    "full_3d": full_3d,
-    "planar_exact": planar_exact,
-    "planar_small_angle": planar_small_angle,
+MODELS: dict[str, ModelEntry] = {
+    "full_3d": ModelEntry(Full3DModel, full_3d),
+    "planar_exact": ModelEntry(PlanarModel, planar_exact),
+    "planar_small_angle": ModelEntry(PlanarModel, planar_small_angle),
 }
 
 
 def build_model(name: str, params: RobotParams | None = None) -> Model:
     """Build a model by name (one of :data:`MODELS`)."""
     try:
-        factory = MODELS[name]
+        entry = MODELS[name]
     except KeyError:
         raise ValueError(f"unknown model {name!r}; choose one of {sorted(MODELS)}") from None
-    return factory(params)
+    return entry.build(params)
 
 
-__all__ = ["MODELS", "Model", "Motor", "PlotGroup", "build_model", "full_3d", "planar_exact", "planar_small_angle"]
+__all__ = ["MODELS", "Model", "ModelEntry", "Motor", "PlotGroup", "StateField", "build_model", "full_3d", "planar_exact", "planar_small_angle"]

@@ -5,14 +5,16 @@ embedding of its motion into the full 3-D model, its plot groups).
 
 A model is one file in this package: a subclass of :class:`Model` that fills the fields and
 implements the three methods :meth:`Model.state_from`, :meth:`Model.reference_motion` and
-:meth:`Model.to_full_3d`, and a factory ``f(params) -> Model`` registered in ``MODELS``
+:meth:`Model.to_full_3d`, declares the quantities ``state_from`` accepts as the class's
+:attr:`Model.state_fields` (data, read by the problem-file schema without building the model),
+and a factory ``f(params) -> Model``, registered with its class in ``MODELS``
 (``models/__init__.py``). Nothing outside ``models/`` branches on the kind of model.
 """
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -41,6 +43,32 @@ class PlotGroup:
 
     names: tuple[str, ...]
     caption: str
+
+
+@dataclass(frozen=True)
+class StateField:
+    """One physical quantity of an initial state (an ``initial_state`` key of problem files).
+
+    Attributes:
+        name: the key.
+        size: 1 for a scalar, n for a vector of n entries (given as a list).
+        unit: its unit (``m``, ``rad``, ``m/s``, ``rad/s``).
+        description: what it is, for the JSON schema.
+    """
+
+    name: str
+    size: int
+    unit: str
+    description: str
+
+
+@dataclass(frozen=True)
+class ModelEntry:
+    """A registered model: its class (for the :attr:`Model.state_fields` of problem files,
+    without building it) and its factory ``build(params) -> Model``."""
+
+    kind: type[Model]
+    build: Callable[[RobotParams | None], Model]
 
 
 @dataclass(frozen=True)
@@ -86,7 +114,10 @@ class Model:
             (``cubic_spline`` or ``three_piece``).
         plot_groups: the panels of the angles-and-rates figure.
         quat_slice: where the attitude quaternion sits in the state, or None.
+        state_fields: (class attribute) the quantities :meth:`state_from` accepts.
     """
+
+    state_fields: ClassVar[tuple[StateField, ...]] = ()
 
     name: str
     params: RobotParams
@@ -122,8 +153,8 @@ class Model:
 
     @property
     def state_keys(self) -> frozenset[str]:
-        """The quantities :meth:`state_from` accepts."""
-        raise NotImplementedError
+        """The names of the quantities :meth:`state_from` accepts (:attr:`state_fields`)."""
+        return frozenset(f.name for f in self.state_fields)
 
     def state_from(self, spec: Mapping[str, object]) -> np.ndarray:
         """The state (nx,) from physical quantities (position, speed, angles, rates; one of

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from ..params import RobotParams
-from .base import Model, Motor, PlotGroup, check_state_keys, contact_forces, contact_report, model_functions
+from .base import Model, Motor, PlotGroup, StateField, check_state_keys, contact_forces, contact_report, model_functions
 from .kane import KaneSystem, solve_ldlt
 from .rolling import ground_reference, rolling_states
 from .rotations import euler_xyz_to_quat, matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y
@@ -35,7 +35,19 @@ REPORT_NAMES = (
     "power1", "power2", "wx", "wy", "wz", "vx", "vy", "v", "energy", "quat_norm",
     "pend_dx", "pend_dy", "pend_wx", "pend_wy", "pend_wz", "contact_N", "contact_Fx", "contact_Fy",
 )
-STATE_KEYS = frozenset({"x", "y", "phi", "theta", "psi", "lam", "xi", "omega", "lam_dot", "xi_dot", "velocity"})
+STATE_FIELDS = (
+    StateField("x", 1, "m", "position of the shell centre"),
+    StateField("y", 1, "m", "position of the shell centre"),
+    StateField("phi", 1, "rad", "shell attitude, X-Y-Z Euler angle about x"),
+    StateField("theta", 1, "rad", "shell attitude, X-Y-Z Euler angle about y"),
+    StateField("psi", 1, "rad", "shell attitude, X-Y-Z Euler angle about z"),
+    StateField("lam", 1, "rad", "motor 1 joint angle"),
+    StateField("xi", 1, "rad", "motor 2 joint angle"),
+    StateField("omega", 3, "rad/s", "shell angular velocity, world axes"),
+    StateField("lam_dot", 1, "rad/s", "motor 1 joint rate"),
+    StateField("xi_dot", 1, "rad/s", "motor 2 joint rate"),
+    StateField("velocity", 2, "m/s", "(vx, vy) of the shell centre, optional, checked against rolling"),
+)
 FULL_3D_KEYS = ("x", "y", "phi", "theta", "psi", "lam", "xi", "wx", "wy", "wz", "lam_dot", "xi_dot", "tau1", "tau2")
 
 
@@ -43,9 +55,7 @@ FULL_3D_KEYS = ("x", "y", "phi", "theta", "psi", "lam", "xi", "wx", "wy", "wz", 
 class Full3DModel(Model):
     """The full 3-D model; see the module docstring for conventions and state layout."""
 
-    @property
-    def state_keys(self) -> frozenset[str]:
-        return STATE_KEYS
+    state_fields = STATE_FIELDS
 
     def state_from(self, spec: Mapping[str, object]) -> np.ndarray:
         """The state from x, y [m]; phi, theta, psi [rad] (X-Y-Z Euler); lam, xi [rad]; omega (3,)

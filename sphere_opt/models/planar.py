@@ -26,12 +26,17 @@ import casadi as ca
 import numpy as np
 
 from ..params import RobotParams
-from .base import Model, Motor, PlotGroup, check_state_keys, contact_forces, contact_report, model_functions
+from .base import Model, Motor, PlotGroup, StateField, check_state_keys, contact_forces, contact_report, model_functions
 from .kane import KaneSystem
 
 STATE_NAMES = ("phi", "alpha", "phi_dot", "alpha_dot")
 STATE_UNITS = ("rad", "rad", "rad/s", "rad/s")
-STATE_KEYS = frozenset({"x", "v", "alpha", "alpha_dot"})
+STATE_FIELDS = (
+    StateField("x", 1, "m", "position of the shell centre along the line"),
+    StateField("v", 1, "m/s", "speed along the line"),
+    StateField("alpha", 1, "rad", "pendulum angle from the vertical"),
+    StateField("alpha_dot", 1, "rad/s", "pendulum rate"),
+)
 REPORT_NAMES = (
     "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi_dot", "tau1", "tau2",
     "power1", "power2", "alpha", "alpha_dot", "v", "a_shell", "energy", "contact_N", "contact_Fx", "contact_Fy",
@@ -71,15 +76,13 @@ def quasi_static_torque(p: RobotParams, phi_ddot):
 class PlanarModel(Model):
     """A planar straight-line model: states [phi, alpha, phi_dot, alpha_dot], control [M]."""
 
-    @property
-    def state_keys(self) -> frozenset[str]:
-        return STATE_KEYS
+    state_fields = STATE_FIELDS
 
     def state_from(self, spec: Mapping[str, object]) -> np.ndarray:
         """The state from x [m], v [m/s], alpha [rad], alpha_dot [rad/s]. Values may be arrays
         of one shape (n,): the states are then (4, n)."""
         check_state_keys(self, spec)
-        g = {k: np.asarray(spec.get(k, 0.0), dtype=float) for k in STATE_KEYS}
+        g = {k: np.asarray(spec.get(k, 0.0), dtype=float) for k in self.state_keys}
         p = self.params
         return np.array([shell_angle(p, g["x"]), g["alpha"], shell_angle(p, g["v"]), g["alpha_dot"]])
 
