@@ -105,12 +105,12 @@ def run(name: str, quick: bool, with_colloc: bool) -> dict:
         "replayed_metrics": {k: m.get(k) for k in ("max_path_error", "max_path_error_pct", "rms_path_error",
                                                    "peak_power1", "peak_power2", "peak_power_sum", "final_time",
                                                    "boundary_error", "constraint_violation", "worst_constraint")},
-        "params": [float(v) for v in res.params],
+        "params": [float(v) for v in res.control_params],
         "loadavg_1min": [load0, os.getloadavg()[0]],
         "paper": dict(cfg.paper),
     }
     row["collocation"] = collocation(problem, cfg) if with_colloc else {"status": "skipped (--no-collocation)"}
-    row["dt_study"] = dt_study(problem, opts, res.params, float(res.trajectory.t[-1]), m["objective"])
+    row["dt_study"] = dt_study(problem, opts, res.control_params, float(res.trajectory.t[-1]), m["objective"])
     return row
 
 

@@ -73,7 +73,7 @@ def row(label: str, res, t0: float, c0: float) -> dict:
             "rollouts": res.stats.get("rollouts"), "rollouts_by_kind": res.stats.get("rollouts_by_kind"),
             "evaluations": res.stats.get("evaluations"), "iterations": res.stats.get("iterations_total"),
             "spread": res.stats.get("spread"), "history": res.history if label.startswith("ga") else None,
-            "params": None if res.params is None else [float(v) for v in np.ravel(res.params)]}
+            "params": None if res.control_params is None else [float(v) for v in np.ravel(res.control_params)]}
 
 
 def evals_to_within(history: dict | None, target: float, frac: float) -> int | None:

@@ -85,10 +85,10 @@ def load_result(folder: str | Path, problem=None) -> Result:
     solver_csv = folder / "trajectory_solver.csv"
     trajectory, replay = (trajectory_from_csv(solver_csv, problem.model), best) if solver_csv.exists() else (best, None)
     hist = folder / "history.json"
-    params = d.get("control_params")
+    control_params = d.get("control_params")
     res = Result(problem=problem, solver=d["solver"], success=bool(d["success"]), message=d["message"],
                   status=d["status"], solver_status=d.get("solver_status", ""), trajectory=trajectory, replay=replay,
-                  params=None if params is None else np.asarray(params, dtype=float),
+                  control_params=None if control_params is None else np.asarray(control_params, dtype=float),
                   stats=d.get("stats", {}), settings=d.get("settings", {}),
                   history=json.loads(hist.read_text()) if hist.exists() else None, extra=d.get("extra", {}),
                   metrics_override=d.get("metrics_override", {}))

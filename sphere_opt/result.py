@@ -87,7 +87,9 @@ class Result:
             may pass its own status string, which is coerced (``Status.coerce``).
         trajectory: the motion as the solver saw it (collocation points, RK4 grid, ...).
         replay: the same controls replayed through CVODES, or None.
-        params: control-law parameters (GA, polynomial), or None.
+        control_params: the control law's parameters (the GA's and shooting's torque profile,
+            collocation's torque samples, a simulation's law), or None; ``control_params`` in
+            result.json.
         stats: counters (:class:`~sphere_opt.stats.Stats`; a dict is converted).
         settings: solver settings used (IPOPT options, GA operators, ...).
         history: per-iteration or per-generation records (GA convergence), or None.
@@ -102,7 +104,7 @@ class Result:
     status: Status
     trajectory: Trajectory
     replay: Trajectory | None = None
-    params: np.ndarray | None = None
+    control_params: np.ndarray | None = None
     stats: Stats = field(default_factory=Stats)
     settings: dict = field(default_factory=dict)
     history: dict | None = None
@@ -196,8 +198,8 @@ class Result:
             d["problem_source"] = dict(self.problem.source)
         if self.replay is not None:
             d["replay"] = {"integrator": "cvodes", "metrics": self.replay_metrics}
-        if self.params is not None:
-            d["control_params"] = [float(v) for v in np.ravel(self.params)]
+        if self.control_params is not None:
+            d["control_params"] = [float(v) for v in np.ravel(self.control_params)]
         if self.extra:
             d["extra"] = self.extra
         return d

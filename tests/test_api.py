@@ -118,7 +118,7 @@ def test_result_load_round_trips_with_replay(tmp_path, straight):
     assert (back.status, back.solver_status, back.success, back.message) == \
         (res.status, res.solver_status, res.success, res.message)
     assert back.stats.iterations == res.stats.iterations and back.stats.evaluations == res.stats.evaluations
-    assert np.array_equal(back.params, res.params)
+    assert np.array_equal(back.control_params, res.control_params)
     assert back.problem.solver_options["collocation"] == straight.solver_options["collocation"]
 
 

@@ -209,7 +209,7 @@ def test_minimum_effort_matches_closed_form():
     J_cont = d @ np.linalg.solve(Wc, d)
     J = r.metrics["objective"]
     assert abs(J - J_zoh) / J_zoh < 1e-6
-    assert np.max(np.abs(r.params - u_zoh)) < 1e-4 * np.max(np.abs(u_zoh))
+    assert np.max(np.abs(r.control_params - u_zoh)) < 1e-4 * np.max(np.abs(u_zoh))
     assert abs(J_zoh - J_cont) / J_cont < 0.02 and J_zoh >= J_cont
 
 

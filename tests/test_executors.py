@@ -62,7 +62,7 @@ def test_dask_local_cluster_multistart_is_bit_identical_to_serial():
         remote = _multistart(client.get_executor())
     assert serial.stats["starts"] == [{**s, "solve_time_s": r["solve_time_s"]}
                                       for s, r in zip(remote.stats["starts"], serial.stats["starts"])]
-    np.testing.assert_array_equal(serial.params, remote.params)
+    np.testing.assert_array_equal(serial.control_params, remote.control_params)
     np.testing.assert_array_equal(serial.trajectory.x, remote.trajectory.x)
 
 
@@ -78,6 +78,6 @@ def test_ga_runs_over_seeds_through_processes_match_serial():
     serial = solve(p, "ga", opts)
     with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool, executors.using(pool):
         par = solve(p, "ga", opts)
-    np.testing.assert_array_equal(serial.params, par.params)
+    np.testing.assert_array_equal(serial.control_params, par.control_params)
     assert serial.stats["evaluations"] == par.stats["evaluations"]
     assert serial.stats["seeds"] == par.stats["seeds"]

@@ -147,10 +147,10 @@ def test_same_seed_same_result(straight):
     a = ga.run(straight, ga.Options(**SMALL, seed=5))
     b = ga.run(straight, ga.Options(**SMALL, seed=5))
     c = ga.run(straight, ga.Options(**SMALL, seed=6))
-    assert np.array_equal(a.params, b.params)
+    assert np.array_equal(a.control_params, b.control_params)
     assert a.history["best"] == b.history["best"] and a.history["mean"] == b.history["mean"]
     assert a.replay_metrics["objective"] == b.replay_metrics["objective"]
-    assert not np.array_equal(a.params, c.params)  # the seed matters
+    assert not np.array_equal(a.control_params, c.control_params)  # the seed matters
 
 
 def test_recovers_a_known_torque_profile(straight):
@@ -171,7 +171,7 @@ def test_recovers_a_known_torque_profile(straight):
     end = {k: float(tr.report[k][-1]) for k in ("x", "v", "alpha", "alpha_dot")}
     problem = dataclasses.replace(base, terminal=end)
     res = ga.run(problem, opts)
-    assert np.max(np.abs(res.params - p_true)) <= 0.05, res.params
+    assert np.max(np.abs(res.control_params - p_true)) <= 0.05, res.control_params
     assert res.replay_metrics["boundary_error"] <= 5e-3
     # and the random initial population was far from it
     assert res.history["best"][0] > 10 * res.history["best"][-1]
@@ -218,7 +218,7 @@ def test_two_stage_reports_a_pareto_set_and_table4():
     assert len(pareto) >= 1 and "peak_power_sum" in res.extra["chosen_rule"]
     assert sum(p["chosen"] for p in pareto) == 1 and {"peak_power1", "peak_power2"} <= set(pareto[0])
     chosen = next(p for p in pareto if p["chosen"])
-    np.testing.assert_allclose(chosen["params"], res.params, rtol=1e-12)
+    np.testing.assert_allclose(chosen["params"], res.control_params, rtol=1e-12)
     t4 = res.extra["table4"]
     assert t4["paper"]["motor1"]["after"] == 5.2535 and set(t4["ours_replayed"]) == {"before", "after"}
     assert "stage1" in res.history and len(res.history["best"]) == 2

@@ -250,7 +250,7 @@ def test_same_seed_same_ga_result():
     problem, _ = load_problem(PROBLEMS / "straight_power.yaml")
     opts = {"pop_size": 8, "n_gen": 3, "n_runs": 2, "seed": 5, "compiled": False}
     a, b = solve(problem, "ga", opts), solve(problem, "ga", opts)
-    assert a.stats["seeds"] == b.stats["seeds"] and np.array_equal(a.params, b.params)
+    assert a.stats["seeds"] == b.stats["seeds"] and np.array_equal(a.control_params, b.control_params)
     c = solve(problem, "ga", {**opts, "seed": 6})
     assert not set(a.stats["seeds"]) & set(c.stats["seeds"])
 

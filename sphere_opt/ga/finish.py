@@ -100,5 +100,5 @@ def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, *
           "param_names": list(fitness.encoding.law.param_names)}
     ex.update(extra or {})
     return Result(problem=problem, solver="ga", success=status is Status.SUCCESS, message=msg, status=status,
-                  trajectory=traj, replay=rep, params=p, stats=jsonable(stats), settings=jsonable(settings),
+                  trajectory=traj, replay=rep, control_params=p, stats=jsonable(stats), settings=jsonable(settings),
                   history=jsonable(history), extra=jsonable(ex))

@@ -31,7 +31,7 @@ def polish_with_shooting(problem: Problem, opts, ga_res: Result) -> Result:
         "wall_time_s": (ga_stats.get("wall_time_s") or 0.0) + res.stats["wall_time_s"],
     })
     res.settings = {**ga_res.settings, "polish": {"solver": "shooting", **res.settings}}
-    res.extra["ga"] = {"status": ga_res.status, "message": ga_res.message, "params": list(map(float, ga_res.params)),
+    res.extra["ga"] = {"status": ga_res.status, "message": ga_res.message, "params": list(map(float, ga_res.control_params)),
                        "metrics_replayed": ga_res.replay_metrics, "stats": ga_stats}
     res.history = ga_res.history
     res.solver = "ga"

@@ -338,7 +338,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     v0 = np.clip(v0, lbx, ubx)
     lbg, ubg = constraint_bounds(tr, problem, g.T, effective_angles(problem, options.xi_guard))
     weights = problem.objective.terms()
-    p = tr.params(weights, sz, sw, sT, problem.horizon.T, options.regularization)
+    p = tr.nlp_parameters(weights, sz, sw, sT, problem.horizon.T, options.regularization)
 
     t0 = time.perf_counter()
     user = ipopt_listener(callback, lbg, ubg)
@@ -360,7 +360,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     if status in feasibility.INFEASIBLE:
         say("collocation: feasibility checks, one constraint group removed at a time")
         diagnosis = feasibility.diagnose(tr, problem, (feasibility.rest_point(tr, problem, sz), v0),
-                                         tr.params({}, sz, sw, sT, problem.horizon.T, 0.0), lbx, ubx, lbg, ubg)
+                                         tr.nlp_parameters({}, sz, sw, sT, problem.horizon.T, 0.0), lbx, ubx, lbg, ubg)
     v = np.asarray(out["x"]).ravel()
     sol = unscale(tr, v, sz, sw, sT, problem.horizon.T)
     terms_v, reg_v = tr.terms_fn(v, p)
@@ -423,5 +423,5 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) 
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
     return Result(problem=problem, solver="collocation", success=ok, message=message, status=verdict, solver_status=status,
-                  trajectory=traj, replay=rep_traj, params=sol.law_params, stats=stats, settings=settings,
+                  trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
                   extra=extra, metrics_override={"objective": r.nlp_obj})

@@ -176,7 +176,7 @@ def guess_genes(guess, enc: Encoding) -> np.ndarray | None:
     profile's knots (:func:`sampled_params`). None without a guess."""
     if guess is None:
         return None
-    p = getattr(guess, "params", None)
+    p = getattr(guess, "control_params", None)
     traj = guess.best if isinstance(guess, Result) else guess
     T = float(traj.t[-1]) if enc.free_T else None
     if p is None or np.size(p) != enc.law.n_params:

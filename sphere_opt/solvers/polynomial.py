@@ -168,12 +168,12 @@ def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options
     p = problem.model.params
     desired_v = inv["V"][-1]
     samples = Samples(t, "linear")
-    for name, model, law, params in (
+    for name, model, law, law_params in (
         ("planar_exact", planar_exact(p), ControlLaw((samples,)), inv["M"]),
         ("full_3d", full_3d(p), ControlLaw((samples, Constant())), np.concatenate([-inv["M"], [0.0]])),
     ):
         x0 = model.state_from({})  # at rest at the origin
-        tr = simulate_cvodes(model, law, params, T, x0, options.output_dt, options.rtol, 1e-11)
+        tr = simulate_cvodes(model, law, law_params, T, x0, options.output_dt, options.rtol, 1e-11)
         rep = tr.report
         v_des = np.interp(tr.t, t, inv["V"])
         out[name] = {"final_x": float(rep["x"][-1]), "final_v": float(rep["v"][-1]), "desired_v": float(desired_v),

@@ -259,7 +259,7 @@ def starting_genes(enc: Encoding, opts: Options, guess=None) -> tuple[np.ndarray
     from scipy.stats import qmc
 
     rows = []
-    g = getattr(guess, "params", None)
+    g = getattr(guess, "control_params", None)
     motion = _motion(guess)
     if g is not None and np.size(g) == enc.law.n_params:
         T = motion.t[-1] if enc.free_T else None
@@ -377,5 +377,5 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
                "replay_infeasible": Status.REPLAY_DISAGREES, "replay_disagrees": Status.REPLAY_DISAGREES}[status]
     return Result(problem=problem, solver="shooting", success=status == "ok", message=msg, status=verdict,
                   solver_status=str(best["status"]),
-                  trajectory=traj, replay=rep, params=p, stats=stats, settings=settings, extra=extra,
+                  trajectory=traj, replay=rep, control_params=p, stats=stats, settings=settings, extra=extra,
                   metrics_override={"objective": best["objective"]})

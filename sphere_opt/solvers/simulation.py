@@ -53,7 +53,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     return Result(
         problem=problem, solver="simulate", success=ok,
         message="integrated to the final time" if ok else "the state became non-finite",
-        status=Status.SUCCESS if ok else Status.DIVERGED, trajectory=traj, params=problem.law_params,
+        status=Status.SUCCESS if ok else Status.DIVERGED, trajectory=traj, control_params=problem.law_params,
         stats=Stats(wall_time_s=wall, solve_time_s=wall, solver={"n_samples": int(traj.t.size)}),
         settings=options.model_dump(),
     )

@@ -238,8 +238,8 @@ class Transcription:
         """Scaled states at every column (nz, n_cols) from unpacked parts."""
         return np.hstack([parts["Zk"], parts["Zc"]])
 
-    def params(self, weights: dict[str, float], sz, sw, sT: float, T_fixed: float, reg: float) -> np.ndarray:
-        """p = [a weight per registered objective term (registry order), sz, sw, sT, pT, reg]."""
+    def nlp_parameters(self, weights: dict[str, float], sz, sw, sT: float, T_fixed: float, reg: float) -> np.ndarray:
+        """The NLP parameter vector p = [a weight per registered objective term (registry order), sz, sw, sT, pT, reg]."""
         return np.concatenate([[weights.get(t.name, 0.0) for t in objectives.TERMS], sz, sw, [sT, T_fixed, reg]])
 
     def block(self, name: str) -> Block | None:
