@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.config import ProblemCfg, build_problem, load_problem, solver_options
+from sphere_opt.config import build_problem, load_problem, solver_options
+from sphere_opt.schema import ProblemCfg
 from sphere_opt.crosscheck.check import crosscheck
 from sphere_opt.crosscheck.mjmodel import MujocoSettings
 from sphere_opt.result import atomic_write, git_commit, jsonable, versions

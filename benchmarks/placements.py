@@ -31,7 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.config import ProblemCfg, build_problem, problem_data, solver_options
+from sphere_opt.config import build_problem, problem_data, solver_options
+from sphere_opt.schema import ProblemCfg
 from sphere_opt.result import atomic_write, provenance
 from sphere_opt.simulate import simulate_cvodes
 from sphere_opt.solvers import solve

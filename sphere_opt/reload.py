@@ -38,7 +38,8 @@ def trajectory_from_csv(path: Path, model) -> Trajectory:
 
 def problem_from_source(source: dict):
     """The Problem rebuilt from result.json's ``problem_source`` (the file's validated data)."""
-    from .config import ConfigError, ProblemCfg, build_problem, _format
+    from .config import ConfigError, _format, build_problem
+    from .schema import ProblemCfg
     from pydantic import ValidationError
 
     try:

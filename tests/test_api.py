@@ -252,7 +252,7 @@ def test_counts_are_strict_integers(tmp_path):
 
 def test_registry_is_the_one_list():
     from sphere_opt.cli import build_parser
-    from sphere_opt.config import ProblemCfg
+    from sphere_opt.schema import ProblemCfg
 
     names = registry.names()
     assert set(names) == {"simulate", "collocation", "ga", "polynomial"} | set(names)

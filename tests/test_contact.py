@@ -7,7 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from sphere_opt.config import ProblemCfg, build_problem
+from sphere_opt.config import build_problem
+from sphere_opt.schema import ProblemCfg
 from sphere_opt.metrics import compute_metrics, constraint_violations, contact_metrics, friction_violation
 from sphere_opt.models import full_3d, planar_exact, planar_small_angle
 from sphere_opt.params import RobotParams

@@ -10,7 +10,8 @@ import pytest
 pytest.importorskip("mujoco")
 
 from sphere_opt.cli import main  # noqa: E402
-from sphere_opt.config import ProblemCfg, build_problem, load_problem  # noqa: E402
+from sphere_opt.config import build_problem, load_problem  # noqa: E402
+from sphere_opt.schema import ProblemCfg  # noqa: E402
 from sphere_opt.crosscheck.check import crosscheck  # noqa: E402
 from sphere_opt.crosscheck.folder import read_result_folder  # noqa: E402
 from sphere_opt.crosscheck.mjmodel import MujocoSettings, build_model  # noqa: E402

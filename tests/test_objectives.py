@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from sphere_opt import objectives
-from sphere_opt.config import ObjectiveCfg, load_problem
+from sphere_opt.config import load_problem
+from sphere_opt.schema import ObjectiveCfg
 from sphere_opt.constraints import problem_constraints
 from sphere_opt.metrics import compute_metrics, constraint_violations
 from sphere_opt.motion import Motion
