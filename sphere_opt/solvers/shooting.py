@@ -346,7 +346,8 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         agree, amsg, details = agreement(nlp_m, trajectory_metrics(problem, rep), bt,
                                          opts.replay_objective_rtol, opts.replay_path_tol)
     if not converged:
-        status, msg = "not_converged", f"IPOPT: {best['status']} on every start (best start {best['start']})"
+        who = "least squares" if method_of(nlp, opts) == "least_squares" else "IPOPT"
+        status, msg = "not_converged", f"{who}: {best['status']} on every start (best start {best['start']})"
     elif rep is None or not rep.finite:
         status, msg = "replay_failed", f"the CVODES replay failed: {why or 'non-finite state'}"
     elif not np.all(G_rep <= opts.replay_slack):
