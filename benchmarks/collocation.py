@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from meta import RESULTS, ROOT, finish, header
-from sphere_opt.config import load_config, load_problem, solver_options, variant_base
+from sphere_opt.io.config import load_config, load_problem, solver_options, variant_base
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
 

@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.config import build_problem, load_problem, solver_options
-from sphere_opt.schema import ProblemCfg
-from sphere_opt.crosscheck.check import crosscheck
-from sphere_opt.crosscheck.mjmodel import MujocoSettings
-from sphere_opt.result import atomic_write, git_commit, jsonable, versions
+from sphere_opt.io.config import build_problem, load_problem, solver_options
+from sphere_opt.io.schema import ProblemCfg
+from sphere_opt.studies.crosscheck.check import crosscheck
+from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings
+from sphere_opt.io.result import atomic_write, git_commit, jsonable, versions
 from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from meta import RESULTS, finish, header
-from sphere_opt.config import load_problem, solver_options
-from sphere_opt.ga.fitness import BatchFitness
+from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.search.fitness import BatchFitness
 from sphere_opt.solvers import available, ga, solve
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -31,12 +31,12 @@ import time
 import numpy as np
 
 from meta import RESULTS, ROOT, finish, header, timeit
-from sphere_opt.config import load_problem
-from sphere_opt.ga import fitness as fitness_mod
-from sphere_opt.ga.fitness import BatchFitness, guarded_model
-from sphere_opt.metrics import compute_metrics, constraint_violations
-from sphere_opt.motion import Motion
-from sphere_opt.simulate import RK4Rollout
+from sphere_opt.io.config import load_problem
+from sphere_opt.search import fitness as fitness_mod
+from sphere_opt.search.fitness import BatchFitness, guarded_model
+from sphere_opt.core.metrics import compute_metrics, constraint_violations
+from sphere_opt.core.motion import Motion
+from sphere_opt.dynamics.simulate import RK4Rollout
 from sphere_opt.solvers import ga
 
 

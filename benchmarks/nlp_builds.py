@@ -43,7 +43,7 @@ RUNS = ("expand", "mx", "local", "codegen-cold", "codegen-warm")
 
 def one(name: str, build: str) -> dict:
     """Solve one problem with one build in this process; the row of the results file."""
-    from sphere_opt.config import load_problem, solver_options
+    from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
 
     problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
@@ -66,7 +66,7 @@ def one(name: str, build: str) -> dict:
 def build_only(name: str, build: str) -> dict:
     """Wall and CPU time of building every NLP of one problem (its stages, then its own) in this
     process: the CPU time is what the build costs, which a loaded machine inflates far less."""
-    from sphere_opt.config import load_problem, solver_options
+    from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
 
     problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")

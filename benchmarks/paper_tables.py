@@ -5,7 +5,7 @@
     python benchmarks/paper_tables.py --only paper_fig4_forward   # the directly run figures only
     python benchmarks/paper_tables.py --readme /tmp/README.md     # write the sections elsewhere
 
-Each paper experiment is run through ``sphere_opt.compare.run_compare`` (polynomial, GA at the
+Each paper experiment is run through ``sphere_opt.studies.compare.run_compare`` (polynomial, GA at the
 paper's budget and a larger one, collocation, hybrid) into ``out/paper_tables/<problem>/``;
 the raw numbers go to ``benchmarks/results/paper_tables.json`` with the seed, the git commit,
 the package versions and the wall times (each problem's own, and a total recomputed from them,
@@ -22,11 +22,11 @@ import re
 import time
 from pathlib import Path
 
-from sphere_opt.compare import format_cell, run_compare, solver_plan, status_label
-from sphere_opt.catalogue import catalogue
-from sphere_opt.config import load_problem, variant_base
-from sphere_opt.metrics import timed_lag_floor
-from sphere_opt.result import atomic_write, provenance
+from sphere_opt.studies.compare import format_cell, run_compare, solver_plan, status_label
+from sphere_opt.io.catalogue import catalogue
+from sphere_opt.io.config import load_problem, variant_base
+from sphere_opt.core.metrics import timed_lag_floor
+from sphere_opt.io.result import atomic_write, provenance
 
 import summaries
 
@@ -67,7 +67,7 @@ ROWS = [
 
 def timed_floor_text(name: str) -> str:
     """The departs-column text of the timed circle: its floor from the acceleration limit,
-    computed from the model and the torque bound (:func:`sphere_opt.metrics.timed_lag_floor`)."""
+    computed from the model and the torque bound (:func:`sphere_opt.core.metrics.timed_lag_floor`)."""
     problem, _ = load_problem(PROBLEMS / f"{name}.yaml")
     f = timed_lag_floor(problem)
     lo, hi = problem.bounds.tau
@@ -81,7 +81,7 @@ def timed_floor_text(name: str) -> str:
 def direct_runs() -> dict:
     """The paper's figures that no optimiser produces, run directly: Fig. 4 (forward dynamics)
     and Figs 6-7 (the polynomial baseline replayed on the exact planar and the full model)."""
-    from sphere_opt.config import solver_options
+    from sphere_opt.io.config import solver_options
     from sphere_opt.solvers import solve
 
     out = {}

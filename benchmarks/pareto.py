@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.dominance import non_dominated
-from sphere_opt.pareto import collocation_front, hypervolume, nsga_front
-from sphere_opt.result import atomic_write, versions
+from sphere_opt.core.dominance import non_dominated
+from sphere_opt.studies.pareto import collocation_front, hypervolume, nsga_front
+from sphere_opt.io.result import atomic_write, versions
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -72,7 +72,7 @@ def main() -> int:
     res_dir.mkdir(parents=True, exist_ok=True)
     atomic_write(res_dir / "pareto.json", json.dumps(out, indent=1, default=float) + "\n")
 
-    from sphere_opt.plots import _plt, _save
+    from sphere_opt.io.plots import _plt, _save
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4.5))

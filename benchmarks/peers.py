@@ -34,7 +34,7 @@ import casadi as ca
 import numpy as np
 
 from meta import RESULTS, ROOT, finish, header
-from sphere_opt.config import load_problem, solver_options
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import collocation as colloc
 
 ACADOS = ("not run: acados is not installable here from PyPI as a working package. Its official Python "

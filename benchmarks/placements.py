@@ -31,12 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.config import build_problem, problem_data, solver_options
-from sphere_opt.schema import ProblemCfg
-from sphere_opt.result import atomic_write, provenance
-from sphere_opt.simulate import simulate_cvodes
+from sphere_opt.io.config import build_problem, problem_data, solver_options
+from sphere_opt.io.schema import ProblemCfg
+from sphere_opt.io.result import atomic_write, provenance
+from sphere_opt.dynamics.simulate import simulate_cvodes
 from sphere_opt.solvers import solve
-from sphere_opt.torques import Constant, ControlLaw
+from sphere_opt.core.torques import Constant, ControlLaw
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "placements.json"

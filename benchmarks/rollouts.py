@@ -42,10 +42,10 @@ from scipy.integrate import solve_ivp
 
 import sphere_opt
 from meta import commit, timeit
-from sphere_opt.compile import find_compiler
+from sphere_opt.dynamics.compile import find_compiler
 from sphere_opt.models import full_3d
-from sphere_opt.simulate import RK4Rollout, simulate_cvodes
-from sphere_opt.torques import Constant, ControlLaw
+from sphere_opt.dynamics.simulate import RK4Rollout, simulate_cvodes
+from sphere_opt.core.torques import Constant, ControlLaw
 
 GOAL_BATCH_RATE = 300.0  # rollouts/s, compiled, batched
 GOAL_VS_SCIPY = 100.0  # compiled batched throughput / scipy throughput

@@ -18,7 +18,7 @@ import json
 import time
 
 from meta import RESULTS, ROOT, finish, header
-from sphere_opt.config import load_problem, solver_options
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import collocation as colloc
 
 PROBLEMS = ("straight_power", "circle_3p5")

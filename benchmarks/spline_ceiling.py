@@ -37,9 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.config import load_problem, solver_options
-from sphere_opt.result import jsonable
-from sphere_opt.result import git_commit, versions
+from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.io.result import jsonable
+from sphere_opt.io.result import git_commit, versions
 from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -142,7 +142,7 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
 
 def seed_spread(name: str, seeds: list[int]) -> dict:
     """The file's GA at the paper's budget over ``seeds`` (each run's seeds from
-    ``sphere_opt.seeds.run_seeds``): every seed's replayed objective, and best, median, worst."""
+    ``sphere_opt.core.seeds.run_seeds``): every seed's replayed objective, and best, median, worst."""
     p, cfg = load(name)
     _, ga_opts = solver_options(cfg, "ga")
     runs = []

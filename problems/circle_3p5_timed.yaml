@@ -10,7 +10,7 @@ description: >
   (computed by benchmarks/paper_tables.py from the model, printed beside the result).
 choices:
   - "Circle: centre (0, 3.5) m, radius 3.5 m, so it passes through the start (the paper's printed centre '(-2, 2.5)' is garbled) and is tangent there to the x axis; travelled counter-clockwise, i.e. the robot sets off along +x."
-  - "Timing law: a reference point moves uniformly once around in 30 s, starting at the origin; the path error is the distance to that point. The robot starts from rest while the reference starts at 0.733 m/s, so the largest error sits at the start and has a floor near the lag v^2 / (2 a) that the acceleration limit a allows (about 0.32 m, 9.1 % of the radius, from the full model's steady acceleration limit: sphere_opt.metrics.timed_lag_floor, printed in the README row; collocation reaches 12.6 %): the paper's 3.14 % cannot be a timed distance, see circle_3p5."
+  - "Timing law: a reference point moves uniformly once around in 30 s, starting at the origin; the path error is the distance to that point. The robot starts from rest while the reference starts at 0.733 m/s, so the largest error sits at the start and has a floor near the lag v^2 / (2 a) that the acceleration limit a allows (about 0.32 m, 9.1 % of the radius, from the full model's steady acceleration limit: sphere_opt.core.metrics.timed_lag_floor, printed in the README row; collocation reaches 12.6 %): the paper's 3.14 % cannot be a timed distance, see circle_3p5."
   - "Objective: RMS over time of the distance to the reference point."
   - "Start: at rest, Euler angles zero, pendulum down."
   - "Torques |tau1|, |tau2| <= 6 N m (the paper's magnitude)."

@@ -9,20 +9,20 @@ The library API in five names::
     result.save("out/straight_power")     # Result.load("out/straight_power") reads it back
 
 Models (:func:`full_3d`, :func:`planar_exact`, :func:`planar_small_angle`), torque profiles
-(:mod:`sphere_opt.torques`) and integrators (:mod:`sphere_opt.simulate`) are usable on their own.
+(:mod:`sphere_opt.core.torques`) and integrators (:mod:`sphere_opt.dynamics.simulate`) are usable on their own.
 """
 from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .config import ConfigError, load_problem
+from .io.config import ConfigError, load_problem
 from .models import Model, build_model, full_3d, planar_exact, planar_small_angle
-from .params import RobotParams
-from .problem import Bounds, Horizon, Objective, PathSpec, Problem
-from .result import Result
-from .simulate import RK4Rollout, Trajectory, simulate_cvodes
+from .core.params import RobotParams
+from .core.problem import Bounds, Horizon, Objective, PathSpec, Problem
+from .io.result import Result
+from .dynamics.simulate import RK4Rollout, Trajectory, simulate_cvodes
 from .solvers import Progress, solve
-from .stats import Stats, Status
+from .core.stats import Stats, Status
 
 __all__ = [
     "Bounds", "ConfigError", "Horizon", "Model", "Objective", "PathSpec", "Problem", "Progress", "RK4Rollout",

@@ -35,8 +35,8 @@ def load_guess(folder: str | None):
     """The saved Result in ``folder`` (``--guess``), or None."""
     if folder is None:
         return None
-    from .config import ConfigError
-    from .result import Result
+    from .io.config import ConfigError
+    from .io.result import Result
 
     try:
         return Result.load(folder)
@@ -48,7 +48,7 @@ def seed_option(name: str, seed: int | None) -> dict | None:
     """The options change that ``--seed`` asks of solver ``name`` (None without --seed)."""
     if seed is None:
         return None
-    from .config import ConfigError
+    from .io.config import ConfigError
     from .solvers import registry
 
     if "seed" not in registry.get(name).Options.model_fields:
@@ -59,7 +59,7 @@ def seed_option(name: str, seed: int | None) -> dict | None:
 def checked_solver(problem, solver: str | None = None) -> str:
     """The solver to run (``--solver``, else the file's, else by kind); exit 2 when it does not
     apply to the problem."""
-    from .config import ConfigError
+    from .io.config import ConfigError
     from .solvers import applicable_solver
 
     try:
@@ -70,7 +70,7 @@ def checked_solver(problem, solver: str | None = None) -> str:
 
 def cmd_solve(args) -> int:
     from . import interrupts
-    from .config import load_problem
+    from .io.config import load_problem
     from .solvers import options_for
     from .solvers import solve
 
@@ -86,7 +86,7 @@ def cmd_solve(args) -> int:
                        verbose=args.verbose)
     out = _save(args, result, out)
     if args.crosscheck and result.status != "interrupted":
-        from .crosscheck.command import crosscheck_folder, summary_lines
+        from .studies.crosscheck.command import crosscheck_folder, summary_lines
 
         lines = summary_lines(crosscheck_folder(out, figures=not args.no_figures))
         if not args.quiet:
@@ -99,7 +99,7 @@ def cmd_solve(args) -> int:
         print(f"{problem.name} [{name}] {'ok' if result.success else 'FAILED'}: {result.message}")
         for k in keys:
             print(f"  {k:22s} {_fmt(m[k])}")
-        from .compare import paper_figures
+        from .studies.compare import paper_figures
 
         for metric, unit, value in paper_figures(cfg.paper):  # the paper's figure beside ours, same quantity
             print(f"  paper {metric} {value:g} {unit}; ours {_fmt(m.get(metric))} {unit}"
@@ -115,7 +115,7 @@ def cmd_solve(args) -> int:
 
 def _prepare_run(args, problem, name, options, out: Path) -> Path:
     """Refuse, before solving, an unusable output folder or a run too large (exit status 2)."""
-    from .guard import Limits, check_output, check_size
+    from .io.guard import Limits, check_output, check_size
 
     check_output(out, args.force)
     check_size(problem, name, options, Limits(args.max_memory, args.max_work))
@@ -125,7 +125,7 @@ def _prepare_run(args, problem, name, options, out: Path) -> Path:
 def _save(args, result, out: Path) -> Path:
     """Save the result folder whole (no figures after an interrupt); returns where it went."""
     from . import interrupts
-    from .stats import Status
+    from .core.stats import Status
 
     if interrupts.requested() and result.status != "interrupted":  # came where the solver did not look
         result.status, result.success = Status.INTERRUPTED, False
@@ -149,8 +149,8 @@ def _fmt(v) -> str:
 
 
 def cmd_validate(args) -> int:
-    from .config import load_problem
-    from .guard import check_size
+    from .io.config import load_problem
+    from .io.guard import check_size
     from .solvers import options_for
 
     for p in args.problems:
@@ -162,16 +162,16 @@ def cmd_validate(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from .config import json_schema
+    from .io.config import json_schema
 
     print(json.dumps(json_schema(), indent=2))
     return 0
 
 
 def cmd_plot(args) -> int:
-    from .config import ConfigError
-    from .plots import save_figures
-    from .result import Result
+    from .io.config import ConfigError
+    from .io.plots import save_figures
+    from .io.result import Result
 
     try:
         result = Result.load(args.folder)
@@ -241,19 +241,19 @@ def add_plot_command(sub) -> None:
 
 
 def _add_compare_command(sub) -> None:
-    from .compare import add_compare_command
+    from .studies.compare import add_compare_command
 
     add_compare_command(sub)
 
 
 def _add_crosscheck_command(sub) -> None:
-    from .crosscheck.command import add_crosscheck_command
+    from .studies.crosscheck.command import add_crosscheck_command
 
     add_crosscheck_command(sub)
 
 
 def _add_animate_command(sub) -> None:
-    from .animate import add_animate_command
+    from .io.animate import add_animate_command
 
     add_animate_command(sub)
 
@@ -276,7 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _formats(text: str) -> tuple[str, ...]:
-    from .plots.style import parse_formats
+    from .io.plots.style import parse_formats
 
     try:
         return parse_formats(text)
@@ -286,8 +286,8 @@ def _formats(text: str) -> tuple[str, ...]:
 
 def main(argv: list[str] | None = None) -> int:
     from . import interrupts
-    from .config import ConfigError
-    from .guard import RunRefused
+    from .io.config import ConfigError
+    from .io.guard import RunRefused
 
     args = build_parser().parse_args(argv)
     handlers = interrupts.install()

@@ -7,7 +7,7 @@
 * ``--dask ADDRESS``: a Dask distributed cluster, through Dask's own client and its
   ``Client.get_executor()`` (a ``concurrent.futures.Executor``); no scheduler is written here.
 
-Tasks carry only picklable data (a :class:`~sphere_opt.problem.Problem` pickles, with its CasADi
+Tasks carry only picklable data (a :class:`~sphere_opt.core.problem.Problem` pickles, with its CasADi
 Functions) and return plain data; their order of completion never changes a result, since
 :func:`run_all` collects results in submission order. Code that runs tasks asks
 :func:`current` for the executor, which :func:`using` sets for a ``with`` block, so solver

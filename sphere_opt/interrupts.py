@@ -155,7 +155,7 @@ def checkpoint() -> None:
 
 def ipopt_should_stop() -> bool:
     """Called by IPOPT's iteration callback after every iteration
-    (:class:`sphere_opt.solvers.iterations.IpoptIterations`): True once a signal has been
+    (:class:`sphere_opt.nlp.iterations.IpoptIterations`): True once a signal has been
     received, or past the iteration budget of :func:`call_ipopt`."""
     STATE.iterations += 1
     over = STATE.max_iterations is not None and STATE.iterations > STATE.max_iterations

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt.animate import animate, read_motion
+from sphere_opt.io.animate import animate, read_motion
 from sphere_opt.cli import main
-from sphere_opt.config import build_problem, load_config, load_problem, solver_options
+from sphere_opt.io.config import build_problem, load_config, load_problem, solver_options
 from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -13,7 +13,7 @@ import sphere_opt
 from sphere_opt import Result, load_problem, solve
 from sphere_opt.cli import main
 from sphere_opt.solvers import Progress, registry
-from sphere_opt.stats import Stats, Status
+from sphere_opt.core.stats import Stats, Status
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -252,7 +252,7 @@ def test_counts_are_strict_integers(tmp_path):
 
 def test_registry_is_the_one_list():
     from sphere_opt.cli import build_parser
-    from sphere_opt.schema import ProblemCfg
+    from sphere_opt.io.schema import ProblemCfg
 
     names = registry.names()
     assert set(names) == {"simulate", "collocation", "ga", "polynomial"} | set(names)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sphere_opt.cli import main
-from sphere_opt.config import ConfigError, load_problem
+from sphere_opt.io.config import ConfigError, load_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 

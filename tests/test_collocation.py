@@ -18,15 +18,15 @@ import pytest
 import scipy.linalg as sla
 
 from sphere_opt.cli import main as cli_main
-from sphere_opt.config import load_config, load_problem, solver_options, variant_base
+from sphere_opt.io.config import load_config, load_problem, solver_options, variant_base
 from sphere_opt.models import planar_small_angle
 from sphere_opt.models.base import named_function
-from sphere_opt.problem import Bounds, Horizon, Objective, Problem
+from sphere_opt.core.problem import Bounds, Horizon, Objective, Problem
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
 from sphere_opt.models.rolling import rolling_states
-from sphere_opt.transcription.guess import along_path
-from sphere_opt.transcription.scheme import make_scheme
+from sphere_opt.nlp.guess import along_path
+from sphere_opt.nlp.scheme import make_scheme
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -217,8 +217,8 @@ def test_path_measures_max_and_rms_are_each_optimal():
     """Tracking a reference point moving uniformly from 0 to 5 m along a line in 7 s (planar
     model, terminal conditions of straight_power): the max-error solution (epigraph) has the
     smaller max error, the RMS solution the smaller RMS error (each by > 1e-4 m)."""
-    from sphere_opt.paths import Polyline
-    from sphere_opt.problem import PathSpec
+    from sphere_opt.core.paths import Polyline
+    from sphere_opt.core.problem import PathSpec
 
     base, _ = load("straight_power")
     spec = PathSpec(Polyline(((0.0, 0.0), (5.0, 0.0))), error="reference", sweep=False)

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt.compare import comparison_columns, comparison_markdown, evaluations_to_within, run_compare
-from sphere_opt.dominance import non_dominated
-from sphere_opt.pareto import collocation_front, hypervolume
+from sphere_opt.studies.compare import comparison_columns, comparison_markdown, evaluations_to_within, run_compare
+from sphere_opt.core.dominance import non_dominated
+from sphere_opt.studies.pareto import collocation_front, hypervolume
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -110,7 +110,7 @@ def test_collocation_front_through_an_executor():
 def test_nsga_front_is_non_dominated_and_collocation_dominates_it():
     """NSGA-II (T a gene) traces a non-dominated time-power front; at each of its peak powers the
     collocation sweep finds a time no longer than the GA's (0.5 % slack for the GA's RK4 grid)."""
-    from sphere_opt.pareto import nsga_front
+    from sphere_opt.studies.pareto import nsga_front
 
     pts, stats = nsga_front(PROBLEMS / "straight_time.yaml", {"pop_size": 24, "n_gen": 30, "n_runs": 1, "seed": 3})
     assert len(pts) >= 2, stats

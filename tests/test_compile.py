@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphere_opt import compile as so_compile
+from sphere_opt.dynamics import compile as so_compile
 from sphere_opt.models import planar_exact
-from sphere_opt.simulate import RK4Rollout
-from sphere_opt.torques import ControlLaw, Sine
+from sphere_opt.dynamics.simulate import RK4Rollout
+from sphere_opt.core.torques import ControlLaw, Sine
 
 
 def _law():

@@ -7,13 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from sphere_opt.config import build_problem
-from sphere_opt.schema import ProblemCfg
-from sphere_opt.metrics import compute_metrics, constraint_violations, contact_metrics, friction_violation
+from sphere_opt.io.config import build_problem
+from sphere_opt.io.schema import ProblemCfg
+from sphere_opt.core.metrics import compute_metrics, constraint_violations, contact_metrics, friction_violation
 from sphere_opt.models import full_3d, planar_exact, planar_small_angle
-from sphere_opt.params import RobotParams
-from sphere_opt.simulate import simulate_cvodes
-from sphere_opt.torques import ControlLaw, Sine
+from sphere_opt.core.params import RobotParams
+from sphere_opt.dynamics.simulate import simulate_cvodes
+from sphere_opt.core.torques import ControlLaw, Sine
 
 P = RobotParams()
 W0 = (P.Ms + P.Mp) * P.g
@@ -93,7 +93,7 @@ def test_friction_bound_in_config_and_constraints():
 
 
 def test_ga_reads_the_contact_force_when_friction_is_bounded():
-    from sphere_opt.ga.fitness import needed_report
+    from sphere_opt.search.fitness import needed_report
 
     assert {"contact_N", "contact_Fx", "contact_Fy"} <= set(needed_report(_problem(friction=0.3)))
     assert "contact_N" not in needed_report(_problem())
@@ -112,7 +112,7 @@ def test_every_result_reports_the_friction_it_needs():
 def test_collocation_keeps_the_plan_in_the_friction_cone():
     """straight_power on the exact model needs mu ~ 0.069 unconstrained; bounded at 0.055 the
     plan changes, costs more peak power, and its CVODES replay needs no more than the bound."""
-    from sphere_opt.config import load_problem
+    from sphere_opt.io.config import load_problem
     from sphere_opt.solvers import solve
     from tests.conftest import PROBLEMS
 
@@ -128,7 +128,7 @@ def test_collocation_keeps_the_plan_in_the_friction_cone():
 
 
 def test_every_result_folder_has_the_contact_figure(tmp_path):
-    from sphere_opt.result import Result
+    from sphere_opt.io.result import Result
 
     m = planar_exact()
     tr = simulate_cvodes(m, ControlLaw((Sine(),)), [2.0, 1.0, 0.0, 0.0], 2.0, np.zeros(4))

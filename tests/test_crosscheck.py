@@ -1,4 +1,4 @@
-"""The MuJoCo cross-check (``sphere_opt.crosscheck``): agreement with the Kane models, contact
+"""The MuJoCo cross-check (``sphere_opt.studies.crosscheck``): agreement with the Kane models, contact
 forces, slip, and that a wrong model is caught."""
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ import pytest
 pytest.importorskip("mujoco")
 
 from sphere_opt.cli import main  # noqa: E402
-from sphere_opt.config import build_problem, load_problem  # noqa: E402
-from sphere_opt.schema import ProblemCfg  # noqa: E402
-from sphere_opt.crosscheck.check import crosscheck  # noqa: E402
-from sphere_opt.crosscheck.folder import read_result_folder  # noqa: E402
-from sphere_opt.crosscheck.mjmodel import MujocoSettings, build_model  # noqa: E402
-from sphere_opt.params import RobotParams  # noqa: E402
+from sphere_opt.io.config import build_problem, load_problem  # noqa: E402
+from sphere_opt.io.schema import ProblemCfg  # noqa: E402
+from sphere_opt.studies.crosscheck.check import crosscheck  # noqa: E402
+from sphere_opt.studies.crosscheck.folder import read_result_folder  # noqa: E402
+from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings, build_model  # noqa: E402
+from sphere_opt.core.params import RobotParams  # noqa: E402
 from sphere_opt.solvers import solve  # noqa: E402
 from tests.conftest import PROBLEMS  # noqa: E402
 
@@ -154,7 +154,7 @@ def test_cli_crosscheck(tmp_path, capsys):
 
 
 def test_compare_appends_the_crosscheck(tmp_path):
-    from sphere_opt.compare import run_compare
+    from sphere_opt.studies.compare import run_compare
 
     comp = run_compare(PROBLEMS / "straight_power_exact.yaml", tmp_path, solvers=("collocation",), crosscheck=True)
     s = comp["crosscheck"]["collocation"]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sphere_opt import executors
-from sphere_opt.config import load_problem, solver_options
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import shooting
 
 ROOT = Path(__file__).resolve().parents[1]

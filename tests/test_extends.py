@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from sphere_opt.config import ConfigError, deep_merge, load_config, variant_base
+from sphere_opt.io.config import ConfigError, deep_merge, load_config, variant_base
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -78,7 +78,7 @@ def test_paper_variants_are_their_base_with_the_papers_bounds(name):
 
 
 def test_catalogue_shows_each_variants_differences_from_its_base():
-    from sphere_opt.catalogue import catalogue, differences
+    from sphere_opt.io.catalogue import catalogue, differences
 
     diffs = differences(PROBLEMS / "circle_4p5_offpath_paper.yaml")
     assert "`bounds.tau`: [-6.0, 6.0] -> [0.0, 6.0]" in diffs and "`solver`: (unset) -> ga" in diffs

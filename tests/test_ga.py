@@ -14,13 +14,13 @@ import numpy as np
 import pytest
 import yaml
 
-from sphere_opt.config import load_config, load_problem
-from sphere_opt.ga.encoding import Encoding, EncodingSettings
-from sphere_opt.ga.fitness import WORST_F, BatchFitness, FitnessSettings
-from sphere_opt.metrics import compute_metrics
-from sphere_opt.problem import Horizon, Objective
-from sphere_opt.result import Result
-from sphere_opt.simulate import RK4Rollout
+from sphere_opt.io.config import load_config, load_problem
+from sphere_opt.search.encoding import Encoding, EncodingSettings
+from sphere_opt.search.fitness import WORST_F, BatchFitness, FitnessSettings
+from sphere_opt.core.metrics import compute_metrics
+from sphere_opt.core.problem import Horizon, Objective
+from sphere_opt.io.result import Result
+from sphere_opt.dynamics.simulate import RK4Rollout
 from sphere_opt.solvers import ga
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -116,8 +116,8 @@ def test_failing_rollouts_are_flagged_and_do_not_disturb_others(straight):
 
 @pytest.mark.parametrize("shared", [False, True])
 def test_terminal_repair_meets_the_end_conditions(straight, shared):
-    from sphere_opt.ga.repair import TerminalRepair
-    from sphere_opt.ga.runner import RolloutProblem
+    from sphere_opt.search.repair import TerminalRepair
+    from sphere_opt.search.runner import RolloutProblem
 
     enc = Encoding(straight, EncodingSettings("cubic_spline", n_knots=10))
     fit = BatchFitness(straight, enc, FitnessSettings())

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.config import load_problem, solver_options
-from sphere_opt.ga.cmaes import INFEASIBLE_OFFSET, feasibility_first
+from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.search.cmaes import INFEASIBLE_OFFSET, feasibility_first
 from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]

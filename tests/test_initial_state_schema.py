@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphere_opt.schema import InitialStateCfg, initial_state_cfg
+from sphere_opt.io.schema import InitialStateCfg, initial_state_cfg
 from sphere_opt.models import MODELS, ModelEntry, StateField, build_model
 from sphere_opt.models.planar import PlanarModel, planar_exact
 

@@ -1,6 +1,6 @@
 """Fuzzing the problem-file loader (Hypothesis): random YAML documents, random text, and random
 mutations of every file in problems/. ``load_problem`` either accepts a file or raises
-:class:`~sphere_opt.config.ConfigError`; anything else (a KeyError, a CasADi error, a
+:class:`~sphere_opt.io.config.ConfigError`; anything else (a KeyError, a CasADi error, a
 RecursionError, a hang) is a bug. Examples are bounded so that the file runs in seconds."""
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sphere_opt.config import ConfigError, load_problem
+from sphere_opt.io.config import ConfigError, load_problem
 
 PROBLEMS = sorted((Path(__file__).resolve().parents[1] / "problems").glob("*.yaml"))
 FUZZ = settings(max_examples=40, deadline=None, derandomize=True, database=None,

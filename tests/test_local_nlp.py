@@ -16,12 +16,12 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sphere_opt.config import load_problem, solver_options
-from sphere_opt.problem import Objective
+from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.core.problem import Objective
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
-from sphere_opt.transcription.collocation import Transcription
-from sphere_opt.transcription.structure import structure_of
+from sphere_opt.nlp.collocation import Transcription
+from sphere_opt.nlp.structure import structure_of
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -129,7 +129,7 @@ def test_codegen_cached_equals_fresh(straight, tmp_path, monkeypatch):
 def test_announce_names_the_build_and_its_time(capsys):
     """A build longer than ``after`` is announced before and timed after; a quick one, or one
     with progress off, prints nothing."""
-    from sphere_opt.compile import announce
+    from sphere_opt.dynamics.compile import announce
 
     with announce("the thing", True, after=0.0):
         time.sleep(0.2)
@@ -146,7 +146,7 @@ def test_announce_names_the_build_and_its_time(capsys):
 def test_iteration_monitor_counts_ipopt_iterations(straight, capsys):
     """The live iteration count sees every IPOPT iteration (iteration 0 included) and, with
     progress on and stderr not a terminal, prints a line every EVERY iterations."""
-    from sphere_opt.solvers.iterations import LiveIterations
+    from sphere_opt.nlp.iterations import LiveIterations
 
     EVERY = LiveIterations.EVERY
     problem, opts = straight

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from sphere_opt.metrics import join_time
+from sphere_opt.core.metrics import join_time
 
 T = np.linspace(0.0, 10.0, 101)  # 0.1 s apart
 
@@ -43,8 +43,8 @@ def test_timed_lag_floor_from_the_model_and_the_torque_bound():
     import dataclasses
     from pathlib import Path
 
-    from sphere_opt.config import load_problem
-    from sphere_opt.metrics import steady_accelerations, timed_lag_floor
+    from sphere_opt.io.config import load_problem
+    from sphere_opt.core.metrics import steady_accelerations, timed_lag_floor
 
     problem, _ = load_problem(Path(__file__).resolve().parents[1] / "problems" / "circle_3p5_timed.yaml")
     f = timed_lag_floor(problem)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from sphere_opt.models import MODELS, build_model
-from sphere_opt.paths import Circle
-from sphere_opt.problem import PathSpec
+from sphere_opt.core.paths import Circle
+from sphere_opt.core.problem import PathSpec
 
 NAMES = sorted(MODELS)
 

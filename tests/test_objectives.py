@@ -8,15 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt import objectives
-from sphere_opt.config import load_problem
-from sphere_opt.schema import ObjectiveCfg
-from sphere_opt.constraints import problem_constraints
-from sphere_opt.metrics import compute_metrics, constraint_violations
-from sphere_opt.motion import Motion
-from sphere_opt.problem import Objective
+from sphere_opt.core import objectives
+from sphere_opt.io.config import load_problem
+from sphere_opt.io.schema import ObjectiveCfg
+from sphere_opt.core.constraints import problem_constraints
+from sphere_opt.core.metrics import compute_metrics, constraint_violations
+from sphere_opt.core.motion import Motion
+from sphere_opt.core.problem import Objective
 from sphere_opt.solvers import solve
-from sphere_opt.transcription.structure import structure_of
+from sphere_opt.nlp.structure import structure_of
 
 ROOT = Path(__file__).resolve().parents[1]
 

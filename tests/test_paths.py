@@ -9,8 +9,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sphere_opt.config import ConfigError, load_problem, solver_options
-from sphere_opt.paths import Circle, Lemniscate, Polyline, Spline, read_points_csv
+from sphere_opt.io.config import ConfigError, load_problem, solver_options
+from sphere_opt.core.paths import Circle, Lemniscate, Polyline, Spline, read_points_csv
 from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -12,9 +12,9 @@ import pytest
 
 from sphere_opt.models import full_3d, planar_exact, planar_small_angle
 from sphere_opt.models.planar import paper_residuals
-from sphere_opt.params import RobotParams
-from sphere_opt.simulate import RK4Rollout, simulate_cvodes
-from sphere_opt.torques import Constant, ControlLaw, Sine
+from sphere_opt.core.params import RobotParams
+from sphere_opt.dynamics.simulate import RK4Rollout, simulate_cvodes
+from sphere_opt.core.torques import Constant, ControlLaw, Sine
 
 TIGHT = dict(rtol=1e-10, atol=1e-12)  # CVODES tolerances for the physics checks
 SINES = ControlLaw((Sine(), Sine()))  # full model: [A, omega, phase, offset] per motor

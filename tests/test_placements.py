@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from sphere_opt.config import load_config
+from sphere_opt.io.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -76,7 +76,7 @@ def test_collocation_follows_circle_3p5_paper_under_the_papers_bounds(tmp_path):
 def test_tau_bounds_is_a_warm_up_stage_option_only():
     """The continuation circle_3p5_paper uses: a stage may solve under other torque bounds, the
     result itself never (it is judged under the problem's own)."""
-    from sphere_opt.config import load_problem
+    from sphere_opt.io.config import load_problem
     from sphere_opt.solvers import collocation as colloc
 
     opts = colloc.Options(warm_up=[{"tau_bounds": [-6.0, 6.0]}])

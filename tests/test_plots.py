@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt import plots
-from sphere_opt.config import build_problem, load_config, load_problem, solver_options
-from sphere_opt.result import Result
+from sphere_opt.io import plots
+from sphere_opt.io.config import build_problem, load_config, load_problem, solver_options
+from sphere_opt.io.result import Result
 from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from sphere_opt import solve
-from sphere_opt.config import load_problem
+from sphere_opt.io.config import load_problem
 from sphere_opt.solvers.polynomial import quintic
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

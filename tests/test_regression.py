@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from sphere_opt.compare import PAPER_BUDGET
-from sphere_opt.config import load_problem, solver_options
+from sphere_opt.studies.compare import PAPER_BUDGET
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -102,7 +102,7 @@ def test_real_entry_point_on_a_sample(tmp_path):
 def test_yaml_errors_keep_line_and_column(tmp_path):
     p = tmp_path / "p.yaml"
     p.write_text("kind: optimize\nmodel: {name: planar_exact\nhorizon: {T: 1}\n")
-    from sphere_opt.config import ConfigError, load_config
+    from sphere_opt.io.config import ConfigError, load_config
 
     with pytest.raises(ConfigError, match=r"line \d+, column \d+"):
         load_config(p)
@@ -173,7 +173,7 @@ def test_force_replaces_the_folder_whole(tmp_path, capsys):
 def test_concurrent_saves_do_not_collide(tmp_path):
     from concurrent.futures import ThreadPoolExecutor
 
-    from sphere_opt.config import load_problem
+    from sphere_opt.io.config import load_problem
     from sphere_opt.solvers import solve
 
     problem, _ = load_problem(PROBLEMS / "paper_fig4_forward.yaml")
@@ -186,7 +186,7 @@ def test_concurrent_saves_do_not_collide(tmp_path):
 
 
 def test_result_json_is_strict(tmp_path):
-    from sphere_opt.config import load_problem
+    from sphere_opt.io.config import load_problem
     from sphere_opt.solvers import solve
 
     problem, _ = load_problem(PROBLEMS / "paper_fig4_forward.yaml")
@@ -209,8 +209,8 @@ def test_exit_codes_in_help():
 
 
 def test_size_limit_can_be_raised(tmp_path, capsys):
-    from sphere_opt.guard import Limits, check_size, estimate
-    from sphere_opt.config import load_problem, solver_options
+    from sphere_opt.io.guard import Limits, check_size, estimate
+    from sphere_opt.io.config import load_problem, solver_options
 
     p = tmp_path / "p.yaml"
     p.write_text((PROBLEMS / "paper_fig4_forward.yaml").read_text().replace("final_time: 20.0", "final_time: 2.0")
@@ -225,8 +225,8 @@ def test_size_limit_can_be_raised(tmp_path, capsys):
 
 
 def test_every_shipped_problem_is_within_the_default_limits():
-    from sphere_opt.config import load_problem, solver_options
-    from sphere_opt.guard import check_size
+    from sphere_opt.io.config import load_problem, solver_options
+    from sphere_opt.io.guard import check_size
     from sphere_opt.solvers import available
 
     for f in sorted(PROBLEMS.glob("*.yaml")):
@@ -236,7 +236,7 @@ def test_every_shipped_problem_is_within_the_default_limits():
 
 
 def test_run_seeds_are_disjoint_and_reproducible():
-    from sphere_opt.seeds import run_seeds
+    from sphere_opt.core.seeds import run_seeds
 
     assert run_seeds(1, 3) == run_seeds(1, 3)
     assert not set(run_seeds(1, 2)) & set(run_seeds(2, 2))
@@ -244,7 +244,7 @@ def test_run_seeds_are_disjoint_and_reproducible():
 
 
 def test_same_seed_same_ga_result():
-    from sphere_opt.config import load_problem
+    from sphere_opt.io.config import load_problem
     from sphere_opt.solvers import solve
 
     problem, _ = load_problem(PROBLEMS / "straight_power.yaml")
@@ -256,7 +256,7 @@ def test_same_seed_same_ga_result():
 
 
 def test_spline_rule_in_torques():
-    from sphere_opt.torques import ThreePieceSpline
+    from sphere_opt.core.torques import ThreePieceSpline
 
     ThreePieceSpline.check_knots(1, 2, 3)
     for t1, t2, T in ((2, 1, 3), (1, 3, 3), (0, 1, 3), (1, 4, 3)):
@@ -270,7 +270,7 @@ def test_memory_guard_refuses_before_allocating(path, tmp_path, capsys):
     nothing (numpy's arrays are traced by tracemalloc)."""
     import tracemalloc
 
-    from sphere_opt.config import load_problem
+    from sphere_opt.io.config import load_problem
 
     load_problem(path)  # imports and the model build, outside the measurement
     tracemalloc.start()

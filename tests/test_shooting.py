@@ -8,9 +8,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sphere_opt.config import load_problem, solver_options
-from sphere_opt.metrics import compute_metrics
-from sphere_opt.problem import Objective
+from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.core.metrics import compute_metrics
+from sphere_opt.core.problem import Objective
 from sphere_opt.solvers import shooting
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,7 +73,7 @@ def test_decode_matches_the_ga_encoding():
     p, _ = circle_radial()
     opts = shooting.Options(profile="three_piece", compiled=False, dt=0.5)
     enc = shooting.encoding_for(p, opts)
-    from sphere_opt.shooting.nlp import decode_sym
+    from sphere_opt.nlp.shooting import decode_sym
 
     z = ca.MX.sym("z", enc.n_var)
     F = ca.Function("d", [z], list(decode_sym(enc, z)))
@@ -148,7 +148,7 @@ def test_circle_ceiling_is_replayed_and_agrees():
     optimised (0.05 s, as the benchmark's) agrees with the replay (1 cm)."""
     import json
 
-    from sphere_opt.simulate import simulate_cvodes
+    from sphere_opt.dynamics.simulate import simulate_cvodes
 
     rows = json.loads((ROOT / "benchmarks" / "results" / "spline_ceiling.json").read_text())
     row = {r["solver"]: r for r in rows["results"].get("circle_3p5", {}).get("rows", [])}.get("shooting")

@@ -149,7 +149,7 @@ def test_library_ctrl_c_during_ipopt_returns_the_last_iterate():
     import threading
 
     from sphere_opt import interrupts
-    from sphere_opt.config import load_problem
+    from sphere_opt.io.config import load_problem
     from sphere_opt.solvers import solve
 
     problem, _ = load_problem(PROBLEMS / "straight_power.yaml")

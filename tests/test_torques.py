@@ -5,7 +5,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sphere_opt.torques import Constant, ControlLaw, CubicSpline, Samples, Sine, ThreePieceSpline
+from sphere_opt.core.torques import Constant, ControlLaw, CubicSpline, Samples, Sine, ThreePieceSpline
 
 P3 = [1.0, 5.0, 3.0, 20.0, 2.0, 4.0]  # M0, t1, M1, t2, M2, Mf
 T = 30.0
@@ -86,7 +86,7 @@ def test_cubic_spline_has_no_gap_at_knots_on_any_grid():
     """Every time in [0, T] falls in exactly one piece: at a knot that lies on the sample grid the
     value is the spline's, never 0 (piece i ended at i*h + h, piece i+1 began at (i+1)*h, and in
     floating point the two differ)."""
-    from sphere_opt.torques import CubicSpline
+    from sphere_opt.core.torques import CubicSpline
 
     K, T = 36, 7.0
     sp = CubicSpline(K)

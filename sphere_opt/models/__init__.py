@@ -5,7 +5,7 @@ Adding a model: one file here with a :class:`Model` subclass (with its
 """
 from __future__ import annotations
 
-from ..params import RobotParams
+from ..core.params import RobotParams
 from .base import Model, ModelEntry, Motor, PlotGroup, StateField
 from .full_3d import Full3DModel, full_3d
 from .planar import PlanarModel, planar_exact, planar_small_angle

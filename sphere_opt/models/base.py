@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING, ClassVar
 import casadi as ca
 import numpy as np
 
-from ..params import RobotParams
+from ..core.params import RobotParams
 
 if TYPE_CHECKING:
-    from ..problem import PathSpec
+    from ..core.problem import PathSpec
 
 TimeFunction = Callable[[np.ndarray], np.ndarray]
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..params import RobotParams
+from ..core.params import RobotParams
 from .base import Model, Motor, PlotGroup, StateField, check_state_keys, contact_forces, contact_report, model_functions
 from .kane import KaneSystem, solve_ldlt
 from .rolling import ground_reference, rolling_states

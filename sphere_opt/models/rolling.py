@@ -14,7 +14,7 @@ import numpy as np
 from .rotations import quat_matrix_np, quat_mul_np
 
 if TYPE_CHECKING:
-    from ..problem import PathSpec
+    from ..core.problem import PathSpec
     from .base import Model
 
 

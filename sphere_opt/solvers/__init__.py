@@ -1,4 +1,4 @@
-"""Solvers: each turns a :class:`~sphere_opt.problem.Problem` into a :class:`~sphere_opt.result.Result`.
+"""Solvers: each turns a :class:`~sphere_opt.core.problem.Problem` into a :class:`~sphere_opt.io.result.Result`.
 
 The solvers are listed once, in :mod:`sphere_opt.solvers.registry`. :func:`solve` is the one
 entry point, in the manner of scipy's ``solve_ivp(method=...)``::
@@ -12,7 +12,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ValidationError
 
 from . import registry
-from .iterations import Progress, verbose_table
+from ..nlp.iterations import Progress, verbose_table
 
 
 def available() -> list[str]:
@@ -62,9 +62,9 @@ def applicable_solver(problem, solver: str | None = None) -> str:
 
 def _check_arguments(problem, solver, guess, callback) -> str:
     """The solver's name; TypeError or ValueError naming a misused argument."""
-    from ..problem import Problem
-    from ..result import Result
-    from ..simulate import Trajectory
+    from ..core.problem import Problem
+    from ..io.result import Result
+    from ..dynamics.simulate import Trajectory
 
     if not isinstance(problem, Problem):
         hint = " (to solve a file: problem, _ = sphere_opt.load_problem(path))" if isinstance(problem, str) else ""
@@ -90,7 +90,7 @@ def solve(problem, solver: str | None = None, options=None, guess=None, progress
     """Solve ``problem`` with ``solver``.
 
     Args:
-        problem: a :class:`~sphere_opt.problem.Problem` (``load_problem(path)[0]``, or built in
+        problem: a :class:`~sphere_opt.core.problem.Problem` (``load_problem(path)[0]``, or built in
             Python).
         solver: a registered name (``sphere_opt.solvers.registry.names()``); default: the
             problem file's ``solver``, else ``simulate`` for prescribed torques, else
@@ -99,7 +99,7 @@ def solve(problem, solver: str | None = None, options=None, guess=None, progress
             the defaults); a dict of changes to them; or the solver's ``Options`` (used as is).
         guess: a Result or Trajectory to warm-start from (iterative solvers only).
         progress: print progress lines / a progress bar.
-        callback: ``callback(progress)`` with a :class:`~sphere_opt.solvers.iterations.Progress`
+        callback: ``callback(progress)`` with a :class:`~sphere_opt.nlp.iterations.Progress`
             after every IPOPT iteration or GA generation; returning True stops the solver, which
             then reports ``status: interrupted`` with the best found so far.
         verbose: IPOPT's own log (solvers with ``ipopt`` options), else a table row per

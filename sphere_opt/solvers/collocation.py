@@ -1,6 +1,6 @@
 """The `collocation` solver: direct collocation (Legendre or Radau) solved with IPOPT + MUMPS.
 
-``solve(problem, options, guess=None)`` transcribes the problem (``sphere_opt.transcription``),
+``solve(problem, options, guess=None)`` transcribes the problem (``sphere_opt.nlp``),
 reusing an NLP already built for the same structure, starts from ``guess`` (any Result or
 Trajectory: a simulation, a GA result for the hybrid GA -> collocation, an earlier collocation)
 or from an interpolation along the path, solves, and replays the torques through CVODES.
@@ -22,21 +22,22 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, field_validator
 
-from .. import feasibility, interrupts
-from ..compile import announce
-from ..problem import Problem
-from ..result import Result, trajectory_metrics
-from ..simulate import Trajectory
-from ..stats import Stats, Status
-from ..transcription import guess as guesses
-from ..transcription.collocation import Transcription
-from ..transcription.diagnostics import worst_message
-from ..transcription.bounds import constraint_bounds, variable_bounds
-from ..transcription.points import report_function
-from ..transcription.scaling import scales
-from ..transcription.solution import Solution, agreement, collocation_trajectory, replay, unscale
-from ..transcription.structure import effective_angles, structure_of
-from .iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
+from ..nlp import feasibility
+from .. import interrupts
+from ..dynamics.compile import announce
+from ..core.problem import Problem
+from ..io.result import Result, trajectory_metrics
+from ..dynamics.simulate import Trajectory
+from ..core.stats import Stats, Status
+from ..nlp import guess as guesses
+from ..nlp.collocation import Transcription
+from ..nlp.diagnostics import worst_message
+from ..nlp.bounds import constraint_bounds, variable_bounds
+from ..nlp.points import report_function
+from ..nlp.scaling import scales
+from ..nlp.solution import Solution, agreement, collocation_trajectory, replay, unscale
+from ..nlp.structure import effective_angles, structure_of
+from ..nlp.iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
 from .registry import SolverOptions
 
 # IPOPT options fixed for reproducible iteration counts: no time limits, a fixed linear solver

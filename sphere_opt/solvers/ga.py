@@ -2,12 +2,12 @@
 objective) or NSGA-II (several), every candidate a forward RK4 rollout of the model, the whole
 population in one batched, compiled call; the chosen profile is replayed with CVODES.
 
-* Decision vector: :mod:`sphere_opt.ga.encoding` (three-piece spline per motor for the 3-D model,
+* Decision vector: :mod:`sphere_opt.search.encoding` (three-piece spline per motor for the 3-D model,
   a K-knot cubic spline for planar models, and T when the horizon is free).
-* Fitness and constraints: :mod:`sphere_opt.ga.fitness` (feasibility first, normalised).
-* Runs, history, progress, Ctrl-C: :mod:`sphere_opt.ga.runner`; best of ``n_runs`` runs with
-  seeds derived from ``seed`` (:func:`sphere_opt.seeds.run_seeds`).
-* ``two_stage``: the paper's section 11 (:mod:`sphere_opt.ga.two_stage`).
+* Fitness and constraints: :mod:`sphere_opt.search.fitness` (feasibility first, normalised).
+* Runs, history, progress, Ctrl-C: :mod:`sphere_opt.search.runner`; best of ``n_runs`` runs with
+  seeds derived from ``seed`` (:func:`sphere_opt.core.seeds.run_seeds`).
+* ``two_stage``: the paper's section 11 (:mod:`sphere_opt.search.two_stage`).
 
 Defaults follow the paper: population 20, 100 generations, best of 2 runs. SBX crossover
 (prob 0.9, eta 15) and polynomial mutation (prob 0.9, eta 20), pymoo's defaults, since the
@@ -26,15 +26,15 @@ import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
 from .. import executors
-from ..ga.encoding import Encoding, EncodingSettings
-from ..ga.finish import build_result
-from ..ga.fitness import BatchFitness, FitnessSettings
-from ..ga.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
-from ..problem import Problem
-from ..result import Result
-from ..seeds import run_seeds
-from ..torques import CubicSpline
-from .iterations import ga_callback
+from ..search.encoding import Encoding, EncodingSettings
+from ..search.finish import build_result
+from ..search.fitness import BatchFitness, FitnessSettings
+from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
+from ..core.problem import Problem
+from ..io.result import Result
+from ..core.seeds import run_seeds
+from ..core.torques import CubicSpline
+from ..nlp.iterations import ga_callback
 from .registry import SolverOptions
 
 Metric = Literal["objective", "final_time", "distance", "peak_power1", "peak_power2", "peak_power_sum", "peak_power",
@@ -54,7 +54,7 @@ class Options(SolverOptions):
     cubic_spline on the planar ones),
     n_knots (cubic spline), knot_encoding, min_knot_gap [s], tau_bounds [N m] (default the
     problem's), knot_time_bounds [s] (``sorted`` encoding; default [0, T]),
-    pin_torque_conditions (see :mod:`sphere_opt.ga.encoding`).
+    pin_torque_conditions (see :mod:`sphere_opt.search.encoding`).
     Objectives: None minimises the problem's objective; a list of two or more metric names runs
     NSGA-II on them (the chosen point is then the least problem objective among the feasible).
     two_stage: stage 1 minimises the path error, stage 2 runs NSGA-II on ``stage2_objectives``
@@ -62,13 +62,13 @@ class Options(SolverOptions):
     Constraints: eq_tol (boundary conditions, in each quantity's unit), bc_tol (per quantity),
     sweep_tol [rad]. repair: ``terminal`` corrects every new candidate onto the terminal
     conditions by ``repair_iters`` Gauss-Newton steps first, with a Jacobian per candidate
-    (``repair_jacobian: each``) or one per batch (``shared``) (:mod:`sphere_opt.ga.repair`).
+    (``repair_jacobian: each``) or one per batch (``shared``) (:mod:`sphere_opt.search.repair`).
     Rollouts: dt [s] (RK4 step), compiled, n_threads; max_rate [rad/s] and
     max_position [m] bound the states of a valid rollout. Replay: CVODES replay_rtol,
     replay_atol, output_dt [s]; replay_slack: tolerated normalised constraint value on the replay.
     algorithm: ``ga`` (pymoo's GA, one objective) or ``cmaes`` (pymoo's CMAES over ``cma``, one
     objective, feasibility-first scalar, the same budget pop_size x n_gen evaluations per run;
-    :mod:`sphere_opt.ga.cmaes`), with sigma (initial step, genes normalised to [0, 1]),
+    :mod:`sphere_opt.search.cmaes`), with sigma (initial step, genes normalised to [0, 1]),
     restarts (IPOP, or BIPOP with ``bipop``). polish: ``shooting`` runs the shooting solver from
     the best genes (memetic GA + gradient), with ``polish_options`` (shooting Options; the
     family is the GA's; by default the GA's best is its only start).
@@ -222,7 +222,7 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
     t_start = time.perf_counter()
     enc = encoding_for(problem, options)
     if options.two_stage:
-        from ..ga.two_stage import solve_two_stage
+        from ..search.two_stage import solve_two_stage
 
         return solve_two_stage(problem, options, enc, fitness_settings(options), guess_genes(guess, enc),
                                progress, callback, t_start)
@@ -273,7 +273,7 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
                         generations=sum(r.generations for r in runs), runs=runs, best_run=best,
                         interrupted=interrupted, history=hist, algorithm=algorithm, extra=extra)
     if options.polish == "shooting" and not interrupted:
-        from ..ga.polish import polish_with_shooting
+        from ..search.polish import polish_with_shooting
 
         return polish_with_shooting(problem, options, res)
     return res

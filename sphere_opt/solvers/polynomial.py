@@ -27,11 +27,11 @@ from pydantic import ConfigDict, Field
 
 from ..models import full_3d, planar_exact
 from ..models.planar import quasi_static_lean, quasi_static_torque, rolling_inertia, shell_angle
-from ..problem import Problem
-from ..result import Result
-from ..simulate import Trajectory, simulate_cvodes
-from ..stats import Status
-from ..torques import Constant, ControlLaw, Samples
+from ..core.problem import Problem
+from ..io.result import Result
+from ..dynamics.simulate import Trajectory, simulate_cvodes
+from ..core.stats import Status
+from ..core.torques import Constant, ControlLaw, Samples
 from .registry import SolverOptions
 
 WARM_START = False  # a closed-form construction: nothing to warm-start

@@ -1,7 +1,7 @@
 """The solver registry: the one list of solvers.
 
 Everything that names solvers reads it: the problem file's solver sections and its ``solver:``
-key (:mod:`sphere_opt.config`), :func:`sphere_opt.solve`, the command line's ``--solver``
+key (:mod:`sphere_opt.io.config`), :func:`sphere_opt.solve`, the command line's ``--solver``
 choices, ``validate``, ``schema`` and ``compare``.
 
 A solver is one module in ``sphere_opt/solvers/`` that defines

@@ -1,12 +1,12 @@
 """The `shooting` solver: gradient search (IPOPT or Gauss-Newton, exact derivatives through the integrator) over
 the GA's own torque family, from many starts.
 
-* **Decision variables**: the genes of the GA's encoding (:mod:`sphere_opt.ga.encoding`), by
+* **Decision variables**: the genes of the GA's encoding (:mod:`sphere_opt.search.encoding`), by
   default the problem file's ``ga`` section's profile, knots, knot gap, torque-gene bounds and
   pins (:func:`defaults_from`), so that ``--solver shooting`` and ``--solver ga`` search the same
-  family; with a free horizon T is a decision too. The NLP: :mod:`sphere_opt.shooting.nlp`.
+  family; with a free horizon T is a decision too. The NLP: :mod:`sphere_opt.nlp.shooting`.
 * **Method** (``method``): ``ipopt``, the NLP with its constraints by IPOPT; ``least_squares``,
-  penalised bounded Gauss-Newton over the genes (:mod:`sphere_opt.shooting.least_squares`), for
+  penalised bounded Gauss-Newton over the genes (:mod:`sphere_opt.nlp.least_squares`), for
   objectives that are one sum of squares (RMS path error, effort) in single shooting; ``auto``
   (default) picks least_squares for those and IPOPT otherwise. On circle_3p5 (30 s open loop,
   RMS radial error) IPOPT with L-BFGS, single or multiple shooting, left every start it was
@@ -40,16 +40,16 @@ import numpy as np
 from pydantic import Field
 
 from .. import executors
-from ..ga.encoding import Encoding, EncodingSettings
-from ..ga.fitness import Constraints, FitnessSettings
-from ..metrics import constraint_violations
-from ..problem import Problem
-from ..result import Result, trajectory_metrics
-from ..simulate import Trajectory, simulate_cvodes
-from ..shooting.least_squares import PenalisedLeastSquares
-from ..shooting.nlp import NLPSettings, ShootingNLP
-from ..transcription.solution import agreement
-from ..stats import Status
+from ..search.encoding import Encoding, EncodingSettings
+from ..search.fitness import Constraints, FitnessSettings
+from ..core.metrics import constraint_violations
+from ..core.problem import Problem
+from ..io.result import Result, trajectory_metrics
+from ..dynamics.simulate import Trajectory, simulate_cvodes
+from ..nlp.least_squares import PenalisedLeastSquares
+from ..nlp.shooting import NLPSettings, ShootingNLP
+from ..nlp.solution import agreement
+from ..core.stats import Status
 from .registry import SolverOptions
 
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Least_Squares_Converged")
@@ -101,7 +101,7 @@ class Options(SolverOptions):
         description="multi-start: Latin-hypercube starts besides the guess [-]")
     seed: Annotated[int, Field(ge=0, strict=True)] = Field(1, description="seed of the Latin-hypercube starts")
     method: Literal["auto", "ipopt", "least_squares"] = Field("auto",
-        description="ipopt: the NLP by IPOPT; least_squares: penalised Gauss-Newton (sphere_opt.shooting.least_squares); "
+        description="ipopt: the NLP by IPOPT; least_squares: penalised Gauss-Newton (sphere_opt.nlp.least_squares); "
                     "auto: least_squares for a sum-of-squares objective in single shooting, else ipopt")
     penalty: Annotated[float, Field(gt=0)] = Field(1.0,
         description="least_squares: first penalty weight on the constraint violations [1 / row unit]")
@@ -174,11 +174,11 @@ def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Traject
         return _solve_least_squares(nlp, opts, z0, built, t_build)
     states = None
     if opts.segments > 1 and motion is not None:
-        from ..transcription.guess import from_trajectory
+        from ..nlp.guess import from_trajectory
 
         states = from_trajectory(motion, problem).x
     elif opts.segments > 1 and opts.segment_states == "path":
-        from ..transcription.guess import along_path
+        from ..nlp.guess import along_path
 
         states = along_path(problem).x
     w0 = nlp.initial_w(z0, states)
@@ -204,7 +204,7 @@ def method_of(nlp: ShootingNLP, opts: Options) -> str:
 
 
 def _solve_least_squares(nlp: ShootingNLP, opts: Options, z0: np.ndarray, built: bool, t_build: float) -> dict:
-    """One penalised least-squares solve (:mod:`sphere_opt.shooting.least_squares`), reported as
+    """One penalised least-squares solve (:mod:`sphere_opt.nlp.least_squares`), reported as
     :func:`solve_start` reports IPOPT's: residual evaluations count as objective evaluations,
     Jacobians as gradient evaluations (one rollout with sensitivities each)."""
     if nlp.lsq is None:

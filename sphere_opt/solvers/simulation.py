@@ -6,10 +6,10 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field
 
-from ..problem import Problem
-from ..result import Result
-from ..simulate import RK4Rollout, simulate_cvodes
-from ..stats import Stats, Status
+from ..core.problem import Problem
+from ..io.result import Result
+from ..dynamics.simulate import RK4Rollout, simulate_cvodes
+from ..core.stats import Stats, Status
 from .registry import SolverOptions
 
 NAME = "simulate"

@@ -1,0 +1,1 @@
+"""Paths, torque profiles, problems and the quantities measured on a motion."""

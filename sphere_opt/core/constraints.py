@@ -1,0 +1,342 @@
+"""The constraints of a problem as data: one object per constraint, read by every solver.
+
+Each :class:`Constraint` has a ``name`` (the key of :func:`sphere_opt.core.metrics.constraint_violations`,
+of the GA's constraint columns, and of the collocation NLP's row blocks), a ``kind``
+(``boundary``: a condition at t = 0 or T; ``bound``: on the torques, a variable bound of the
+NLPs; ``path``: at every point of the motion; ``terminal``: on the whole motion, the swept
+angle) and ``where`` it applies, and:
+
+* ``violation(motion)``: the NumPy violation, >= 0 (0 when satisfied), in its own units, on a
+  :class:`~sphere_opt.core.motion.Motion` (batched like the metrics);
+* ``ga_scale(settings)``: the GA's normalisation ``(scale, offset)``, g = v / scale - offset
+  (an equality becomes |h| / eps - 1 <= 0);
+* for a ``path`` constraint, ``rank`` (its rows' place among a point's rows in the NLP) and
+  ``parts``: the row blocks it adds at a point, each ``(block name, rows(q, model))``, with
+  ``nlp_bounds(context)`` their (lo, hi), one pair per part;
+* for ``boundary`` and ``terminal`` constraints, ``nlp_bounds`` likewise (one part, the name).
+
+:func:`problem_constraints` lists a problem's constraints, in the order of its violation keys
+(with ``angles``, the angle bounds an NLP enforces, its xi guard included). The structure of an
+NLP keeps :meth:`Constraint.shape` (the constraint without its numbers), so that one built NLP
+serves other numbers. Names are built here and nowhere parsed: code that needs a constraint's
+quantity, end or kind reads the object's fields.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .objectives.base import sum_combinations
+from .objectives.peak_power import peak_of
+from .paths import Circle
+from .problem import Problem
+
+INF = np.inf
+JOIN_EPS = 1e-12  # a point at the join time counts as joined [s]
+
+
+@dataclass(frozen=True)
+class BoundsContext:
+    """What the NLP bounds of a solve read: the problem, the path points' times t_points [s]
+    (for the join time), and whether the path error has a signed form."""
+
+    problem: Problem
+    t_points: np.ndarray
+    signed: bool
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """Base of the constraints (module docstring)."""
+
+    kind = ""
+    where = ""
+    rank = 0
+
+    @property
+    def name(self) -> str:
+        raise NotImplementedError
+
+    def violation(self, motion) -> np.ndarray:
+        raise NotImplementedError
+
+    def ga_scale(self, settings) -> tuple[float, float]:
+        return 1.0, 0.0
+
+    def shape(self) -> "Constraint":
+        """The constraint without its numbers (what decides the NLP's structure)."""
+        return dataclasses.replace(self, **{f.name: None for f in dataclasses.fields(self) if f.metadata.get("number")})
+
+    @property
+    def parts(self) -> tuple[tuple[str, object], ...]:
+        return ()
+
+    def nlp_bounds(self, ctx: BoundsContext) -> tuple:
+        raise NotImplementedError
+
+
+def _number(default=None):
+    return dataclasses.field(default=default, metadata={"number": True})
+
+
+def _torques(motion) -> list[np.ndarray]:
+    """The torques of the model's motors, from the report."""
+    return [motion.rep[m.torque] for m in motion.problem.model.motors]
+
+
+def contact_weight(problem: Problem) -> float:
+    """The robot's weight (Ms + Mp) g [N], the scale of the contact forces."""
+    p = problem.model.params
+    return (p.Ms + p.Mp) * p.g
+
+
+def friction_violation(problem: Problem, rep: dict, mu: float) -> np.ndarray:
+    """max over t of (|F_t| - mu N) / ((Ms + Mp) g), clipped at 0: zero when the contact force
+    stays in the friction cone at every sample, positive when it leaves it, and positive
+    whatever mu when N < 0 (the shell would have to be pulled down onto the ground)."""
+    F = np.hypot(rep["contact_Fx"], rep["contact_Fy"])
+    return (np.max(F - mu * rep["contact_N"], axis=-1) / contact_weight(problem)).clip(0)
+
+
+def _excess(a: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """max over t of how far samples ``a`` leave [lo, hi], clipped at 0."""
+    return np.max(np.maximum(a - hi, lo - a), axis=-1).clip(0)
+
+
+@dataclass(frozen=True)
+class BoundaryCondition(Constraint):
+    """Report quantity ``quantity`` equals ``value`` at t = 0 (``at="0"``) or t = T (``at="T"``)."""
+
+    quantity: str
+    at: str
+    value: float | None = _number()
+    kind = "boundary"
+
+    @property
+    def where(self) -> str:
+        return f"t = {self.at}"
+
+    @property
+    def name(self) -> str:
+        return f"bc:{self.quantity}@{self.at}"
+
+    def violation(self, motion):
+        return np.abs(motion.rep[self.quantity][..., 0 if self.at == "0" else -1] - self.value)
+
+    def ga_scale(self, settings):
+        return float((settings.bc_tol or {}).get(self.quantity, settings.eq_tol)), 1.0
+
+    def nlp_bounds(self, ctx, tol: float = 0.0):
+        return (self.value - tol, self.value + tol),
+
+
+@dataclass(frozen=True)
+class TorqueBound(Constraint):
+    """lo <= tau_i <= hi on every motor [N m] (a variable bound of the NLPs)."""
+
+    lo: float | None = _number()
+    hi: float | None = _number()
+    kind, where, name = "bound", "every point", "tau"
+
+    def violation(self, motion):
+        return np.max([_excess(tk, self.lo, self.hi) for tk in _torques(motion)], axis=0)
+
+    def ga_scale(self, settings):
+        return max(abs(self.lo), abs(self.hi)) or 1.0, 0.0
+
+
+@dataclass(frozen=True)
+class SlewBound(Constraint):
+    """|dtau_i/dt| <= rate [N m/s] (the NLPs' torque-rate bound)."""
+
+    rate: float | None = _number()
+    kind, where, name = "bound", "every point", "tau_rate"
+
+    def violation(self, motion):
+        t = motion.t
+        rates = [np.max(np.abs(np.diff(tk, axis=-1) / np.diff(t, axis=-1)), axis=-1)
+                 for tk in _torques(motion)]
+        return (np.max(rates, axis=0) - self.rate).clip(0)
+
+    def ga_scale(self, settings):
+        return self.rate or 1.0, 0.0
+
+
+@dataclass(frozen=True)
+class AngleBound(Constraint):
+    """lo <= angle <= hi [rad] for report quantity ``quantity``; the GA scales it by 1 rad."""
+
+    quantity: str
+    lo: float | None = _number()
+    hi: float | None = _number()
+    kind, where, rank = "path", "every point", 10
+
+    @property
+    def name(self) -> str:
+        return f"angle:{self.quantity}"
+
+    def violation(self, motion):
+        return _excess(motion.rep[self.quantity], self.lo, self.hi)
+
+    @property
+    def parts(self):
+        return (self.name, lambda q, model: q.angles[self.quantity]),
+
+    def nlp_bounds(self, ctx):
+        return (self.lo, self.hi),
+
+
+@dataclass(frozen=True)
+class PowerCap(Constraint):
+    """|P_i| <= cap [W] on each motor."""
+
+    cap: float | None = _number()
+    kind, where, name, rank = "path", "every point", "power", 20
+
+    def violation(self, motion):
+        return (peak_of("each", motion.rep["power1"], motion.rep["power2"]) - self.cap).clip(0)
+
+    def ga_scale(self, settings):
+        return self.cap or 1.0, 0.0
+
+    @property
+    def parts(self):
+        return (self.name, lambda q, model: q.power),
+
+    def nlp_bounds(self, ctx):
+        return (-self.cap, self.cap),
+
+
+@dataclass(frozen=True)
+class FrictionCone(Constraint):
+    """|F_t| <= mu N at every point (which rules out N < 0). Violation: max over t of
+    (|F_t| - mu N) / ((Ms + Mp) g), a fraction of the robot's weight. In the NLPs: N >= 0 and
+    |F_t|^2 / N^2 <= mu^2, two row blocks."""
+
+    mu: float | None = _number()
+    kind, where, name, rank = "path", "every point", "friction", 30
+
+    def violation(self, motion):
+        return friction_violation(motion.problem, motion.rep, self.mu)
+
+    @property
+    def parts(self):
+        return (("contact_normal", lambda q, model: q.contact(model)[0]),
+                ("friction", lambda q, model: _friction_ratio(*q.contact(model))))
+
+    def nlp_bounds(self, ctx):
+        return (0.0, INF), (-INF, self.mu**2)
+
+
+def _friction_ratio(N, F):
+    return ca.sumsqr(F) / N**2
+
+
+@dataclass(frozen=True)
+class PowerSumCap(Constraint):
+    """|P1| + |P2| <= cap [W], as the smooth rows +-P1 +-P2 <= cap."""
+
+    cap: float | None = _number()
+    kind, where, name, rank = "path", "every point", "power_sum", 40
+
+    def violation(self, motion):
+        return (peak_of("sum", motion.rep["power1"], motion.rep["power2"]) - self.cap).clip(0)
+
+    def ga_scale(self, settings):
+        return self.cap or 1.0, 0.0
+
+    @property
+    def parts(self):
+        return (self.name, lambda q, model: sum_combinations(q.power)),
+
+    def nlp_bounds(self, ctx):
+        return (-INF, self.cap),
+
+
+@dataclass(frozen=True)
+class PathTolerance(Constraint):
+    """path error <= tol [m] for t >= join_time [s] (|e| <= tol on the signed error when it has
+    one, else e^2 <= tol^2)."""
+
+    tol: float | None = _number()
+    join_time: float | None = _number()
+    kind, where, name, rank = "path", "t >= join_time", "path_tolerance", 60
+
+    def violation(self, motion):
+        err, t = motion.path_error, motion.t
+        late = np.broadcast_to(t >= self.join_time - JOIN_EPS, err.shape)
+        return (np.max(np.where(late, err, 0.0), axis=-1) - self.tol).clip(0)
+
+    def ga_scale(self, settings):
+        return self.tol or 1.0, 0.0
+
+    @property
+    def parts(self):
+        return (self.name, lambda q, model: q.errs if q.signed else q.err2),
+
+    def nlp_bounds(self, ctx):
+        tol, late = self.tol, ctx.t_points >= self.join_time - JOIN_EPS
+        return (np.where(late, -tol if ctx.signed else -INF, -INF), np.where(late, tol if ctx.signed else tol**2, INF)),
+
+
+@dataclass(frozen=True)
+class Sweep(Constraint):
+    """The polar angle swept about the circle's centre equals ``turns`` = 2 pi laps [rad]."""
+
+    turns: float | None = _number()
+    kind, where, name = "terminal", "whole motion", "sweep"
+
+    def violation(self, motion):
+        return np.abs(motion.swept_angle - self.turns)
+
+    def ga_scale(self, settings):
+        return settings.sweep_tol, 1.0
+
+    def nlp_bounds(self, ctx, tol: float = 0.0):
+        return (self.turns - tol, self.turns + tol),
+
+
+def boundary_conditions(problem: Problem) -> tuple[BoundaryCondition, ...]:
+    """The initial conditions (at "0"), then the terminal ones with the steady-arrival ones (at "T")."""
+    return (tuple(BoundaryCondition(q, "0", v) for q, v in problem.initial.items())
+            + tuple(BoundaryCondition(q, "T", v) for q, v in problem.terminal_conditions().items()))
+
+
+def sweeps(problem: Problem) -> bool:
+    """Whether the problem constrains the swept angle (a circle with ``sweep``; other paths sweep nothing)."""
+    spec = problem.path
+    return spec is not None and spec.sweep and isinstance(spec.path, Circle)
+
+
+def problem_constraints(problem: Problem, angles: dict[str, tuple[float, float]] | None = None) -> tuple[Constraint, ...]:
+    """The constraints of ``problem``, in the order of its violation keys: boundary conditions,
+    tau, tau_rate, angles, power, power_sum, friction, path_tolerance, sweep. ``angles``: the
+    angle bounds in force, if not the problem's own (an NLP's, with its xi guard)."""
+    b, spec = problem.bounds, problem.path
+    out: list[Constraint] = [*boundary_conditions(problem), TorqueBound(*b.tau)]
+    if b.tau_rate is not None:
+        out.append(SlewBound(b.tau_rate))
+    out += [AngleBound(k, lo, hi) for k, (lo, hi) in (b.angles if angles is None else angles).items()]
+    if b.power is not None:
+        out.append(PowerCap(b.power))
+    if b.power_sum is not None:
+        out.append(PowerSumCap(b.power_sum))
+    if b.friction is not None:
+        out.append(FrictionCone(b.friction))
+    if spec is not None and spec.tolerance is not None:
+        out.append(PathTolerance(spec.tolerance, spec.join_time))
+    if sweeps(problem):
+        out.append(Sweep(2 * np.pi * spec.path.laps))
+    return tuple(out)
+
+
+def path_constraints(constraints) -> tuple[Constraint, ...]:
+    """The ``path`` constraints among ``constraints``, in NLP row order (rank, then name)."""
+    return tuple(sorted((c for c in constraints if c.kind == "path"), key=lambda c: (c.rank, c.name)))
+
+
+def by_name(constraints) -> dict[str, Constraint]:
+    return {c.name: c for c in constraints}

@@ -1,0 +1,40 @@
+"""Dense output of a sampled motion: :meth:`Result.at <sphere_opt.io.result.Result.at>`."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..dynamics.simulate import Trajectory
+
+
+def _hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, tq: np.ndarray) -> np.ndarray:
+    """Cubic Hermite interpolation of rows y (k, n) with slopes dy at sorted t (n,), at tq (m,)."""
+    i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.size - 2)
+    h = t[i + 1] - t[i]
+    s = (tq - t[i]) / h
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    return h00 * y[:, i] + h10 * h * dy[:, i] + h01 * y[:, i + 1] + h11 * h * dy[:, i + 1]
+
+
+def interpolate(traj: Trajectory, t) -> Trajectory:
+    """``traj`` at times ``t`` [s] (scalar or array, within [t0, T]).
+
+    States and work: cubic Hermite between samples, with the slopes the model gives at each
+    sample (``model.ode`` and the summed motor power), so the error is O(h^4) where the
+    motion is smooth. Torques: linear between samples. Repeated sample times (a collocation
+    mesh point that is also a collocation point) keep their first sample."""
+    tq = np.atleast_1d(np.asarray(t, dtype=float))
+    ts, keep = np.unique(traj.t, return_index=True)
+    if tq.size and (tq.min() < ts[0] - 1e-12 or tq.max() > ts[-1] + 1e-12):
+        raise ValueError(f"t: the motion is sampled on [{ts[0]:g}, {ts[-1]:g}] s; got {tq.min():g} to {tq.max():g}")
+    tq = np.clip(tq, ts[0], ts[-1])
+    x, u, w = traj.x[:, keep], traj.u[:, keep], traj.work[keep]
+    if ts.size < 2:
+        return Trajectory(traj.model, tq, np.repeat(x, tq.size, axis=1), np.repeat(u, tq.size, axis=1),
+                          np.repeat(w, tq.size))
+    m = traj.model
+    xdot = np.asarray(m.ode.map(ts.size)(x, u))
+    power = np.asarray(m.power.map(ts.size)(x, u)).sum(axis=0)
+    xq = _hermite(ts, x, xdot, tq)
+    wq = _hermite(ts, w[None, :], power[None, :], tq)[0]
+    uq = np.vstack([np.interp(tq, ts, row) for row in u])
+    return Trajectory(m, tq, xq, uq, wq)

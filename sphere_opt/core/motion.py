@@ -1,0 +1,48 @@
+"""A motion's report against a problem, with what several metrics read computed once.
+
+``Motion(problem, rep, t)``: ``rep`` the report quantities (arrays (n,), or (B, n) for a batch of
+B motions), ``t`` their times (n,) or (B, n) [s]. The path error, the swept angle and the
+constraint violations are computed on first use and kept, so that the metrics, the constraints
+and the GA's fitness of one batch share them.
+"""
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from .constraints import problem_constraints
+from .problem import Problem
+
+
+class Motion:
+    def __init__(self, problem: Problem, rep: dict, t: np.ndarray):
+        self.problem, self.rep, self.t = problem, rep, t
+
+    def integral(self, y: np.ndarray) -> np.ndarray:
+        """Trapezoid integral of samples ``y`` over t (last axis)."""
+        t = self.t
+        return np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t, axis=-1), axis=-1)
+
+    @cached_property
+    def path_error(self) -> np.ndarray | None:
+        """Path error at every sample [m], shape like rep['x'], or None without a path."""
+        spec = self.problem.path
+        if spec is None:
+            return None
+        x, y = self.rep["x"], self.rep["y"]
+        if spec.error == "reference":
+            xr, yr = spec.path.reference(self.t, self.t[..., -1:])
+            return np.hypot(x - xr, y - yr)
+        return spec.path.distance(x, y)
+
+    @cached_property
+    def swept_angle(self) -> np.ndarray | None:
+        """Polar angle swept about the path's centre [rad], or None (no path, or one that sweeps nothing)."""
+        spec = self.problem.path
+        return None if spec is None else spec.path.swept_angle(self.rep["x"], self.rep["y"])
+
+    @cached_property
+    def violations(self) -> dict[str, np.ndarray]:
+        """The problem's constraint violations (:func:`sphere_opt.core.constraints.violations`)."""
+        return {c.name: c.violation(self) for c in problem_constraints(self.problem)}

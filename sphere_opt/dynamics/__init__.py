@@ -1,0 +1,1 @@
+"""Integrators: CVODES and the compiled, batched RK4 rollouts."""

@@ -1,0 +1,207 @@
+"""Forward simulation: CVODES (accurate, adaptive) and fixed-step RK4 (fast, compiled, batched).
+
+Both take a model, a :class:`~sphere_opt.core.torques.ControlLaw`, its parameter vector ``p`` and a
+horizon ``T`` [s], and return a :class:`Trajectory` sampled on a uniform output grid.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from concurrent.futures import ThreadPoolExecutor
+
+from .compile import NativeFunction, compile_to_library
+from ..models.base import Model
+from ..core.torques import ControlLaw
+
+
+@dataclass
+class Trajectory:
+    """A sampled motion.
+
+    Attributes:
+        model: the model that produced it.
+        t: times [s], shape (n,).
+        x: states, shape (nx, n), in ``model.state_names`` order.
+        u: torques [N m], shape (nu, n).
+        work: cumulative motor work int(sum of powers) dt [J], shape (n,), integrated with the
+            motion (a quadrature in CVODES, an extra state in RK4).
+    """
+
+    model: Model
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    work: np.ndarray
+
+    @cached_property
+    def report(self) -> dict[str, np.ndarray]:
+        """The model's report outputs (x, y, angles, torques, powers, energy, ...), each (n,)."""
+        rep = self.model.evaluate_report(self.x, self.u)
+        for k in self.model.unwrap:  # Euler angles wrap; unwrap for readable plots and CSVs
+            rep[k] = np.unwrap(rep[k])
+        return {"t": self.t, **rep}
+
+    def energy_work_residual(self) -> float:
+        """max over t of |E(t) - E(0) - W(t)| [J]: zero for exact dynamics."""
+        E = self.report["energy"]
+        return float(np.max(np.abs(E - E[0] - self.work)))
+
+    @property
+    def finite(self) -> bool:
+        return bool(np.all(np.isfinite(self.x)))
+
+
+def _grid(T: float, dt: float) -> np.ndarray:
+    n = max(1, int(round(T / dt)))
+    return np.linspace(0.0, T, n + 1)
+
+
+def _ode_with_law(model: Model, law: ControlLaw):
+    x = ca.SX.sym("x", model.nx)
+    t, T = ca.SX.sym("t"), ca.SX.sym("T")
+    p = ca.SX.sym("p", law.n_params)
+    u = law.expr(t, p, T)
+    return x, t, p, T, u, model.ode(x, u), ca.sum1(model.power(x, u))
+
+
+def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: float = 0.02,
+                    rtol: float = 1e-8, atol: float = 1e-10, max_num_steps: int = 100000) -> Trajectory:
+    """Integrate with CVODES (variable order BDF/Adams, adaptive step) to time T.
+
+    Args:
+        p: control-law parameters (law.n_params,). x0: initial state (nx,).
+        dt_out: output sampling step [s]; rtol, atol: CVODES tolerances.
+    Raises:
+        RuntimeError: when CVODES fails (the message names the time reached where possible).
+    """
+    x, t, ps, Ts, u, xdot, power = _ode_with_law(model, law)
+    tgrid = _grid(T, dt_out)
+    dae = {"x": x, "p": ca.vertcat(ps, Ts), "t": t, "ode": xdot, "quad": power}
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps}
+    F = ca.integrator("cvodes_sim", "cvodes", dae, 0.0, tgrid[1:], opts)
+    pv = np.concatenate([np.asarray(p, dtype=float).ravel(), [T]])
+    x0 = model.normalize_state(np.asarray(x0, dtype=float).ravel())
+    try:
+        out = F(x0=x0, p=pv)
+    except RuntimeError as exc:
+        raise RuntimeError(f"CVODES failed: {str(exc).splitlines()[-1]}") from None
+    X = np.column_stack([x0, np.asarray(out["xf"])])
+    W = np.concatenate([[0.0], np.asarray(out["qf"]).ravel()])
+    return Trajectory(model, tgrid, X, law.evaluate(tgrid, p, T), W)
+
+
+def rk4_step(f, x, t, p, T, h):
+    """One classical RK4 step of ``dx/dt = f(x, t, p, T)`` from (x, t) with step ``h``: the new
+    state (CasADi expressions; ``f`` a Function)."""
+    k1 = f(x, t, p, T)
+    k2 = f(x + h / 2 * k1, t + h / 2, p, T)
+    k3 = f(x + h / 2 * k2, t + h / 2, p, T)
+    k4 = f(x + h * k3, t + h, p, T)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+class RK4Rollout:
+    """Fixed-step RK4 rollouts built with ``mapaccum``, optionally compiled, batchable.
+
+    ``fn``: ``(x0[nx], p[np], T) -> (X[nx, N+1], U[nu, N+1], W[1, N+1])`` (W is motor work) with N steps of T/N, so T may
+    differ per call (minimum-time problems). :meth:`batch` evaluates many (x0, p, T) columns in
+    one call: compiled rollouts run as native code through ctypes on ``n_threads`` threads
+    (no DM conversion); in the virtual machine through ``Function.map(B, "thread", n)``.
+
+    Args:
+        n_steps: number of RK4 steps N over [0, T].
+        compiled: compile to native code with the system C compiler (falls back to the VM).
+        n_threads: threads for batched calls.
+    """
+
+    def __init__(self, model: Model, law: ControlLaw, n_steps: int, compiled: bool = True, n_threads: int = 2):
+        self.model, self.law, self.n_steps, self.n_threads = model, law, n_steps, n_threads
+        x, t, p, T, u, xdot, power = _ode_with_law(model, law)
+        xa = ca.SX.sym("xa", model.nx + 1)  # the state, then the motor work
+        f = ca.Function("f", [xa, t, p, T], [ca.substitute(ca.vertcat(xdot, power), x, xa[:-1])])
+        # One step as a function of (x, t) and of c(p, T), the parts that depend on the law's
+        # parameters and the horizon alone (the spline's coefficients, the step h): those are
+        # computed once per rollout rather than in every step (CasADi's extract_parametric), and
+        # common subexpressions are merged (k2 and k3 evaluate the law at the same time, and the
+        # inlined ODE copies share terms). The same arithmetic as a plain step. The step also
+        # outputs the torque at its start time (k1's), which gives the torque grid.
+        xnext, u_t = ca.cse([rk4_step(f, xa, t, p, T, T / n_steps), u])
+        (xnext, u_t), c_syms, c_exprs = ca.extract_parametric([xnext, u_t], ca.vertcat(p, T),
+                                                                 {"extract_trivial": True})
+        c = ca.vertcat(ca.SX.sym("c_unused"), *c_syms)  # never empty
+        coeffs = ca.Function("rk4_coefficients", [p, T], [ca.vertcat(0, *c_exprs)], ["p", "T"], ["c"])
+        step = ca.Function("rk4_step", [xa, t, c], [xnext, u_t], ["x", "t", "c"], ["xnext", "u"])
+        acc = step.mapaccum("rk4_acc", n_steps)
+        x0 = ca.MX.sym("x0", model.nx)
+        pm, Tm = ca.MX.sym("p", law.n_params), ca.MX.sym("T")
+        tk = ca.DM(np.linspace(0, 1, n_steps + 1)).T * Tm
+        Xs, Us = acc(ca.vertcat(x0, 0), tk[:, :-1], ca.repmat(coeffs(pm, Tm), 1, n_steps))
+        X = ca.horzcat(ca.vertcat(x0, 0), Xs)
+        U = ca.horzcat(Us, law.function()(tk[:, -1], pm, Tm))
+        fn = ca.Function(f"rollout_{model.name}_{law.n_params}_{n_steps}", [x0, pm, Tm], [X[:-1, :], U, X[-1, :]],
+                         ["x0", "p", "T"], ["X", "U", "W"])
+        self.fn = fn
+        self.native: NativeFunction | None = None
+        if compiled:
+            so = compile_to_library(fn)
+            if so is not None:
+                self.fn = ca.external(fn.name(), str(so))
+                self.native = NativeFunction(so, fn)
+        self._batched: dict[int, ca.Function] = {}
+        self._pool = ThreadPoolExecutor(max_workers=n_threads) if self.native is not None and n_threads > 1 else None
+
+    def _native_run(self, X0: np.ndarray, P: np.ndarray, Tv: np.ndarray, b: slice, X, U, W) -> None:
+        for j in range(b.start, b.stop):
+            self.native([X0[j], P[j], Tv[j]], [X[j], U[j], W[j]])
+
+    def _run(self, X0: np.ndarray, P: np.ndarray, Tv: np.ndarray):
+        """Rollouts for row-stacked inputs X0 (B, nx), P (B, np), Tv (B, 1) -> X (B, nx, N+1),
+        U (B, nu, N+1), W (B, N+1)."""
+        B, n = X0.shape[0], self.n_steps + 1
+        if self.native is None:
+            if B not in self._batched:
+                self._batched[B] = self.fn.map(B, "thread", self.n_threads)
+            X, U, W = self._batched[B](X0.T, P.T, Tv.T)
+            X = np.asarray(X).reshape(self.model.nx, B, n).transpose(1, 0, 2)
+            U = np.asarray(U).reshape(self.model.nu, B, n).transpose(1, 0, 2)
+            return X, U, np.asarray(W).reshape(B, n)
+        # column-major (nx, N+1) per rollout is row-major (N+1, nx): write straight into it
+        X = np.empty((B, n, self.model.nx))
+        U = np.empty((B, n, self.model.nu))
+        W = np.empty((B, n))
+        X0, P, Tv = (np.ascontiguousarray(a, dtype=float) for a in (X0, P, Tv))
+        if self._pool is None or B == 1:
+            self._native_run(X0, P, Tv, slice(0, B), X, U, W)
+        else:
+            edges = np.linspace(0, B, min(self.n_threads, B) + 1).astype(int)
+            futs = [self._pool.submit(self._native_run, X0, P, Tv, slice(a, b), X, U, W)
+                    for a, b in zip(edges[:-1], edges[1:])]
+            for f in futs:
+                f.result()
+        return X.transpose(0, 2, 1), U.transpose(0, 2, 1), W
+
+    def __call__(self, x0, p, T: float) -> Trajectory:
+        """One rollout as a :class:`Trajectory`."""
+        x0 = self.model.normalize_state(np.asarray(x0, dtype=float))
+        X, U, W = self._run(x0[None, :], np.asarray(p, dtype=float).reshape(1, -1), np.array([[float(T)]]))
+        return Trajectory(self.model, np.linspace(0, T, self.n_steps + 1), X[0], U[0], W[0])
+
+    def batch(self, x0, P, T) -> tuple[np.ndarray, np.ndarray]:
+        """Many rollouts in one call.
+
+        Args:
+            x0: (nx,) shared or (nx, B). P: parameters (np, B). T: scalar or (B,).
+        Returns:
+            X of shape (B, nx, N+1) and U of shape (B, nu, N+1).
+        """
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        B = P.shape[1]
+        x0 = self.model.normalize_state(np.asarray(x0, dtype=float))
+        X0 = np.tile(x0[:, None], (1, B)) if x0.ndim == 1 else x0
+        Tv = np.broadcast_to(np.asarray(T, dtype=float), (B,))[:, None]
+        X, U, _ = self._run(X0.T, P.T, Tv)
+        return X, U

@@ -1,0 +1,96 @@
+"""Which constraint groups make a collocation NLP infeasible: feasibility-check solves.
+
+When IPOPT reports an infeasible problem, the point it stops at (the end of its restoration
+phase) spreads the violation over whatever rows are cheapest to violate, usually the dynamics
+of some interval, which says nothing about the cause. :func:`diagnose` asks instead, for each
+group of the problem's own constraints (terminal conditions, initial conditions, torque bounds,
+torque slew limit, power caps, angle bounds, path tolerance, swept angle, horizon bounds),
+whether the NLP becomes feasible with that group removed: a pure feasibility solve (all
+objective weights zero) on the same built NLP, with that group's bounds set to infinity and a
+budget of :data:`ITERATIONS` IPOPT iterations, from the robot at rest and then from the solve's
+own starting point (IPOPT's infeasibility verdicts are local: from one start it may call a
+feasible problem infeasible). The groups whose removal alone restores feasibility are the ones
+that cannot be met together with the rest.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import interrupts
+from ..core.constraints import AngleBound
+
+ITERATIONS = 600
+FEASIBLE = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+INFEASIBLE = ("Infeasible_Problem_Detected", "Restoration_Failed")
+
+
+def groups(tr, problem) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(label, variable indices, constraint rows) of each group of the problem's constraints
+    present in the transcription ``tr``."""
+    idx = {k: np.asarray(v, dtype=int) for k, v in tr.unpack(np.arange(tr.nv, dtype=float)).items()}
+    none = np.zeros(0, dtype=int)
+    b, nx = problem.bounds, tr.nx
+
+    def rows(pred):
+        sel = [np.arange(blk.start, blk.start + blk.n) for blk in tr.blocks if blk.owner is not None and pred(blk.owner)]
+        return np.concatenate(sel) if sel else none
+
+    def conditions(at):
+        return lambda c: c.kind == "boundary" and c.at == at
+
+    def quantities(at):
+        return ", ".join(blk.owner.quantity for blk in tr.blocks if blk.owner is not None and conditions(at)(blk.owner))
+
+    out = [(f"the terminal conditions ({quantities('T')})", none, rows(conditions("T"))),
+           (f"the initial conditions ({quantities('0')})", none, rows(conditions("0")))]
+    tau = f"the torque bound [{b.tau[0]:g}, {b.tau[1]:g}] N m"
+    if tr.st.continuous:
+        torque = np.concatenate([idx["Zk"][nx:].ravel(), idx["Zc"][nx:].ravel()])
+        out += [(tau, torque, none), (f"the torque slew limit {b.tau_rate:g} N m/s", idx["W"].ravel(), none)]
+    else:
+        out.append((tau, idx["W"].ravel(), none))
+    for name, label in (("power", f"the power cap {b.power} W"), ("power_sum", f"the summed power cap {b.power_sum} W"),
+                        ("path_tolerance", "the path tolerance"), ("sweep", "the swept angle (laps)")):
+        out.append((label, none, rows(lambda c, name=name: c.name == name)))
+    out.append(("the angle bounds", none, rows(lambda c: isinstance(c, AngleBound))))
+    if problem.horizon.free:
+        h = problem.horizon
+        out.append((f"the horizon bounds [{h.T_min:g}, {h.T_max:g}] s", idx["T"].ravel(), none))
+    return [(label, xi, gi) for label, xi, gi in out if xi.size or gi.size]
+
+
+def rest_point(tr, problem, sz) -> np.ndarray:
+    """The scaled NLP point of the robot resting at its initial state, torques zero."""
+    z0 = np.concatenate([problem.model.normalize_state(np.asarray(problem.x0, dtype=float)),
+                         np.zeros(tr.nz - tr.nx)]) / sz
+    return tr.pack(Zk=z0[:, None], Zc=z0[:, None], T=1.0)
+
+
+def diagnose(tr, problem, starts, p_feas, lbx, ubx, lbg, ubg) -> str:
+    """One line naming the constraint groups whose removal alone makes the NLP feasible.
+
+    Args:
+        tr: the built transcription (its ``solver`` is reused). starts: starting points, tried
+            in turn. p_feas: NLP parameters with every objective weight zero. lbx, ubx, lbg,
+            ubg: the solve's bounds.
+    """
+    culprits, checked = [], 0
+    for label, xi, gi in groups(tr, problem):
+        lx, ux, lg, ug = lbx.copy(), ubx.copy(), lbg.copy(), ubg.copy()
+        lx[xi], ux[xi], lg[gi], ug[gi] = -np.inf, np.inf, -np.inf, np.inf
+        checked += 1
+        for v0 in starts:
+            _, interrupted = interrupts.call_ipopt(tr.solver, ITERATIONS, x0=np.clip(v0, lx, ux), p=p_feas,
+                                                   lbx=lx, ubx=ux, lbg=lg, ubg=ug)
+            if interrupted:
+                return "the feasibility checks were interrupted"
+            if str(tr.solver.stats().get("return_status")) in FEASIBLE:
+                culprits.append(label)
+                break
+    if not culprits:
+        return (f"no single constraint group is to blame: the problem stays infeasible without any one of "
+                f"the {checked} groups (feasibility checks of {ITERATIONS} iterations)")
+    if len(culprits) == 1:
+        return f"{culprits[0]} cannot be met: without it the problem is feasible"
+    return (f"{', '.join(culprits[:-1])} and {culprits[-1]} cannot all be met: without any one of them the "
+            f"problem is feasible")

@@ -1,0 +1,348 @@
+"""The shooting NLP: the GA's torque parameters as decision variables, the motion by integration.
+
+Decision vector ``w = [z; S; e]``:
+
+* ``z`` (n_var,): the genes of a :class:`~sphere_opt.search.encoding.Encoding` (the GA's own
+  family: the same profile, knot count, pinned torques, gene bounds and, with a free horizon,
+  T as the last gene). Three-piece knot times are always in the ``fractions`` coordinates
+  (smooth, within box bounds); the ``sorted`` genes of the paper-faithful files span the same
+  set of splines, so the family is the same.
+* ``S`` (nx, M - 1): the states at the starts of segments 2..M (multiple shooting; empty for
+  single shooting, M = 1), tied to the end of the previous segment by continuity equalities.
+* ``e``: epigraph variables, one per peak term of the objective (``peak_power``, and
+  ``path_error`` with ``path_measure: max``): the peak becomes ``e`` with ``|q_k| <= e`` at
+  every grid point.
+
+The motion is integrated in normalised time s = t / T in [0, 1] (so that T may be a decision)
+on N steps: RK4 through ``mapaccum`` (``integrator: rk4``; exact AD derivatives of the discrete
+map) or CVODES with forward sensitivities between the grid points (``integrator: cvodes``).
+The objective and the constraints are those of :mod:`sphere_opt.core.metrics`, on the N + 1 grid
+points: boundary conditions as equalities, torque, slew, angle, power and path-tolerance bounds
+at every point (|P1| + |P2| <= c written as the four smooth inequalities +-P1 +-P2 <= c), and the
+swept angle as an equality.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ..dynamics.compile import cache_dir, find_compiler
+from ..core.constraints import by_name, problem_constraints
+from ..search.encoding import Encoding
+from ..core.paths import Circle
+from ..core.problem import Problem
+from ..dynamics.simulate import rk4_step
+from .points import point_function, report_function, signed_error, sweep_function
+from .structure import effective_angles
+
+
+@dataclass(frozen=True)
+class NLPSettings:
+    """integrator: ``rk4`` or ``cvodes``; dt: grid step [s] (N = M ceil(round(T_ref / dt) / M));
+    segments: M; rtol, atol: CVODES tolerances inside the NLP; xi_guard: |xi| <= xi_guard [rad]
+    on the full model (None: off); compiled: the NLP's functions and derivatives (RK4 only) as
+    native code (:func:`compiled_dependencies`); eq_tol: boundary conditions within +-eq_tol
+    (in their units; 0: equalities), sweep_tol [rad] likewise for the swept angle (the GA's
+    feasibility uses 0.01 and 0.05: with them, the ceiling is over the GA's feasible set)."""
+
+    integrator: str = "rk4"
+    dt: float = 0.02
+    segments: int = 1
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    xi_guard: float | None = 1.3
+    compiled: bool = True
+    eq_tol: float = 0.0
+    sweep_tol: float = 0.0
+
+
+def compiled_dependencies(solver: ca.Function, flags: tuple[str, ...] = ("-O1",)) -> Path | None:
+    """The NLP functions an IPOPT ``nlpsol`` calls (objective, constraints, gradient, Jacobian),
+    generated as C and compiled to a shared object cached by the hash of the source (so a
+    second build of the same NLP costs a load); None without a C compiler or when it fails.
+    A full-model NLP's Jacobian runs ~10x faster compiled than in CasADi's virtual machine
+    (0.23 s against 2.7 s at N = 1500, measured), but its C is 50-60 MB: gcc -O1 took 80 s for
+    single shooting and over 12 minutes for 10 segments on a loaded machine."""
+    return _compiled(solver.generate_dependencies, flags)
+
+
+def compiled_functions(fns: list[ca.Function], flags: tuple[str, ...] = ("-O1",)) -> list[ca.Function] | None:
+    """The Functions ``fns`` as native code (one shared object, cached as in
+    :func:`compiled_dependencies`), loaded under their own names; None when compiling fails."""
+    def generate(name: str) -> None:
+        cg = ca.CodeGenerator(name)
+        for fn in fns:
+            cg.add(fn)
+        cg.generate()
+
+    so = _compiled(generate, flags)
+    return None if so is None else [ca.external(fn.name(), str(so)) for fn in fns]
+
+
+def _compiled(generate, flags: tuple[str, ...]) -> Path | None:
+    """``generate(filename)`` writes C into the current directory; compiled and cached by hash."""
+    cc = find_compiler()
+    if cc is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp, "shooting_nlp.c")
+        cwd = os.getcwd()
+        try:
+            os.chdir(tmp)
+            generate(src.name)
+        finally:
+            os.chdir(cwd)
+        key = hashlib.sha256(src.read_bytes() + " ".join(flags).encode()).hexdigest()[:20]
+        so = cache_dir() / f"shooting_nlp_{key}.so"
+        if not so.exists():
+            part = so.with_suffix(f".{os.getpid()}.tmp")
+            proc = subprocess.run([cc, *flags, "-shared", "-fPIC", "-o", str(part), str(src), "-lm"],
+                                  capture_output=True, text=True)
+            if proc.returncode != 0:
+                return None
+            os.replace(part, so)
+    return so
+
+
+def decode_sym(enc: Encoding, z):
+    """The symbolic :meth:`Encoding.decode` (fractions coordinates): genes -> (p, T)."""
+    s = enc.settings
+    T = z[-1] if enc.free_T else ca.MX(enc.T_fixed)
+    vals = [None] * enc.law.n_params
+    for gene, idx in enumerate(enc._param_of_gene):
+        vals[int(idx)] = z[gene]
+    for idx, v in enc.pins.items():
+        vals[idx] = ca.MX(v)
+    if s.profile == "three_piece":
+        g = s.min_knot_gap
+        for k in range(len(enc.motors)):
+            i1, i2 = enc._value_slots(k)[0] + 1, enc._value_slots(k)[0] + 3
+            t1 = g + vals[i1] * (T - 3 * g)
+            vals[i1], vals[i2] = t1, t1 + g + vals[i2] * (T - 2 * g - t1)
+    return ca.vertcat(*vals), T
+
+
+class ShootingNLP:
+    """The NLP of one problem and encoding; ``solver`` is an IPOPT ``nlpsol``; ``motion(w)``
+    gives the grid states; ``lbw, ubw, lbg, ubg`` the bounds. ``n_w, n_z``: sizes. ``squares_fn``
+    (or None): the objective as a norm of residuals, for ``method: least_squares``."""
+
+    def __init__(self, problem: Problem, enc: Encoding, s: NLPSettings, ipopt: dict):
+        self.problem, self.enc, self.settings = problem, enc, s
+        model, law = problem.model, enc.law
+        h = problem.horizon
+        T_ref = float(h.T_max if h.free else h.T)
+        M = s.segments
+        n_seg = int(np.ceil(max(1, round(T_ref / s.dt)) / M))
+        N = M * n_seg
+        self.N, self.M, self.n_seg = N, M, n_seg
+        nx = model.nx
+        z = ca.MX.sym("z", enc.n_var)
+        S = ca.MX.sym("S", nx, M - 1)
+        terms = problem.objective.terms()
+        peak = [k for k in ("peak_power", "path_error") if k in terms
+                and (k == "peak_power" or problem.objective.path_measure == "max")]
+        e = ca.MX.sym("e", len(peak))
+        self.peak = tuple(peak)
+        p, T = decode_sym(enc, z)
+        self.param_fn = ca.Function("params", [z], [p, T], ["z"], ["p", "T"])
+        x0 = ca.DM(model.normalize_state(problem.x0))
+        segment = self._segment_map(model, law, N, n_seg)
+        starts = [x0] + [S[:, j] for j in range(M - 1)]
+        cols, cont = [x0], []
+        for j in range(M):
+            Xj = segment(starts[j], j * n_seg / N, p, T)
+            cols.append(Xj)
+            if j < M - 1:
+                cont.append(Xj[:, -1] - S[:, j])
+        X = ca.horzcat(*cols)
+        tgrid = ca.DM(np.linspace(0, 1, N + 1)).T * T
+        U = law.function().map(N + 1)(tgrid, p, T)
+        w = ca.vertcat(z, ca.vec(S), e)
+        self.n_z, self.n_S, self.n_w = enc.n_var, nx * (M - 1), w.numel()
+        self.motion = ca.Function("motion", [w], [X, U, T], ["w"], ["X", "U", "T"])
+        g, lbg, ubg, names = [], [], [], []
+
+        def add(name, expr, lo, hi):
+            expr = ca.vec(expr)
+            n = expr.numel()
+            g.append(expr)
+            lbg.append(np.broadcast_to(lo, (n,)))
+            ubg.append(np.broadcast_to(hi, (n,)))
+            names.extend([name] * n)
+
+        for j, c in enumerate(cont):
+            add(f"continuity{j + 1}", c, 0.0, 0.0)
+        self._bounds_and_conditions(add, X, U, tgrid, T, w)
+        pt = point_function(model, problem.path, tuple(self._angles()))
+        power, angles, xy, err2, errs = pt.map(N + 1)(X, U, tgrid, ca.repmat(T, 1, N + 1))
+        b = problem.bounds
+        if b.power is not None:
+            add("power", power, -b.power, b.power)
+        if b.power_sum is not None:
+            add("power_sum", self._sum_combos(power), -np.inf, b.power_sum)
+        for i, (name, (lo, hi)) in enumerate(self._angles().items()):
+            add(f"angle:{name}", angles[i, :], lo, hi)
+        spec = problem.path
+        if spec is not None and spec.tolerance is not None:
+            late = np.flatnonzero(np.linspace(0, T_ref, N + 1) >= spec.join_time - 1e-12)
+            if signed_error(spec):
+                add("path_tolerance", errs[0, late], -spec.tolerance, spec.tolerance)
+            else:
+                add("path_tolerance", err2[0, late], -np.inf, spec.tolerance**2)
+        if spec is not None and spec.sweep and isinstance(spec.path, Circle):
+            turns = 2 * np.pi * spec.path.laps
+            add("sweep", sweep_function(spec, N + 1)(xy), turns - s.sweep_tol, turns + s.sweep_tol)
+        values = {}
+        for k, name in enumerate(peak):
+            ek = e[k]
+            if name == "peak_power":
+                q = self._sum_combos(power) if problem.objective.peak_power_mode == "sum" else ca.vertcat(power, -power)
+                add("epigraph:peak_power", q - ek, -np.inf, 0.0)
+            elif signed_error(spec):
+                add("epigraph:path_error", ca.vertcat(errs - ek, -errs - ek), -np.inf, 0.0)
+            else:
+                add("epigraph:path_error", err2 - ek**2, -np.inf, 0.0)
+            values[name] = ek
+        dt = ca.diff(tgrid, 1, 1)
+        if "effort" in terms:
+            u2 = ca.sum1(U**2)
+            values["effort"] = ca.sum2(0.5 * (u2[:, 1:] + u2[:, :-1]) * dt)
+        if "final_time" in terms:
+            values["final_time"] = T
+        if "path_error" in terms and "path_error" not in values:
+            values["path_error"] = ca.sqrt(ca.sum2(0.5 * (err2[:, 1:] + err2[:, :-1]) * dt) / T)
+        missing = [k for k in terms if k not in values]
+        if missing:
+            raise ValueError(f"the shooting NLP does not carry the objective term {missing[0]!r}; use collocation")
+        f = sum(wt * values[k] for k, wt in terms.items())
+        self.squares_fn = self._squares(terms, w, err2, errs, U, dt, T)
+        self.g_names = names
+        self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
+        lo_e = np.zeros(len(peak))
+        self.lbw = np.concatenate([enc.lower, np.full(self.n_S, -np.inf), lo_e])
+        self.ubw = np.concatenate([enc.upper, np.full(self.n_S, np.inf), np.full(len(peak), np.inf)])
+        gx = ca.vertcat(*g)
+        self.g_fn = ca.Function("constraints", [w], [gx], ["w"], ["g"])
+        self.f_fn = ca.Function("objective", [w], [f], ["w"], ["f"])
+        self._nlp, self._ipopt, self._solver = {"x": w, "f": f, "g": gx}, ipopt, None
+        self.compiled = False
+        self.lsq = None  # the least-squares form (sphere_opt.nlp.least_squares), made on first use
+
+    @property
+    def solver(self) -> ca.Function:
+        """The IPOPT ``nlpsol``, built (and compiled, RK4 only) on first use."""
+        if self._solver is None:
+            self._solver = ca.nlpsol("shooting", "ipopt", self._nlp, self._ipopt)
+            if self.settings.compiled and self.settings.integrator == "rk4":
+                so = compiled_dependencies(self._solver)
+                if so is not None:
+                    self._solver = ca.nlpsol("shooting", "ipopt", str(so), self._ipopt)
+                    self.compiled = True
+        return self._solver
+
+    def _squares(self, terms, w, err2, errs, U, dt, T) -> ca.Function | None:
+        """``w -> r``: residuals with ||r|| = the objective when it is one term and a root of a
+        trapezoid-rule sum of squares (``path_error`` with ``path_measure: rms``: r_k =
+        wt sqrt(c_k / T) e_k; ``effort``: wt^(1/2) sqrt(c_k) tau_k, so ||r||^2 = the objective),
+        c_k the trapezoid weights of the grid; None for any other objective."""
+        if len(terms) != 1:
+            return None
+        (name, wt), = terms.items()
+        c = ca.horzcat(0.5 * dt[:, :1], 0.5 * (dt[:, 1:] + dt[:, :-1]), 0.5 * dt[:, -1:])
+        if name == "path_error" and "path_error" not in self.peak:
+            # unsigned: sqrt(e^2 + eps^2) - eps (eps = 1 nm), differentiable where e = 0 (the start)
+            e = errs if signed_error(self.problem.path) else ca.sqrt(err2 + 1e-18) - 1e-9
+            r = wt * ca.sqrt(c / T) * e
+        elif name == "effort":
+            r = np.sqrt(wt) * ca.repmat(ca.sqrt(c), U.shape[0], 1) * U
+        else:
+            return None
+        return ca.Function("squares", [w], [ca.vec(r)], ["w"], ["r"])
+
+    def _angles(self) -> dict[str, tuple[float, float]]:
+        return effective_angles(self.problem, self.settings.xi_guard)
+
+    @staticmethod
+    def _sum_combos(power):
+        """The four +-P1 +-P2 rows (|P1| + |P2| <= c as smooth inequalities); one motor: +-P1."""
+        if power.shape[0] == 1:
+            return ca.vertcat(power, -power)
+        return ca.vertcat(*[a * power[0, :] + b * power[1, :] for a in (1, -1) for b in (1, -1)])
+
+    def _bounds_and_conditions(self, add, X, U, tgrid, T, w) -> None:
+        """Boundary conditions (those that depend on w), within +-eq_tol, and the torque and slew
+        bounds: the problem's constraint objects (``sphere_opt.core.constraints``)."""
+        problem = self.problem
+        cons = problem_constraints(problem)
+        for when, k in (("0", 0), ("T", -1)):
+            conds = {c.quantity: c for c in cons if c.kind == "boundary" and c.at == when}
+            names = tuple(n for n in problem.model.report_names if n in conds)
+            if not names:
+                continue
+            vals = report_function(problem.model, names)(X[:, k], U[:, k])
+            for i, n in enumerate(names):
+                if ca.depends_on(vals[i], w):
+                    (lo, hi), = conds[n].nlp_bounds(None, self.settings.eq_tol)
+                    add(conds[n].name, vals[i], lo, hi)
+        by = by_name(cons)
+        add("tau", U, by["tau"].lo, by["tau"].hi)
+        if "tau_rate" in by:
+            r = by["tau_rate"].rate
+            add("tau_rate", ca.diff(U, 1, 1) / ca.repmat(ca.diff(tgrid, 1, 1), U.shape[0], 1), -r, r)
+
+    def _segment_map(self, model, law, N: int, n_seg: int) -> ca.Function:
+        """``(x_start, s0, p, T) -> X (nx, n_seg)``: the states after each of n_seg steps of
+        ``dx/ds = T f(x, tau(s T))`` from s = s0 (one Function for every segment, so the
+        generated code holds it once)."""
+        x = ca.SX.sym("x", model.nx)
+        sv, T = ca.SX.sym("s"), ca.SX.sym("T")
+        p = ca.SX.sym("p", law.n_params)
+        rhs = T * model.ode(x, law.expr(sv * T, p, T))
+        f = ca.Function("f_s", [x, sv, p, T], [rhs], ["x", "s", "p", "T"], ["dxds"])
+        xs, s0, pm, Tm = ca.MX.sym("x", model.nx), ca.MX.sym("s0"), ca.MX.sym("p", law.n_params), ca.MX.sym("T")
+        hs = 1.0 / N
+        if self.settings.integrator == "rk4":
+            step = ca.Function("rk4_step", [x, sv, p, T], [rk4_step(f, x, sv, p, T, hs)], ["x", "s", "p", "T"],
+                               ["xnext"])
+            srow = s0 + ca.DM(np.arange(n_seg) * hs).T
+            X = step.mapaccum("rk4_segment", n_seg)(xs, srow, ca.repmat(pm, 1, n_seg), ca.repmat(Tm, 1, n_seg))
+        else:  # local time r = s - s0 in [0, n_seg / N], s0 a parameter
+            r, s0s = ca.SX.sym("r"), ca.SX.sym("s0")
+            dae = {"x": x, "t": r, "p": ca.vertcat(p, T, s0s), "ode": ca.substitute(rhs, sv, s0s + r)}
+            opts = {"abstol": self.settings.atol, "reltol": self.settings.rtol, "max_num_steps": 100000}
+            F = ca.integrator("cvodes_segment", "cvodes", dae, 0.0, np.arange(1, n_seg + 1) * hs, opts)
+            X = F(x0=xs, p=ca.vertcat(pm, Tm, s0))["xf"]
+        return ca.Function("segment", [xs, s0, pm, Tm], [X], ["x0", "s0", "p", "T"], ["X"])
+
+    def initial_w(self, z0: np.ndarray, states=None) -> np.ndarray:
+        """A start from genes ``z0``: the segment states from ``states(t) -> (nx, n)`` (e.g.
+        the motion along the path), else from the single-shooting rollout of ``z0``; each
+        epigraph variable at its peak's value there."""
+        z0 = np.clip(np.asarray(z0, dtype=float), self.enc.lower, self.enc.upper)
+        w = np.concatenate([z0, np.zeros(self.n_S), np.zeros(len(self.peak))])
+        if self.M > 1 and states is not None:
+            T = float(np.asarray(self.param_fn(z0)[1]).ravel()[0])
+            ts = np.arange(1, self.M) * self.n_seg * T / self.N
+            w[self.n_z:self.n_z + self.n_S] = self.problem.model.normalize_state(states(ts)).T.ravel()
+        elif self.M > 1:  # the starts of segments 2..M from a rollout (segments chained)
+            for _ in range(self.M - 1):
+                X = np.asarray(self.motion(w)[0])
+                w[self.n_z:self.n_z + self.n_S] = X[:, self.n_seg:self.N:self.n_seg].T.ravel()
+        if self.peak:
+            g = np.asarray(self.g_fn(w)).ravel()
+            names = np.array(self.g_names)
+            for k, name in enumerate(self.peak):
+                rows = g[names == f"epigraph:{name}"]
+                val = float(np.max(rows)) if rows.size else 0.0
+                if name == "path_error" and not signed_error(self.problem.path):
+                    val = float(np.sqrt(max(val, 0.0)))
+                w[self.n_z + self.n_S + k] = max(val, 0.0) * 1.01 + 1e-6
+        return w

@@ -1,0 +1,271 @@
+"""The local pieces (:class:`~.local.Term`) of a collocation NLP, and its constraint blocks.
+
+One term per kind of place, each a small SX Function mapped over its instances:
+
+* ``interval`` (N): collocation residuals and continuity of interval k, and the regulariser's
+  share of its control;
+* ``chain_T`` and one ``chain_<term>`` per peak objective term (N - 1): the equalities chaining
+  the per-interval copies of T and of the epigraph variables;
+* ``bc0``, ``bcT`` (1): boundary conditions on torque-dependent report quantities;
+* ``point`` (constraint points) and ``check`` (check points): the rows at a path point of every
+  path constraint (``sphere_opt.core.constraints``: angles, powers, friction cone, power sums, path
+  tolerance) and of every peak objective term (``sphere_opt.core.objectives``: its epigraph rows),
+  in the order of their ``rank``;
+* ``sweep`` (pairs of consecutive trajectory points): the atan2 increment of the swept angle,
+  all adding into the one ``sweep`` row;
+* ``quad`` (N d collocation points): the quadrature of the integral terms (objective and
+  accumulators), and the slack rows of the abs-integral terms;
+* ``objective`` (1): the terms read off one variable (a peak's epigraph variable, the final time T).
+
+The rows keep the block order of :attr:`Transcription.blocks`; a block names its constraint (or
+carries fixed bounds), which the bounds (``bounds``) and the diagnostics read. Parameters
+p = [a weight per registered objective term, sz, sw, sT, pT, reg].
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..core import objectives
+from ..core.constraints import BoundaryCondition, Sweep
+from ..core.objectives import PointQuantities
+from .local import Term, make_term
+from .points import point_function, report_function, signed_error
+
+RMS_EPS = 1e-12  # sqrt(MS + eps) when an RMS path error is one of several objective terms
+INF = np.inf
+
+
+def accumulators() -> tuple[str, ...]:
+    """Names of the accumulated sums: each registered term with a quadrature, then ``regsq``."""
+    return tuple(t.name for t in objectives.TERMS if t.quadrature) + ("regsq",)
+
+
+class _Vars:
+    """Local variables of one term: SX symbols with their global indices per instance."""
+
+    def __init__(self, M: int):
+        self.M, self.syms, self.idx = M, [], []
+
+    def add(self, name: str, idx) -> ca.SX:
+        idx = np.asarray(idx, dtype=int).reshape(self.M, -1)
+        s = ca.SX.sym(name, idx.shape[1])
+        self.syms.append(s)
+        self.idx.append(idx)
+        return s
+
+    def v(self) -> ca.SX:
+        return ca.vertcat(*self.syms) if self.syms else ca.SX(0, 1)
+
+    def index(self) -> np.ndarray:
+        return np.hstack(self.idx) if self.idx else np.zeros((self.M, 0), dtype=int)
+
+
+def _point_sources(tr):
+    """The sources of a path point's rows, in row order: (rank, constraint or term)."""
+    src = [(c.rank, c) for c in tr.st.path_constraints] + [(t.rank, t) for t in tr.peak_terms]
+    return [s for _, s in sorted(src, key=lambda z: z[0])]
+
+
+def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
+    """(terms, outer) of Transcription ``tr``; registers ``tr.blocks`` in row order. ``outer``
+    (a, p) -> f is the objective part that is not a sum (an RMS term among other terms)."""
+    st, model, spec, lay = tr.st, tr.model, tr.spec, tr.layout
+    N, d, nx, nz, nw = st.N, st.degree, tr.nx, tr.nz, tr.nw
+    obj = st.objective
+    off = tr._offset
+    signed = signed_error(spec) if st.path is not None else False
+    M, Mc = lay.point_t.size, lay.con_cols.size
+    pt_path = point_function(model, spec if st.path is not None else None, st.angle_names)
+    pt_quad = point_function(model, spec if st.path is not None else None, ())
+    sources = _point_sources(tr)
+    start = {}
+
+    def block(name, n, per_point=0, owner=None, part=0, lo=None, hi=None):
+        start[name] = tr.add_block(name, n, per_point, owner, part, lo, hi)
+
+    def quantities(x, u, t, T, pt=pt_path, angle_names=st.angle_names):
+        power, angles, _, err2, errs = pt(x, u, t, T)
+        return PointQuantities(power, u, err2, errs, signed, x, {n: angles[j] for j, n in enumerate(angle_names)})
+
+    def rows_at(q, e_of):
+        """[(block, rows, owner, part, lo, hi)] of every point source at a point: a constraint's
+        parts (their bounds the problem's), a peak term's rows (fixed bounds lo, hi); e_of(term)
+        is the term's epigraph variable."""
+        out = []
+        for s in sources:
+            if isinstance(s, objectives.ObjectiveTerm):
+                r, lo, hi = s.peak_rows(obj, q, e_of(s))
+                out.append((s.name, r, None, 0, lo, hi))
+            else:
+                out += [(name, fn(q, model), s, k, None, None) for k, (name, fn) in enumerate(s.parts)]
+        return out
+
+    block("dynamics", N * d * nz, lo=0.0, hi=0.0)
+    block("continuity", N * nz, lo=0.0, hi=0.0)
+    if st.free_T:
+        block("chain:T", N - 1, lo=0.0, hi=0.0)
+    bcs = {at: [BoundaryCondition(n, at) for n in names] for names, at in ((st.bc0, "0"), (st.bcT, "T"))}
+    for at in ("0", "T"):
+        for c in bcs[at]:
+            block(c.name, 1, owner=c)
+    probe = rows_at(quantities(ca.SX.sym("x", nx), ca.SX.sym("u", tr.nu), ca.SX.sym("t"), ca.SX.sym("T")),
+                    lambda t: ca.SX.sym("e"))
+    for name, r, owner, part, lo, hi in probe:
+        n = r.numel()
+        if owner is not None:
+            block(name, M * n, n, owner, part)
+        else:
+            block(name, M * n, n, lo=np.tile(np.broadcast_to(lo, (n,)), M), hi=np.tile(np.broadcast_to(hi, (n,)), M))
+            block(f"chain:{name}", N - 1, lo=0.0, hi=0.0)
+    if st.sweep:
+        block("sweep", 1, owner=Sweep())
+    n_abs = {t.name: tr.var_size(tr.slack_part(t)) // (N * d) for t in tr.slack_terms}
+    for t in tr.slack_terms:  # sigma - a >= 0 and sigma + a >= 0 at every collocation point
+        block(t.name, N * d * 2 * n_abs[t.name], 2 * n_abs[t.name], lo=0.0, hi=INF)
+
+    p = ca.SX.sym("p", tr.np)
+    n_terms = len(objectives.TERMS)
+    w_of = {t.name: p[i] for i, t in enumerate(objectives.TERMS)}
+    sz, sw = p[n_terms:n_terms + nz], p[n_terms + nz:n_terms + nz + nw]
+    sT, pT, reg = p[-3], p[-2], p[-1]
+    na = len(accumulators())
+    col = np.array([tr.column_index(c) for c in range(lay.n_cols)])  # (n_cols, nz)
+    wi = off["W"] + np.arange(N * nw).reshape(N, nw)
+    one = {k: off[k] + np.arange(tr.var_size(k)) for k in ["T"] + [tr.peak_part(t) for t in tr.peak_terms]}
+    none = ca.SX(0, 1)
+    terms = []
+
+    def horizon(loc, ctrl):
+        return sT * loc.add("T", one["T"][ctrl]) if st.free_T else pT
+
+    def control(loc, x_scaled, ctrl):
+        return x_scaled[nx:] if st.continuous else sw * loc.add("w", wi[ctrl])
+
+    # --- intervals: collocation residuals, continuity, the regulariser --------------------------
+    ks = np.arange(N)
+    loc = _Vars(N)
+    zk = loc.add("zk", col[ks])
+    zc = loc.add("zc", col[N + 1 + ks[:, None] * d + np.arange(d)].reshape(N, -1))
+    zn = loc.add("zn", col[ks + 1])
+    w = loc.add("w", wi[ks])
+    T = horizon(loc, ks)
+    res = tr.interval_residuals(zk, ca.reshape(zc, nz, d), zn, w, T, sz, sw)
+    rows = np.hstack([start["dynamics"] + ks[:, None] * nz * d + np.arange(nz * d),
+                      start["continuity"] + ks[:, None] * nz + np.arange(nz)])
+    regsq = ca.sumsqr(w) / (N * nw)
+    terms.append(make_term("interval", loc.v(), p, none, res, reg * regsq, ca.vertcat(*([0] * (na - 1)), regsq),
+                           loc.index(), rows, np.zeros((N, 0))))
+
+    # --- chains of the per-interval copies ------------------------------------------------------
+    for k, chain in [("T", "chain:T")] + [(tr.peak_part(t), f"chain:{t.name}") for t in tr.peak_terms]:
+        if tr.var_size(k) and chain in start:
+            loc = _Vars(N - 1)
+            a = loc.add("a", one[k][:-1])
+            b = loc.add("b", one[k][1:])
+            terms.append(make_term(f"chain_{k}", loc.v(), p, none, b - a, 0, ca.SX.zeros(na),
+                                   loc.index(), start[chain] + np.arange(N - 1), np.zeros((N - 1, 0))))
+
+    # --- boundary conditions --------------------------------------------------------------------
+    for names, c, k, at in ((st.bc0, 0, 0, "0"), (st.bcT, N, N - 1, "T")):
+        if names:
+            loc = _Vars(1)
+            xs = sz * loc.add("z", col[[c]])
+            r = report_function(model, names)(xs[:nx], control(loc, xs, [k]))
+            terms.append(make_term(f"bc{at}", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
+                                   [[start[b.name] for b in bcs[at]]], np.zeros((1, 0))))
+
+    # --- path points (constraint points, then check points) -------------------------------------
+    i_pts = np.arange(M)
+    cols_c = lay.con_cols[:, None]
+    n_extra = M - Mc
+    if n_extra:
+        kk = lay.point_ctrl[Mc:]
+        cols_e = np.hstack([kk[:, None], N + 1 + kk[:, None] * d + np.arange(d)])
+        wts_e = lay.selection[cols_e, Mc + np.arange(n_extra)[:, None]]
+    for name, sel, cols, weights in (("point", slice(0, Mc), cols_c, np.ones((Mc, 1))),
+                                     ("check", slice(Mc, M), cols_e if n_extra else None, wts_e if n_extra else None)):
+        ii = i_pts[sel]
+        if ii.size == 0:
+            continue
+        ctrl = lay.point_ctrl[sel]
+        loc = _Vars(ii.size)
+        Zs = ca.reshape(loc.add("z", col[cols].reshape(ii.size, -1)), nz, cols.shape[1])
+        c = ca.SX.sym("c", 1 + cols.shape[1])  # [t / T, interpolation weights]
+        xs = sz * ca.mtimes(Zs, c[1:])
+        u = control(loc, xs, ctrl)
+        T = horizon(loc, ctrl)
+        at_point = rows_at(quantities(xs[:nx], u, c[0] * T, T),
+                           lambda t: loc.add(tr.peak_part(t), one[tr.peak_part(t)][ctrl]))
+        r = [rk for _, rk, *_ in at_point]
+        rr = [start[b] + ii[:, None] * rk.numel() + np.arange(rk.numel()) for b, rk, *_ in at_point]
+        if r:
+            data = np.hstack([lay.point_t[sel][:, None], weights])
+            terms.append(make_term(name, loc.v(), p, c, ca.vertcat(*r), 0, ca.SX.zeros(na), loc.index(),
+                                   np.hstack(rr), data))
+
+    # --- swept angle: one atan2 increment per pair of consecutive trajectory points -------------
+    if st.sweep:
+        Mt = lay.traj_cols.size
+        loc = _Vars(Mt - 1)
+        xy = []
+        for side, sl in (("a", slice(0, Mt - 1)), ("b", slice(1, Mt))):
+            xs = sz * loc.add("z" + side, col[lay.traj_cols[sl]])
+            _, _, q, _, _ = pt_quad(xs[:nx], control(loc, xs, lay.traj_ctrl[sl]), 0, 1)
+            xy.append(q)
+        r = spec.path.swept_angle(ca.vertcat(xy[0][0], xy[1][0]), ca.vertcat(xy[0][1], xy[1][1]))
+        terms.append(make_term("sweep", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
+                               np.full((Mt - 1, 1), start["sweep"]), np.zeros((Mt - 1, 0))))
+
+    # --- quadrature over the collocation points: the integral terms, and the slack rows ---------
+    q_idx = np.arange(N * d)
+    ctrl = lay.coll_ctrl
+    loc = _Vars(q_idx.size)
+    xs = sz * loc.add("z", col[N + 1 + q_idx])
+    u = control(loc, xs, ctrl)
+    T = horizon(loc, ctrl)
+    c = ca.SX.sym("c", 2)  # [t / T, quadrature weight B_j]
+    q = quantities(xs[:nx], u, c[0] * T, T, pt_quad, ())
+    several = len(st.terms) > 1
+    acc, f = [], 0
+    for t in objectives.TERMS:
+        if not t.quadrature:
+            continue
+        a = c[1] * T * t.integrand(obj, q) / N if t.quadrature == "integral" else c[1] * t.integrand(obj, q) / N
+        acc.append(a)
+        if t.name in st.terms and (t.form(obj) == "integral" or (t.form(obj) == "rms" and not several)):
+            f = f + w_of[t.name] * a  # a single rms term: minimising the mean square minimises the RMS
+    r_slack, rr_slack = [], []
+    for t in tr.slack_terms:
+        a = t.abs_rows(obj, q)
+        sigma = loc.add(tr.slack_part(t), tr.slack_index(t))
+        f = f + w_of[t.name] * c[1] * T * ca.sum1(sigma) / N
+        r_slack.append(ca.vertcat(sigma - a, sigma + a))
+        n = 2 * n_abs[t.name]
+        rr_slack.append(start[t.name] + q_idx[:, None] * n + np.arange(n))
+    terms.append(make_term("quad", loc.v(), p, c, ca.vertcat(*r_slack) if r_slack else none, f,
+                           ca.vertcat(*acc, 0), loc.index(),
+                           np.hstack(rr_slack) if rr_slack else np.zeros((q_idx.size, 0)),
+                           np.column_stack([lay.t_coll, np.tile(tr.scheme.B, N)])))
+
+    # --- terms read off one variable ------------------------------------------------------------
+    loc = _Vars(1)
+    f = 0
+    for t in objectives.TERMS:
+        if t.name not in st.terms:
+            continue
+        if t.form(obj) == "peak":
+            f = f + w_of[t.name] * loc.add(tr.peak_part(t), one[tr.peak_part(t)][:1])
+        elif t.form(obj) == "time":
+            f = f + w_of[t.name] * horizon(loc, [0])
+    terms.append(make_term("objective", loc.v(), p, none, none, f, ca.SX.zeros(na), loc.index(),
+                           np.zeros((1, 0)), np.zeros((1, 0))))
+
+    outer = None
+    rms = [t for t in objectives.TERMS if t.name in st.terms and t.form(obj) == "rms"]
+    if rms and several:
+        a = ca.SX.sym("a", na)
+        names = accumulators()
+        f = sum(w_of[t.name] * ca.sqrt(a[names.index(t.name)] + RMS_EPS) for t in rms)
+        outer = ca.Function("outer", [a, p], [f], ["a", "p"], ["f"])
+    return terms, outer

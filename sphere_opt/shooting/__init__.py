@@ -1,1 +1,0 @@
-"""The shooting NLP over the GA's torque family (used by ``sphere_opt.solvers.shooting``)."""

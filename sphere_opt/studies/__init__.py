@@ -1,0 +1,1 @@
+"""Studies over solvers: compare, Pareto fronts, the MuJoCo cross-check."""

@@ -1,0 +1,308 @@
+"""Side-by-side comparison of every solver a problem allows: ``python -m sphere_opt compare``.
+
+Runs the polynomial baseline (straight line only), the GA at the paper's budget and at a larger
+one, collocation, and the hybrid (collocation warm-started from the best GA result), then writes
+``comparison.json``, ``comparison.md`` and overlay figures, each solver's result folder beside.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..io.config import ConfigError, load_problem
+from ..io.plots import overlay_figures
+from ..io.result import atomic_write
+from ..solvers import registry, solve
+
+PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
+LARGE_BUDGET = {"pop_size": 40, "n_gen": 150, "n_runs": 2}  # 3x the paper's evaluations
+COLUMNS = ("solver", "status", "objective", "objective_replayed", "boundary_error", "constraint_violation",
+           "build_s", "solve_s", "replay_s", "wall_time_s", "evaluations", "message")
+# the paper's figures, by the key of a problem file's ``paper:`` section: (our metric of the
+# same quantity, its unit); compare sets the paper's figure beside our replayed metric
+PAPER_FIGURES = {"peak_power_ga": ("peak_power", "W"), "final_time_ga": ("final_time", "s"),
+                 "max_path_error_pct": ("max_path_error_pct", "%"), "peak_power1_after": ("peak_power1", "W"),
+                 "peak_power2_after": ("peak_power2", "W")}
+
+
+@dataclass
+class Entry:
+    label: str
+    result: object | None
+    error: str | None = None
+
+
+def paper_figures(paper: dict) -> list[tuple[str, str, float]]:
+    """(our metric, unit, the paper's figure) for every figure of a ``paper:`` section that has
+    a metric of the same quantity (:data:`PAPER_FIGURES`)."""
+    return [(*PAPER_FIGURES[k], float(v)) for k, v in paper.items() if k in PAPER_FIGURES]
+
+
+def phase_times(res) -> dict:
+    """The run's time by phase [s], like for like across solvers: ``build_s`` (collocation: the
+    NLP builds, warm-up stages included; GA: the rollout's compile, or its load from the disk
+    cache, and the fitness set-up), ``solve_s`` (IPOPT, every stage; GA: the search) and
+    ``replay_s`` (the final CVODES replay)."""
+    st = res.stats
+    if res.solver == "collocation":
+        stages = st.get("warm_up") or []
+        return {"build_s": st.get("build_time_s", 0.0) + sum(s.get("build_time_s", 0.0) for s in stages),
+                "solve_s": st.get("solve_time_total_s", st.get("solve_time_s")), "replay_s": st.get("replay_time_s")}
+    if res.solver == "ga":
+        return {"build_s": st.get("compile_and_setup_time_s"), "solve_s": st.get("ga_time_s"),
+                "replay_s": st.get("replay_time_s")}
+    return {}
+
+
+def _row(label: str, res, cfg, error: str | None) -> dict:
+    if res is None:
+        return {"solver": label, "success": False, "status": "not run", "message": error}
+    m, r = res.metrics, (res.replay_metrics or res.metrics)
+    row = {
+        "solver": label, "success": bool(res.success), "status": str(res.status),
+        "objective": m.get("objective"), "objective_replayed": r.get("objective"),
+        "boundary_error": r.get("boundary_error"), "constraint_violation": r.get("constraint_violation"),
+        **phase_times(res), "wall_time_s": res.stats.wall_time_s, "evaluations": res.stats.evaluations,
+        "iterations": res.stats.iterations, "message": res.message,
+        "metrics_replayed": r,
+    }
+    for metric, _, _ in paper_figures(cfg.paper):
+        row[metric] = r.get(metric)
+    return row
+
+
+def solver_plan(problem, large: dict | None = None) -> list[tuple[str, str, dict]]:
+    """(label, solver, options changes) of every registered solver that applies to ``problem``:
+    the GA twice (the paper's budget and a larger one), then the hybrid, collocation
+    warm-started from the best GA result."""
+    plan: list[tuple[str, str, dict]] = []
+    for spec in registry.specs():
+        if not spec.applies(problem):
+            continue
+        if spec.name == "ga":
+            plan += [("ga_paper", "ga", dict(PAPER_BUDGET)), ("ga_large", "ga", dict(large or LARGE_BUDGET))]
+        else:
+            plan.append((spec.name, spec.name, {}))
+    if any(n == "ga" for _, n, _ in plan) and any(n == "collocation" for _, n, _ in plan):
+        plan.append(("hybrid", "collocation", {}))
+    return plan
+
+
+def select(plan: list[tuple[str, str, dict]], solvers) -> list[tuple[str, str, dict]]:
+    """The entries of ``plan`` named (by label or solver) in ``solvers`` (None: all); the hybrid
+    only by its label; a ConfigError for a name that is neither."""
+    if not solvers:
+        return plan
+    known = list(dict.fromkeys([p[0] for p in plan] + list(registry.names())))
+    bad = [s for s in solvers if s not in known]
+    if bad:
+        raise ConfigError(f"--solvers: unknown solver {bad[0]!r}; choose from {', '.join(known)}")
+    return [p for p in plan if p[0] in solvers or (p[1] in solvers and p[0] != "hybrid")]
+
+
+def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[str, ...] | None = None,
+                seed: int | None = None, large: dict | None = None, progress: bool = False,
+                say=None, crosscheck: bool = False) -> dict:
+    """Run every applicable solver on a problem file and write the comparison; returns it.
+    ``say(line)`` (e.g. ``print``) reports each solver as it starts and ends. ``crosscheck``: also replay each
+    solver's result in MuJoCo (its figures in its folder) and append the cross-check table to
+    comparison.md."""
+    problem, cfg = load_problem(problem_path)
+    plan = select(solver_plan(problem, large), solvers)
+    say = say or (lambda line: None)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    entries: list[Entry] = []
+    best_ga = None
+    t0 = time.perf_counter()
+    for k, (label, name, overrides) in enumerate(plan):
+        changes = {**overrides, **({"seed": seed} if seed is not None and name == "ga" else {})}
+        guess = None
+        if label == "hybrid":
+            if best_ga is None:
+                entries.append(Entry(label, None, "no GA result to warm-start from"))
+                say(f"[{k + 1}/{len(plan)}] {label}: skipped, no GA result to warm-start from")
+                continue
+            guess = best_ga
+        say(f"[{k + 1}/{len(plan)}] {label}: solving with {name}{' from the best GA result' if guess else ''} ...")
+        try:
+            res = solve(problem, name, changes or None, guess=guess, progress=progress)
+        except (ValueError, RuntimeError) as exc:
+            entries.append(Entry(label, None, str(exc).splitlines()[0]))
+            say(f"[{k + 1}/{len(plan)}] {label}: error: {entries[-1].error}")
+            continue
+        res.save(out / label)
+        entries.append(Entry(label, res))
+        say(f"[{k + 1}/{len(plan)}] {label}: {'ok' if res.success else res.status.value}, objective "
+            f"{format_cell((res.replay_metrics or res.metrics).get('objective'))}, {res.stats.wall_time_s:.1f} s")
+        if name == "ga":
+            score = (res.replay_metrics or res.metrics)
+            if best_ga is None or _better(score, best_ga.replay_metrics or best_ga.metrics):
+                best_ga = res
+    rows = [_row(e.label, e.result, cfg, e.error) for e in entries]
+    _ga_against_collocation(rows, entries)
+    comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
+            "rows": rows, "wall_time_s": time.perf_counter() - t0}
+    from ..io.result import provenance
+
+    comp.update(provenance())  # commit and versions
+    atomic_write(out / "comparison.json", json.dumps(comp, indent=2, default=_default) + "\n")
+    report = comparison_markdown(comp)
+    if crosscheck:
+        from .crosscheck.command import crosscheck_folder, markdown_section
+
+        comp["crosscheck"] = {e.label: crosscheck_folder(out / e.label) for e in entries if e.result is not None}
+        report += markdown_section(comp["crosscheck"])
+        atomic_write(out / "comparison.json", json.dumps(comp, indent=2, default=_default) + "\n")
+    atomic_write(out / "comparison.md", report)
+    overlay_figures([e for e in entries if e.result is not None], out)
+    return comp
+
+
+def evaluations_to_within(history: dict | None, target: float, frac: float) -> int | None:
+    """Evaluations spent (counted across the GA's runs, in order) until a run's best feasible
+    objective first came within ``frac`` of ``target``; None if it never did, or if the history
+    keeps no per-generation best of that objective (the two-stage GA: stage 1 records the path
+    error, stage 2 a Pareto set)."""
+    if not history or target is None:
+        return None
+    runs = history.get("runs", [history])
+    if not all("best" in run for run in runs):
+        return None
+    for run in runs:
+        for best, cv, n in zip(run["best"], run.get("best_cv", [0.0] * len(run["best"])), run["n_evals"]):
+            if cv <= 0 and best <= target + frac * abs(target):
+                return int(n)
+    return None
+
+
+def _ga_against_collocation(rows: list[dict], entries: list[Entry]) -> None:
+    """Add gap_pct, the time ratios GA / collocation (``time_ratio`` of the wall times, and
+    ``build_ratio``, ``solve_ratio``, ``replay_ratio`` phase by phase, :func:`phase_times`) and
+    the evaluations to within 1 % / 5 % of collocation to the rows of feasible GA results."""
+    col = next((r for r in rows if r["solver"] == "collocation" and r.get("success")), None)
+    if col is None or col.get("objective_replayed") is None:
+        return
+    J = col["objective_replayed"]
+
+    def ratio(a, b):
+        return a / b if a is not None and b else None
+
+    for r, e in zip(rows, entries):
+        if e.result is None or e.result.solver != "ga" or not r.get("success") or r.get("objective_replayed") is None:
+            continue  # an infeasible GA result has no gap to speak of
+        r["gap_pct"] = 100 * (r["objective_replayed"] - J) / abs(J) if J else None
+        r["time_ratio"] = ratio(r["wall_time_s"], col["wall_time_s"])
+        for phase in ("build", "solve", "replay"):
+            r[f"{phase}_ratio"] = ratio(r.get(f"{phase}_s"), col.get(f"{phase}_s"))
+        r["evals_to_1pct"] = evaluations_to_within(e.result.history, J, 0.01)
+        r["evals_to_5pct"] = evaluations_to_within(e.result.history, J, 0.05)
+
+
+def _better(a: dict, b: dict) -> bool:
+    fa, fb = (a.get("constraint_violation") or 0) <= 1e-6, (b.get("constraint_violation") or 0) <= 1e-6
+    if fa != fb:
+        return fa
+    return (a.get("objective") or np.inf) < (b.get("objective") or np.inf)
+
+
+def _default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def format_cell(v, flag: str = "") -> str:
+    """A table cell: 4 significant digits, yes/no, or a dash for None; a number of a flagged
+    run carries the run's footnote mark ``flag`` (e.g. ``†1``) in its own cell."""
+    if v is None:
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.4g}" + (f" {flag}" if flag else "")
+    if isinstance(v, int):
+        return str(v) + (f" {flag}" if flag else "")
+    return str(v)
+
+
+def status_label(row: dict) -> str:
+    """``ok`` for a run that succeeded, else its status; a solver status that reads like success
+    (IPOPT's ``Solve_Succeeded`` on a run whose replay disagrees) becomes ``flagged``."""
+    if row.get("success"):
+        return "ok"
+    status = row.get("status") or "flagged"
+    return "flagged" if status in ("ok", "success", "Solve_Succeeded", "Solved_To_Acceptable_Level") else status
+
+
+def footnote_marks(rows: list[dict], start: int = 1) -> dict[str, str]:
+    """A footnote mark per flagged (or not run) row, by solver label: ``†1``, ``†2``, ..."""
+    flagged = [r["solver"] for r in rows if not r.get("success")]
+    return {label: f"†{k}" for k, label in enumerate(flagged, start)}
+
+
+def comparison_columns(comp: dict) -> list[str]:
+    """:data:`COLUMNS`, with one column per paper figure after the objectives."""
+    figs = [f"{metric} [{unit}] (paper {v:g})" for metric, unit, v in paper_figures(comp["paper"])]
+    return list(COLUMNS[:4]) + figs + list(COLUMNS[4:])
+
+
+def comparison_markdown(comp: dict) -> str:
+    """A Markdown table of a comparison, one row per solver, every column of
+    :func:`comparison_columns`; every number of a flagged run is marked, with a footnote that
+    gives the reason."""
+    cols = comparison_columns(comp)
+    keys = list(COLUMNS[:4]) + [m for m, _, _ in paper_figures(comp["paper"])] + list(COLUMNS[4:])
+    marks = footnote_marks(comp["rows"])
+    lines = [f"# {comp['problem']} ({comp['model']})", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in comp["rows"]:
+        flag = marks.get(r["solver"], "")
+        cells = [format_cell(r.get(k), flag) if k != "status" else status_label(r) + (f" {flag}" if flag else "")
+                 for k in keys]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += [""] + [f"{mark} {label}: not a result, {next(r for r in comp['rows'] if r['solver'] == label)['message']}"
+                     for label, mark in marks.items()]
+    lines += ["", "Measured on the replay: the solver's controls integrated open loop by CVODES. Times: build_s is "
+              "collocation's NLP build or the GA's compile and set-up, solve_s IPOPT or the GA's search, replay_s the "
+              "final CVODES replay.", f"Paper: {comp['paper']}", "", "Choices:"] + [f"- {c}" for c in comp["choices"]]
+    return "\n".join(lines) + "\n"
+
+
+def add_compare_command(sub) -> None:
+    c = sub.add_parser("compare", help="run every applicable solver on a problem and tabulate them")
+    c.add_argument("problem")
+    c.add_argument("--out", help="folder (default out/<problem>_compare)")
+    c.add_argument("--solvers", help="comma-separated subset: labels (ga_paper, ga_large, hybrid) or solver "
+                                     f"names ({', '.join(registry.names())})")
+    c.add_argument("--seed", type=int, help="GA seed override")
+    c.add_argument("--quiet", action="store_true", help="no progress lines")
+    c.add_argument("--crosscheck", action="store_true", help="also replay every result in MuJoCo")
+    from ..executors import add_arguments
+
+    add_arguments(c)
+    c.set_defaults(func=_cmd_compare)
+
+
+def _cmd_compare(args) -> int:
+    """Print the table; exit status 1 when a solver asked for failed (the table names it)."""
+    from ..cli import CLIError
+
+    out = Path(args.out) if args.out else Path("out") / f"{Path(args.problem).stem}_compare"
+    solvers = tuple(s.strip() for s in args.solvers.split(",")) if args.solvers else None
+    say = None if args.quiet else (lambda line: print(line, flush=True))
+    from .. import executors
+
+    with executors.for_command(args):
+        comp = run_compare(args.problem, out, solvers, args.seed, say=say, crosscheck=args.crosscheck)
+    print(comparison_markdown(comp))
+    print(f"written to {out}/")
+    failed = [r["solver"] for r in comp["rows"] if not r.get("success")]
+    if failed:
+        raise CLIError(f"{comp['problem']}: {len(failed)} of {len(comp['rows'])} solvers failed: {', '.join(failed)}")
+    return 0

@@ -1,0 +1,94 @@
+"""The ``crosscheck`` command, and the ``--crosscheck`` step of ``solve`` and ``compare``."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from .figures import overlay_figures
+
+LINES = ("path_diff_max", "path_diff_final", "lam_diff_max", "xi_diff_max", "energy_work_residual_mujoco",
+         "energy_work_residual_result", "slip_max", "normal_force_diff_max", "tangential_force_diff_max",
+         "friction_required_result", "friction_required_mujoco")
+UNITS = {"path_diff_max": "m", "path_diff_final": "m", "lam_diff_max": "rad", "xi_diff_max": "rad",
+         "energy_work_residual_mujoco": "J", "energy_work_residual_result": "J", "slip_max": "m/s",
+         "normal_force_diff_max": "N", "tangential_force_diff_max": "N"}
+
+
+def crosscheck_folder(folder, tolerance: float | None = None, out: Path | None = None,
+                      figures: bool = True) -> dict:
+    """Cross-check a result folder; writes crosscheck.json and the overlay figures into ``out``
+    (default: the folder itself) and returns the summary."""
+    from ...io.result import atomic_write, jsonable
+    from .check import crosscheck
+
+    summary, res, run = crosscheck(folder, tolerance=tolerance)
+    out = Path(out) if out is not None else res.path
+    out.mkdir(parents=True, exist_ok=True)
+    if figures:
+        summary["figures"] = [p.name for p in overlay_figures(summary, res, run, out)]
+    atomic_write(out / "crosscheck.json", json.dumps(jsonable(summary), indent=2) + "\n")
+    return summary
+
+
+def summary_lines(summary: dict) -> list[str]:
+    """The summary as aligned text lines, one figure a line."""
+    head = f"MuJoCo cross-check of {summary['problem']} [{summary['solver']}] against the {summary['against']}"
+    if summary["ok"] is not None:
+        head += f": {'ok' if summary['ok'] else 'DISAGREES'} (tolerance {summary['tolerance']:g} m)"
+    lines = [head]
+    for k in LINES:
+        v = summary.get(k)
+        if v is not None:
+            lines.append(f"  {k:28s} {v:.4g} {UNITS.get(k, '')}".rstrip())
+    mj = summary["mujoco"]
+    lines.append(f"  MuJoCo wall time {mj['wall_time_s']:.2f} s ({mj['wall_time_per_sim_s']:.3g} s per simulated s)")
+    return lines
+
+
+def markdown_section(summaries: dict[str, dict]) -> str:
+    """A Markdown section for a comparison report: one row per solver, links to the figures."""
+    cols = ("path_diff_max", "path_diff_final", "lam_diff_max", "xi_diff_max", "slip_max",
+            "friction_required_result", "friction_required_mujoco")
+    lines = ["", "## MuJoCo cross-check", "", "| solver | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for label, s in summaries.items():
+        lines.append(f"| {label} | " + " | ".join("—" if s.get(c) is None else f"{s[c]:.3g}" for c in cols) + " |")
+    lines.append("")
+    for label, s in summaries.items():
+        lines += [f"![{label} {f}]({label}/{f})" for f in s.get("figures", [])]
+    return "\n".join(lines) + "\n"
+
+
+def _cmd(args) -> int:
+    from ...cli import CLIError
+
+    try:
+        summary = crosscheck_folder(args.result_dir, args.tolerance, Path(args.out) if args.out else None,
+                                    figures=not args.no_figures)
+    except ModuleNotFoundError as exc:
+        raise CLIError(f"crosscheck needs MuJoCo: pip install 'sphere_opt[mujoco]' ({exc})") from None
+    print("\n".join(summary_lines(summary)))
+    if summary["ok"] is False:
+        raise CLIError(f"MuJoCo and the result differ by {summary['path_diff_max']:.3g} m "
+                       f"(tolerance {args.tolerance:g} m)")
+    return 0
+
+
+def _positive(text: str) -> float:
+    import argparse
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return v
+
+
+def add_crosscheck_command(sub) -> None:
+    c = sub.add_parser("crosscheck", help="replay a result's torques in MuJoCo and compare")
+    c.add_argument("result_dir", help="a result folder (result.json, trajectory.csv)")
+    c.add_argument("--tolerance", type=_positive, help="largest path difference [m] accepted; more exits with 1")
+    c.add_argument("--out", help="folder for crosscheck.json and the figures (default RESULT_DIR)")
+    c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    c.set_defaults(func=_cmd)

@@ -1,0 +1,123 @@
+"""What the cross-check reads from a result folder (result.json, trajectory.csv).
+
+:func:`read_result_folder` is the one place that parses a folder; once ``Result.load`` exists
+it can be pointed there.
+"""
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ...models import Model, build_model
+from ...models.rotations import euler_xyz_to_quat
+from ...core.params import RobotParams
+
+
+@dataclass
+class ResultFolder:
+    """A saved result, as far as the cross-check needs it.
+
+    Attributes:
+        path: the folder. problem, model, solver: names from result.json.
+        params: the robot parameters the result was computed with.
+        columns: trajectory.csv, column name -> array (n,) (the CVODES replay when there is one).
+        replayed: whether trajectory.csv is a CVODES replay (else the solver's own motion).
+        control_law: result.json's ``extra.control_law`` (collocation's torque samples), or None.
+        integrator: what made trajectory.csv (``cvodes replay``, ``simulate (rk4)``, ...).
+        metrics: result.json's metrics of trajectory.csv (the replay's when replayed).
+    """
+
+    path: Path
+    problem: str
+    model: str
+    solver: str
+    params: RobotParams
+    columns: dict[str, np.ndarray]
+    replayed: bool
+    control_law: dict | None
+    integrator: str
+    metrics: dict
+
+    @cached_property
+    def robot_model(self) -> Model:
+        """The model the result was computed with."""
+        return build_model(self.model, self.params)
+
+    @cached_property
+    def full_columns(self) -> dict[str, np.ndarray]:
+        """trajectory.csv as the full model's columns (:meth:`Model.to_full_3d`: a planar motion
+        is mapped onto the x-z plane, theta = -phi, lam = -(alpha - phi), README "Conventions")."""
+        return self.robot_model.to_full_3d(self.columns)
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.columns["t"]
+
+    def full_state0(self) -> np.ndarray:
+        """The initial state as a full-model state (13,), from :attr:`full_columns`."""
+        c = {k: v[0] for k, v in self.full_columns.items()}
+        quat = euler_xyz_to_quat(c["phi"], c["theta"], c["psi"])
+        return np.array([c["x"], c["y"], *quat, c["lam"], c["xi"], c["wx"], c["wy"], c["wz"], c["lam_dot"], c["xi_dot"]])
+
+    def torque(self):
+        """``tau(t) -> (2,)``: the full model's torques [N m] as the result applied them.
+
+        Collocation's own samples and hold rule where result.json saves them (``torques.Samples``:
+        constant outside the samples); else a cubic spline through trajectory.csv's torques
+        (CasADi's ``bspline`` interpolant): exact for constant torques and within 3e-8 N m of a
+        3 N m, 1.3 rad/s sine sampled every 0.02 s, where linear interpolation's bias cost the
+        cross-check 1.2 mm over 20 s. A torque with jumps between samples cannot be recovered
+        from the CSV. A planar torque M is tau1 = -M, tau2 = 0.
+        """
+        law = self.control_law
+        if law is not None and law.get("type") == "samples":
+            times, hold = np.asarray(law["times"], dtype=float), law.get("hold", "linear")
+            vals = np.atleast_2d(np.asarray(law["values"], dtype=float))
+        else:
+            times, hold = self.t, "spline"
+            vals = np.vstack([self.columns[m.torque] for m in self.robot_model.motors])
+        full = self.robot_model.to_full_3d({m.torque: v for m, v in zip(self.robot_model.motors, vals)})
+        vals = np.vstack([full["tau1"], full["tau2"]])
+        if hold == "spline":
+            F = ca.interpolant("tau", "bspline", [times], vals.T.ravel().tolist())
+            return lambda t: np.asarray(F(min(max(t, times[0]), times[-1]))).ravel()
+        if hold == "linear":
+            return lambda t: np.array([np.interp(t, times, v) for v in vals])
+        return lambda t: vals[:, max(int(np.searchsorted(times, t, side="right")) - 1, 0)]
+
+
+def read_result_folder(folder: str | Path) -> ResultFolder:
+    """Read result.json and trajectory.csv of a result folder.
+
+    Raises:
+        ValueError: a one-line message when the folder is not a result folder.
+    """
+    path = Path(folder)
+    try:
+        meta = json.loads((path / "result.json").read_text())
+        with open(path / "trajectory.csv", newline="") as fh:
+            rows = list(csv.reader(fh))
+    except FileNotFoundError as exc:
+        raise ValueError(f"{path}: not a result folder ({Path(exc.filename).name} is missing)") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}/result.json: invalid JSON ({exc.msg})") from None
+    if len(rows) < 3:
+        raise ValueError(f"{path}/trajectory.csv: fewer than two samples")
+    data = np.array(rows[1:], dtype=float)
+    columns = {name: data[:, i] for i, name in enumerate(rows[0])}
+    try:
+        params = RobotParams(**meta["params_robot"])
+        model, problem, solver = meta["model"], meta["problem"], meta["solver"]
+    except (KeyError, TypeError) as exc:
+        raise ValueError(f"{path}/result.json: missing {exc}") from None
+    replayed = "replay" in meta
+    integrator = "cvodes replay" if replayed else f"{solver} ({(meta.get('settings') or {}).get('method', 'own')})"
+    metrics = (meta["replay"].get("metrics") if replayed else meta.get("metrics")) or {}
+    return ResultFolder(path, problem, model, solver, params, columns, replayed,
+                        (meta.get("extra") or {}).get("control_law"), integrator, metrics)
