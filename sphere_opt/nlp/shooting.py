@@ -9,17 +9,21 @@ Decision vector ``w = [z; S; e]``:
   set of splines, so the family is the same.
 * ``S`` (nx, M - 1): the states at the starts of segments 2..M (multiple shooting; empty for
   single shooting, M = 1), tied to the end of the previous segment by continuity equalities.
-* ``e``: epigraph variables, one per peak term of the objective (``peak_power``, and
-  ``path_error`` with ``path_measure: max``): the peak becomes ``e`` with ``|q_k| <= e`` at
-  every grid point.
+* ``e``: epigraph variables, one per ``peak`` objective term (``peak_power``, and
+  ``path_error`` with ``path_measure: max``): the peak becomes ``e`` with the term's
+  ``peak_rows`` at every grid point.
 
 The motion is integrated in normalised time s = t / T in [0, 1] (so that T may be a decision)
 on N steps: RK4 through ``mapaccum`` (``integrator: rk4``; exact AD derivatives of the discrete
 map) or CVODES with forward sensitivities between the grid points (``integrator: cvodes``).
-The objective and the constraints are those of :mod:`sphere_opt.core.metrics`, on the N + 1 grid
-points: boundary conditions as equalities, torque, slew, angle, power and path-tolerance bounds
-at every point (|P1| + |P2| <= c written as the four smooth inequalities +-P1 +-P2 <= c), and the
-swept angle as an equality.
+The constraints are the problem's constraint objects (:mod:`sphere_opt.core.constraints`) on
+the N + 1 grid points: continuity, then boundary conditions (equalities, or within +-eq_tol),
+torque and slew bounds, the ``path`` constraints' row blocks (``parts``, bounds from
+``nlp_bounds``) in the order of their ``rank``, the swept angle, then the epigraph rows of the
+peak terms. The objective is each term's NLP form (:mod:`sphere_opt.core.objectives`): ``time``
+T, ``peak`` its epigraph variable, ``integral`` and ``rms`` the trapezoid rule of the integrand
+on the grid (``rms``: the root of its mean); an ``abs_integral`` term, and the friction cone
+(whose rows need the contact force per point), are refused with a one-line error.
 """
 from __future__ import annotations
 
@@ -33,11 +37,12 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ..dynamics.compile import cache_dir, find_compiler
-from ..core.constraints import by_name, problem_constraints
-from ..search.encoding import Encoding
-from ..core.paths import Circle
+from ..core import objectives
+from ..core.constraints import BoundsContext, FrictionCone, by_name, path_constraints, problem_constraints
+from ..core.objectives import PointQuantities
 from ..core.problem import Problem
+from ..dynamics.compile import cache_dir, find_compiler
+from ..search.encoding import Encoding
 from ..dynamics.simulate import rk4_step
 from .points import point_function, report_function, signed_error, sweep_function
 from .structure import effective_angles
@@ -146,9 +151,8 @@ class ShootingNLP:
         nx = model.nx
         z = ca.MX.sym("z", enc.n_var)
         S = ca.MX.sym("S", nx, M - 1)
-        terms = problem.objective.terms()
-        peak = [k for k in ("peak_power", "path_error") if k in terms
-                and (k == "peak_power" or problem.objective.path_measure == "max")]
+        obj, terms = problem.objective, problem.objective.terms()
+        peak = [t for t in objectives.TERMS if t.name in terms and t.form(obj) == "peak"]
         e = ca.MX.sym("e", len(peak))
         self.peak = tuple(peak)
         p, T = decode_sym(enc, z)
@@ -181,44 +185,37 @@ class ShootingNLP:
         for j, c in enumerate(cont):
             add(f"continuity{j + 1}", c, 0.0, 0.0)
         self._bounds_and_conditions(add, X, U, tgrid, T, w)
-        pt = point_function(model, problem.path, tuple(self._angles()))
-        power, angles, xy, err2, errs = pt.map(N + 1)(X, U, tgrid, ca.repmat(T, 1, N + 1))
-        b = problem.bounds
-        if b.power is not None:
-            add("power", power, -b.power, b.power)
-        if b.power_sum is not None:
-            add("power_sum", self._sum_combos(power), -np.inf, b.power_sum)
-        for i, (name, (lo, hi)) in enumerate(self._angles().items()):
-            add(f"angle:{name}", angles[i, :], lo, hi)
-        spec = problem.path
-        if spec is not None and spec.tolerance is not None:
-            late = np.flatnonzero(np.linspace(0, T_ref, N + 1) >= spec.join_time - 1e-12)
-            if signed_error(spec):
-                add("path_tolerance", errs[0, late], -spec.tolerance, spec.tolerance)
-            else:
-                add("path_tolerance", err2[0, late], -np.inf, spec.tolerance**2)
-        if spec is not None and spec.sweep and isinstance(spec.path, Circle):
-            turns = 2 * np.pi * spec.path.laps
-            add("sweep", sweep_function(spec, N + 1)(xy), turns - s.sweep_tol, turns + s.sweep_tol)
+        angles = effective_angles(problem, s.xi_guard)
+        spec, signed = problem.path, signed_error(problem.path)
+        power, ang, xy, err2, errs = point_function(model, spec, tuple(angles)).map(N + 1)(X, U, tgrid,
+                                                                                      ca.repmat(T, 1, N + 1))
+        q = PointQuantities(power, U, err2, errs, signed, X, {n: ang[i, :] for i, n in enumerate(angles)})
+        cons = problem_constraints(problem, angles)
+        ctx = BoundsContext(problem, np.linspace(0, T_ref, N + 1), signed)
+        for c in path_constraints(cons):
+            if isinstance(c, FrictionCone):
+                raise ValueError("the shooting NLP does not carry the friction cone; use collocation")
+            for (name, rows), (lo, hi) in zip(c.parts, c.nlp_bounds(ctx)):
+                _add_grid(add, name, rows(q, model), lo, hi)
+        sweep = by_name(cons).get("sweep")
+        if sweep is not None:
+            (lo, hi), = sweep.nlp_bounds(ctx, s.sweep_tol)
+            add(sweep.name, sweep_function(spec, N + 1)(xy), lo, hi)
         values = {}
-        for k, name in enumerate(peak):
-            ek = e[k]
-            if name == "peak_power":
-                q = self._sum_combos(power) if problem.objective.peak_power_mode == "sum" else ca.vertcat(power, -power)
-                add("epigraph:peak_power", q - ek, -np.inf, 0.0)
-            elif signed_error(spec):
-                add("epigraph:path_error", ca.vertcat(errs - ek, -errs - ek), -np.inf, 0.0)
-            else:
-                add("epigraph:path_error", err2 - ek**2, -np.inf, 0.0)
-            values[name] = ek
+        for k, t in enumerate(peak):
+            rows, lo, hi = t.peak_rows(obj, q, e[k])
+            _add_grid(add, f"epigraph:{t.name}", rows, lo, hi, per_row=True)
+            values[t.name] = e[k]
         dt = ca.diff(tgrid, 1, 1)
-        if "effort" in terms:
-            u2 = ca.sum1(U**2)
-            values["effort"] = ca.sum2(0.5 * (u2[:, 1:] + u2[:, :-1]) * dt)
-        if "final_time" in terms:
-            values["final_time"] = T
-        if "path_error" in terms and "path_error" not in values:
-            values["path_error"] = ca.sqrt(ca.sum2(0.5 * (err2[:, 1:] + err2[:, :-1]) * dt) / T)
+        for t in objectives.TERMS:
+            form = t.form(obj) if t.name in terms and t.name not in values else None
+            if form == "time":
+                values[t.name] = T
+            elif form in ("integral", "rms"):
+                a = _integrand_function(t, obj, model, spec).map(N + 1)(X, U, tgrid, ca.repmat(T, 1, N + 1))
+                quad = ca.sum2(0.5 * (a[:, 1:] + a[:, :-1]) * dt)  # the trapezoid rule on the grid
+                quad = quad / T if t.quadrature == "mean" else quad
+                values[t.name] = ca.sqrt(quad) if form == "rms" else quad
         missing = [k for k in terms if k not in values]
         if missing:
             raise ValueError(f"the shooting NLP does not carry the objective term {missing[0]!r}; use collocation")
@@ -257,7 +254,7 @@ class ShootingNLP:
             return None
         (name, wt), = terms.items()
         c = ca.horzcat(0.5 * dt[:, :1], 0.5 * (dt[:, 1:] + dt[:, :-1]), 0.5 * dt[:, -1:])
-        if name == "path_error" and "path_error" not in self.peak:
+        if name == "path_error" and objectives.get(name).form(self.problem.objective) == "rms":
             # unsigned: sqrt(e^2 + eps^2) - eps (eps = 1 nm), differentiable where e = 0 (the start)
             e = errs if signed_error(self.problem.path) else ca.sqrt(err2 + 1e-18) - 1e-9
             r = wt * ca.sqrt(c / T) * e
@@ -266,16 +263,6 @@ class ShootingNLP:
         else:
             return None
         return ca.Function("squares", [w], [ca.vec(r)], ["w"], ["r"])
-
-    def _angles(self) -> dict[str, tuple[float, float]]:
-        return effective_angles(self.problem, self.settings.xi_guard)
-
-    @staticmethod
-    def _sum_combos(power):
-        """The four +-P1 +-P2 rows (|P1| + |P2| <= c as smooth inequalities); one motor: +-P1."""
-        if power.shape[0] == 1:
-            return ca.vertcat(power, -power)
-        return ca.vertcat(*[a * power[0, :] + b * power[1, :] for a in (1, -1) for b in (1, -1)])
 
     def _bounds_and_conditions(self, add, X, U, tgrid, T, w) -> None:
         """Boundary conditions (those that depend on w), within +-eq_tol, and the torque and slew
@@ -339,10 +326,35 @@ class ShootingNLP:
         if self.peak:
             g = np.asarray(self.g_fn(w)).ravel()
             names = np.array(self.g_names)
-            for k, name in enumerate(self.peak):
-                rows = g[names == f"epigraph:{name}"]
-                val = float(np.max(rows)) if rows.size else 0.0
-                if name == "path_error" and not signed_error(self.problem.path):
-                    val = float(np.sqrt(max(val, 0.0)))
+            for k, t in enumerate(self.peak):
+                rows = names == f"epigraph:{t.name}"
+                excess = np.maximum(g[rows] - self.ubg[rows], self.lbg[rows] - g[rows])
+                val = t.epigraph_level(self.problem.objective, signed_error(self.problem.path),
+                                       float(np.max(excess)) if excess.size else 0.0)
                 w[self.n_z + self.n_S + k] = max(val, 0.0) * 1.01 + 1e-6
         return w
+
+
+def _add_grid(add, name: str, rows, lo, hi, per_row: bool = False) -> None:
+    """``add`` the rows (k, n) of a block on the n grid points, with bounds lo, hi: scalars,
+    one per point (n,) (a constraint's ``nlp_bounds``) or, ``per_row``, one per row (k,) (a
+    peak term's ``peak_rows``); rows free on both sides (a path tolerance before its join time)
+    are left out."""
+    shape = rows.shape
+    lo, hi = ((np.broadcast_to(np.reshape(b, (-1, 1)) if per_row and np.ndim(b) else b, shape).ravel(order="F"))
+              for b in (lo, hi))
+    keep = ~(np.isneginf(lo) & np.isposinf(hi))
+    if keep.all():
+        add(name, rows, lo, hi)
+    else:
+        add(name, ca.vec(rows)[np.flatnonzero(keep).tolist()], lo[keep], hi[keep])
+
+
+def _integrand_function(term, objective, model, spec) -> ca.Function:
+    """``(x, u, t, T) -> a``: the ``integral`` or ``rms`` term's integrand at one grid point."""
+    x, u = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu)
+    t, T = ca.SX.sym("t"), ca.SX.sym("T")
+    power, _, _, err2, errs = point_function(model, spec, ())(x, u, t, T)
+    q = PointQuantities(power, u, err2, errs, signed_error(spec), x)
+    return ca.Function(f"integrand_{term.name}", [x, u, t, T], [term.integrand(objective, q)],
+                       ["x", "u", "t", "T"], ["a"])

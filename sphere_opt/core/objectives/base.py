@@ -93,6 +93,12 @@ class ObjectiveTerm:
         of the initial guess at the NLP's columns (default 1, above any small peak)."""
         return 1.0
 
+    def epigraph_level(self, objective, signed: bool, excess: float) -> float:
+        """``peak`` form: the epigraph variable at which its rows just hold, from ``excess``, the
+        rows' largest excess over their bounds with e = 0 (default: the excess itself, rows
+        linear in e); ``signed``: whether the path error has its signed form."""
+        return excess
+
     def slack_start(self, objective, power):
         """``abs_integral`` form: the slacks' starting values (n_abs, n) from the motor powers
         (nu, n) of the initial guess at the collocation points (default |a| there)."""

@@ -22,6 +22,9 @@ class PathError(ObjectiveTerm):
             return ca.vertcat(q.errs - e, q.errs + e), np.array([-np.inf, 0.0]), np.array([0.0, np.inf])
         return q.err2 - e**2, -np.inf, 0.0
 
+    def epigraph_level(self, objective, signed, excess):
+        return excess if signed else float(np.sqrt(max(excess, 0.0)))  # rows err2 - e^2 <= 0
+
     def integrand(self, objective, q):
         return q.err2
 
