@@ -168,3 +168,19 @@ def test_circle_ceiling_is_replayed_and_agrees():
     grid = shooting.grid_trajectory(nlp, nlp.initial_w(z))
     g = compute_metrics(p, grid.report, grid.t)
     assert abs(float(g["max_path_error"]) - float(m["max_path_error"])) < 0.01
+
+
+def test_friction_cone_is_refused_with_one_line(tmp_path):
+    """The shooting NLP does not carry the friction cone: a problem with bounds.friction gets a
+    one-line error and a non-zero exit, not a solve that silently drops the constraint."""
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    run = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(root / "problems" / "straight_power.yaml"),
+                          "--solver", "shooting", "--set", "bounds.friction=0.3", "--out", str(tmp_path / "out"),
+                          "--quiet", "--no-figures"], capture_output=True, text=True, timeout=300)
+    assert run.returncode != 0
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and "friction" in lines[0], run.stderr
+    assert "Traceback" not in run.stderr
