@@ -4,4 +4,5 @@
 * :mod:`.fitness`: a whole population's objectives and constraints from one batched rollout.
 * :mod:`.runner`: pymoo GA / NSGA-II runs with history, progress and clean interrupts.
 * :mod:`.two_stage`: the paper's section 11, path error first, then NSGA-II on peak powers.
+* :mod:`.cmaes`: CMA-ES (pymoo over ``cma``); :mod:`.repair`: terminal repair; :mod:`.polish`: shooting from the best (memetic); :mod:`.finish`: the result.
 """
