@@ -30,7 +30,6 @@ import casadi as ca
 import numpy as np
 
 from .objectives.base import sum_combinations
-from .objectives.peak_power import peak_of
 from .paths import Circle
 from .problem import Problem
 
@@ -197,7 +196,7 @@ class PowerCap(Constraint):
     kind, where, name, rank = "path", "every point", "power", 20
 
     def violation(self, motion):
-        return (peak_of("each", motion.rep["power1"], motion.rep["power2"]) - self.cap).clip(0)
+        return (motion.peak_power("each") - self.cap).clip(0)
 
     def ga_scale(self, settings):
         return self.cap or 1.0, 0.0
@@ -243,7 +242,7 @@ class PowerSumCap(Constraint):
     kind, where, name, rank = "path", "every point", "power_sum", 40
 
     def violation(self, motion):
-        return (peak_of("sum", motion.rep["power1"], motion.rep["power2"]) - self.cap).clip(0)
+        return (motion.peak_power("sum") - self.cap).clip(0)
 
     def ga_scale(self, settings):
         return self.cap or 1.0, 0.0

@@ -74,21 +74,21 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion |
     """
     mo = motion or Motion(problem, rep, t)
     x, y = rep["x"], rep["y"]
-    p1, p2 = np.abs(rep["power1"]), np.abs(rep["power2"])
+    peak1, peak2, peak_sum = mo.motor_peaks
     m: dict[str, np.ndarray] = {
         "final_time": np.asarray(t[..., -1], dtype=float),
         "final_position": np.stack([x[..., -1], y[..., -1]], axis=-1),
         "distance": np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
-        "peak_power1": p1.max(axis=-1),
-        "peak_power2": p2.max(axis=-1),
-        "peak_power_sum": (p1 + p2).max(axis=-1),
+        "peak_power1": peak1,
+        "peak_power2": peak2,
+        "peak_power_sum": peak_sum,
     }
     spec = problem.path
     if spec is not None:
         err = mo.path_error
         m["max_path_error"] = err.max(axis=-1)
         m["max_path_error_pct"] = 100 * m["max_path_error"] / spec.path.scale
-        m["rms_path_error"] = np.sqrt(mo.integral(err**2) / t[..., -1])
+        m["rms_path_error"] = mo.rms_path_error
         if mo.swept_angle is not None:
             m["swept_angle"] = mo.swept_angle
         m["join_time"], m["max_path_error_after_join"] = join_time(err, t, spec.tolerance if spec.tolerance is not None else 0.05)
@@ -97,9 +97,8 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion |
             m[term.name] = term.metric(mo, problem.objective)
     if "contact_N" in rep:
         m.update(contact_metrics(rep))
-    cons = problem_constraints(problem)
     viol = mo.violations
-    bcs = [viol[c.name] for c in cons if c.kind == "boundary"]
+    bcs = [viol[c.name] for c in mo.constraints if c.kind == "boundary"]
     m["boundary_error"] = np.max(bcs, axis=0) if bcs else np.zeros_like(m["final_time"])
     if viol:
         stacked = np.stack(list(viol.values()), axis=0)

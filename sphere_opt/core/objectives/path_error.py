@@ -9,10 +9,7 @@ from .base import ObjectiveTerm
 
 class PathError(ObjectiveTerm):
     def metric(self, motion, objective):
-        err = motion.path_error
-        if objective.path_measure == "max":
-            return err.max(axis=-1)
-        return np.sqrt(motion.integral(err**2) / motion.t[..., -1])
+        return motion.path_error.max(axis=-1) if objective.path_measure == "max" else motion.rms_path_error
 
     def form(self, objective) -> str:
         return "peak" if objective.path_measure == "max" else "rms"

@@ -7,15 +7,9 @@ import numpy as np
 from .base import ObjectiveTerm, sum_combinations
 
 
-def peak_of(mode: str, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
-    """max over the last axis of |P1| + |P2| (``sum``) or of max(|P1|, |P2|) (``each``) [W]."""
-    p1, p2 = np.abs(p1), np.abs(p2)
-    return (p1 + p2).max(axis=-1) if mode == "sum" else np.maximum(p1.max(axis=-1), p2.max(axis=-1))
-
-
 class PeakPower(ObjectiveTerm):
     def metric(self, motion, objective):
-        return peak_of(objective.peak_power_mode, motion.rep["power1"], motion.rep["power2"])
+        return motion.peak_power(objective.peak_power_mode)
 
     def form(self, objective) -> str:
         return "peak"
