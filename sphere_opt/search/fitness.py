@@ -43,7 +43,6 @@ from .encoding import Encoding
 
 WORST_F = 1e10  # objective of a failed rollout
 WORST_G = 1e6  # every normalised constraint of a failed rollout
-RATE_STATES = {"wx", "wy", "wz", "lam_dot", "xi_dot", "phi_dot", "alpha_dot"}
 
 
 @dataclass(frozen=True)
@@ -64,11 +63,12 @@ class FitnessSettings:
 
 def state_limits(model: Model, max_rate: float, max_position: float) -> dict[int, float]:
     """The range box: state index -> limit on |x_i| (states not listed are free): the shell and
-    joint rates max_rate [rad/s], and the states that measure the distance travelled
-    (``model.position_scale``: x and y [m], or phi [rad] with x = -Rs phi) max_position [m]."""
+    joint rates (the states in rad/s, by the model's ``state_units``) max_rate [rad/s], and the
+    states that measure the distance travelled (``model.position_scale``: x and y [m], or phi
+    [rad] with x = -Rs phi) max_position [m]."""
     out = {}
-    for i, name in enumerate(model.state_names):
-        if name in RATE_STATES:
+    for i, (name, unit) in enumerate(zip(model.state_names, model.state_units)):
+        if unit == "rad/s":
             out[i] = max_rate
         elif name in model.position_scale:
             out[i] = max_position / model.position_scale[name]
