@@ -7,9 +7,14 @@ For each problem, side by side in one run:
 * GA variants on the same budget of evaluations and the same seeds (``--variants``): CMA-ES
   (pymoo's CMAES over ``cma``, feasibility-first scalar), CMA-ES with IPOP restarts;
 * ``shooting``: shooting over the same spline family (the file's GA profile) from a fit of the
-  family to collocation's torques (its motion seeding the segment states): the family's ceiling;
-* ``shooting_alone``: multi-start shooting from ``--starts`` seeded Latin-hypercube points only
-  (no guess), with the spread of the starts;
+  family to collocation's torques (its motion seeding the segment states);
+* ``shooting_alone``: the file's own shooting (its ``shooting`` section: the fit to the model's
+  reference motion, collocation's guess, then the file's Latin-hypercube starts), no solver's
+  result as a guess, with the spread of the starts;
+* ``shooting_box``: ``--starts`` seeded Latin-hypercube points over the whole gene box only
+  (no reference start);
+
+the family's ceiling is the best successful shooting row;
 * ``ga_polish``: the paper-budget GA polished by shooting from its best (memetic);
 * ``collocation``: free torques (the file's collocation section).
 
@@ -51,11 +56,6 @@ VARIANTS = {
     "cmaes": {"algorithm": "cmaes", "repair": "none"},
     "cmaes_ipop": {"algorithm": "cmaes", "repair": "none", "restarts": 3},
 }
-# shooting settings per problem where the defaults are not enough: the circle's objective (RMS
-# radial error) is a sum of squares, so shooting's method auto is penalised least squares in
-# single shooting; on a 0.05 s RK4 grid (600 steps; the GA's 0.02 s makes every rollout 2.5x
-# dearer); the CVODES replay decides the reported number either way
-SHOOTING = {"circle_3p5": {"dt": 0.05}}
 
 
 def load(name: str):
@@ -90,7 +90,8 @@ def evals_to_within(history: dict | None, target: float, frac: float) -> int | N
 
 def gaps(rows: list[dict]) -> None:
     by = {r["solver"]: r for r in rows}
-    ceil = by.get("shooting", {}).get("objective") if by.get("shooting", {}).get("success") else None
+    ceil = min((r["objective"] for r in rows if r["solver"].startswith("shooting") and r["success"]
+                and r["objective"] is not None), default=None)
     col = by.get("collocation", {}).get("objective") if by.get("collocation", {}).get("success") else None
     for r in rows:
         ok = r["success"] and r["objective"] is not None
@@ -112,14 +113,18 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
         plan += [(f"ga_{k}", "ga", ga_opts.model_copy(update=v)) for k, v in VARIANTS.items()]
     _, sh = solver_options(cfg, "shooting")
     # the ceiling over the GA's own feasible set: boundary conditions and sweep within its tolerances
-    like = {"eq_tol": ga_opts.eq_tol, "sweep_tol": ga_opts.sweep_tol, **SHOOTING.get(name, {})}
+    # (RK4 step and evaluation budget: the file's shooting section's, for the polish too)
+    like = {"eq_tol": ga_opts.eq_tol, "sweep_tol": ga_opts.sweep_tol, "dt": sh.dt, "max_iter": sh.max_iter}
     plan.append(("ga_polish", "ga", ga_opts.model_copy(update={"polish": "shooting", "polish_options": like})))
     _, co = solver_options(cfg, "collocation")
     plan.append(("collocation", "collocation", co))
     # the ceiling: the family fitted to collocation's torques (its motion seeds the segments)
     plan.append(("shooting", "shooting", sh.model_copy(update={"n_starts": 0, "seed": seed, **like})))
-    # shooting alone: the Latin-hypercube starts only, no guess (the "under a minute" target)
-    plan.append(("shooting_alone", "shooting", sh.model_copy(update={"n_starts": starts, "seed": seed, **like})))
+    # shooting alone: the file's own starts, no solver's result as a guess (the "under a minute" target)
+    plan.append(("shooting_alone", "shooting", sh.model_copy(update={"seed": seed, **like})))
+    # the Latin-hypercube starts over the whole gene box only
+    plan.append(("shooting_box", "shooting", sh.model_copy(update={"n_starts": starts, "seed": seed, "start_radius": 1.0,
+                                                                   "reference_start": False, **like})))
     col = None
     for label, solver, opts in plan:
         if only and label not in only:
@@ -164,7 +169,7 @@ def seed_spread(name: str, seeds: list[int]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problems", nargs="+", default=list(PROBLEMS))
-    ap.add_argument("--starts", type=int, default=8, help="Latin-hypercube starts of shooting_alone")
+    ap.add_argument("--starts", type=int, default=8, help="Latin-hypercube starts of shooting_box")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--variants", action="store_true", help="also the CMA-ES variants")
     ap.add_argument("--only", nargs="+", default=(), help="run only these rows (e.g. ga_paper collocation)")

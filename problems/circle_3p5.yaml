@@ -38,3 +38,11 @@ paper: {max_path_error_pct: 3.14, figures: "Figs 13-15"}
 # budget, population 20 x 100 generations, best of 2 runs (seeds 1, 2); SBX + polynomial mutation
 # (pymoo defaults).
 ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, sweep_tol: 0.05, pop_size: 20, n_gen: 100, n_runs: 2}
+# solver: shooting -- the GA's own family (the ga section's spline and knot gap), by penalised
+# least squares (the RMS objective is a sum of squares; sphere_opt.nlp.least_squares) from the
+# spline fitted to the model's reference motion (collocation's guess: on the full model the robot
+# at rest) and 2 Latin-hypercube starts within 10 % of the gene box about it (starts over the
+# whole +-6 N m box diverge within the 30 s or end infeasible; benchmarks/spline_ceiling.py's
+# shooting_box row); RK4 at 0.1 s inside the NLP (the CVODES replay decides, and must agree);
+# at most 2,000 residual evaluations a start.
+shooting: {dt: 0.1, max_iter: 2000, n_starts: 2, start_radius: 0.1}

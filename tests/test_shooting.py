@@ -143,25 +143,28 @@ def test_fine_spline_comes_within_2pct_of_collocation():
 @pytest.mark.slow
 def test_circle_ceiling_is_replayed_and_agrees():
     """The ceiling benchmarks/spline_ceiling.py reports on circle_3p5 (radial error, RMS
-    objective): its spline, replayed by CVODES, gives the reported objective and largest error,
-    below the issue's 0.5 % target, once around; and the RK4 grid motion the shooting solver
-    optimised (0.05 s, as the benchmark's) agrees with the replay (1 cm)."""
+    objective; the best successful shooting row): its spline, replayed by CVODES, gives the
+    reported objective and largest error, within the issue's 0.3 % of the radius, once around;
+    and the RK4 grid motion the shooting solver optimised (the file's step) agrees with the
+    replay (1 cm)."""
     import json
 
     from sphere_opt.dynamics.simulate import simulate_cvodes
 
     rows = json.loads((ROOT / "benchmarks" / "results" / "spline_ceiling.json").read_text())
-    row = {r["solver"]: r for r in rows["results"].get("circle_3p5", {}).get("rows", [])}.get("shooting")
-    assert row is not None and row["success"], "spline_ceiling.json has no successful circle_3p5 shooting row"
+    ok = [r for r in rows["results"].get("circle_3p5", {}).get("rows", [])
+          if r["solver"].startswith("shooting") and r["success"]]
+    assert ok, "spline_ceiling.json has no successful circle_3p5 shooting row"
+    row = min(ok, key=lambda r: r["objective"])
     p, cfg = _load("circle_3p5")
     _, opts = solver_options(cfg, "shooting")
-    nlp, _, _ = shooting.nlp_for(p, opts.model_copy(update={"compiled": False, "dt": 0.05}))
+    nlp, _, _ = shooting.nlp_for(p, opts.model_copy(update={"compiled": False}))
     params = np.asarray(row["params"])
     rep = simulate_cvodes(p.model, nlp.enc.law, params, 30.0, p.x0, 0.02, 1e-9, 1e-11)
     m = compute_metrics(p, rep.report, rep.t)
     assert abs(float(m["max_path_error_pct"]) - row["max_path_error_pct"]) < 1e-6 * max(row["max_path_error_pct"], 1.0)
     assert abs(float(m["objective"]) - row["objective"]) < 1e-6 * max(row["objective"], 1e-3)
-    assert float(m["max_path_error_pct"]) < 0.5
+    assert float(m["max_path_error_pct"]) < 0.3
     assert abs(float(m["swept_angle"]) - 2 * np.pi) < 0.05
     assert np.max(np.abs(rep.u)) <= 6.0 + 1e-9
     z = nlp.enc.encode(params[None, :])[0]
@@ -184,3 +187,70 @@ def test_friction_cone_is_refused_with_one_line(tmp_path):
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "friction" in lines[0], run.stderr
     assert "Traceback" not in run.stderr
+
+
+def test_a_start_whose_rollout_is_not_finite_ranks_last():
+    """_rank: converged first, then the least violation; NaN violations (a diverged rollout)
+    and NaN objectives rank after every finite start."""
+    nan = float("nan")
+    starts = [{"status": "Invalid_Number_Detected", "objective": None, "grid_violation": nan},
+              {"status": "Infeasible_Penalty_Solution", "objective": 2.0, "grid_violation": 3.0},
+              {"status": "Least_Squares_Converged", "objective": nan, "grid_violation": 0.0},
+              {"status": "Least_Squares_Converged", "objective": 5.0, "grid_violation": 0.0}]
+    order = sorted(range(4), key=lambda i: shooting._rank(starts[i]))
+    assert order[0] == 3 and order[-1] == 0 and order.index(1) < order.index(0)
+
+
+def test_starts_reference_first_then_the_radius_box():
+    """Given no guess, the first start is the family fitted to the model's reference motion
+    (on the full model at rest: zero torque genes); the Latin-hypercube starts lie within
+    start_radius of the gene box's half-widths about it, and over the whole box at radius 1."""
+    p, cfg = _load("circle_3p5")
+    _, opts = solver_options(cfg, "shooting")
+    o = opts.model_copy(update={"n_starts": 6, "start_radius": 0.1})
+    enc = shooting.encoding_for(p, o)
+    Z, n_guess = shooting.starting_genes(enc, o, shooting.reference_guess(p))
+    assert n_guess == 1 and Z.shape == (7, enc.n_var)
+    P, _ = enc.decode(Z[:1])
+    u = enc.law.evaluate(np.linspace(0, 30, 61), P[0], 30.0)
+    assert np.max(np.abs(u)) < 1e-6  # the reference motion's torques are zero on the full model
+    half = 0.5 * (enc.upper - enc.lower)
+    assert np.all(np.abs(Z[1:] - Z[0]) <= 0.1 * half + 1e-12)
+    assert np.all((Z >= enc.lower) & (Z <= enc.upper))
+    Zb, _ = shooting.starting_genes(enc, o.model_copy(update={"start_radius": 1.0}), shooting.reference_guess(p))
+    assert np.max(np.abs(Zb[1:] - Zb[0]) / half) > 0.5  # the whole box
+
+
+def test_least_squares_budget_is_per_start():
+    """max_iter bounds a least-squares start's residual evaluations over all its penalty
+    rounds (an infeasible start must not cost rounds x max_iter)."""
+    from sphere_opt.nlp.least_squares import PenalisedLeastSquares
+
+    p, cfg = _load("straight_power")
+    q = dataclasses.replace(p, objective=Objective(effort=1.0))
+    _, opts = solver_options(cfg, "shooting")
+    o = opts.model_copy(update={"n_starts": 0, "dt": 0.05, "compiled": False})
+    nlp = shooting.nlp_for(q, o)[0]
+    out = PenalisedLeastSquares(nlp).solve(np.full(nlp.n_z, 1.0), rho0=1e-6, max_nfev=7, viol_tol=1e-12)
+    assert out["nfev"] <= 7
+
+
+@pytest.mark.slow
+def test_cli_shooting_alone_follows_the_circle(tmp_path):
+    """``solve circle_3p5.yaml --solver shooting`` with the file's own starts (the reference
+    start and its Latin-hypercube neighbours, no solver's result as a guess) succeeds, replays
+    below the issue's 0.5 % of the radius once around, within the torque bounds."""
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "out"
+    run = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(ROOT / "problems" / "circle_3p5.yaml"),
+                          "--solver", "shooting", "--out", str(out), "--quiet", "--no-figures"],
+                         capture_output=True, text=True, timeout=1200)
+    assert run.returncode == 0, run.stderr
+    res = json.loads((out / "result.json").read_text())
+    m = res["replay"]["metrics"]
+    assert res["success"] and m["max_path_error_pct"] < 0.5, (res["message"], m["max_path_error_pct"])
+    assert abs(m["swept_angle"] - 2 * np.pi) < 1e-3 + 0.05
+    assert m["constraint_violation"] < 0.05

@@ -41,9 +41,9 @@ class PenalisedLeastSquares:
         self.nlp = nlp
         z, rho = ca.MX.sym("z", nlp.n_z), ca.MX.sym("rho")
         w = ca.vertcat(z, ca.MX(nlp.n_w - nlp.n_z, 1))
-        g = nlp.g_fn(w)
+        squares, g = nlp.squares_fn(w)
         v = ca.fmax(g - nlp.ubg, 0) + ca.fmin(g - nlp.lbg, 0)
-        r = ca.vertcat(nlp.squares_fn(w), rho * v)
+        r = ca.vertcat(squares, rho * v)
         self.r_fn = ca.Function("residuals", [z, rho], [r, v], ["z", "rho"], ["r", "violation"])
         self.j_fn = ca.Function("residual_jacobian", [z, rho], [ca.jacobian(r, z)], ["z", "rho"], ["J"])
         self.compiled = False
@@ -56,7 +56,8 @@ class PenalisedLeastSquares:
     def solve(self, z0: np.ndarray, rho0: float = 1.0, rounds: int = 8, viol_tol: float = 1e-6,
               max_nfev: int = 300, tol: float = 1e-10) -> dict:
         """From genes z0: {z, status, violation (largest, in the rows' units), nfev, njev,
-        rounds, penalty}; ``max_nfev`` per round, ``tol`` scipy's ftol = xtol = gtol. The status
+        rounds, penalty}; ``max_nfev`` residual evaluations in all (the rounds share them, so a
+        start's cost is bounded), ``tol`` scipy's ftol = xtol = gtol. The status
         is the last round's (``Maximum_Evaluations_Exceeded`` when it stopped at max_nfev)
         once the violation is within ``viol_tol``, else ``Infeasible_Penalty_Solution``;
         ``Invalid_Number_Detected`` when the rollout of z0 is not finite."""
@@ -70,12 +71,12 @@ class PenalisedLeastSquares:
         for k in range(rounds):
             fit = least_squares(lambda zz: np.asarray(self.r_fn(zz, rho)[0]).ravel(), z,
                                 jac=lambda zz: np.asarray(self.j_fn(zz, rho)), bounds=(nlp.enc.lower, nlp.enc.upper),
-                                method="trf", x_scale="jac", ftol=tol, xtol=tol, gtol=tol, max_nfev=max_nfev)
+                                method="trf", x_scale="jac", ftol=tol, xtol=tol, gtol=tol, max_nfev=max_nfev - nfev)
             nfev, njev = nfev + fit.nfev, njev + fit.njev
             if np.all(np.isfinite(fit.fun)):
                 z, status = fit.x, fit.status
             viol = float(np.max(np.abs(np.asarray(self.r_fn(z, rho)[1])), initial=0.0))
-            if viol <= viol_tol or status < 0:
+            if viol <= viol_tol or status < 0 or nfev >= max_nfev:
                 break
             if k < rounds - 1:
                 rho *= 10.0

@@ -137,7 +137,8 @@ def decode_sym(enc: Encoding, z):
 class ShootingNLP:
     """The NLP of one problem and encoding; ``solver`` is an IPOPT ``nlpsol``; ``motion(w)``
     gives the grid states; ``lbw, ubw, lbg, ubg`` the bounds. ``n_w, n_z``: sizes. ``squares_fn``
-    (or None): the objective as a norm of residuals, for ``method: least_squares``."""
+    (or None): ``w -> (r, g)``, the objective as a norm of residuals r and the constraint rows g
+    of the same rollout, for ``method: least_squares``."""
 
     def __init__(self, problem: Problem, enc: Encoding, s: NLPSettings, ipopt: dict):
         self.problem, self.enc, self.settings = problem, enc, s
@@ -220,7 +221,7 @@ class ShootingNLP:
         if missing:
             raise ValueError(f"the shooting NLP does not carry the objective term {missing[0]!r}; use collocation")
         f = sum(wt * values[k] for k, wt in terms.items())
-        self.squares_fn = self._squares(terms, w, err2, errs, U, dt, T)
+        squares = self._squares(terms, err2, errs, U, dt, T)
         self.g_names = names
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
         lo_e = np.zeros(len(peak))
@@ -228,6 +229,10 @@ class ShootingNLP:
         self.ubw = np.concatenate([enc.upper, np.full(self.n_S, np.inf), np.full(len(peak), np.inf)])
         gx = ca.vertcat(*g)
         self.g_fn = ca.Function("constraints", [w], [gx], ["w"], ["g"])
+        # residuals and constraints from one rollout, so that their Jacobian integrates the
+        # sensitivities once (two Functions of w, differentiated together, integrate them twice)
+        self.squares_fn = None if squares is None else ca.Function(
+            "squares_and_constraints", [w], [ca.vec(squares), gx], ["w"], ["r", "g"])
         self.f_fn = ca.Function("objective", [w], [f], ["w"], ["f"])
         self._nlp, self._ipopt, self._solver = {"x": w, "f": f, "g": gx}, ipopt, None
         self.compiled = False
@@ -245,8 +250,8 @@ class ShootingNLP:
                     self.compiled = True
         return self._solver
 
-    def _squares(self, terms, w, err2, errs, U, dt, T) -> ca.Function | None:
-        """``w -> r``: residuals with ||r|| = the objective when it is one term and a root of a
+    def _squares(self, terms, err2, errs, U, dt, T) -> ca.MX | None:
+        """The residuals r with ||r|| = the objective when it is one term and a root of a
         trapezoid-rule sum of squares (``path_error`` with ``path_measure: rms``: r_k =
         wt sqrt(c_k / T) e_k; ``effort``: wt^(1/2) sqrt(c_k) tau_k, so ||r||^2 = the objective),
         c_k the trapezoid weights of the grid; None for any other objective."""
@@ -262,7 +267,7 @@ class ShootingNLP:
             r = np.sqrt(wt) * ca.repmat(ca.sqrt(c), U.shape[0], 1) * U
         else:
             return None
-        return ca.Function("squares", [w], [ca.vec(r)], ["w"], ["r"])
+        return r
 
     def _bounds_and_conditions(self, add, X, U, tgrid, T, w) -> None:
         """Boundary conditions (those that depend on w), within +-eq_tol, and the torque and slew

@@ -17,7 +17,11 @@ the GA's own torque family, from many starts.
   ``cvodes`` (forward sensitivities); single shooting, or multiple shooting over ``segments``.
 * **Multi-start**: ``n_starts`` gene vectors from a seeded Latin hypercube over the gene box
   (plus the ``guess``'s genes first: a GA result's, for the memetic GA + shooting, or a fit to
-  any other guess's torques, e.g. collocation's; its motion then seeds the segment states), solved independently through the current executor
+  any other guess's torques, e.g. collocation's; its motion then seeds the segment states; given
+  no guess, with ``reference_start``, the fit to the model's reference motion, collocation's own
+  initial guess: on circle_3p5 that start, the robot at rest, converged to a better spline than
+  the fit to collocation's optimum, measured in benchmarks/spline_ceiling.py), solved
+  independently through the current executor
   (:mod:`sphere_opt.executors`). The best start, IPOPT-converged and feasible first, is the
   family's ceiling; ``stats.starts`` lists every start and ``stats.spread`` their objectives.
 * **Replay**: the best parameters are replayed by CVODES and accepted when the normalised
@@ -65,7 +69,7 @@ class Options(SolverOptions):
     tau_bounds [N m], pin_torque_conditions. Integration: integrator, dt [s] (grid step),
     segments (M), rtol/atol (CVODES inside the NLP), xi_guard [rad] (|xi| bound on the full
     model, as collocation's); eq_tol, sweep_tol: boundary conditions and the swept angle within
-    these (0: exact equalities; the GA's own are 0.01 and 0.05). Multi-start: n_starts, seed. IPOPT: hessian (``limited-memory``
+    these (0: exact equalities; the GA's own are 0.01 and 0.05). Multi-start: n_starts, seed, start_radius, reference_start. IPOPT: hessian (``limited-memory``
     or ``exact``), tol, max_iter, ipopt (raw options). Replay: replay_rtol, replay_atol,
     replay_slack, replay_boundary_tol, replay_objective_rtol, replay_path_tol [m], output_dt [s].
     """
@@ -100,6 +104,12 @@ class Options(SolverOptions):
     n_starts: Annotated[int, Field(ge=0, strict=True)] = Field(8,
         description="multi-start: Latin-hypercube starts besides the guess [-]")
     seed: Annotated[int, Field(ge=0, strict=True)] = Field(1, description="seed of the Latin-hypercube starts")
+    start_radius: Annotated[float, Field(gt=0, le=1)] = Field(1.0,
+        description="Latin-hypercube starts within this fraction of the gene box's half-widths about the guess "
+                    "(1: over the whole gene box) [-]")
+    reference_start: bool = Field(True,
+        description="given no guess, start first from the family fitted to the model's reference motion "
+                    "(collocation's initial guess; on the full model: at rest)")
     method: Literal["auto", "ipopt", "least_squares"] = Field("auto",
         description="ipopt: the NLP by IPOPT; least_squares: penalised Gauss-Newton (sphere_opt.nlp.least_squares); "
                     "auto: least_squares for a sum-of-squares objective in single shooting, else ipopt")
@@ -110,7 +120,7 @@ class Options(SolverOptions):
     tol: Annotated[float, Field(gt=0)] = Field(1e-8,
         description="IPOPT tol [scaled NLP units]; least_squares: scipy ftol = xtol = gtol")
     max_iter: Annotated[int, Field(ge=1, strict=True)] = Field(300,
-        description="IPOPT iteration limit per start (least_squares: residual evaluations per penalty round) [-]")
+        description="IPOPT iteration limit per start (least_squares: residual evaluations per start, all penalty rounds) [-]")
     ipopt: dict = Field({}, description="raw IPOPT options, added last")
     replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9,
         description="CVODES relative tolerance of the replay [-]")
@@ -251,11 +261,25 @@ def fit_genes(enc: Encoding, traj: Trajectory) -> np.ndarray:
     return z
 
 
+def reference_guess(problem: Problem, n: int = 1501) -> Trajectory:
+    """The model's reference motion (:func:`sphere_opt.nlp.guess.along_path`, collocation's own
+    initial guess) sampled at ``n`` times over [0, T]: the default start of a shooting solve
+    given no guess (its torques fitted into the family; on the full model they are zero, the
+    robot at rest)."""
+    from ..nlp.guess import along_path
+
+    g = along_path(problem)
+    t = np.linspace(0.0, g.T, n)
+    return Trajectory(problem.model, t, g.x(t), g.u(t), np.zeros(n))
+
+
 def starting_genes(enc: Encoding, opts: Options, guess=None) -> tuple[np.ndarray, int]:
     """((n, n_var), n_guess): the guess's genes first (n_guess = 1) when a guess is given (its
     parameters when it has the family's layout, e.g. a GA result; else a least-squares fit to
-    its torques, :func:`fit_genes`), then ``n_starts`` seeded Latin-hypercube points over the
-    gene box."""
+    its torques, :func:`fit_genes`, e.g. of a :func:`reference_guess`), then ``n_starts`` seeded
+    Latin-hypercube points: over the gene box (``start_radius`` 1), or, with a smaller radius
+    and a guess, over the box of ``start_radius`` times the gene box's half-widths about the
+    guess's genes (clipped to the gene box)."""
     from scipy.stats import qmc
 
     rows = []
@@ -269,15 +293,23 @@ def starting_genes(enc: Encoding, opts: Options, guess=None) -> tuple[np.ndarray
     n_guess = len(rows)
     if opts.n_starts:
         u = qmc.LatinHypercube(d=enc.n_var, seed=np.random.default_rng(opts.seed)).random(opts.n_starts)
-        rows.extend(enc.lower + u * (enc.upper - enc.lower))
+        if opts.start_radius < 1.0 and n_guess:
+            half = 0.5 * opts.start_radius * (enc.upper - enc.lower)
+            rows.extend(np.clip(rows[0] + (2.0 * u - 1.0) * half, enc.lower, enc.upper))
+        else:
+            rows.extend(enc.lower + u * (enc.upper - enc.lower))
     if not rows:
         raise ValueError("shooting needs n_starts >= 1 or a guess")
     return np.array(rows), n_guess
 
 
 def _rank(s: dict) -> tuple:
+    """Converged first, then the least violation, then the objective; a start whose rollout is
+    not finite (violation or objective NaN) ranks last."""
     ok = s["status"] in SUCCESS and s["objective"] is not None
-    return (not ok, s["grid_violation"] if not ok else 0.0, s["objective"] if s["objective"] is not None else np.inf)
+    viol = s["grid_violation"] if np.isfinite(s["grid_violation"]) else np.inf
+    obj = s["objective"] if s["objective"] is not None and np.isfinite(s["objective"]) else np.inf
+    return (not ok, viol if not ok else 0.0, obj)
 
 
 def spread(starts: list[dict]) -> dict:
@@ -309,6 +341,8 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     say = (lambda msg: print(msg, flush=True)) if progress else (lambda msg: None)
     t_start = time.perf_counter()
     enc = encoding_for(problem, options)
+    if guess is None and options.reference_start:
+        guess = reference_guess(problem)
     Z0, n_guess = starting_genes(enc, options, guess)
     say(f"shooting: {len(Z0)} starts, {enc.n_var} genes, {options.integrator}, {options.segments} segment(s)")
     motion = _motion(guess)
