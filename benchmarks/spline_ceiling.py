@@ -190,7 +190,8 @@ def main() -> None:
                     for r in results[name]["rows"] if r["solver"] not in args.only]
             new["rows"] = kept + new["rows"]
             gaps(new["rows"])
-            new["ga_seed_spread"] = results[name].get("ga_seed_spread")
+        if results.get(name, {}).get("ga_seed_spread"):  # kept (with its own commit) unless rerun below
+            new["ga_seed_spread"] = results[name]["ga_seed_spread"]
         results[name] = {**new, "wall_time_s": time.perf_counter() - t1, "commit": commit, "versions": versions()}
     for name in args.spread_problems if args.spread_seeds else ():
         t1 = time.perf_counter()
