@@ -198,6 +198,11 @@ def main() -> None:
         results.setdefault(name, {"problem": name, "rows": []})["ga_seed_spread"] = {
             **seed_spread(name, list(args.spread_seeds)), "wall_time_s": time.perf_counter() - t1, "commit": commit,
             "versions": versions()}
+    # what this run computed, merged into the file as it is now (another run of other problems
+    # may have written it meanwhile)
+    ran = set(args.problems) | (set(args.spread_problems) if args.spread_seeds else set())
+    latest = json.loads(OUT.read_text()).get("results", {}) if OUT.exists() else {}
+    results = {**latest, **{k: v for k, v in results.items() if k in ran}}
     results.pop("circle_3p5_radial", None)  # superseded: circle_3p5 itself is radial now
     out = {"benchmark": "spline_ceiling", "commit": commit, "versions": versions(), "seed": args.seed,
            "note_commits": "each problem records the commit and versions it was run at (--problems reruns only those)",

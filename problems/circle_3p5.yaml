@@ -12,6 +12,7 @@ choices:
   - "Start: at rest, Euler angles zero, pendulum down."
   - "Torques |tau1|, |tau2| <= 6 N m (the paper's magnitude; its GA used [0, 6], see circle_3p5_paper)."
   - "No slew limit: path error, unlike peak power, has a minimiser without one."
+  - "Shooting over the GA's spline starts from the spline fitted to the model's reference motion (the robot at rest) and two Latin-hypercube starts within 10 % of the gene box about it: starts drawn over the whole +-6 N m box diverge or end infeasible."
 model:
   name: full_3d
 horizon: {T: 30.0}
