@@ -184,9 +184,11 @@ def run_all(out: Path, seed: int, only: list[str] | None = None) -> dict:
             print(f"skip {name}: no problem file")
             continue
         solvers = ("ga_paper",) if variant_base(path) is not None else None
-        if solvers is None and len((problem := load_problem(path)[0]).model.ground) == 2:
-            # shooting over the spline on a 30 s full-model circle: no start converged in 12 min
-            # (benchmarks/results/spline_ceiling.json), so the circles' rows run without it
+        problem, cfg = load_problem(path)
+        if solvers is None and len(problem.model.ground) == 2 and cfg.shooting is None:
+            # shooting over the spline on a 30 s full-model path runs where the file says how
+            # (its shooting section: circle_3p5); from the defaults' starts over the whole torque
+            # box no start converged in 12 min (benchmarks/results/spline_ceiling.json)
             solvers = tuple(label for label, _, _ in solver_plan(problem) if label != "shooting")
         t0 = time.perf_counter()
         print(f"== {name}", flush=True)

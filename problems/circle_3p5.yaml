@@ -44,6 +44,7 @@ ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, sweep_to
 # spline fitted to the model's reference motion (collocation's guess: on the full model the robot
 # at rest) and 2 Latin-hypercube starts within 10 % of the gene box about it (starts over the
 # whole +-6 N m box diverge within the 30 s or end infeasible; benchmarks/spline_ceiling.py's
-# shooting_box row); RK4 at 0.1 s inside the NLP (the CVODES replay decides, and must agree);
+# shooting_box row); RK4 at 0.05 s inside the NLP (the CVODES replay decides, and must agree:
+# at 0.1 s the RK4 objective of one optimum was 4 % off its replay, beyond the 2 % accepted);
 # at most 2,000 residual evaluations a start.
-shooting: {dt: 0.1, max_iter: 2000, n_starts: 2, start_radius: 0.1}
+shooting: {dt: 0.05, max_iter: 2000, n_starts: 2, start_radius: 0.1}
