@@ -10,7 +10,12 @@ the control), same IPOPT tolerances (tol 1e-8, acceptable_tol 1e-6), N = 70 and 
 * ``resolve``: the same structure with a changed number (straight_power: X(T) = 5.5 m instead of
   5; straight_time: the power cap 7.0 W instead of 6.604), each tool's own way (sphere_opt
   ``solve`` again; Opti and rockit: set a parameter and solve again), from the same initial
-  guess as the first solve; ``resolve_warm`` (sphere_opt only) starts from the first solution.
+  guess as the first solve; ``resolve_warm`` (sphere_opt only) starts from the first solution
+  (the unchanged problem's), passed as ``guess``.
+
+sphere_opt's rows also say where its time goes (``breakdown``, from its ``stats``): the NLP build,
+the setup (guess, scales, bounds), IPOPT, the CVODES replay (with its method), the checks
+(metrics and agreement), and the rest (unscaling, the NLP motion, the Result).
 
 Differences kept on purpose (each tool as its user writes it): the peers use IPOPT's default
 options besides the tolerances, and rockit enforces path constraints on its control grid only
@@ -61,18 +66,26 @@ def changed(problem, name):
     return dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, power=val))
 
 
+PARTS = {"build_s": "build_time_s", "setup_s": "setup_time_s", "ipopt_s": "solve_time_s", "replay_s": "replay_time_s",
+         "check_s": "check_time_s"}
+
+
+def phase(r, wall: float, cpu: float) -> dict:
+    """One sphere_opt solve's times, its breakdown (``PARTS``, the rest ``other_s``) and outcome."""
+    parts = {k: float(r.stats[v] or 0.0) for k, v in PARTS.items()}
+    parts["other_s"] = float(r.stats["wall_time_s"]) - sum(parts.values())
+    return {"wall_s": wall, "cpu_s": cpu, "build_s": r.stats["build_time_s"], "solve_s": r.stats["solve_time_s"],
+            "iterations": r.stats["iterations"], "objective": r.metrics["objective"], "ok": r.success,
+            "rebuilt": r.stats["nlp_built"], "breakdown": parts, "replay_method": r.settings["replay_integrator"]["scheme"]}
+
+
 def run_sphere_opt(problem, opts, name) -> dict:
     colloc._CACHE.clear()
     r1, w1, c1 = timed(lambda: colloc.solve(problem, opts))
     p2 = changed(problem, name)
     r2, w2, c2 = timed(lambda: colloc.solve(p2, opts))
-    r3, w3, c3 = timed(lambda: colloc.solve(p2, opts, guess=r2))
-    return {"first": {"wall_s": w1, "cpu_s": c1, "build_s": r1.stats["build_time_s"], "solve_s": r1.stats["solve_time_s"],
-                      "iterations": r1.stats["iterations"], "objective": r1.metrics["objective"], "ok": r1.success},
-            "resolve": {"wall_s": w2, "cpu_s": c2, "solve_s": r2.stats["solve_time_s"], "iterations": r2.stats["iterations"],
-                        "objective": r2.metrics["objective"], "ok": r2.success, "rebuilt": r2.stats["nlp_built"]},
-            "resolve_warm": {"wall_s": w3, "cpu_s": c3, "solve_s": r3.stats["solve_time_s"],
-                             "iterations": r3.stats["iterations"], "objective": r3.metrics["objective"], "ok": r3.success}}
+    r3, w3, c3 = timed(lambda: colloc.solve(p2, opts, guess=r1))
+    return {"first": phase(r1, w1, c1), "resolve": phase(r2, w2, c2), "resolve_warm": phase(r3, w3, c3)}
 
 
 class PlainOpti:

@@ -262,12 +262,13 @@ def test_iteration_count_is_reproducible():
 
 def test_warm_start_from_a_result():
     """A Result passed as `guess` (what the hybrid GA -> collocation does) is used: the warm
-    solve reaches the same optimum (1e-6 relative) in fewer iterations."""
+    solve reaches the same optimum (1e-6 relative) in fewer iterations; a collocation result of
+    the same NLP gives its own primal-dual point (``tests/test_restart.py``)."""
     problem, cfg = load("straight_time")
     _, opts = solver_options(cfg, "collocation")
     cold = solve(problem, "collocation", opts)
     warm = solve(problem, "collocation", opts, guess=cold)
-    assert warm.stats["guess"] == "trajectory"
+    assert warm.stats["guess"] == "solution"
     assert abs(warm.metrics["objective"] - cold.metrics["objective"]) / cold.metrics["objective"] < 1e-6
     assert warm.stats["iterations"] < cold.stats["iterations"]
 

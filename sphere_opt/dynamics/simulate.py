@@ -68,20 +68,33 @@ def _ode_with_law(model: Model, law: ControlLaw):
     return x, t, p, T, u, model.ode(x, u), ca.sum1(model.power(x, u))
 
 
+# CVODES's linear multistep methods: BDF (orders 1-5, Newton iterations with the ODE's Jacobian:
+# for stiff motions) and Adams-Moulton (orders 1-12, functional (fixed-point) iterations, no
+# Jacobian: cheaper per step, and fewer steps on smooth non-stiff motions).
+CVODES_METHODS = {"bdf": {"linear_multistep_method": "bdf", "nonlinear_solver_iteration": "newton"},
+                  "adams": {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}}
+
+
 def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: float = 0.02,
-                    rtol: float = 1e-8, atol: float = 1e-10, max_num_steps: int = 100000) -> Trajectory:
-    """Integrate with CVODES (variable order BDF/Adams, adaptive step) to time T.
+                    rtol: float = 1e-8, atol: float = 1e-10, max_num_steps: int = 100000,
+                    method: str = "bdf") -> Trajectory:
+    """Integrate with CVODES (variable order, adaptive step) to time T.
 
     Args:
         p: control-law parameters (law.n_params,). x0: initial state (nx,).
         dt_out: output sampling step [s]; rtol, atol: CVODES tolerances.
+        method: ``bdf`` or ``adams`` (``CVODES_METHODS``): both meet rtol/atol; Adams is the
+            cheaper on non-stiff motions.
     Raises:
+        ValueError: an unknown method.
         RuntimeError: when CVODES fails (the message names the time reached where possible).
     """
+    if method not in CVODES_METHODS:
+        raise ValueError(f"CVODES method must be one of {sorted(CVODES_METHODS)}, not {method!r}")
     x, t, ps, Ts, u, xdot, power = _ode_with_law(model, law)
     tgrid = _grid(T, dt_out)
     dae = {"x": x, "p": ca.vertcat(ps, Ts), "t": t, "ode": xdot, "quad": power}
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps}
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps, **CVODES_METHODS[method]}
     F = ca.integrator("cvodes_sim", "cvodes", dae, 0.0, tgrid[1:], opts)
     pv = np.concatenate([np.asarray(p, dtype=float).ravel(), [T]])
     x0 = model.normalize_state(np.asarray(x0, dtype=float).ravel())

@@ -114,6 +114,10 @@ class Model:
             (``cubic_spline`` or ``three_piece``).
         plot_groups: the panels of the angles-and-rates figure.
         quat_slice: where the attitude quaternion sits in the state, or None.
+        replay_method: the CVODES method that suits the model's motions (``bdf`` or ``adams``,
+            ``dynamics.simulate.CVODES_METHODS``), the collocation replay's default: ``adams``
+            where it was measured as accurate as BDF at the same tolerances and cheaper (the
+            planar models), ``bdf`` otherwise.
         state_fields: (class attribute) the quantities :meth:`state_from` accepts.
     """
 
@@ -142,6 +146,7 @@ class Model:
     torque_profile: str
     plot_groups: tuple[PlotGroup, ...]
     quat_slice: slice | None = None
+    replay_method: str = "bdf"
 
     @property
     def nx(self) -> int:

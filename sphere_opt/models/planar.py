@@ -214,6 +214,7 @@ def _planar(p: RobotParams, small_angle: bool) -> Model:
         unwrap=(),
         dynamics_form="explicit",
         torque_profile="cubic_spline",
+        replay_method="adams",  # non-stiff: as accurate as BDF at the replay's tolerances, half the cost
         plot_groups=(PlotGroup(("alpha",), "pendulum angle from the vertical"),
                      PlotGroup(("phi_dot", "lam_dot"), "rates (φ winds up as the shell rolls)")),
     )

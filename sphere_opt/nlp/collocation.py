@@ -97,6 +97,7 @@ class Transcription:
         self.g_fn = ca.Function("g", [V, P], [g])
         self.nlp = {"x": V, "p": P, "f": f, "g": g}
         self.solver = None
+        self._restart, self._warm_solver = None, None  # make_solver's arguments; warm_solver's solver
 
     def _term_value(self, t, V, T, acc):
         """The NLP's value of objective term ``t`` (MX), or None when the NLP does not carry it:
@@ -192,6 +193,7 @@ class Transcription:
         if iteration_callback is not None:
             opts["iteration_callback"] = iteration_callback
         self.build = build
+        self._restart, self._warm_solver = None, None
         if build in ("expand", "mx"):
             self.solver = ca.nlpsol("collocation", "ipopt", self.nlp, {**opts, "expand": build == "expand"})
             return self.solver
@@ -210,9 +212,23 @@ class Transcription:
         else:
             raise ValueError(f"unknown NLP build {build!r}; choose one of {', '.join(BUILDS)}")
         fns = {"nlp": self.functions["nlp"], **fns}
-        self.solver = ca.nlpsol("collocation", "ipopt", fns["nlp"],
-                                {**opts, "grad_f": fns["grad_f"], "jac_g": fns["jac_g"], "hess_lag": fns["hess_lag"]})
+        opts = {**opts, "grad_f": fns["grad_f"], "jac_g": fns["jac_g"], "hess_lag": fns["hess_lag"]}
+        self.solver = ca.nlpsol("collocation", "ipopt", fns["nlp"], opts)
+        self._restart = (fns["nlp"], opts)
         return self.solver
+
+    def warm_solver(self) -> ca.Function | None:
+        """IPOPT on this NLP, as :attr:`solver`, but started from the primal-dual point it is
+        given (``warm_start_init_point``: ``x0``, ``lam_x0``, ``lam_g0``); made on first use from
+        the derivatives already built (``local`` and ``codegen``; None for ``expand`` and ``mx``,
+        whose solver would differentiate the NLP again)."""
+        if self._restart is None:
+            return None
+        if self._warm_solver is None:
+            nlp, opts = self._restart
+            self._warm_solver = ca.nlpsol("collocation_warm", "ipopt", nlp,
+                                          {**opts, "ipopt": {**opts["ipopt"], "warm_start_init_point": "yes"}})
+        return self._warm_solver
 
     def derivatives(self) -> dict[str, ca.Function]:
         """grad_f, jac_g, hess_lag assembled from the terms (``local.LocalNLP.derivatives``)."""

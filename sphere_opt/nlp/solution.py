@@ -59,10 +59,12 @@ def collocation_trajectory(tr: Transcription, sol: Solution) -> Trajectory:
     return Trajectory(tr.model, t, x, u, work)
 
 
-def replay(problem: Problem, sol: Solution, dt_out: float, rtol: float, atol: float) -> Trajectory:
-    """The solution's torques through CVODES from the problem's initial state."""
+def replay(problem: Problem, sol: Solution, dt_out: float, rtol: float, atol: float,
+           method: str = "bdf") -> Trajectory:
+    """The solution's torques through CVODES (``method``: ``bdf`` or ``adams``) from the problem's
+    initial state."""
     return simulate_cvodes(problem.model, sol.law, sol.law_params, sol.T, problem.x0, dt_out=dt_out,
-                           rtol=rtol, atol=atol, max_num_steps=200000)
+                           rtol=rtol, atol=atol, max_num_steps=200000, method=method)
 
 
 def agreement(nlp: dict, rep: dict, boundary_tol: float, objective_rtol: float, path_tol: float,

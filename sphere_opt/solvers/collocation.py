@@ -4,6 +4,9 @@
 reusing an NLP already built for the same structure, starts from ``guess`` (any Result or
 Trajectory: a simulation, a GA result for the hybrid GA -> collocation, an earlier collocation)
 or from an interpolation along the path, solves, and replays the torques through CVODES.
+Where the time goes, in ``stats``: ``build_time_s`` (the NLP, 0 when reused), ``setup_time_s``
+(guess, scales, bounds, parameters), ``solve_time_s`` (IPOPT), ``replay_time_s`` (CVODES) and
+``check_time_s`` (the metrics of both motions and their agreement), within ``wall_time_s``.
 
 Replay tolerances (``replay_*``): the replay integrates the same torques open loop, so it
 differs from the NLP by the collocation error, which an open-loop 30 s motion of the full model
@@ -30,6 +33,7 @@ from ..io.result import Result, trajectory_metrics
 from ..dynamics.simulate import Trajectory
 from ..core.stats import Stats, Status
 from ..nlp import guess as guesses
+from ..nlp import restart
 from ..nlp.collocation import Transcription
 from ..nlp.diagnostics import worst_message
 from ..nlp.bounds import constraint_bounds, variable_bounds
@@ -95,7 +99,9 @@ class Options(SolverOptions):
     a continuation in the bounds (e.g. ``warm_up: [{tau_bounds: [-6, 6]}]`` before the paper's
     0 <= tau <= 6, a start IPOPT need not find from the path guess); the result is always solved,
     replayed and judged under the problem's own bounds.
-    replay_*: CVODES tolerances of the replay and
+    replay_method: the replay's CVODES method, ``bdf`` or ``adams``; ``auto`` (the default) takes the
+    model's ``replay_method`` (Adams on the planar models, where it is as accurate at the same
+    tolerances and half the cost; BDF on the full model). replay_*: CVODES tolerances of the replay and
     the agreement tolerances (module docstring): replay_boundary_tol and replay_path_tol [m] are
     absolute, the objective's is replay_objective_atol + replay_objective_rtol * |objective|. output_dt: replay output step [s].
     """
@@ -133,6 +139,9 @@ class Options(SolverOptions):
                                                                                "replay [-]")
     replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-11, description="CVODES absolute tolerance of the "
                                                                                 "replay [state units]")
+    replay_method: Literal["auto", "bdf", "adams"] = Field(
+        "auto", description="CVODES method of the replay: bdf, adams, or auto (the model's replay_method: adams on "
+                            "the planar models, bdf on the full model)")
     replay_boundary_tol: Annotated[float, Field(gt=0)] = Field(
         1e-3, description="largest replayed boundary-condition error accepted [each condition's unit]")
     replay_objective_rtol: Annotated[float, Field(gt=0)] = Field(
@@ -173,6 +182,10 @@ class Options(SolverOptions):
     def ipopt_options(self) -> dict:
         return {**IPOPT_FIXED, "tol": self.tol, "acceptable_tol": self.acceptable_tol,
                 "max_iter": self.max_iter, "mu_strategy": self.mu_strategy, **self.ipopt}
+
+    def replay_scheme(self, problem: Problem) -> str:
+        """The replay's CVODES method (``replay_method``, ``auto`` resolved by the model)."""
+        return problem.model.replay_method if self.replay_method == "auto" else self.replay_method
 
     def dynamics_form(self, problem: Problem) -> str:
         if self.dynamics != "auto":
@@ -306,6 +319,7 @@ class _Solve:
     ubg: np.ndarray
     built: bool
     t_build: float
+    t_setup: float
     t_solve: float
     nlp_obj: float
     term_vals: dict
@@ -314,10 +328,12 @@ class _Solve:
     ipopt_t_wall_total: float
     n_f: int = -1
     diagnosis: str = ""  # for an infeasible problem: the constraint groups to blame
+    point: restart.NlpPoint | None = None  # the solution's NLP point, for an exact restart
 
     def stats(self) -> dict:
         """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
-        return {"build_time_s": self.t_build, "solve_time_s": self.t_solve, "iterations": self.iters,
+        return {"build_time_s": self.t_build, "setup_time_s": self.t_setup, "solve_time_s": self.t_solve,
+                "iterations": self.iters,
                 "evaluations": self.n_f,
                 "nlp_built": self.built, "n_variables": self.tr.nv, "n_constraints": self.tr.ng,
                 "nlp_objective": self.nlp_obj, "regularization_term": self.reg, "guess": self.guess,
@@ -329,12 +345,21 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     if options.tau_bounds is not None:  # a warm-up stage's continuation in the torque bounds
         problem = replace(problem, bounds=replace(problem.bounds, tau=tuple(options.tau_bounds)))
     tr, built, t_build = cached_transcription(problem, options, say is not _silent)
+    t_setup = time.perf_counter()
     say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
         f"{f', {t_build:.2f} s' if built else ''})")
     _check_state_conditions(problem, tr)
     traj0 = _as_trajectory(guess)
     g = guesses.from_trajectory(traj0, problem) if traj0 is not None else guesses.along_path(problem)
-    v0, sz, sw, sT = initial_point(tr, problem, g, options.scale_floor)
+    start = restart.point_of(guess, tr.st)  # an earlier result of this NLP: its own point, duals and scales
+    solver = tr.warm_solver() if start is not None else None
+    if solver is None:
+        solver, source = tr.solver, g.source
+        v0, sz, sw, sT = initial_point(tr, problem, g, options.scale_floor)
+        duals = {}
+    else:
+        v0, sz, sw, sT, source = start.v, start.sz, start.sw, start.sT, "solution"
+        duals = {"lam_x0": start.lam_x, "lam_g0": start.lam_g}
     lbx, ubx = variable_bounds(tr, problem, sz, sw, sT)
     v0 = np.clip(v0, lbx, ubx)
     lbg, ubg = constraint_bounds(tr, problem, g.T, effective_angles(problem, options.xi_guard))
@@ -342,18 +367,19 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     p = tr.nlp_parameters(weights, sz, sw, sT, problem.horizon.T, options.regularization)
 
     t0 = time.perf_counter()
+    t_setup = t0 - t_setup
     user = ipopt_listener(callback, lbg, ubg)
     live = LiveIterations(lbg, ubg) if say is not _silent else None  # the iteration count, live on stderr
     try:
         with tr.iterations.listening(chained(user, live)):
-            out, interrupted = interrupts.call_ipopt(tr.solver, x0=v0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+            out, interrupted = interrupts.call_ipopt(solver, x0=v0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **duals)
     finally:
         if live is not None:
             live.close()
     if user is not None and user.error is not None:
         raise user.error
     t_solve = time.perf_counter() - t0
-    ist = tr.solver.stats()
+    ist = solver.stats()
     status = "interrupted" if interrupted else str(ist.get("return_status", "unknown"))
     iters = int(ist.get("iter_count", -1))
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
@@ -368,9 +394,10 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     terms = np.asarray(terms_v).ravel()
     term_vals = dict(zip(tr.term_names, terms.tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
-    return _Solve(tr, sol, collocation_trajectory(tr, sol), status, iters, out["g"], lbg, ubg, built, t_build, t_solve,
-                  nlp_obj, term_vals, float(options.regularization * float(reg_v)), g.source,
-                  float(ist.get("t_wall_total", np.nan)), int(ist.get("n_call_nlp_f", -1)), diagnosis)
+    point = restart.NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), sz, sw, sT)
+    return _Solve(tr, sol, collocation_trajectory(tr, sol), status, iters, out["g"], lbg, ubg, built, t_build, t_setup,
+                  t_solve, nlp_obj, term_vals, float(options.regularization * float(reg_v)), source,
+                  float(ist.get("t_wall_total", np.nan)), int(ist.get("n_call_nlp_f", -1)), diagnosis, point)
 
 
 def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) -> Result:
@@ -384,7 +411,8 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) 
     try:
         if not interrupted:  # an interrupted iterate is no solution: not replayed
             with interrupts.phase("replay"):
-                rep_traj = replay(problem, sol, options.output_dt, options.replay_rtol, options.replay_atol)
+                rep_traj = replay(problem, sol, options.output_dt, options.replay_rtol, options.replay_atol,
+                                  options.replay_scheme(problem))
     except RuntimeError as exc:
         rep_msg = f"replay failed: {exc}"
     except KeyboardInterrupt:  # IPOPT's answer stands, not replayed
@@ -403,6 +431,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) 
     else:
         message = f"IPOPT: {status} after {iters} iterations; " + (r.diagnosis or worst_message(tr, r.g, r.lbg,
                                                                                                   r.ubg, sol.T))
+    t_check = time.perf_counter()
     if rep_traj is not None:
         nlp_m = {**trajectory_metrics(problem, traj), "objective": r.nlp_obj}
         rep_m = trajectory_metrics(problem, rep_traj)
@@ -413,16 +442,22 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) 
             ok, message, verdict = False, f"{message}, but {amsg}", Status.REPLAY_DISAGREES
     elif ok:
         ok, message, verdict = False, f"{message}, but the {rep_msg}", Status.REPLAY_FAILED
+    t_check = time.perf_counter() - t_check
     say(f"collocation: {message}")
 
-    stats = Stats.from_dict({"wall_time_s": time.perf_counter() - t_start, **r.stats(), "replay_time_s": t_replay})
+    stats = Stats.from_dict({"wall_time_s": time.perf_counter() - t_start, **r.stats(), "replay_time_s": t_replay,
+                             "check_time_s": t_check})
     settings = {**options.model_dump(), "ipopt_options": options.ipopt_options(),
                 "dynamics_form": tr.st.dynamics, "nlp_build": tr.build, "controls": "torque rate (torque as state)" if tr.st.continuous
                 else "torque, piecewise constant", "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol,
-                                                                       "atol": options.replay_atol}}
+                                                                       "atol": options.replay_atol,
+                                                                       "scheme": options.replay_scheme(problem)}}
     extra = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
-    return Result(problem=problem, solver="collocation", success=ok, message=message, status=verdict, solver_status=status,
-                  trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
-                  extra=extra, metrics_override={"objective": r.nlp_obj})
+    res = Result(problem=problem, solver="collocation", success=ok, message=message, status=verdict, solver_status=status,
+                 trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
+                 extra=extra, metrics_override={"objective": r.nlp_obj})
+    if status in SUCCESS and not interrupted:  # a re-solve of the same NLP from this result starts at its point
+        restart.keep(res, r.point)
+    return res

@@ -1,0 +1,69 @@
+"""Exact restarts (``sphere_opt.nlp.restart``): a re-solve of the same NLP passed an earlier
+collocation result starts IPOPT from that result's primal-dual point. Checked: it is used only
+for the same structure, it reaches the optimum a start from the motion reaches (1e-6 relative:
+both are IPOPT solutions at tol 1e-8), in fewer iterations, and the kept points are released."""
+from __future__ import annotations
+
+import dataclasses
+import gc
+from pathlib import Path
+
+import pytest
+
+from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.nlp import restart
+from sphere_opt.solvers import collocation as colloc
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+def _setup(name: str, **changes):
+    problem, cfg = load_problem(PROBLEMS / f"{name}.yaml")
+    _, opts = solver_options(cfg, "collocation")
+    return problem, opts.model_copy(update={"intervals": 50, **changes})
+
+
+@pytest.mark.parametrize("name,change", [
+    ("straight_power", lambda p: dataclasses.replace(p, terminal={**p.terminal, "x": 5.5})),
+    ("straight_time", lambda p: dataclasses.replace(p, bounds=dataclasses.replace(p.bounds, power=7.0)))])
+def test_resolve_starts_from_the_results_own_point(name, change):
+    problem, opts = _setup(name)
+    first = colloc.solve(problem, opts)
+    assert first.success, first.message
+    changed = change(problem)
+    exact = colloc.solve(changed, opts, guess=first)
+    motion = colloc.solve(changed, opts, guess=first.trajectory)
+    assert exact.stats["guess"] == "solution" and motion.stats["guess"] == "trajectory"
+    assert exact.success and motion.success, (exact.message, motion.message)
+    J, J_motion = exact.metrics["objective"], motion.metrics["objective"]
+    assert abs(J - J_motion) <= 1e-6 * abs(J_motion), (J, J_motion)
+    assert exact.stats["iterations"] < motion.stats["iterations"]
+    again = colloc.solve(changed, opts, guess=exact)  # from its own solution
+    print(name, first.stats["iterations"], exact.stats["iterations"], motion.stats["iterations"], again.stats["iterations"])
+    assert again.stats["guess"] == "solution" and abs(again.metrics["objective"] - J) <= 1e-6 * abs(J)
+
+
+def test_another_structure_or_build_starts_from_the_motion():
+    problem, opts = _setup("straight_power")
+    first = colloc.solve(problem, opts)
+    finer = colloc.solve(problem, opts.model_copy(update={"intervals": 60}), guess=first)
+    assert finer.success and finer.stats["guess"] == "trajectory"
+    expand = opts.model_copy(update={"build": "expand"})  # its IPOPT would differentiate the NLP again
+    first_expand = colloc.solve(problem, expand)
+    assert colloc.solve(problem, expand, guess=first_expand).stats["guess"] == "trajectory"
+
+
+def test_kept_points_are_bounded_and_released():
+    problem, opts = _setup("straight_power")
+    res = colloc.solve(problem, opts)
+    st = colloc.cached_transcription(problem, opts)[0].st
+    assert restart.point_of(res, st) is not None
+    assert restart.point_of(res.trajectory, st) is None
+    key = id(res)
+    assert key in restart._KEPT
+    del res
+    gc.collect()
+    assert key not in restart._KEPT
+    kept = [colloc.solve(problem, opts) for _ in range(restart.MAX_KEPT + 2)]
+    assert len(restart._KEPT) == restart.MAX_KEPT
+    assert restart.point_of(kept[0], st) is None and restart.point_of(kept[-1], st) is not None
