@@ -1,4 +1,4 @@
-"""Exact restarts (``sphere_opt.nlp.restart``): a re-solve of the same NLP passed an earlier
+"""Exact restarts (``sphere_opt.nlp.start``): a re-solve of the same NLP passed an earlier
 collocation result starts IPOPT from that result's primal-dual point. Checked: it is used only
 for the same structure, it reaches the optimum a start from the motion reaches (1e-6 relative:
 both are IPOPT solutions at tol 1e-8), in fewer iterations, and the kept points are released."""
@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.nlp import restart
+from sphere_opt.nlp import start as restart
 from sphere_opt.solvers import collocation as colloc
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

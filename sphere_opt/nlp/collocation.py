@@ -115,7 +115,7 @@ class Transcription:
         if t.quadrature == "mean":
             return ca.sqrt(acc[t.name])
         if t in self.slack_terms:
-            N, d = st.N, st.degree
+            N = st.N
             B = np.repeat(np.tile(self.scheme.B, N), self._abs_size(t))
             return T / N * ca.dot(ca.DM(B), V[self.slack_index(t).ravel().tolist()])
         return None

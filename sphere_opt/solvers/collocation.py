@@ -3,10 +3,13 @@
 ``solve(problem, options, guess=None)`` transcribes the problem (``sphere_opt.nlp``),
 reusing an NLP already built for the same structure, starts from ``guess`` (any Result or
 Trajectory: a simulation, a GA result for the hybrid GA -> collocation, an earlier collocation)
-or from an interpolation along the path, solves, and replays the torques through CVODES.
-Where the time goes, in ``stats``: ``build_time_s`` (the NLP, 0 when reused), ``setup_time_s``
-(guess, scales, bounds, parameters), ``solve_time_s`` (IPOPT), ``replay_time_s`` (CVODES) and
-``check_time_s`` (the metrics of both motions and their agreement), within ``wall_time_s``.
+or from an interpolation along the path, solves, and replays the torques through CVODES. A
+re-solve of the same NLP (same structure: a changed bound, target or weight) from an earlier
+collocation result of this process starts IPOPT from that result's own primal-dual point
+(``nlp/start.py``; ``stats["guess"]`` is then ``solution``). Where the time goes, in ``stats``:
+``build_time_s`` (the NLP, 0 when reused), ``setup_time_s`` (guess, scales, bounds, parameters),
+``solve_time_s`` (IPOPT), ``replay_time_s`` (CVODES) and ``check_time_s`` (the metrics of both
+motions and their agreement), within ``wall_time_s``.
 
 Replay tolerances (``replay_*``): the replay integrates the same torques open loop, so it
 differs from the NLP by the collocation error, which an open-loop 30 s motion of the full model
@@ -32,13 +35,11 @@ from ..core.problem import Problem
 from ..io.result import Result, trajectory_metrics
 from ..dynamics.simulate import Trajectory
 from ..core.stats import Stats, Status
-from ..nlp import guess as guesses
-from ..nlp import restart
+from ..nlp import start
 from ..nlp.collocation import Transcription
 from ..nlp.diagnostics import worst_message
 from ..nlp.bounds import constraint_bounds, variable_bounds
 from ..nlp.points import report_function
-from ..nlp.scaling import scales
 from ..nlp.solution import Solution, agreement, collocation_trajectory, replay, unscale
 from ..nlp.structure import effective_angles, structure_of
 from ..nlp.iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
@@ -221,43 +222,6 @@ def cached_transcription(problem: Problem, options: Options, progress: bool = Fa
     return tr, True, time.perf_counter() - t0
 
 
-def _as_trajectory(guess) -> Trajectory | None:
-    """A guess as a trajectory: a collocation result gives its own NLP motion (a coarse one's
-    replay may have drifted far), any other result its trusted (replayed) trajectory."""
-    if guess is None:
-        return None
-    if isinstance(guess, Trajectory):
-        return guess
-    if isinstance(guess, Result):
-        return guess.trajectory if guess.solver == "collocation" else guess.best
-    raise TypeError(f"a guess must be a Result or a Trajectory, not {type(guess).__name__}")
-
-
-def initial_point(tr: Transcription, problem: Problem, g: guesses.Guess, floor: float):
-    """(v0, sz, sw, sT): the guess sampled on the transcription's grid, and the scales."""
-    lay, N = tr.layout, tr.st.N
-    b = problem.bounds
-    t_cols = lay.t_cols * g.T
-    X = g.x(t_cols)
-    tau = np.clip(g.u(t_cols), *b.tau)
-    sz, sw, sT = scales(problem, X, tr.st.continuous, g.T, floor)
-    if tr.st.continuous:
-        Z = np.vstack([X, tau]) / sz[:, None]
-        mesh_tau = tau[:, :N + 1]
-        W = np.clip(np.diff(mesh_tau, axis=1) / (g.T / N), -b.tau_rate, b.tau_rate)
-    else:
-        Z = X / sz[:, None]
-        W = np.clip(g.u((np.arange(N) + 0.5) / N * g.T), *b.tau)
-    parts = {"Zk": Z[:, :tr.mesh_vars], "Zc": Z[:, N + 1:], "W": W / sw[:, None], "T": 1.0}
-    if tr.peak_terms or tr.slack_terms:  # each objective term's variables at the guess' value
-        P = np.asarray(problem.model.power.map(t_cols.size)(X, tau))
-        for t in tr.peak_terms:
-            parts[tr.peak_part(t)] = t.epigraph_start(problem.objective, P)
-        for t in tr.slack_terms:
-            parts[tr.slack_part(t)] = t.slack_start(problem.objective, P[:, N + 1:])
-    return tr.pack(**parts), sz, sw, sT
-
-
 def _check_state_conditions(problem: Problem, tr: Transcription) -> None:
     """Initial conditions on quantities fixed by the initial state must already hold."""
     names = tuple(n for n in problem.initial if n not in tr.st.bc0)
@@ -328,7 +292,7 @@ class _Solve:
     ipopt_t_wall_total: float
     n_f: int = -1
     diagnosis: str = ""  # for an infeasible problem: the constraint groups to blame
-    point: restart.NlpPoint | None = None  # the solution's NLP point, for an exact restart
+    point: start.NlpPoint | None = None  # the solution's NLP point, for an exact restart
 
     def stats(self) -> dict:
         """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
@@ -349,20 +313,11 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
         f"{f', {t_build:.2f} s' if built else ''})")
     _check_state_conditions(problem, tr)
-    traj0 = _as_trajectory(guess)
-    g = guesses.from_trajectory(traj0, problem) if traj0 is not None else guesses.along_path(problem)
-    start = restart.point_of(guess, tr.st)  # an earlier result of this NLP: its own point, duals and scales
-    solver = tr.warm_solver() if start is not None else None
-    if solver is None:
-        solver, source = tr.solver, g.source
-        v0, sz, sw, sT = initial_point(tr, problem, g, options.scale_floor)
-        duals = {}
-    else:
-        v0, sz, sw, sT, source = start.v, start.sz, start.sw, start.sT, "solution"
-        duals = {"lam_x0": start.lam_x, "lam_g0": start.lam_g}
+    s0 = start.starting_point(tr, problem, guess, options.scale_floor)
+    solver, sz, sw, sT, duals = s0.solver, s0.sz, s0.sw, s0.sT, s0.duals
     lbx, ubx = variable_bounds(tr, problem, sz, sw, sT)
-    v0 = np.clip(v0, lbx, ubx)
-    lbg, ubg = constraint_bounds(tr, problem, g.T, effective_angles(problem, options.xi_guard))
+    v0 = np.clip(s0.v, lbx, ubx)
+    lbg, ubg = constraint_bounds(tr, problem, s0.T, effective_angles(problem, options.xi_guard))
     weights = problem.objective.terms()
     p = tr.nlp_parameters(weights, sz, sw, sT, problem.horizon.T, options.regularization)
 
@@ -394,9 +349,9 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     terms = np.asarray(terms_v).ravel()
     term_vals = dict(zip(tr.term_names, terms.tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
-    point = restart.NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), sz, sw, sT)
+    point = start.NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), sz, sw, sT)
     return _Solve(tr, sol, collocation_trajectory(tr, sol), status, iters, out["g"], lbg, ubg, built, t_build, t_setup,
-                  t_solve, nlp_obj, term_vals, float(options.regularization * float(reg_v)), source,
+                  t_solve, nlp_obj, term_vals, float(options.regularization * float(reg_v)), s0.source,
                   float(ist.get("t_wall_total", np.nan)), int(ist.get("n_call_nlp_f", -1)), diagnosis, point)
 
 
@@ -459,5 +414,5 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) 
                  trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
                  extra=extra, metrics_override={"objective": r.nlp_obj})
     if status in SUCCESS and not interrupted:  # a re-solve of the same NLP from this result starts at its point
-        restart.keep(res, r.point)
+        start.keep(res, r.point)
     return res
