@@ -11,7 +11,10 @@ the control), same IPOPT tolerances (tol 1e-8, acceptable_tol 1e-6), N = 70 and 
   5; straight_time: the power cap 7.0 W instead of 6.604), each tool's own way (sphere_opt
   ``solve`` again; Opti and rockit: set a parameter and solve again), from the same initial
   guess as the first solve; ``resolve_warm`` (sphere_opt only) starts from the first solution
-  (the unchanged problem's), passed as ``guess``.
+  (the unchanged problem's), passed as ``guess``: IPOPT starts from its primal-dual point (the
+  collocation solver's exact restart of the same NLP).
+
+``targets`` per row: issue 13's (each re-solve below 0.1 s; build + first solve 3x below rockit's).
 
 sphere_opt's rows also say where its time goes (``breakdown``, from its ``stats``): the NLP build,
 the setup (guess, scales, bounds), IPOPT, the CVODES replay (with its method), the checks
@@ -232,6 +235,23 @@ def best(runs: list[dict]) -> dict:
     return out
 
 
+RESOLVE_TARGET_S, FIRST_RATIO_TARGET = 0.1, 3.0  # issue 13: re-solve < 0.1 s; first solve 3x below rockit's
+
+
+def targets(row: dict) -> dict:
+    """Issue 13's planar targets on one row: each sphere_opt re-solve below ``RESOLVE_TARGET_S``
+    (wall, the min over repeats, and CPU), and build + first solve ``FIRST_RATIO_TARGET`` times
+    below rockit's (wall and CPU)."""
+    so, rk = row["sphere_opt"], row["rockit"]
+    out = {f"{ph}_below_{RESOLVE_TARGET_S}_s": {"wall": so[ph]["wall_s"] < RESOLVE_TARGET_S,
+                                                "cpu": so[ph]["cpu_min_s"] < RESOLVE_TARGET_S}
+           for ph in ("resolve", "resolve_warm")}
+    out[f"first_{FIRST_RATIO_TARGET:g}x_below_rockit"] = {
+        "wall": rk["first"]["wall_s"] >= FIRST_RATIO_TARGET * so["first"]["wall_s"],
+        "cpu": rk["first"]["cpu_min_s"] >= FIRST_RATIO_TARGET * so["first"]["cpu_min_s"]}
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -259,12 +279,13 @@ def main() -> None:
                                   for peer in ("opti", "rockit")})
             row["ratios_cpu"] = {f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["cpu_min_s"] / so[ph]["cpu_min_s"]
                                  for peer in ("opti", "rockit") for ph in ("first", "resolve")}
+            row["targets"] = targets(row)
             out["rows"].append(row)
             print(f"{name} N={N}: " + "  ".join(
                 f"{t}: first {row[t]['first']['wall_s']:.2f} s, resolve {row[t]['resolve']['wall_s']:.3f} s, "
                 f"obj {row[t]['first']['objective']:.6g}" for t in runs) +
-                f"  sphere_opt warm resolve {so['resolve_warm']['wall_s']:.3f} s (IPOPT {so['resolve_warm']['solve_s']:.3f} s)",
-                flush=True)
+                f"  sphere_opt warm resolve {so['resolve_warm']['wall_s']:.3f} s (" +
+                ", ".join(f"{k[:-2]} {v:.3f}" for k, v in so["resolve_warm"]["breakdown"].items()) + ")", flush=True)
     finish(out, time.perf_counter() - t0)
     (RESULTS / "peers.json").write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {(RESULTS / 'peers.json').relative_to(ROOT)}")
