@@ -6,7 +6,10 @@ same transcription (Radau collocation, degree 3, N intervals, the torque a state
 the control), same IPOPT tolerances (tol 1e-8, acceptable_tol 1e-6), N = 70 and 140. For each:
 
 * ``first``: build + first solve from a fresh start (sphere_opt's NLP cache cleared; a new Opti /
-  Ocp object), wall and CPU time;
+  Ocp object), wall and CPU time; sphere_opt's default build (``auto``) loads the NLP's compiled
+  derivatives when an earlier process left them in the on-disk cache (``nlp_build``: ``codegen``),
+  so ``first_local`` (sphere_opt only) is the same with the ``local`` build, what a process with
+  an empty cache does;
 * ``resolve``: the same structure with a changed number (straight_power: X(T) = 5.5 m instead of
   5; straight_time: the power cap 7.0 W instead of 6.604), each tool's own way (sphere_opt
   ``solve`` again; Opti and rockit: set a parameter and solve again), from the same initial
@@ -79,16 +82,20 @@ def phase(r, wall: float, cpu: float) -> dict:
     parts["other_s"] = float(r.stats["wall_time_s"]) - sum(parts.values())
     return {"wall_s": wall, "cpu_s": cpu, "build_s": r.stats["build_time_s"], "solve_s": r.stats["solve_time_s"],
             "iterations": r.stats["iterations"], "objective": r.metrics["objective"], "ok": r.success,
-            "rebuilt": r.stats["nlp_built"], "breakdown": parts, "replay_method": r.settings["replay_integrator"]["scheme"]}
+            "rebuilt": r.stats["nlp_built"], "nlp_build": r.settings["nlp_build"], "breakdown": parts,
+            "replay_method": r.settings["replay_integrator"]["scheme"]}
 
 
 def run_sphere_opt(problem, opts, name) -> dict:
+    colloc._CACHE.clear()
+    r0, w0, c0 = timed(lambda: colloc.solve(problem, opts.model_copy(update={"build": "local"})))
     colloc._CACHE.clear()
     r1, w1, c1 = timed(lambda: colloc.solve(problem, opts))
     p2 = changed(problem, name)
     r2, w2, c2 = timed(lambda: colloc.solve(p2, opts))
     r3, w3, c3 = timed(lambda: colloc.solve(p2, opts, guess=r1))
-    return {"first": phase(r1, w1, c1), "resolve": phase(r2, w2, c2), "resolve_warm": phase(r3, w3, c3)}
+    return {"first_local": phase(r0, w0, c0), "first": phase(r1, w1, c1), "resolve": phase(r2, w2, c2),
+            "resolve_warm": phase(r3, w3, c3)}
 
 
 class PlainOpti:
@@ -229,9 +236,9 @@ def run_peer(cls, problem, N, name) -> dict:
 def best(runs: list[dict]) -> dict:
     """Per phase, the run with the least wall time (the min over repeats), with all walls."""
     out = {}
-    for phase in runs[0]:
-        r = min((x[phase] for x in runs), key=lambda z: z["wall_s"])
-        out[phase] = {**r, "wall_all_s": [x[phase]["wall_s"] for x in runs], "cpu_min_s": min(x[phase]["cpu_s"] for x in runs)}
+    for ph in runs[0]:
+        r = min((x[ph] for x in runs), key=lambda z: z["wall_s"])
+        out[ph] = {**r, "wall_all_s": [x[ph]["wall_s"] for x in runs], "cpu_min_s": min(x[ph]["cpu_s"] for x in runs)}
     return out
 
 
@@ -246,9 +253,10 @@ def targets(row: dict) -> dict:
     out = {f"{ph}_below_{RESOLVE_TARGET_S}_s": {"wall": so[ph]["wall_s"] < RESOLVE_TARGET_S,
                                                 "cpu": so[ph]["cpu_min_s"] < RESOLVE_TARGET_S}
            for ph in ("resolve", "resolve_warm")}
-    out[f"first_{FIRST_RATIO_TARGET:g}x_below_rockit"] = {
-        "wall": rk["first"]["wall_s"] >= FIRST_RATIO_TARGET * so["first"]["wall_s"],
-        "cpu": rk["first"]["cpu_min_s"] >= FIRST_RATIO_TARGET * so["first"]["cpu_min_s"]}
+    for ph in ("first", "first_local"):
+        out[f"{ph}_{FIRST_RATIO_TARGET:g}x_below_rockit"] = {
+            "wall": rk["first"]["wall_s"] >= FIRST_RATIO_TARGET * so[ph]["wall_s"],
+            "cpu": rk["first"]["cpu_min_s"] >= FIRST_RATIO_TARGET * so[ph]["cpu_min_s"]}
     return out
 
 
@@ -277,8 +285,12 @@ def main() -> None:
                              for peer in ("opti", "rockit") for ph in ("first", "resolve")}
             row["ratios"].update({f"{peer}_resolve_over_sphere_opt_warm": row[peer]["resolve"]["wall_s"] / so["resolve_warm"]["wall_s"]
                                   for peer in ("opti", "rockit")})
+            row["ratios"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["wall_s"] / so["first_local"]["wall_s"]
+                                  for peer in ("opti", "rockit")})
             row["ratios_cpu"] = {f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["cpu_min_s"] / so[ph]["cpu_min_s"]
                                  for peer in ("opti", "rockit") for ph in ("first", "resolve")}
+            row["ratios_cpu"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["cpu_min_s"] /
+                                      so["first_local"]["cpu_min_s"] for peer in ("opti", "rockit")})
             row["targets"] = targets(row)
             out["rows"].append(row)
             print(f"{name} N={N}: " + "  ".join(
