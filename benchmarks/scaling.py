@@ -2,7 +2,9 @@
 
 ``straight_power`` (planar, least peak power) and ``circle_3p5`` (full 3-D model, path error),
 each with its file's settings but N = 50, 100, 200, 400 intervals (Radau, degree 3), no warm-up
-stages. For each N: the build time of the default build (``local``) and, up to ``--expand-max``,
+stages. For each N: the build time of the ``local`` build (what the default ``auto`` does when no
+compiled library of the NLP is cached on disk; forced here, so that a cache left by an earlier
+run does not change the figures) and, up to ``--expand-max``,
 of the former one (``expand``, the whole NLP expanded to SX; its build only, the NLP is the
 same), IPOPT's time and iteration count, and the NLP's size. The machine is shared: each point
 is the min of ``--repeats`` runs, the builds side by side; times are wall clock.
@@ -26,7 +28,7 @@ FIGURE = ROOT / "docs" / "figures" / "scaling.png"
 
 
 def point(problem, opts, N: int, expand: bool, repeats: int) -> dict:
-    o = opts.model_copy(update={"intervals": N, "warm_up": ()})
+    o = opts.model_copy(update={"intervals": N, "warm_up": (), "build": "local"})
     row = {"N": N}
     for _ in range(repeats):
         colloc._CACHE.clear()
@@ -35,7 +37,8 @@ def point(problem, opts, N: int, expand: bool, repeats: int) -> dict:
         if "build_s" not in row or s["build_time_s"] + s["solve_time_s"] < row["build_s"] + row["solve_s"]:
             row.update(build_s=s["build_time_s"], solve_s=s["solve_time_s"], iterations=s["iterations"],
                        solve_per_iteration_s=s["solve_time_s"] / max(s["iterations"], 1), n_variables=s["n_variables"],
-                       n_constraints=s["n_constraints"], objective=r.metrics["objective"], ok=r.success)
+                       n_constraints=s["n_constraints"], objective=r.metrics["objective"], ok=r.success,
+                       nlp_build=r.settings["nlp_build"])
         if expand:
             colloc._CACHE.clear()
             t0 = time.perf_counter()
