@@ -6,11 +6,22 @@ same transcription (Radau collocation, degree 3, N intervals, the torque a state
 the control), same IPOPT tolerances (tol 1e-8, acceptable_tol 1e-6), N = 70 and 140. For each:
 
 * ``first``: build + first solve from a fresh start (sphere_opt's NLP cache cleared; a new Opti /
-  Ocp object), wall and CPU time;
+  Ocp object), wall and CPU time; sphere_opt's default build (``auto``) loads the NLP's compiled
+  derivatives when an earlier process left them in the on-disk cache (``nlp_build``: ``codegen``),
+  so ``first_local`` (sphere_opt only) is the same with the ``local`` build, what a process with
+  an empty cache does;
 * ``resolve``: the same structure with a changed number (straight_power: X(T) = 5.5 m instead of
   5; straight_time: the power cap 7.0 W instead of 6.604), each tool's own way (sphere_opt
   ``solve`` again; Opti and rockit: set a parameter and solve again), from the same initial
-  guess as the first solve; ``resolve_warm`` (sphere_opt only) starts from the first solution.
+  guess as the first solve; ``resolve_warm`` (sphere_opt only) starts from the first solution
+  (the unchanged problem's), passed as ``guess``: IPOPT starts from its primal-dual point (the
+  collocation solver's exact restart of the same NLP).
+
+``targets`` per row: issue 13's (each re-solve below 0.1 s; build + first solve 3x below rockit's).
+
+sphere_opt's rows also say where its time goes (``breakdown``, from its ``stats``): the NLP build,
+the setup (guess, scales, bounds), IPOPT, the CVODES replay (with its method), the checks
+(metrics and agreement), and the rest (unscaling, the NLP motion, the Result).
 
 Differences kept on purpose (each tool as its user writes it): the peers use IPOPT's default
 options besides the tolerances, and rockit enforces path constraints on its control grid only
@@ -61,18 +72,30 @@ def changed(problem, name):
     return dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, power=val))
 
 
+PARTS = {"build_s": "build_time_s", "setup_s": "setup_time_s", "ipopt_s": "solve_time_s", "replay_s": "replay_time_s",
+         "check_s": "check_time_s"}
+
+
+def phase(r, wall: float, cpu: float) -> dict:
+    """One sphere_opt solve's times, its breakdown (``PARTS``, the rest ``other_s``) and outcome."""
+    parts = {k: float(r.stats[v] or 0.0) for k, v in PARTS.items()}
+    parts["other_s"] = float(r.stats["wall_time_s"]) - sum(parts.values())
+    return {"wall_s": wall, "cpu_s": cpu, "build_s": r.stats["build_time_s"], "solve_s": r.stats["solve_time_s"],
+            "iterations": r.stats["iterations"], "objective": r.metrics["objective"], "ok": r.success,
+            "rebuilt": r.stats["nlp_built"], "nlp_build": r.settings["nlp_build"], "breakdown": parts,
+            "replay_method": r.settings["replay_integrator"]["scheme"]}
+
+
 def run_sphere_opt(problem, opts, name) -> dict:
+    colloc._CACHE.clear()
+    r0, w0, c0 = timed(lambda: colloc.solve(problem, opts.model_copy(update={"build": "local"})))
     colloc._CACHE.clear()
     r1, w1, c1 = timed(lambda: colloc.solve(problem, opts))
     p2 = changed(problem, name)
     r2, w2, c2 = timed(lambda: colloc.solve(p2, opts))
-    r3, w3, c3 = timed(lambda: colloc.solve(p2, opts, guess=r2))
-    return {"first": {"wall_s": w1, "cpu_s": c1, "build_s": r1.stats["build_time_s"], "solve_s": r1.stats["solve_time_s"],
-                      "iterations": r1.stats["iterations"], "objective": r1.metrics["objective"], "ok": r1.success},
-            "resolve": {"wall_s": w2, "cpu_s": c2, "solve_s": r2.stats["solve_time_s"], "iterations": r2.stats["iterations"],
-                        "objective": r2.metrics["objective"], "ok": r2.success, "rebuilt": r2.stats["nlp_built"]},
-            "resolve_warm": {"wall_s": w3, "cpu_s": c3, "solve_s": r3.stats["solve_time_s"],
-                             "iterations": r3.stats["iterations"], "objective": r3.metrics["objective"], "ok": r3.success}}
+    r3, w3, c3 = timed(lambda: colloc.solve(p2, opts, guess=r1))
+    return {"first_local": phase(r0, w0, c0), "first": phase(r1, w1, c1), "resolve": phase(r2, w2, c2),
+            "resolve_warm": phase(r3, w3, c3)}
 
 
 class PlainOpti:
@@ -213,9 +236,27 @@ def run_peer(cls, problem, N, name) -> dict:
 def best(runs: list[dict]) -> dict:
     """Per phase, the run with the least wall time (the min over repeats), with all walls."""
     out = {}
-    for phase in runs[0]:
-        r = min((x[phase] for x in runs), key=lambda z: z["wall_s"])
-        out[phase] = {**r, "wall_all_s": [x[phase]["wall_s"] for x in runs], "cpu_min_s": min(x[phase]["cpu_s"] for x in runs)}
+    for ph in runs[0]:
+        r = min((x[ph] for x in runs), key=lambda z: z["wall_s"])
+        out[ph] = {**r, "wall_all_s": [x[ph]["wall_s"] for x in runs], "cpu_min_s": min(x[ph]["cpu_s"] for x in runs)}
+    return out
+
+
+RESOLVE_TARGET_S, FIRST_RATIO_TARGET = 0.1, 3.0  # issue 13: re-solve < 0.1 s; first solve 3x below rockit's
+
+
+def targets(row: dict) -> dict:
+    """Issue 13's planar targets on one row: each sphere_opt re-solve below ``RESOLVE_TARGET_S``
+    (wall, the min over repeats, and CPU), and build + first solve ``FIRST_RATIO_TARGET`` times
+    below rockit's (wall and CPU)."""
+    so, rk = row["sphere_opt"], row["rockit"]
+    out = {f"{ph}_below_{RESOLVE_TARGET_S}_s": {"wall": so[ph]["wall_s"] < RESOLVE_TARGET_S,
+                                                "cpu": so[ph]["cpu_min_s"] < RESOLVE_TARGET_S}
+           for ph in ("resolve", "resolve_warm")}
+    for ph in ("first", "first_local"):
+        out[f"{ph}_{FIRST_RATIO_TARGET:g}x_below_rockit"] = {
+            "wall": rk["first"]["wall_s"] >= FIRST_RATIO_TARGET * so[ph]["wall_s"],
+            "cpu": rk["first"]["cpu_min_s"] >= FIRST_RATIO_TARGET * so[ph]["cpu_min_s"]}
     return out
 
 
@@ -244,14 +285,19 @@ def main() -> None:
                              for peer in ("opti", "rockit") for ph in ("first", "resolve")}
             row["ratios"].update({f"{peer}_resolve_over_sphere_opt_warm": row[peer]["resolve"]["wall_s"] / so["resolve_warm"]["wall_s"]
                                   for peer in ("opti", "rockit")})
+            row["ratios"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["wall_s"] / so["first_local"]["wall_s"]
+                                  for peer in ("opti", "rockit")})
             row["ratios_cpu"] = {f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["cpu_min_s"] / so[ph]["cpu_min_s"]
                                  for peer in ("opti", "rockit") for ph in ("first", "resolve")}
+            row["ratios_cpu"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["cpu_min_s"] /
+                                      so["first_local"]["cpu_min_s"] for peer in ("opti", "rockit")})
+            row["targets"] = targets(row)
             out["rows"].append(row)
             print(f"{name} N={N}: " + "  ".join(
                 f"{t}: first {row[t]['first']['wall_s']:.2f} s, resolve {row[t]['resolve']['wall_s']:.3f} s, "
                 f"obj {row[t]['first']['objective']:.6g}" for t in runs) +
-                f"  sphere_opt warm resolve {so['resolve_warm']['wall_s']:.3f} s (IPOPT {so['resolve_warm']['solve_s']:.3f} s)",
-                flush=True)
+                f"  sphere_opt warm resolve {so['resolve_warm']['wall_s']:.3f} s (" +
+                ", ".join(f"{k[:-2]} {v:.3f}" for k, v in so["resolve_warm"]["breakdown"].items()) + ")", flush=True)
     finish(out, time.perf_counter() - t0)
     (RESULTS / "peers.json").write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {(RESULTS / 'peers.json').relative_to(ROOT)}")
