@@ -6,6 +6,9 @@ once and collocation and replays use the very same definitions.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+from functools import cache
+
 import numpy as np
 
 from . import objectives
@@ -49,6 +52,9 @@ def constraint_violations(problem: Problem, rep: dict, t: np.ndarray, motion: Mo
     return (motion or Motion(problem, rep, t)).violations
 
 
+CONTACT_METRICS = ("normal_force_min", "normal_force_max", "tangential_force_max", "friction_required")
+
+
 def contact_metrics(rep: dict) -> dict[str, np.ndarray]:
     """normal_force_min, normal_force_max, tangential_force_max [N] and friction_required,
     mu_req = max over t of |F_t| / N (inf when N <= 0 at some sample: no mu will do)."""
@@ -56,11 +62,11 @@ def contact_metrics(rep: dict) -> dict[str, np.ndarray]:
     F = np.hypot(rep["contact_Fx"], rep["contact_Fy"])
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(N > 0, F / N, np.inf)
-    return {"normal_force_min": N.min(axis=-1), "normal_force_max": N.max(axis=-1),
-            "tangential_force_max": F.max(axis=-1), "friction_required": ratio.max(axis=-1)}
+    return dict(zip(CONTACT_METRICS, (N.min(axis=-1), N.max(axis=-1), F.max(axis=-1), ratio.max(axis=-1))))
 
 
-def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion | None = None) -> dict[str, np.ndarray]:
+def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion | None = None,
+                    names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
     """All metrics of a motion (or a batch of them) against ``problem``.
 
     Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)):
@@ -71,45 +77,70 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion |
     max_path_error_after_join (:func:`join_time`, with the path tolerance, 0.05 m without one);
     with the contact force in ``rep`` (``contact_N``, ...), :func:`contact_metrics`.
     ``motion``: the :class:`Motion` of (rep, t), if one is at hand (its results are shared).
+    ``names``: compute only these metrics (those of them the problem has), and only what they
+    read, e.g. the GA's objectives during its search; None: all. Each value is the same either way.
     """
     mo = motion or Motion(problem, rep, t)
+    table = _metric_table(problem, rep, t, mo)
+    want = table if names is None else set(names)
+    m = {}
+    for k, value in table.items():  # the table's order, whichever names are asked for
+        if k in want and (v := value()) is not None:
+            m[k] = v
+    return m
+
+
+def _metric_table(problem: Problem, rep: dict, t: np.ndarray, mo: Motion) -> dict[str, Callable[[], np.ndarray]]:
+    """Metric name -> a function computing it (each at most once: :func:`cache`), in the
+    order :func:`compute_metrics` reports them; a function may return None (no such metric)."""
     x, y = rep["x"], rep["y"]
-    peak1, peak2, peak_sum = mo.motor_peaks
-    m: dict[str, np.ndarray] = {
-        "final_time": np.asarray(t[..., -1], dtype=float),
-        "final_position": np.stack([x[..., -1], y[..., -1]], axis=-1),
-        "distance": np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
-        "peak_power1": peak1,
-        "peak_power2": peak2,
-        "peak_power_sum": peak_sum,
-    }
     spec = problem.path
+    f: dict[str, Callable[[], np.ndarray]] = {
+        "final_time": lambda: np.asarray(t[..., -1], dtype=float),
+        "final_position": lambda: np.stack([x[..., -1], y[..., -1]], axis=-1),
+        "distance": lambda: np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
+        "peak_power1": lambda: mo.motor_peaks[0],
+        "peak_power2": lambda: mo.motor_peaks[1],
+        "peak_power_sum": lambda: mo.motor_peaks[2],
+    }
     if spec is not None:
-        err = mo.path_error
-        m["max_path_error"] = err.max(axis=-1)
-        m["max_path_error_pct"] = 100 * m["max_path_error"] / spec.path.scale
-        m["rms_path_error"] = mo.rms_path_error
-        if mo.swept_angle is not None:
-            m["swept_angle"] = mo.swept_angle
-        m["join_time"], m["max_path_error_after_join"] = join_time(err, t, spec.tolerance if spec.tolerance is not None else 0.05)
+        joined = cache(lambda: join_time(mo.path_error, t, spec.tolerance if spec.tolerance is not None else 0.05))
+        f["max_path_error"] = cache(lambda: mo.path_error.max(axis=-1))
+        f["max_path_error_pct"] = lambda: 100 * f["max_path_error"]() / spec.path.scale
+        f["rms_path_error"] = lambda: mo.rms_path_error
+        f["swept_angle"] = lambda: mo.swept_angle
+        f["join_time"] = lambda: joined()[0]
+        f["max_path_error_after_join"] = lambda: joined()[1]
     for term in objectives.TERMS:
         if spec is not None or not term.needs_path:
-            m[term.name] = term.metric(mo, problem.objective)
+            f[term.name] = cache(lambda term=term: term.metric(mo, problem.objective))
     if "contact_N" in rep:
-        m.update(contact_metrics(rep))
-    viol = mo.violations
-    bcs = [viol[c.name] for c in mo.constraints if c.kind == "boundary"]
-    m["boundary_error"] = np.max(bcs, axis=0) if bcs else np.zeros_like(m["final_time"])
-    if viol:
-        stacked = np.stack(list(viol.values()), axis=0)
-        m["constraint_violation"] = stacked.max(axis=0)
-        names = np.array(list(viol) + ["none"])
-        worst = np.where(stacked.max(axis=0) > 0, np.argmax(stacked, axis=0), len(viol))
-        m["worst_constraint"] = names[worst]
-    else:
-        m["constraint_violation"] = np.zeros_like(m["final_time"])
-    m["objective"] = objective_value(problem, m)
-    return m
+        contact = cache(lambda: contact_metrics(rep))
+        for k in CONTACT_METRICS:
+            f[k] = lambda k=k: contact()[k]
+
+    def boundary_error():
+        bcs = [mo.violations[c.name] for c in mo.constraints if c.kind == "boundary"]
+        return np.max(bcs, axis=0) if bcs else np.zeros_like(f["final_time"]())
+
+    @cache
+    def stacked():
+        return np.stack(list(mo.violations.values()), axis=0)
+
+    def constraint_violation():
+        return stacked().max(axis=0) if mo.violations else np.zeros_like(f["final_time"]())
+
+    def worst_constraint():
+        if not mo.violations:
+            return None
+        names = np.array(list(mo.violations) + ["none"])
+        return names[np.where(stacked().max(axis=0) > 0, np.argmax(stacked(), axis=0), len(mo.violations))]
+
+    f["boundary_error"] = boundary_error
+    f["constraint_violation"] = constraint_violation
+    f["worst_constraint"] = worst_constraint
+    f["objective"] = lambda: objective_value(problem, {k: f[k]() for k in ("final_time", *problem.objective.terms())})
+    return f
 
 
 def objective_value(problem: Problem, m: dict) -> np.ndarray:
