@@ -7,7 +7,6 @@ once and collocation and replays use the very same definitions.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from functools import cache
 
 import numpy as np
 
@@ -82,64 +81,69 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion |
     """
     mo = motion or Motion(problem, rep, t)
     table = _metric_table(problem, rep, t, mo)
+    memo: dict[str, np.ndarray | None] = {}
+
+    def get(k: str):
+        if k not in memo:
+            memo[k] = table[k](get)
+        return memo[k]
+
     want = table if names is None else set(names)
     m = {}
-    for k, value in table.items():  # the table's order, whichever names are asked for
-        if k in want and (v := value()) is not None:
+    for k in table:  # the table's order, whichever names are asked for
+        if k in want and not k.startswith("_") and (v := get(k)) is not None:
             m[k] = v
     return m
 
 
-def _metric_table(problem: Problem, rep: dict, t: np.ndarray, mo: Motion) -> dict[str, Callable[[], np.ndarray]]:
-    """Metric name -> a function computing it (each at most once: :func:`cache`), in the
-    order :func:`compute_metrics` reports them; a function may return None (no such metric)."""
+def _metric_table(problem: Problem, rep: dict, t: np.ndarray, mo: Motion) -> dict[str, Callable]:
+    """Metric name -> function of ``get`` (the memoised lookup of another entry) computing it, in
+    the order :func:`compute_metrics` reports them; entries named ``_...`` are shared parts, not
+    metrics; a function may return None (no such metric)."""
     x, y = rep["x"], rep["y"]
     spec = problem.path
-    f: dict[str, Callable[[], np.ndarray]] = {
-        "final_time": lambda: np.asarray(t[..., -1], dtype=float),
-        "final_position": lambda: np.stack([x[..., -1], y[..., -1]], axis=-1),
-        "distance": lambda: np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
-        "peak_power1": lambda: mo.motor_peaks[0],
-        "peak_power2": lambda: mo.motor_peaks[1],
-        "peak_power_sum": lambda: mo.motor_peaks[2],
+    f: dict[str, Callable] = {
+        "final_time": lambda get: np.asarray(t[..., -1], dtype=float),
+        "final_position": lambda get: np.stack([x[..., -1], y[..., -1]], axis=-1),
+        "distance": lambda get: np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
+        "peak_power1": lambda get: mo.motor_peaks[0],
+        "peak_power2": lambda get: mo.motor_peaks[1],
+        "peak_power_sum": lambda get: mo.motor_peaks[2],
     }
     if spec is not None:
-        joined = cache(lambda: join_time(mo.path_error, t, spec.tolerance if spec.tolerance is not None else 0.05))
-        f["max_path_error"] = cache(lambda: mo.path_error.max(axis=-1))
-        f["max_path_error_pct"] = lambda: 100 * f["max_path_error"]() / spec.path.scale
-        f["rms_path_error"] = lambda: mo.rms_path_error
-        f["swept_angle"] = lambda: mo.swept_angle
-        f["join_time"] = lambda: joined()[0]
-        f["max_path_error_after_join"] = lambda: joined()[1]
+        tol = spec.tolerance if spec.tolerance is not None else 0.05
+        f["max_path_error"] = lambda get: mo.path_error.max(axis=-1)
+        f["max_path_error_pct"] = lambda get: 100 * get("max_path_error") / spec.path.scale
+        f["rms_path_error"] = lambda get: mo.rms_path_error
+        f["swept_angle"] = lambda get: mo.swept_angle
+        f["_joined"] = lambda get: join_time(mo.path_error, t, tol)
+        f["join_time"] = lambda get: get("_joined")[0]
+        f["max_path_error_after_join"] = lambda get: get("_joined")[1]
     for term in objectives.TERMS:
         if spec is not None or not term.needs_path:
-            f[term.name] = cache(lambda term=term: term.metric(mo, problem.objective))
+            f[term.name] = lambda get, term=term: term.metric(mo, problem.objective)
     if "contact_N" in rep:
-        contact = cache(lambda: contact_metrics(rep))
+        f["_contact"] = lambda get: contact_metrics(rep)
         for k in CONTACT_METRICS:
-            f[k] = lambda k=k: contact()[k]
+            f[k] = lambda get, k=k: get("_contact")[k]
 
-    def boundary_error():
+    def boundary_error(get):
         bcs = [mo.violations[c.name] for c in mo.constraints if c.kind == "boundary"]
-        return np.max(bcs, axis=0) if bcs else np.zeros_like(f["final_time"]())
+        return np.max(bcs, axis=0) if bcs else np.zeros_like(get("final_time"))
 
-    @cache
-    def stacked():
-        return np.stack(list(mo.violations.values()), axis=0)
-
-    def constraint_violation():
-        return stacked().max(axis=0) if mo.violations else np.zeros_like(f["final_time"]())
-
-    def worst_constraint():
+    def worst_constraint(get):
         if not mo.violations:
             return None
         names = np.array(list(mo.violations) + ["none"])
-        return names[np.where(stacked().max(axis=0) > 0, np.argmax(stacked(), axis=0), len(mo.violations))]
+        stacked = get("_stacked")
+        return names[np.where(stacked.max(axis=0) > 0, np.argmax(stacked, axis=0), len(mo.violations))]
 
+    f["_stacked"] = lambda get: np.stack(list(mo.violations.values()), axis=0)
     f["boundary_error"] = boundary_error
-    f["constraint_violation"] = constraint_violation
+    f["constraint_violation"] = lambda get: (get("_stacked").max(axis=0) if mo.violations
+                                             else np.zeros_like(get("final_time")))
     f["worst_constraint"] = worst_constraint
-    f["objective"] = lambda: objective_value(problem, {k: f[k]() for k in ("final_time", *problem.objective.terms())})
+    f["objective"] = lambda get: objective_value(problem, {k: get(k) for k in ("final_time", *problem.objective.terms())})
     return f
 
 

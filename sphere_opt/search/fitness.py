@@ -211,7 +211,7 @@ class BatchFitness:
                  rollout: BatchRollout | None = None):
         self.problem, self.encoding, self.settings = problem, encoding, s
         self.objectives = tuple(objectives)
-        self._metric_names = frozenset(self.objectives) | {"objective"}  # what the search reads
+        self.metric_names = frozenset(self.objectives) | {"objective"}  # what the search reads
         n = 4
         dummy = {k: np.zeros((1, n)) for k in problem.model.report_names}
         have = compute_metrics(problem, dummy, np.linspace(1, 2, n)[None, :])
@@ -239,7 +239,7 @@ class BatchFitness:
             failed |= amax[:, i] >= lim
         with np.errstate(all="ignore"):
             motion = Motion(self.problem, rep, t)  # path errors and violations computed once per batch
-            m = compute_metrics(self.problem, rep, t, motion, self._metric_names)
+            m = compute_metrics(self.problem, rep, t, motion, self.metric_names)
             G = self.constraints.normalised(motion.violations)
             F = np.stack([np.asarray(m[k], dtype=float) for k in self.objectives], axis=1)
         failed |= ~np.all(np.isfinite(F), axis=1) | ~np.all(np.isfinite(G), axis=1)
