@@ -11,7 +11,8 @@ the RK4 step's effect on speed and on the objective of the GA's best candidate (
 CVODES).
 
 Goal: the paper's whole budget on the full model in under 10 s on a 2-core machine (issue 4), under
-5 s (issue 13).
+5 s (issue 13). Where that time goes (rollout, NumPy fitness, pymoo, replay; 1 and 2 threads):
+``benchmarks/ga_hot_path.py``.
 The load average is recorded, since other processes on the machine slow the rollouts down.
 
 Usage: ``python benchmarks/ga.py [--problems circle_3p5 straight_power] [--no-collocation]
@@ -96,7 +97,7 @@ def run(name: str, quick: bool, with_colloc: bool) -> dict:
     m = res.replay_metrics
     row = {
         "problem": name, "model": problem.model.name,
-        "budget": {"pop_size": opts.pop_size, "n_gen": opts.n_gen, "n_runs": opts.n_runs},
+        "budget": {"pop_size": opts.pop_size, "n_gen": opts.n_gen, "n_runs": opts.n_runs}, "n_threads": opts.n_threads,
         "status": res.status, "success": bool(res.success), "message": res.message,
         "wall_time_s": wall, "cpu_time_s": cpu, "ga_time_s": res.stats["ga_time_s"], "replay_time_s": res.stats["replay_time_s"],
         "build_time_s": build, "evaluations": res.stats["evaluations"], "evals_per_s": res.stats["evals_per_s"],
