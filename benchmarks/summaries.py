@@ -95,12 +95,13 @@ def spline_ceiling(d: dict) -> dict:
 
 
 def ga_hot_path(d: dict) -> dict:
-    run = d.get("ga_run", {})
-    if not run:
-        return {}
-    ev = run["evaluate"]
-    return {"share of a GA run's CPU time in evaluation (rollouts and metrics)": f"{ev['cpu_s'] / run['cpu_s']:.0%}",
-            "rollouts per CPU second, whole GA run": f"{run['rollouts'] / run['cpu_s']:.0f}"}
+    """The paper's GA budget on a circle: wall and CPU time, and the CPU's split."""
+    out = {}
+    for run in d.get("paper_budget", []):
+        parts = ", ".join(f"{k.replace('_', ' ')} {v['cpu_s'] / run['cpu_s']:.0%}" for k, v in run["parts"].items())
+        out[f"paper budget ({run['rollouts']} rollouts), {run['n_threads']} thread(s)"] = (
+            f"{run['wall_s']:.1f} s wall, {run['cpu_s']:.1f} s CPU ({parts})")
+    return out
 
 
 SUMMARIES = {"rollouts": rollouts, "nlp_builds": nlp_builds, "peers": peers, "scaling": scaling,
