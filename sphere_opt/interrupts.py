@@ -5,8 +5,9 @@ does depends on the phase the run is in (:func:`phase`):
 
 * ``raise`` (the default, and any phase not named below, e.g. ``solve``): a KeyboardInterrupt
   in the main thread, as Python does for Ctrl-C. The GA keeps the best candidate found so far.
-* ``replay`` and ``save``: the signal is recorded, and a KeyboardInterrupt raised at the next
-  :func:`checkpoint` and at the end of the phase. Raised inside CVODES it would become a CVODES
+* ``replay``, ``save`` and ``least_squares``: the signal is recorded, and a KeyboardInterrupt
+  raised at the next :func:`checkpoint` and at the end of the phase (shooting's least squares
+  checks before every residual and Jacobian and keeps its best point so far). Raised inside CVODES it would become a CVODES
   failure (and SUNDIALS' own lines on stderr), raised inside CasADi's Python wrappers a stray
   traceback. A save in progress is then abandoned and its temporary folder removed, so the
   result folder is complete or absent.
@@ -71,7 +72,7 @@ def signal_name() -> str:
     return signal.Signals(STATE.signum).name if STATE.signum is not None else ""
 
 
-CHECKED = ("replay", "save")  # flag only, then a KeyboardInterrupt at checkpoints and at the end
+CHECKED = ("replay", "save", "least_squares")  # flag only, then a KeyboardInterrupt at checkpoints and at the end
 FLAG_ONLY = ("ipopt", "defer", "build", *CHECKED)  # phases in which the handler only records the signal
 
 
@@ -160,6 +161,19 @@ def ipopt_should_stop() -> bool:
     STATE.iterations += 1
     over = STATE.max_iterations is not None and STATE.iterations > STATE.max_iterations
     return bool(STATE.pending or over)
+
+
+@contextlib.contextmanager
+def handled():
+    """Run the block with this module's SIGINT handler: already so under :func:`install`
+    (the command line); for library use it is installed for the block alone (main thread)."""
+    own = not STATE.installed and threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, _handler) if own else None
+    try:
+        yield
+    finally:
+        if own:
+            signal.signal(signal.SIGINT, old)
 
 
 def call_ipopt(solver: ca.Function, max_iterations: int | None = None, **args) -> tuple[dict, bool]:

@@ -179,3 +179,20 @@ def test_library_ctrl_c_during_ipopt_returns_the_last_iterate():
     assert not interrupts.requested()
     again = solve(problem, "collocation", {"intervals": 40})
     assert again.status != "interrupted"
+
+
+@pytest.mark.slow
+def test_signal_during_shooting_least_squares_keeps_the_best_so_far(tmp_path):
+    """Ctrl-C in shooting's least squares (circle_3p5, the file's starts): exit 130 within
+    seconds, no traceback, a complete folder whose result is the best point so far (status
+    interrupted, finite), the starts not yet run recorded as not run."""
+    out = tmp_path / "out"
+    rc, dt, err = run_and_signal(PROBLEMS / "circle_3p5.yaml", out, "least_squares", 3.0, signal.SIGINT,
+                                 "--solver", "shooting", "--no-figures", timeout=900)
+    assert rc == 130 and dt < 30, (rc, dt)
+    assert "Traceback" not in err, err
+    res = check_folder(out, rc, figures=False)
+    assert res is not None and res["status"] == "interrupted"
+    starts = res["stats"]["starts"]
+    assert starts[0]["status"] == "interrupted" and starts[0]["objective"] is not None
+    assert all(s["status"] == "not_run" for s in starts[1:])

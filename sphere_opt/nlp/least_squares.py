@@ -23,6 +23,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import least_squares
 
+from .. import interrupts
 from .shooting import ShootingNLP, compiled_functions
 
 STATUS = {-1: "Least_Squares_Failed", 0: "Maximum_Evaluations_Exceeded", 1: "Least_Squares_Converged",
@@ -60,7 +61,13 @@ class PenalisedLeastSquares:
         start's cost is bounded), ``tol`` scipy's ftol = xtol = gtol. The status
         is the last round's (``Maximum_Evaluations_Exceeded`` when it stopped at max_nfev)
         once the violation is within ``viol_tol``, else ``Infeasible_Penalty_Solution``;
-        ``Invalid_Number_Detected`` when the rollout of z0 is not finite."""
+        ``Invalid_Number_Detected`` when the rollout of z0 is not finite; ``interrupted`` on
+        SIGINT/SIGTERM (checked before every evaluation, :mod:`sphere_opt.interrupts`), with
+        z the point of least penalised cost evaluated in the round it came in."""
+        with interrupts.handled(), interrupts.phase("least_squares"):
+            return self._solve(z0, rho0, rounds, viol_tol, max_nfev, tol)
+
+    def _solve(self, z0, rho0, rounds, viol_tol, max_nfev, tol) -> dict:
         nlp = self.nlp
         z = np.clip(np.asarray(z0, dtype=float), nlp.enc.lower, nlp.enc.upper)
         nfev = njev = 0
@@ -68,10 +75,33 @@ class PenalisedLeastSquares:
         if not np.all(np.isfinite(np.asarray(self.r_fn(z, rho)[0]))):  # the rollout of z0 diverges
             return {"z": z, "status": "Invalid_Number_Detected", "violation": viol, "nfev": 1, "njev": 0,
                     "rounds": 0, "penalty": rho}
+        best = [np.inf, z]  # the round's least cost so far and its point
+        calls = [0, 0]  # residual and Jacobian evaluations
+
+        def residuals(zz):
+            interrupts.checkpoint()
+            calls[0] += 1
+            r = np.asarray(self.r_fn(zz, rho)[0]).ravel()
+            cost = float(r @ r)
+            if cost < best[0]:
+                best[:] = [cost, np.array(zz)]
+            return r
+
+        def jacobian(zz):
+            interrupts.checkpoint()
+            calls[1] += 1
+            return np.asarray(self.j_fn(zz, rho))
+
         for k in range(rounds):
-            fit = least_squares(lambda zz: np.asarray(self.r_fn(zz, rho)[0]).ravel(), z,
-                                jac=lambda zz: np.asarray(self.j_fn(zz, rho)), bounds=(nlp.enc.lower, nlp.enc.upper),
-                                method="trf", x_scale="jac", ftol=tol, xtol=tol, gtol=tol, max_nfev=max_nfev - nfev)
+            best[0] = np.inf
+            try:
+                fit = least_squares(residuals, z, jac=jacobian, bounds=(nlp.enc.lower, nlp.enc.upper),
+                                    method="trf", x_scale="jac", ftol=tol, xtol=tol, gtol=tol, max_nfev=max_nfev - nfev)
+            except KeyboardInterrupt:
+                z = best[1] if np.isfinite(best[0]) else z
+                viol = float(np.max(np.abs(np.asarray(self.r_fn(z, rho)[1])), initial=0.0))
+                return {"z": z, "status": "interrupted", "violation": viol, "nfev": calls[0], "njev": calls[1],
+                        "rounds": k + 1, "penalty": rho}
             nfev, njev = nfev + fit.nfev, njev + fit.njev
             if np.all(np.isfinite(fit.fun)):
                 z, status = fit.x, fit.status

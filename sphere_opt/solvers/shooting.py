@@ -43,7 +43,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from .. import executors
+from .. import executors, interrupts
 from ..search.encoding import Encoding, EncodingSettings
 from ..search.fitness import Constraints, FitnessSettings
 from ..core.metrics import constraint_violations
@@ -180,6 +180,10 @@ def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Traject
     multiple shooting the segment states start on ``motion`` (a guess's), else along the path
     (``segment_states: path``, collocation's own guess) or on the rollout of ``z0``."""
     nlp, built, t_build = nlp_for(problem, opts)
+    if interrupts.requested():  # Ctrl-C in an earlier start: the remaining ones are not run
+        return {"w": nlp.initial_w(z0), "z0": np.asarray(z0, dtype=float), "objective": None, "status": "not_run",
+                "iterations": 0, "grid_violation": np.inf, "solve_time_s": 0.0, "build_time_s": t_build,
+                "built": built, "evals": dict.fromkeys(EVAL_KINDS, 0)}
     if method_of(nlp, opts) == "least_squares":
         return _solve_least_squares(nlp, opts, z0, built, t_build)
     states = None
@@ -193,9 +197,9 @@ def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Traject
         states = along_path(problem).x
     w0 = nlp.initial_w(z0, states)
     t0 = time.perf_counter()
-    out = nlp.solver(x0=w0, lbx=nlp.lbw, ubx=nlp.ubw, lbg=nlp.lbg, ubg=nlp.ubg)
+    out, stopped = interrupts.call_ipopt(nlp.solver, x0=w0, lbx=nlp.lbw, ubx=nlp.ubw, lbg=nlp.lbg, ubg=nlp.ubg)
     t_solve = time.perf_counter() - t0
-    st = nlp.solver.stats()
+    st = {**nlp.solver.stats(), **({"return_status": "interrupted"} if stopped else {})}
     g = np.asarray(out["g"]).ravel()
     viol = float(np.max(np.concatenate([[0.0], nlp.lbg - g, g - nlp.ubg]))) if g.size else 0.0
     f = float(out["f"])
@@ -352,7 +356,11 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         s["start"] = i
     best = min(starts, key=_rank)
     say(f"shooting: best start {best['start']}: {best['status']}, objective {best['objective']}")
-    return finish(problem, options, enc, best, starts, t_start)
+    try:
+        return finish(problem, options, enc, best, starts, t_start)
+    finally:
+        if not interrupts.STATE.installed:  # library use: a signal of this solve is not the next one's
+            interrupts.reset()
 
 
 def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: list[dict], t_start: float) -> Result:
@@ -364,8 +372,9 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
     traj = grid_trajectory(nlp, w)
     t0 = time.perf_counter()
     try:
-        rep, why = simulate_cvodes(problem.model, enc.law, p, T, problem.x0, opts.output_dt, opts.replay_rtol,
-                                   opts.replay_atol, max_num_steps=200000), ""
+        with interrupts.phase("replay"):
+            rep, why = simulate_cvodes(problem.model, enc.law, p, T, problem.x0, opts.output_dt, opts.replay_rtol,
+                                       opts.replay_atol, max_num_steps=200000), ""
     except RuntimeError as exc:
         rep, why = None, str(exc)
     t_rep = time.perf_counter() - t0
@@ -379,7 +388,12 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         G_rep = cons.normalised(constraint_violations(problem, rep.report, rep.t))
         agree, amsg, details = agreement(nlp_m, trajectory_metrics(problem, rep), bt,
                                          opts.replay_objective_rtol, opts.replay_path_tol)
-    if not converged:
+    stopped = [s["start"] for s in starts if s["status"] == "interrupted"]
+    if stopped:
+        status = "interrupted"
+        msg = (f"interrupted ({interrupts.signal_name() or 'SIGINT'}) in start {stopped[0]} of {len(starts)}: "
+               f"the best start so far (start {best['start']}, {best['status']})")
+    elif not converged:
         who = "least squares" if method_of(nlp, opts) == "least_squares" else "IPOPT"
         status, msg = "not_converged", f"{who}: {best['status']} on every start (best start {best['start']})"
     elif rep is None or not rep.finite:
@@ -408,7 +422,7 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
     extra = {"genes": w[:nlp.n_z].tolist(), "param_names": list(enc.law.param_names), "final_time": T,
              "replay_check": details,
              "replay_constraints": None if G_rep is None else {k: float(v) for k, v in zip(cons.keys, G_rep)}}
-    verdict = {"ok": Status.SUCCESS, "not_converged": Status.FAILED, "replay_failed": Status.REPLAY_FAILED,
+    verdict = {"ok": Status.SUCCESS, "interrupted": Status.INTERRUPTED, "not_converged": Status.FAILED, "replay_failed": Status.REPLAY_FAILED,
                "replay_infeasible": Status.REPLAY_DISAGREES, "replay_disagrees": Status.REPLAY_DISAGREES}[status]
     return Result(problem=problem, solver="shooting", success=status == "ok", message=msg, status=verdict,
                   solver_status=str(best["status"]),
