@@ -197,7 +197,7 @@ def test_a_start_whose_rollout_is_not_finite_ranks_last():
               {"status": "Infeasible_Penalty_Solution", "objective": 2.0, "grid_violation": 3.0},
               {"status": "Least_Squares_Converged", "objective": nan, "grid_violation": 0.0},
               {"status": "Least_Squares_Converged", "objective": 5.0, "grid_violation": 0.0}]
-    order = sorted(range(4), key=lambda i: shooting._rank(starts[i]))
+    order = sorted(range(4), key=lambda i: shooting.rank(starts[i]))
     assert order[0] == 3 and order[-1] == 0 and order.index(1) < order.index(0)
 
 

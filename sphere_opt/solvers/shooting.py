@@ -54,9 +54,9 @@ from ..nlp.least_squares import PenalisedLeastSquares
 from ..nlp.shooting import NLPSettings, ShootingNLP
 from ..nlp.solution import agreement
 from ..core.stats import Status
+from .multistart import SUCCESS, _motion, rank, spread, starting_genes, reference_guess
 from .registry import SolverOptions
 
-SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Least_Squares_Converged")
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
 EVAL_KINDS = ("n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_jac_g", "n_call_nlp_hess_l")
 
@@ -236,98 +236,6 @@ def _solve_least_squares(nlp: ShootingNLP, opts: Options, z0: np.ndarray, built:
             "solve_time_s": time.perf_counter() - t0, "build_time_s": t_build, "built": built, "evals": evals}
 
 
-def _motion(guess) -> Trajectory | None:
-    if isinstance(guess, Trajectory):
-        return guess
-    return getattr(guess, "trajectory", None)
-
-
-def fit_genes(enc: Encoding, traj: Trajectory) -> np.ndarray:
-    """Genes whose torques are nearest (least squares on the trajectory's samples, within the
-    gene box) to a motion's torques: a start from any guess, e.g. collocation's free torques."""
-    from scipy.optimize import least_squares
-
-    t = traj.t
-    T = float(t[-1])
-
-    def resid(z):
-        P, Tz = enc.decode(z[None, :] if not enc.free_T else np.append(z[:-1], T)[None, :])
-        return (enc.law.evaluate(t, P[0], float(Tz[0])) - traj.u).ravel()
-
-    lo, hi = enc.lower.copy(), enc.upper.copy()
-    z0 = 0.5 * (lo + hi)
-    if enc.free_T:
-        z0[-1] = np.clip(T, lo[-1], hi[-1])
-    fit = least_squares(resid, z0, bounds=(lo, hi + 1e-12), max_nfev=200)
-    z = fit.x
-    if enc.free_T:
-        z[-1] = np.clip(T, lo[-1], hi[-1])
-    return z
-
-
-def reference_guess(problem: Problem, n: int = 1501) -> Trajectory:
-    """The model's reference motion (:func:`sphere_opt.nlp.guess.along_path`, collocation's own
-    initial guess) sampled at ``n`` times over [0, T]: the default start of a shooting solve
-    given no guess (its torques fitted into the family; on the full model they are zero, the
-    robot at rest)."""
-    from ..nlp.guess import along_path
-
-    g = along_path(problem)
-    t = np.linspace(0.0, g.T, n)
-    return Trajectory(problem.model, t, g.x(t), g.u(t), np.zeros(n))
-
-
-def starting_genes(enc: Encoding, opts: Options, guess=None) -> tuple[np.ndarray, int]:
-    """((n, n_var), n_guess): the guess's genes first (n_guess = 1) when a guess is given (its
-    parameters when it has the family's layout, e.g. a GA result; else a least-squares fit to
-    its torques, :func:`fit_genes`, e.g. of a :func:`reference_guess`), then ``n_starts`` seeded
-    Latin-hypercube points: over the gene box (``start_radius`` 1), or, with a smaller radius
-    and a guess, over the box of ``start_radius`` times the gene box's half-widths about the
-    guess's genes (clipped to the gene box)."""
-    from scipy.stats import qmc
-
-    rows = []
-    g = getattr(guess, "control_params", None)
-    motion = _motion(guess)
-    if g is not None and np.size(g) == enc.law.n_params:
-        T = motion.t[-1] if enc.free_T else None
-        rows.append(enc.encode(np.asarray(g, dtype=float)[None, :], None if T is None else [T])[0])
-    elif motion is not None:
-        rows.append(fit_genes(enc, motion))
-    n_guess = len(rows)
-    if opts.n_starts:
-        u = qmc.LatinHypercube(d=enc.n_var, seed=np.random.default_rng(opts.seed)).random(opts.n_starts)
-        if opts.start_radius < 1.0 and n_guess:
-            half = 0.5 * opts.start_radius * (enc.upper - enc.lower)
-            rows.extend(np.clip(rows[0] + (2.0 * u - 1.0) * half, enc.lower, enc.upper))
-        else:
-            rows.extend(enc.lower + u * (enc.upper - enc.lower))
-    if not rows:
-        raise ValueError("shooting needs n_starts >= 1 or a guess")
-    return np.array(rows), n_guess
-
-
-def _rank(s: dict) -> tuple:
-    """Converged first, then the least violation, then the objective; a start whose rollout is
-    not finite (violation or objective NaN) ranks last."""
-    ok = s["status"] in SUCCESS and s["objective"] is not None
-    viol = s["grid_violation"] if np.isfinite(s["grid_violation"]) else np.inf
-    obj = s["objective"] if s["objective"] is not None and np.isfinite(s["objective"]) else np.inf
-    return (not ok, viol if not ok else 0.0, obj)
-
-
-def spread(starts: list[dict]) -> dict:
-    """Summary of the starts' objectives (converged ones): count, best, median, worst, and how
-    many came within 1 % and 5 % of the best."""
-    vals = np.array([s["objective"] for s in starts if s["status"] in SUCCESS and s["objective"] is not None])
-    if vals.size == 0:
-        return {"converged": 0, "n_starts": len(starts)}
-    best = float(vals.min())
-    tol = lambda frac: int(np.sum(vals <= best + frac * max(abs(best), 1e-12)))  # noqa: E731
-    return {"converged": int(vals.size), "n_starts": len(starts), "best": best, "median": float(np.median(vals)),
-            "worst": float(vals.max()), "within_1pct": tol(0.01), "within_5pct": tol(0.05)}
-
-
 def grid_trajectory(nlp: ShootingNLP, w: np.ndarray) -> Trajectory:
     """The motion the NLP saw: states and torques on its grid, the work by the trapezoid rule."""
     X, U, T = (np.asarray(v) for v in nlp.motion(w))
@@ -354,7 +262,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
                                              for i, z in enumerate(Z0)])
     for i, s in enumerate(starts):
         s["start"] = i
-    best = min(starts, key=_rank)
+    best = min(starts, key=rank)
     say(f"shooting: best start {best['start']}: {best['status']}, objective {best['objective']}")
     try:
         return finish(problem, options, enc, best, starts, t_start)
