@@ -11,6 +11,7 @@ choices:
   - "Objective: RMS over time of the radial error, which rewards joining quickly and staying on."
   - "Joined: the first time after which the radial error stays within 0.05 m (the tolerance of the paper's section 11)."
   - "Start: at rest, Euler angles zero, pendulum down. Torques |tau1|, |tau2| <= 6 N m."
+  - "Shooting over the GA's spline starts from the spline fitted to the model's reference motion (the robot at rest) and two Latin-hypercube starts within 10 % of the gene box about it, as circle_3p5's."
 model:
   name: full_3d
 horizon: {T: 30.0}
@@ -53,3 +54,9 @@ paper: {figures: "Figs 16-17"}
 # 2); SBX + polynomial mutation (pymoo defaults).
 ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, tau_bounds: [-2.0, 2.0], sweep_tol: 0.05,
      pop_size: 20, n_gen: 100, n_runs: 2}
+# solver: shooting -- the GA's own family (its spline, knot gap and [-2, 2] N m knot values), by
+# penalised least squares (the RMS objective is a sum of squares) from the spline fitted to the
+# model's reference motion (the robot at rest) and 2 Latin-hypercube starts within 10 % of the
+# gene box about it, as circle_3p5's; RK4 at 0.05 s inside the NLP (the CVODES replay decides, and
+# must agree); at most 2,000 residual evaluations a start.
+shooting: {dt: 0.05, max_iter: 2000, n_starts: 2, start_radius: 0.1}
