@@ -165,7 +165,10 @@ def test_circle_ceiling_is_replayed_and_agrees():
     assert abs(float(m["max_path_error_pct"]) - row["max_path_error_pct"]) < 1e-6 * max(row["max_path_error_pct"], 1.0)
     assert abs(float(m["objective"]) - row["objective"]) < 1e-6 * max(row["objective"], 1e-3)
     assert float(m["max_path_error_pct"]) < 0.3
-    assert abs(float(m["swept_angle"]) - 2 * np.pi) < 0.05
+    # once around: within the GA's sweep_tol (0.05 rad, met on the RK4 grid) plus a floor for the
+    # replay's difference from the grid motion (measured 4e-6 rad)
+    assert abs(float(m["swept_angle"]) - row["swept_angle"]) < 1e-6
+    assert abs(float(m["swept_angle"]) - 2 * np.pi) < 0.05 + 1e-3
     assert np.max(np.abs(rep.u)) <= 6.0 + 1e-9
     z = nlp.enc.encode(params[None, :])[0]
     grid = shooting.grid_trajectory(nlp, nlp.initial_w(z))
