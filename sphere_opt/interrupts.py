@@ -165,32 +165,33 @@ def ipopt_should_stop() -> bool:
 
 @contextlib.contextmanager
 def handled():
-    """Run the block with this module's SIGINT handler: already so under :func:`install`
-    (the command line); for library use it is installed for the block alone (main thread)."""
+    """Run the block with this module's SIGINT handler. Under :func:`install` (the command line)
+    it is already so; for library use it is installed for the outermost such block alone (main
+    thread), and a signal received in that block is forgotten at its end (it was this call's,
+    not the next one's). Nested blocks (a multi-start's IPOPT or least-squares starts) share
+    the outer block's handler, so a signal in one start is seen by the next."""
     own = not STATE.installed and threading.current_thread() is threading.main_thread()
     old = signal.signal(signal.SIGINT, _handler) if own else None
+    STATE.installed = STATE.installed or own
     try:
         yield
     finally:
         if own:
             signal.signal(signal.SIGINT, old)
+            STATE.installed = False
+            reset()
 
 
 def call_ipopt(solver: ca.Function, max_iterations: int | None = None, **args) -> tuple[dict, bool]:
-    """``solver(**args)`` in the ``ipopt`` phase; returns (its outputs, interrupted?). On an
-    interrupt IPOPT has stopped at its last iterate (``User_Requested_Stop``), as it does after
-    ``max_iterations`` iterations (a budget that needs no new solver)."""
+    """``solver(**args)`` in the ``ipopt`` phase (under :func:`handled`); returns (its outputs,
+    interrupted?). On an interrupt IPOPT has stopped at its last iterate (``User_Requested_Stop``),
+    as it does after ``max_iterations`` iterations (a budget that needs no new solver)."""
     STATE.iterations, STATE.max_iterations = 0, max_iterations
-    own = not STATE.installed and threading.current_thread() is threading.main_thread()
-    old = signal.signal(signal.SIGINT, _handler) if own else None
-    try:
-        with phase("ipopt"):
-            out = solver(**args)
-    finally:
-        STATE.max_iterations = None
-        if own:
-            signal.signal(signal.SIGINT, old)
-    interrupted, STATE.pending = STATE.pending, False
-    if own:
-        reset()
+    with handled():
+        try:
+            with phase("ipopt"):
+                out = solver(**args)
+        finally:
+            STATE.max_iterations = None
+        interrupted, STATE.pending = STATE.pending, False
     return out, interrupted

@@ -16,7 +16,8 @@ from ..search.encoding import Encoding
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Least_Squares_Converged")
 
 
-def _motion(guess) -> Trajectory | None:
+def motion_of(guess) -> Trajectory | None:
+    """A guess's motion: the Trajectory itself, or a Result's trajectory (None without one)."""
     if isinstance(guess, Trajectory):
         return guess
     return getattr(guess, "trajectory", None)
@@ -69,7 +70,7 @@ def starting_genes(enc: Encoding, opts, guess=None) -> tuple[np.ndarray, int]:
 
     rows = []
     g = getattr(guess, "control_params", None)
-    motion = _motion(guess)
+    motion = motion_of(guess)
     if g is not None and np.size(g) == enc.law.n_params:
         T = motion.t[-1] if enc.free_T else None
         rows.append(enc.encode(np.asarray(g, dtype=float)[None, :], None if T is None else [T])[0])

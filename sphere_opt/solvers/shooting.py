@@ -54,7 +54,7 @@ from ..nlp.least_squares import PenalisedLeastSquares
 from ..nlp.shooting import NLPSettings, ShootingNLP
 from ..nlp.solution import agreement
 from ..core.stats import Status
-from .multistart import SUCCESS, _motion, rank, spread, starting_genes, reference_guess
+from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes
 from .registry import SolverOptions
 
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
@@ -257,18 +257,15 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         guess = reference_guess(problem)
     Z0, n_guess = starting_genes(enc, options, guess)
     say(f"shooting: {len(Z0)} starts, {enc.n_var} genes, {options.integrator}, {options.segments} segment(s)")
-    motion = _motion(guess)
-    starts = executors.run_all(solve_start, [(problem, options, z, motion if i < n_guess else None)
-                                             for i, z in enumerate(Z0)])
-    for i, s in enumerate(starts):
-        s["start"] = i
-    best = min(starts, key=rank)
-    say(f"shooting: best start {best['start']}: {best['status']}, objective {best['objective']}")
-    try:
+    motion = motion_of(guess)
+    with interrupts.handled():  # a signal in one start skips the rest (solve_start), replayed as interrupted
+        starts = executors.run_all(solve_start, [(problem, options, z, motion if i < n_guess else None)
+                                                 for i, z in enumerate(Z0)])
+        for i, s in enumerate(starts):
+            s["start"] = i
+        best = min(starts, key=rank)
+        say(f"shooting: best start {best['start']}: {best['status']}, objective {best['objective']}")
         return finish(problem, options, enc, best, starts, t_start)
-    finally:
-        if not interrupts.STATE.installed:  # library use: a signal of this solve is not the next one's
-            interrupts.reset()
 
 
 def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: list[dict], t_start: float) -> Result:
