@@ -20,11 +20,10 @@ from pymoo.core.callback import Callback
 from pymoo.core.problem import Problem as PymooProblem
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
-from pymoo.operators.sampling.lhs import LHS
-from pymoo.operators.sampling.rnd import FloatRandomSampling
 
 from ..core.dominance import non_dominated
 from .fitness import WORST_F, BatchFitness
+from .sampling import initial_population, seed_rows
 
 
 class RolloutProblem(PymooProblem):
@@ -66,19 +65,6 @@ def make_algorithm(opts, n_obj: int, sampling, repair=None):
     cls = GA if n_obj == 1 else NSGA2
     return cls(pop_size=opts.pop_size, sampling=sampling, crossover=crossover, mutation=mutation,
                eliminate_duplicates=True, repair=repair)
-
-
-def initial_sampling(opts, problem: RolloutProblem, seed: int, seeds: np.ndarray | None):
-    """pymoo's random (or LHS) sampling, with ``seeds`` (genes) placed first when given."""
-    base = LHS() if opts.sampling == "lhs" else FloatRandomSampling()
-    if seeds is None or len(seeds) == 0:
-        return base
-    seeds = np.clip(np.atleast_2d(seeds), problem.xl, problem.xu)[: opts.pop_size]
-    n_rest = opts.pop_size - len(seeds)
-    if n_rest <= 0:
-        return seeds
-    rest = base.do(problem, n_rest, random_state=np.random.default_rng(seed)).get("X")
-    return np.vstack([seeds, rest])
 
 
 class _Recorder(Callback):
@@ -138,7 +124,8 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
         from .cmaes import FeasibilityFirstProblem, make_cmaes
 
         problem = FeasibilityFirstProblem(fitness)
-        algorithm, termination = make_cmaes(opts, fitness, seed, seeds), ("n_evals", opts.pop_size * n_gen)
+        x0 = seed_rows(opts, fitness.encoding, seeds)
+        algorithm, termination = make_cmaes(opts, fitness, seed, x0), ("n_evals", opts.pop_size * n_gen)
     else:
         problem = RolloutProblem(fitness)
         repair = None
@@ -146,7 +133,8 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
             from .repair import TerminalRepair
 
             repair = TerminalRepair(fitness, opts.repair_iters, shared=opts.repair_jacobian == "shared")
-        algorithm = make_algorithm(opts, n_obj, initial_sampling(opts, problem, seed, seeds), repair)
+        sampling = initial_population(opts, fitness.encoding, problem, seed, seeds)
+        algorithm = make_algorithm(opts, n_obj, sampling, repair)
         termination = ("n_gen", n_gen)
     rec = _Recorder(fitness, bar, label, callback, time.perf_counter())
     algorithm.setup(problem, termination=termination, seed=seed, callback=rec, verbose=False)

@@ -49,7 +49,9 @@ class Options(SolverOptions):
 
     Operators: SBX (crossover_prob per mating, crossover_prob_var per variable, crossover_eta)
     and polynomial mutation (mutation_prob per individual, mutation_prob_var per variable,
-    default 1/n_var, mutation_eta); initial sampling ``random`` or ``lhs``.
+    default 1/n_var, mutation_eta); initial sampling ``random`` or ``lhs`` over the gene box, or
+    ``reference`` about the spline fitted to the model's reference motion (``sampling_radius``;
+    :mod:`sphere_opt.search.sampling`).
     Encoding: profile (``auto``: the model's ``torque_profile``, three_piece on the 3-D model,
     cubic_spline on the planar ones),
     n_knots (cubic spline), knot_encoding, min_knot_gap [s], tau_bounds [N m] (default the
@@ -86,8 +88,13 @@ class Options(SolverOptions):
     mutation_prob_var: Prob | None = Field(None, description="polynomial mutation probability per variable [-] "
                                                              "(null: 1/n_var)")
     mutation_eta: Eta = Field(20.0, description="polynomial mutation distribution index [-]")
-    sampling: Literal["random", "lhs"] = Field("random", description="initial population: uniform random or Latin "
-                                                                     "hypercube")
+    sampling: Literal["random", "lhs", "reference"] = Field(
+        "random", description="initial population: uniform random or Latin hypercube over the gene box, or "
+                              "reference: the spline fitted to the model's reference motion plus draws within "
+                              "sampling_radius about it (sphere_opt.search.sampling; CMA-ES: its x0)")
+    sampling_radius: Annotated[float, Field(gt=0, le=1)] = Field(
+        0.1, description="reference sampling: half-width of the box of draws about the reference genes, as a "
+                         "fraction of the gene box's half-widths [-]")
     profile: Literal["auto", "three_piece", "cubic_spline"] = Field(
         "auto", description="torque profile per motor (auto: the model's torque_profile, three_piece on the 3-D "
                             "model, cubic_spline on planar ones)")
