@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.search.cmaes import INFEASIBLE_OFFSET, feasibility_first
+from sphere_opt.search.scalar import INFEASIBLE_OFFSET, feasibility_first
 from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,8 +31,8 @@ def test_cmaes_counts_every_rollout_within_its_budget():
     _, res = _straight({"algorithm": "cmaes", "repair": "none", "pop_size": 10, "n_gen": 5, "n_runs": 1})
     kinds = res.stats["rollouts_by_kind"]
     assert res.stats["rollouts"] == sum(kinds.values()) == res.stats["evaluations"]
-    # the budget (pop x gen), plus the start point pymoo samples and the optimum scored once more
-    assert 50 <= res.stats["evaluations"] <= 50 + 2
+    # within the budget (pop x gen): the start point pymoo samples, then whole generations that fit
+    assert 50 - 10 < res.stats["evaluations"] <= 50
     assert res.settings["algorithm"] == "CMA-ES"
 
 

@@ -227,7 +227,7 @@ class BatchFitness:
         self.n_failed = 0
         self.n_calls = 0
         self.n_repair_rollouts = 0  # rollouts spent by the optional repair (not evaluations)
-        self._seen: dict[bytes, tuple[float, float, bool]] = {}  # genes -> (objective, cv, failed)
+        self._seen: dict[bytes, tuple] = {}  # genes -> (objective, cv, failed, F row, G row)
 
     def evaluate(self, Z) -> Evaluation:
         Z = np.atleast_2d(np.asarray(Z, dtype=float))
@@ -251,15 +251,22 @@ class BatchFitness:
         self.n_calls += 1
         ev = Evaluation(F, G, failed, m, P, T)
         obj = np.where(failed, WORST_F, np.asarray(m["objective"], dtype=float))
-        for z, o, c, f in zip(Z, obj, ev.cv, failed):
-            self._seen[z.tobytes()] = (float(o), float(c), bool(f))
+        for z, o, c, f, Fi, Gi in zip(Z, obj, ev.cv, failed, F, G):
+            self._seen[z.tobytes()] = (float(o), float(c), bool(f), Fi, Gi)
         return ev
 
     def lookup(self, Z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(problem objective, cv, failed) of already evaluated genes (NaN where unknown)."""
-        rows = [self._seen.get(np.asarray(z, dtype=float).tobytes(), (np.nan, np.nan, False)) for z in np.atleast_2d(Z)]
+        rows = [self._seen.get(np.asarray(z, dtype=float).tobytes(), (np.nan, np.nan, False))[:3]
+                for z in np.atleast_2d(Z)]
         a = np.array(rows, dtype=float).reshape(-1, 3)
         return a[:, 0], a[:, 1], a[:, 2].astype(bool)
+
+    def recall(self, Z) -> tuple[np.ndarray, np.ndarray]:
+        """(F (B, n_obj), G (B, n_g)) of genes evaluated and not pruned since (KeyError otherwise):
+        a scalarised search's optimum on the true objectives and constraints, no rollout spent."""
+        rows = [self._seen[np.asarray(z, dtype=float).tobytes()] for z in np.atleast_2d(Z)]
+        return np.array([r[3] for r in rows]), np.array([r[4] for r in rows])
 
     def prune(self, keep) -> None:
         """Forget the records of genes other than ``keep`` (the surviving population)."""

@@ -24,6 +24,7 @@ from pymoo.operators.mutation.pm import PM
 from ..core.dominance import non_dominated
 from .fitness import WORST_F, BatchFitness
 from .sampling import initial_population, seed_rows
+from .scalar import ScalarProblem
 
 
 class RolloutProblem(PymooProblem):
@@ -82,7 +83,11 @@ class _Recorder(Callback):
         obj, cv, failed = self.fitness.lookup(X)
         ok = ~failed & np.isfinite(obj)
         feas = ok & (cv <= 0)
-        if len(self.fitness.objectives) == 1:
+        scalar = isinstance(algorithm.problem, ScalarProblem)
+        if scalar:  # the search's best by its scalar, on the true objective and violation
+            o_best, cv_best, _ = self.fitness.lookup(algorithm.opt.get("X")[:1])
+            best_F, best_cv = float(o_best[0]), float(cv_best[0])
+        elif len(self.fitness.objectives) == 1:
             best_F = float(algorithm.opt[0].F[0])
             best_cv = float(algorithm.opt[0].CV[0])
         else:  # several objectives: the problem's objective, best among the feasible, else that of
@@ -90,7 +95,7 @@ class _Recorder(Callback):
             best_cv = float(np.min(cv[ok])) if ok.any() else float("inf")
             pick = feas if feas.any() else ok & (cv <= best_cv)
             best_F = float(np.min(obj[pick])) if pick.any() else WORST_F
-        if len(self.fitness.objectives) == 1:
+        if len(self.fitness.objectives) == 1 and not scalar:
             F = pop.get("F")[:, 0]
             mean = float(np.mean(F[ok])) if ok.any() else WORST_F
         else:
@@ -102,7 +107,7 @@ class _Recorder(Callback):
         h["feasible_fraction"].append(float(feas.mean()))
         h["n_evals"].append(int(self.fitness.n_evals))
         h["wall_time_s"].append(time.perf_counter() - self.t0)
-        self.fitness.prune(X)
+        self.fitness.prune(np.vstack([X, algorithm.opt.get("X")]))  # the optimum kept for recall
         if self.bar is not None:
             el = time.perf_counter() - self.t0
             self.bar.update(1)
@@ -120,14 +125,19 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
     only when not even the initial population had been evaluated."""
     n_obj = len(fitness.objectives)
     cmaes = getattr(opts, "algorithm", "ga") == "cmaes"
-    if cmaes:  # the same evaluation budget, pop_size x n_gen, as a limit on evaluations
-        from .cmaes import FeasibilityFirstProblem, make_cmaes
+    handling = getattr(opts, "constraint_handling", "feasibility_first")
+    scalar = cmaes or handling == "penalty"  # the search sees one scalar (search.scalar)
+    problem = (ScalarProblem(fitness, handling, getattr(opts, "penalty_weight", 0.0)) if scalar
+               else RolloutProblem(fitness))
+    if cmaes:  # the budget pop_size x n_gen as a cap on evaluations: pymoo scores x0, then whole
+        # generations of pop_size until n_evals reaches the limit, so the limit budget - pop_size + 1
+        # stops at the last generation that fits (IPOP's doubled generations excepted)
+        from .cmaes import make_cmaes
 
-        problem = FeasibilityFirstProblem(fitness)
         x0 = seed_rows(opts, fitness.encoding, seeds)
-        algorithm, termination = make_cmaes(opts, fitness, seed, x0), ("n_evals", opts.pop_size * n_gen)
+        cap = max(1, opts.pop_size * n_gen - opts.pop_size + 1)
+        algorithm, termination = make_cmaes(opts, fitness, seed, x0), ("n_evals", cap)
     else:
-        problem = RolloutProblem(fitness)
         repair = None
         if opts.repair == "terminal":
             from .repair import TerminalRepair
@@ -148,9 +158,13 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
             raise
     opt = algorithm.opt
     X, F, G = opt.get("X"), opt.get("F"), opt.get("G")
-    if cmaes:  # its F is the feasibility-first scalar: score the optimum once more (counted)
-        ev = fitness.evaluate(X[:1])
-        X, F, G = X[:1], ev.F, ev.G
+    if scalar:  # its F is the scalar: the optimum's true objective and constraints
+        X = X[:1]
+        try:
+            F, G = fitness.recall(X)
+        except KeyError:  # not on record (pruned): score it once more (counted)
+            ev = fitness.evaluate(X)
+            F, G = ev.F, ev.G
     cv = np.sum(np.maximum(G, 0), axis=1)
     return RunOutput(X=X, F=F, G=G, cv=cv, pop_X=algorithm.pop.get("X"), seed=seed,
                      generations=len(rec.hist["best"]), interrupted=interrupted, history=rec.hist)

@@ -71,7 +71,9 @@ class Options(SolverOptions):
     algorithm: ``ga`` (pymoo's GA, one objective) or ``cmaes`` (pymoo's CMAES over ``cma``, one
     objective, feasibility-first scalar, the same budget pop_size x n_gen evaluations per run;
     :mod:`sphere_opt.search.cmaes`), with sigma (initial step, genes normalised to [0, 1]),
-    restarts (IPOP, or BIPOP with ``bipop``). polish: ``shooting`` runs the shooting solver from
+    restarts (IPOP, or BIPOP with ``bipop``). constraint_handling (one objective): pymoo's
+    feasibility first, or ``penalty``, objective + penalty_weight x violation
+    (:mod:`sphere_opt.search.scalar`). polish: ``shooting`` runs the shooting solver from
     the best genes (memetic GA + gradient), with ``polish_options`` (shooting Options; the
     family is the GA's; by default the GA's best is its only start).
     """
@@ -148,6 +150,12 @@ class Options(SolverOptions):
     restarts: Annotated[int, Field(ge=0, strict=True)] = Field(0, description="CMA-ES restarts (IPOP: each doubles "
                                                                               "the population) [-]")
     bipop: bool = Field(False, description="CMA-ES: BIPOP restarts (alternating large and small populations)")
+    constraint_handling: Literal["feasibility_first", "penalty"] = Field(
+        "feasibility_first", description="one objective: feasibility first (pymoo's GA; CMA-ES: Deb's order as a "
+                                         "scalar), or penalty: minimise objective + penalty_weight x total "
+                                         "normalised violation (sphere_opt.search.scalar)")
+    penalty_weight: Annotated[float, Field(gt=0)] = Field(
+        0.01, description="penalty: weight of the total normalised constraint violation [objective unit]")
     polish: Literal["none", "shooting"] = Field("none", description="shooting: polish the best candidate by "
                                                                     "gradient search over the same profile (memetic)")
     polish_options: dict = Field({}, description="options of the polishing shooting solve (its Options fields)")
@@ -161,8 +169,11 @@ class Options(SolverOptions):
             raise ValueError("objectives must name at least one metric (or be omitted)")
         if self.two_stage and len(self.stage2_objectives) < 2:
             raise ValueError("stage2_objectives needs at least two metrics")
-        if self.algorithm == "cmaes" and (self.objectives is not None and len(self.objectives) > 1 or self.two_stage):
+        multi = self.objectives is not None and len(self.objectives) > 1 or self.two_stage
+        if self.algorithm == "cmaes" and multi:
             raise ValueError("algorithm cmaes minimises one objective: drop objectives/two_stage")
+        if self.constraint_handling == "penalty" and multi:
+            raise ValueError("constraint_handling penalty takes one objective: drop objectives/two_stage")
         return self
 
 
