@@ -97,3 +97,14 @@ def test_penalised_cmaes_from_the_reference_beats_the_paper_on_circle_3p5():
     assert res.success, res.message
     assert res.stats["rollouts"] <= 4000
     assert res.replay_metrics["max_path_error_pct"] < 1.0
+
+
+@pytest.mark.slow
+def test_a_penalised_run_answers_its_best_feasible_candidate():
+    """straight_time, w = 1 s, seed 1: the best by the penalised scalar is infeasible (measured:
+    5.607 s, infeasible); a feasible candidate was evaluated, and that is the answer (5.622 s)."""
+    p, opts, _ = _enc("straight_time", algorithm="cmaes", sampling="reference", sigma=0.05,
+                      constraint_handling="penalty", penalty_weight=1.0, n_runs=1, n_gen=200, seed=1)
+    res = solve(p, "ga", opts)
+    assert res.success, res.message
+    assert res.history["best_cv"][-1] == 0.0 and res.history["best"][-1] == pytest.approx(res.metrics["objective"])

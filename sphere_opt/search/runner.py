@@ -76,6 +76,17 @@ class _Recorder(Callback):
         self.fitness, self.bar, self.label, self.user_callback, self.t0 = fitness, bar, label, user_callback, t0
         self.ev0 = fitness.n_evals
         self.hist = {k: [] for k in ("best", "mean", "best_cv", "feasible_fraction", "n_evals", "wall_time_s")}
+        self.best_feasible = None  # scalarised search: (X (1, n_var), F, G) of its best feasible candidate
+
+    def _keep_best_feasible(self, X: np.ndarray) -> None:
+        """Keep the least-objective row of the feasible genes X if it beats the one kept (a
+        penalised search's optimum need not be feasible; feasibility first's is this one)."""
+        if len(X) == 0:
+            return
+        F, G = self.fitness.recall(X)
+        i = int(np.argmin(F[:, 0]))
+        if self.best_feasible is None or F[i, 0] < self.best_feasible[1][0, 0]:
+            self.best_feasible = (X[i:i + 1].copy(), F[i:i + 1], G[i:i + 1])
 
     def notify(self, algorithm):
         pop = algorithm.pop
@@ -84,7 +95,11 @@ class _Recorder(Callback):
         ok = ~failed & np.isfinite(obj)
         feas = ok & (cv <= 0)
         scalar = isinstance(algorithm.problem, ScalarProblem)
-        if scalar:  # the search's best by its scalar, on the true objective and violation
+        if scalar:
+            self._keep_best_feasible(X[feas])
+        if scalar and self.best_feasible is not None:
+            best_F, best_cv = float(self.best_feasible[1][0, 0]), 0.0
+        elif scalar:  # none feasible yet: the search's best by its scalar, on the true objective and violation
             o_best, cv_best, _ = self.fitness.lookup(algorithm.opt.get("X")[:1])
             best_F, best_cv = float(o_best[0]), float(cv_best[0])
         elif len(self.fitness.objectives) == 1:
@@ -158,7 +173,9 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
             raise
     opt = algorithm.opt
     X, F, G = opt.get("X"), opt.get("F"), opt.get("G")
-    if scalar:  # its F is the scalar: the optimum's true objective and constraints
+    if scalar and rec.best_feasible is not None:  # the best feasible candidate evaluated
+        X, F, G = rec.best_feasible
+    elif scalar:  # its F is the scalar: the optimum's true objective and constraints
         X = X[:1]
         try:
             F, G = fitness.recall(X)

@@ -9,8 +9,10 @@ With g the normalised constraints (:mod:`.fitness`; g <= 0 feasible) and cv = su
   (pymoo's own CMAES would give +inf, blind while the whole population is infeasible).
   Every objective here (W, s, m) stays far below the offset.
 * ``penalty``: f = objective + w cv, w = ``penalty_weight`` [objective unit per unit of
-  normalised violation]. The candidate that is best by f need not be feasible; the solver
-  reports it as it is (feasible or not), on the true objective and constraints.
+  normalised violation]. The candidate that is best by f need not be feasible: a run's answer
+  is its best feasible candidate evaluated (least objective), else the best by f, reported on
+  the true objective and constraints (:func:`sphere_opt.search.runner.run_once`; under
+  feasibility first the best by f is that feasible candidate whenever there is one).
 
 Measured on circle_3p5 (RMS radial error [m], once around within sweep_tol; 4,000 rollouts,
 RK4 0.05 s, CMA-ES from the reference fit): feasibility first leaves CMA-ES at 18-200 % of the
