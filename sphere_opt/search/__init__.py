@@ -4,5 +4,7 @@
 * :mod:`.fitness`: a whole population's objectives and constraints from one batched rollout.
 * :mod:`.runner`: pymoo GA / NSGA-II runs with history, progress and clean interrupts.
 * :mod:`.two_stage`: the paper's section 11, path error first, then NSGA-II on peak powers.
+* :mod:`.sampling`: the initial population (random, LHS, or about the reference fit);
+  :mod:`.scalar`: feasibility-first or penalty scalar (CMA-ES, penalised GA).
 * :mod:`.cmaes`: CMA-ES (pymoo over ``cma``); :mod:`.repair`: terminal repair; :mod:`.polish`: shooting from the best (memetic); :mod:`.finish`: the result.
 """

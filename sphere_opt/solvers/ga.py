@@ -4,7 +4,8 @@ population in one batched, compiled call; the chosen profile is replayed with CV
 
 * Decision vector: :mod:`sphere_opt.search.encoding` (three-piece spline per motor for the 3-D model,
   a K-knot cubic spline for planar models, and T when the horizon is free).
-* Fitness and constraints: :mod:`sphere_opt.search.fitness` (feasibility first, normalised).
+* Fitness and constraints: :mod:`sphere_opt.search.fitness` (normalised; feasibility first, or a
+  penalty, :mod:`sphere_opt.search.scalar`). Initial population: :mod:`sphere_opt.search.sampling`.
 * Runs, history, progress, Ctrl-C: :mod:`sphere_opt.search.runner`; best of ``n_runs`` runs with
   seeds derived from ``seed`` (:func:`sphere_opt.core.seeds.run_seeds`).
 * ``two_stage``: the paper's section 11 (:mod:`sphere_opt.search.two_stage`).
