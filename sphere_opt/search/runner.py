@@ -20,11 +20,11 @@ from pymoo.core.callback import Callback
 from pymoo.core.problem import Problem as PymooProblem
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
-from pymoo.operators.sampling.lhs import LHS
-from pymoo.operators.sampling.rnd import FloatRandomSampling
 
 from ..core.dominance import non_dominated
 from .fitness import WORST_F, BatchFitness
+from .sampling import initial_population, seed_rows
+from .scalar import ScalarProblem
 
 
 class RolloutProblem(PymooProblem):
@@ -68,19 +68,6 @@ def make_algorithm(opts, n_obj: int, sampling, repair=None):
                eliminate_duplicates=True, repair=repair)
 
 
-def initial_sampling(opts, problem: RolloutProblem, seed: int, seeds: np.ndarray | None):
-    """pymoo's random (or LHS) sampling, with ``seeds`` (genes) placed first when given."""
-    base = LHS() if opts.sampling == "lhs" else FloatRandomSampling()
-    if seeds is None or len(seeds) == 0:
-        return base
-    seeds = np.clip(np.atleast_2d(seeds), problem.xl, problem.xu)[: opts.pop_size]
-    n_rest = opts.pop_size - len(seeds)
-    if n_rest <= 0:
-        return seeds
-    rest = base.do(problem, n_rest, random_state=np.random.default_rng(seed)).get("X")
-    return np.vstack([seeds, rest])
-
-
 class _Recorder(Callback):
     """Per-generation history, progress bar and the user's callback."""
 
@@ -89,6 +76,17 @@ class _Recorder(Callback):
         self.fitness, self.bar, self.label, self.user_callback, self.t0 = fitness, bar, label, user_callback, t0
         self.ev0 = fitness.n_evals
         self.hist = {k: [] for k in ("best", "mean", "best_cv", "feasible_fraction", "n_evals", "wall_time_s")}
+        self.best_feasible = None  # scalarised search: (X (1, n_var), F, G) of its best feasible candidate
+
+    def _keep_best_feasible(self, X: np.ndarray) -> None:
+        """Keep the least-objective row of the feasible genes X if it beats the one kept (a
+        penalised search's optimum need not be feasible; feasibility first's is this one)."""
+        if len(X) == 0:
+            return
+        F, G = self.fitness.recall(X)
+        i = int(np.argmin(F[:, 0]))
+        if self.best_feasible is None or F[i, 0] < self.best_feasible[1][0, 0]:
+            self.best_feasible = (X[i:i + 1].copy(), F[i:i + 1], G[i:i + 1])
 
     def notify(self, algorithm):
         pop = algorithm.pop
@@ -96,7 +94,15 @@ class _Recorder(Callback):
         obj, cv, failed = self.fitness.lookup(X)
         ok = ~failed & np.isfinite(obj)
         feas = ok & (cv <= 0)
-        if len(self.fitness.objectives) == 1:
+        scalar = isinstance(algorithm.problem, ScalarProblem)
+        if scalar:
+            self._keep_best_feasible(X[feas])
+        if scalar and self.best_feasible is not None:
+            best_F, best_cv = float(self.best_feasible[1][0, 0]), 0.0
+        elif scalar:  # none feasible yet: the search's best by its scalar, on the true objective and violation
+            o_best, cv_best, _ = self.fitness.lookup(algorithm.opt.get("X")[:1])
+            best_F, best_cv = float(o_best[0]), float(cv_best[0])
+        elif len(self.fitness.objectives) == 1:
             best_F = float(algorithm.opt[0].F[0])
             best_cv = float(algorithm.opt[0].CV[0])
         else:  # several objectives: the problem's objective, best among the feasible, else that of
@@ -104,7 +110,7 @@ class _Recorder(Callback):
             best_cv = float(np.min(cv[ok])) if ok.any() else float("inf")
             pick = feas if feas.any() else ok & (cv <= best_cv)
             best_F = float(np.min(obj[pick])) if pick.any() else WORST_F
-        if len(self.fitness.objectives) == 1:
+        if len(self.fitness.objectives) == 1 and not scalar:
             F = pop.get("F")[:, 0]
             mean = float(np.mean(F[ok])) if ok.any() else WORST_F
         else:
@@ -116,7 +122,7 @@ class _Recorder(Callback):
         h["feasible_fraction"].append(float(feas.mean()))
         h["n_evals"].append(int(self.fitness.n_evals))
         h["wall_time_s"].append(time.perf_counter() - self.t0)
-        self.fitness.prune(X)
+        self.fitness.prune(np.vstack([X, algorithm.opt.get("X")]))  # the optimum kept for recall
         if self.bar is not None:
             el = time.perf_counter() - self.t0
             self.bar.update(1)
@@ -134,19 +140,26 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
     only when not even the initial population had been evaluated."""
     n_obj = len(fitness.objectives)
     cmaes = getattr(opts, "algorithm", "ga") == "cmaes"
-    if cmaes:  # the same evaluation budget, pop_size x n_gen, as a limit on evaluations
-        from .cmaes import FeasibilityFirstProblem, make_cmaes
+    handling = getattr(opts, "constraint_handling", "feasibility_first")
+    scalar = cmaes or handling == "penalty"  # the search sees one scalar (search.scalar)
+    problem = (ScalarProblem(fitness, handling, getattr(opts, "penalty_weight", 0.0)) if scalar
+               else RolloutProblem(fitness))
+    if cmaes:  # the budget pop_size x n_gen as a cap on evaluations: pymoo scores x0, then whole
+        # generations of pop_size until n_evals reaches the limit, so the limit budget - pop_size + 1
+        # stops at the last generation that fits (IPOP's doubled generations excepted)
+        from .cmaes import make_cmaes
 
-        problem = FeasibilityFirstProblem(fitness)
-        algorithm, termination = make_cmaes(opts, fitness, seed, seeds), ("n_evals", opts.pop_size * n_gen)
+        x0 = seed_rows(opts, fitness.encoding, seeds)
+        cap = max(1, opts.pop_size * n_gen - opts.pop_size + 1)
+        algorithm, termination = make_cmaes(opts, fitness, seed, x0), ("n_evals", cap)
     else:
-        problem = RolloutProblem(fitness)
         repair = None
         if opts.repair == "terminal":
             from .repair import TerminalRepair
 
             repair = TerminalRepair(fitness, opts.repair_iters, shared=opts.repair_jacobian == "shared")
-        algorithm = make_algorithm(opts, n_obj, initial_sampling(opts, problem, seed, seeds), repair)
+        sampling = initial_population(opts, fitness.encoding, problem, seed, seeds)
+        algorithm = make_algorithm(opts, n_obj, sampling, repair)
         termination = ("n_gen", n_gen)
     rec = _Recorder(fitness, bar, label, callback, time.perf_counter())
     algorithm.setup(problem, termination=termination, seed=seed, callback=rec, verbose=False)
@@ -160,9 +173,15 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
             raise
     opt = algorithm.opt
     X, F, G = opt.get("X"), opt.get("F"), opt.get("G")
-    if cmaes:  # its F is the feasibility-first scalar: score the optimum once more (counted)
-        ev = fitness.evaluate(X[:1])
-        X, F, G = X[:1], ev.F, ev.G
+    if scalar and rec.best_feasible is not None:  # the best feasible candidate evaluated
+        X, F, G = rec.best_feasible
+    elif scalar:  # its F is the scalar: the optimum's true objective and constraints
+        X = X[:1]
+        try:
+            F, G = fitness.recall(X)
+        except KeyError:  # not on record (pruned): score it once more (counted)
+            ev = fitness.evaluate(X)
+            F, G = ev.F, ev.G
     cv = np.sum(np.maximum(G, 0), axis=1)
     return RunOutput(X=X, F=F, G=G, cv=cv, pop_X=algorithm.pop.get("X"), seed=seed,
                      generations=len(rec.hist["best"]), interrupted=interrupted, history=rec.hist)

@@ -4,7 +4,8 @@ population in one batched, compiled call; the chosen profile is replayed with CV
 
 * Decision vector: :mod:`sphere_opt.search.encoding` (three-piece spline per motor for the 3-D model,
   a K-knot cubic spline for planar models, and T when the horizon is free).
-* Fitness and constraints: :mod:`sphere_opt.search.fitness` (feasibility first, normalised).
+* Fitness and constraints: :mod:`sphere_opt.search.fitness` (normalised; feasibility first, or a
+  penalty, :mod:`sphere_opt.search.scalar`). Initial population: :mod:`sphere_opt.search.sampling`.
 * Runs, history, progress, Ctrl-C: :mod:`sphere_opt.search.runner`; best of ``n_runs`` runs with
   seeds derived from ``seed`` (:func:`sphere_opt.core.seeds.run_seeds`).
 * ``two_stage``: the paper's section 11 (:mod:`sphere_opt.search.two_stage`).
@@ -49,7 +50,9 @@ class Options(SolverOptions):
 
     Operators: SBX (crossover_prob per mating, crossover_prob_var per variable, crossover_eta)
     and polynomial mutation (mutation_prob per individual, mutation_prob_var per variable,
-    default 1/n_var, mutation_eta); initial sampling ``random`` or ``lhs``.
+    default 1/n_var, mutation_eta); initial sampling ``random`` or ``lhs`` over the gene box, or
+    ``reference`` about the spline fitted to the model's reference motion (``sampling_radius``;
+    :mod:`sphere_opt.search.sampling`).
     Encoding: profile (``auto``: the model's ``torque_profile``, three_piece on the 3-D model,
     cubic_spline on the planar ones),
     n_knots (cubic spline), knot_encoding, min_knot_gap [s], tau_bounds [N m] (default the
@@ -69,7 +72,9 @@ class Options(SolverOptions):
     algorithm: ``ga`` (pymoo's GA, one objective) or ``cmaes`` (pymoo's CMAES over ``cma``, one
     objective, feasibility-first scalar, the same budget pop_size x n_gen evaluations per run;
     :mod:`sphere_opt.search.cmaes`), with sigma (initial step, genes normalised to [0, 1]),
-    restarts (IPOP, or BIPOP with ``bipop``). polish: ``shooting`` runs the shooting solver from
+    restarts (IPOP, or BIPOP with ``bipop``). constraint_handling (one objective): pymoo's
+    feasibility first, or ``penalty``, objective + penalty_weight x violation
+    (:mod:`sphere_opt.search.scalar`). polish: ``shooting`` runs the shooting solver from
     the best genes (memetic GA + gradient), with ``polish_options`` (shooting Options; the
     family is the GA's; by default the GA's best is its only start).
     """
@@ -86,8 +91,13 @@ class Options(SolverOptions):
     mutation_prob_var: Prob | None = Field(None, description="polynomial mutation probability per variable [-] "
                                                              "(null: 1/n_var)")
     mutation_eta: Eta = Field(20.0, description="polynomial mutation distribution index [-]")
-    sampling: Literal["random", "lhs"] = Field("random", description="initial population: uniform random or Latin "
-                                                                     "hypercube")
+    sampling: Literal["random", "lhs", "reference"] = Field(
+        "random", description="initial population: uniform random or Latin hypercube over the gene box, or "
+                              "reference: the spline fitted to the model's reference motion plus draws within "
+                              "sampling_radius about it (sphere_opt.search.sampling; CMA-ES: its x0)")
+    sampling_radius: Annotated[float, Field(gt=0, le=1)] = Field(
+        0.1, description="reference sampling: half-width of the box of draws about the reference genes, as a "
+                         "fraction of the gene box's half-widths [-]")
     profile: Literal["auto", "three_piece", "cubic_spline"] = Field(
         "auto", description="torque profile per motor (auto: the model's torque_profile, three_piece on the 3-D "
                             "model, cubic_spline on planar ones)")
@@ -141,6 +151,12 @@ class Options(SolverOptions):
     restarts: Annotated[int, Field(ge=0, strict=True)] = Field(0, description="CMA-ES restarts (IPOP: each doubles "
                                                                               "the population) [-]")
     bipop: bool = Field(False, description="CMA-ES: BIPOP restarts (alternating large and small populations)")
+    constraint_handling: Literal["feasibility_first", "penalty"] = Field(
+        "feasibility_first", description="one objective: feasibility first (pymoo's GA; CMA-ES: Deb's order as a "
+                                         "scalar), or penalty: minimise objective + penalty_weight x total "
+                                         "normalised violation (sphere_opt.search.scalar)")
+    penalty_weight: Annotated[float, Field(gt=0)] = Field(
+        0.01, description="penalty: weight of the total normalised constraint violation [objective unit]")
     polish: Literal["none", "shooting"] = Field("none", description="shooting: polish the best candidate by "
                                                                     "gradient search over the same profile (memetic)")
     polish_options: dict = Field({}, description="options of the polishing shooting solve (its Options fields)")
@@ -154,8 +170,11 @@ class Options(SolverOptions):
             raise ValueError("objectives must name at least one metric (or be omitted)")
         if self.two_stage and len(self.stage2_objectives) < 2:
             raise ValueError("stage2_objectives needs at least two metrics")
-        if self.algorithm == "cmaes" and (self.objectives is not None and len(self.objectives) > 1 or self.two_stage):
+        multi = self.objectives is not None and len(self.objectives) > 1 or self.two_stage
+        if self.algorithm == "cmaes" and multi:
             raise ValueError("algorithm cmaes minimises one objective: drop objectives/two_stage")
+        if self.constraint_handling == "penalty" and multi:
+            raise ValueError("constraint_handling penalty takes one objective: drop objectives/two_stage")
         return self
 
 
