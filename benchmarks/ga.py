@@ -7,8 +7,8 @@ compile cache is warmed first, and the cold build time is reported apart), the G
 evaluations per second, the failed-rollout fraction, and the final objective replayed with
 CVODES, next to the collocation optimum of the same problem when ``sphere_opt.solvers.collocation``
 is available (the column is skipped otherwise, or with ``--no-collocation``). It also measures
-the RK4 step's effect on speed and on the objective of the GA's best candidate (RK4 at dt vs
-CVODES).
+the RK4 step's effect on speed, on the objective of the GA's best candidate (RK4 at dt vs
+CVODES) and on the objectives of 200 candidates drawn over the gene box (RK4 at dt vs 0.005 s).
 
 Goal: the paper's whole budget on the full model in under 10 s on a 2-core machine (issue 4), under
 5 s (issue 13). Where that time goes (rollout, NumPy fitness, pymoo, replay; 1 and 2 threads):
@@ -35,6 +35,7 @@ from sphere_opt.solvers import available, ga, solve
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = RESULTS / "ga.json"
+SAMPLE, FINE_DT = 200, 0.005  # dt_study's population sample and its reference RK4 step [s]
 
 
 def ga_options(cfg, quick: bool) -> ga.Options:
@@ -52,10 +53,16 @@ def warm_build(problem, opts) -> float:
 
 
 def dt_study(problem, opts, params, T: float, replay_obj: float) -> list[dict]:
-    """evals/s of a 20-candidate batch and the best candidate's RK4 objective per RK4 step."""
+    """Per RK4 step: evals/s of a 20-candidate batch, the best candidate's RK4 objective against
+    CVODES, and the objective's relative error over ``SAMPLE`` candidates drawn uniformly over the
+    gene box (seed 0: the GA's first population) against RK4 at ``FINE_DT`` (the RK4 step's own
+    error; the floor 1e-3 in the denominator keeps a near-zero objective from inflating it). A
+    candidate that fails (a rate or position beyond the GA's limits) at either step is counted apart."""
     rows = []
     enc = ga.encoding_for(problem, opts)
     z = enc.encode(np.asarray(params)[None, :], [T])
+    Zs = enc.lower + (enc.upper - enc.lower) * np.random.default_rng(0).random((SAMPLE, enc.n_var))
+    fine = BatchFitness(problem, enc, ga.fitness_settings(opts.model_copy(update={"dt": FINE_DT}))).evaluate(Zs)
     for dt in (0.01, 0.02, 0.04, 0.05):
         o = opts.model_copy(update={"dt": dt})
         fit = BatchFitness(problem, enc, ga.fitness_settings(o))
@@ -66,8 +73,17 @@ def dt_study(problem, opts, params, T: float, replay_obj: float) -> list[dict]:
             ev = fit.evaluate(Z)
         el = (time.perf_counter() - t0) / 5
         obj = float(ev.metrics["objective"][0])
+        pop = fit.evaluate(Zs)
+        ok = ~pop.failed & ~fine.failed
+        rel = np.abs(pop.F[ok, 0] - fine.F[ok, 0]) / np.maximum(np.abs(fine.F[ok, 0]), 1e-3)
         rows.append({"dt": dt, "evals_per_s": 20 / el, "objective_rk4": obj,
-                     "rel_error_vs_cvodes": abs(obj - replay_obj) / max(abs(replay_obj), 1e-12)})
+                     "rel_error_vs_cvodes": abs(obj - replay_obj) / max(abs(replay_obj), 1e-12),
+                     "sample": {"n": SAMPLE, "fine_dt": FINE_DT, "compared": int(ok.sum()),
+                                "failed_here_only": int((pop.failed & ~fine.failed).sum()),
+                                "failed_at_fine_only": int((fine.failed & ~pop.failed).sum()),
+                                "rel_error_median": float(np.median(rel)) if ok.any() else None,
+                                "rel_error_p90": float(np.quantile(rel, 0.9)) if ok.any() else None,
+                                "rel_error_max": float(rel.max()) if ok.any() else None}})
     return rows
 
 
@@ -129,7 +145,10 @@ def table(rows: list[dict]) -> str:
         lines.append(f"{r['problem']}: RK4 step vs evals/s and objective error against CVODES (best candidate)")
         for d in r["dt_study"]:
             lines.append(f"  dt {d['dt']:.2f} s: {d['evals_per_s']:7.0f} evals/s, objective {d['objective_rk4']:.6g} "
-                         f"(rel. error {d['rel_error_vs_cvodes']:.1e})")
+                         f"(rel. error {d['rel_error_vs_cvodes']:.1e}); {d['sample']['n']} uniform candidates vs "
+                         f"RK4 at {d['sample']['fine_dt']} s: median {d['sample']['rel_error_median']:.1e}, 90 % "
+                         f"{d['sample']['rel_error_p90']:.1e}, max {d['sample']['rel_error_max']:.1e}, "
+                         f"{d['sample']['failed_here_only']} more failed")
     return "\n".join(lines)
 
 

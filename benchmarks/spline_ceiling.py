@@ -2,10 +2,12 @@
 
 For each problem, side by side in one run:
 
-* ``ga_paper``: the file's GA at the paper's budget (20 x 100, best of 2 runs, the file's own
-  operators and repair);
+* ``ga_paper``: the file's GA at the paper's budget (4,000 rollouts: 20 x 100 x 2 runs, or the
+  same rollouts over the file's own runs, ``sphere_opt.studies.compare.ga_budget``; the file's own
+  algorithm, operators and repair);
 * GA variants on the same budget of evaluations and the same seeds (``--variants``): CMA-ES
-  (pymoo's CMAES over ``cma``, feasibility-first scalar), CMA-ES with IPOP restarts;
+  (pymoo's CMAES over ``cma``, feasibility-first scalar), CMA-ES with IPOP restarts, and the
+  paper's operators (pymoo's GA from a uniform random population, feasibility first, 2 runs);
 * ``shooting``: shooting over the same spline family (the file's GA profile) from a fit of the
   family to collocation's torques (its motion seeding the segment states);
 * ``shooting_alone``: the file's own shooting (its ``shooting`` section: the fit to the model's
@@ -46,16 +48,25 @@ from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.io.result import jsonable
 from sphere_opt.io.result import git_commit, versions
 from sphere_opt.solvers import solve
+from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "spline_ceiling.json"
 PROBLEMS = ("straight_power", "straight_time", "straight_power_exact", "straight_time_exact", "circle_3p5")
 SPREAD_PROBLEMS = ("straight_power", "straight_time", "circle_3p5")
-PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
 VARIANTS = {
     "cmaes": {"algorithm": "cmaes", "repair": "none"},
     "cmaes_ipop": {"algorithm": "cmaes", "repair": "none", "restarts": 3},
+    # the paper's operators over the file's family (pymoo's GA from a uniform random population,
+    # feasibility first, two runs): what a file whose GA section is another algorithm departs from
+    "paper_operators": {"algorithm": "ga", "sampling": "random", "constraint_handling": "feasibility_first", "n_runs": 2},
 }
+
+
+def budgeted(opts, changes: dict, seed: int):
+    """``opts`` with ``changes`` on the paper's budget of rollouts (split over the runs they ask for)."""
+    runs = changes.get("n_runs", opts.n_runs)
+    return opts.model_copy(update={**changes, **ga_budget(PAPER_BUDGET, runs), "seed": seed})
 
 
 def load(name: str):
@@ -107,10 +118,10 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
     p, cfg = load(name)
     rows = []
     _, ga_opts = solver_options(cfg, "ga")
-    ga_opts = ga_opts.model_copy(update={**PAPER_BUDGET, "seed": seed})
+    ga_opts = budgeted(ga_opts, {}, seed)
     plan = [("ga_paper", "ga", ga_opts)]
     if variants:
-        plan += [(f"ga_{k}", "ga", ga_opts.model_copy(update=v)) for k, v in VARIANTS.items()]
+        plan += [(f"ga_{k}", "ga", budgeted(ga_opts, v, seed)) for k, v in VARIANTS.items()]
     _, sh = solver_options(cfg, "shooting")
     # the ceiling over the GA's own feasible set: boundary conditions and sweep within its tolerances
     # (RK4 step and evaluation budget: the file's shooting section's, for the polish too)
@@ -153,7 +164,7 @@ def seed_spread(name: str, seeds: list[int]) -> dict:
     runs = []
     for s in seeds:
         t0, c0 = time.perf_counter(), time.process_time()
-        res = solve(p, "ga", ga_opts.model_copy(update={**PAPER_BUDGET, "seed": s}))
+        res = solve(p, "ga", budgeted(ga_opts, {}, s))
         m = res.replay_metrics or res.metrics
         runs.append({"seed": s, "status": res.status, "success": bool(res.success), "objective": m.get("objective"),
                      "max_path_error_pct": m.get("max_path_error_pct"), "wall_time_s": time.perf_counter() - t0,

@@ -12,6 +12,8 @@ choices:
   - "Start: at rest, Euler angles zero, pendulum down."
   - "Torques |tau1|, |tau2| <= 6 N m (the paper's magnitude; its GA used [0, 6], see circle_3p5_paper)."
   - "No slew limit: path error, unlike peak power, has a minimiser without one."
+  - "RK4 step of the GA's and the shooting's rollouts: 0.05 s (one rollout for both searches of the spline; the CVODES replay of each result decides)."
+  - "GA: one CMA-ES run (4,000 rollouts) from the spline fitted to the reference motion, with the sweep constraint as a penalty of 0.01 m per unit of normalised violation. Feasibility first, every searcher (the paper's GA operators, CMA-ES, either start) stays far off the circle; the weight is narrow (0.005 and 0.02 end infeasible on seeds 1-2), and it is in the objective's units, so it is this file's, not a default (benchmarks/spline_ceiling.py: rows and seed spread)."
   - "Shooting over the GA's spline starts from the spline fitted to the model's reference motion (the robot at rest) and two Latin-hypercube starts within 10 % of the gene box about it: starts drawn over the whole +-6 N m box diverge or end infeasible."
 model:
   name: full_3d
@@ -36,9 +38,18 @@ paper: {max_path_error_pct: 3.14, figures: "Figs 13-15"}
 # solver: ga -- the paper's three-piece spline per motor, genes [M0, t1, M1, t2, M2, Mf] with the
 # knot times as fractions (0.5 s <= t1, t1 + 0.5 s <= t2 <= T - 0.5 s for every gene value) and the
 # torque genes within the torque bounds; once around within sweep_tol = 0.05 rad; the paper's
-# budget, population 20 x 100 generations, best of 2 runs (seeds 1, 2); SBX + polynomial mutation
-# (pymoo defaults).
-ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, sweep_tol: 0.05, pop_size: 20, n_gen: 100, n_runs: 2}
+# budget of 4,000 rollouts, here one CMA-ES run of 20 x 200 (not the paper's GA: see choices).
+# CMA-ES (pymoo's CMAES over cma) from the spline fitted to the model's reference motion (the
+# start shooting and collocation use; sigma 0.05 of the gene box), on the objective plus
+# penalty_weight x the normalised constraint violation (0.01 m per unit). The paper's operators
+# on this file (SBX + polynomial mutation from a uniform random population, feasibility first,
+# 2 runs) are benchmarks/spline_ceiling.py's ga_paper_operators row; the paper-faithful problem
+# is circle_3p5_paper. RK4 at 0.05 s, the shooting section's step, so that the two search the
+# same family through the same rollout (benchmarks/ga.py's dt_study measures the step's error
+# over candidates drawn across the gene box, against RK4 at 0.005 s; the CVODES replay decides).
+ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, sweep_tol: 0.05, dt: 0.05,
+     algorithm: cmaes, sampling: reference, sigma: 0.05, constraint_handling: penalty, penalty_weight: 0.01,
+     pop_size: 20, n_gen: 200, n_runs: 1}
 # solver: shooting -- the GA's own family (the ga section's spline and knot gap), by penalised
 # least squares (the RMS objective is a sum of squares; sphere_opt.nlp.least_squares) from the
 # spline fitted to the model's reference motion (collocation's guess: on the full model the robot

@@ -270,7 +270,7 @@ GA_EXPECT = {
     "straight_power_exact": (True, 6.3),  # measured 5.733 W
     "straight_time": (True, 6.0),  # measured 5.474 s (the paper's GA: 5.538 s)
     "straight_time_exact": (True, 6.05),  # measured 5.493 s
-    "circle_3p5": (True, 7.3),  # measured RMS radial error 6.632 m (the GA is far from collocation's 0.2 mm)
+    "circle_3p5": (True, 0.0085),  # measured RMS radial error 0.00769 m (the file's CMA-ES from the reference fit, penalty)
     "circle_4p5_offpath": (True, 3.35),  # measured RMS radial error 3.033 m
     "circle_4p5_power": (False, None),  # never holds the 0.05 m tolerance after 10 s at this budget
     "circle_3p5_paper": (False, None),  # no feasible motion under [0, 6] (the spline overshoots tau >= 0)

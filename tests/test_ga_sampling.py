@@ -88,15 +88,16 @@ def test_penalised_cmaes_spends_at_most_its_budget_and_reports_the_true_objectiv
 
 
 @pytest.mark.slow
-def test_penalised_cmaes_from_the_reference_beats_the_paper_on_circle_3p5():
-    """Measured (seed 1, /work/notes/i12seed-note.md): 0.479 % in 3,981 rollouts; seeds 1-5 gave
-    0.48-1.61 %, the paper 3.14 %, the default GA 368-561 %."""
-    p, opts, _ = _enc(algorithm="cmaes", sampling="reference", sigma=0.05, constraint_handling="penalty",
-                      penalty_weight=0.01, n_runs=1, n_gen=200, dt=0.05, seed=1)
+def test_the_files_ga_beats_the_paper_on_circle_3p5_within_its_budget():
+    """circle_3p5's GA section (one penalised CMA-ES run from the reference fit) on the paper's
+    4,000 rollouts: largest radial error below the paper's 3.14 % (measured, seed 1: 0.479 %;
+    benchmarks/results/spline_ceiling.json, row ga_paper and ga_seed_spread)."""
+    p, opts, _ = _enc(seed=1)
+    assert (opts.algorithm, opts.sampling, opts.constraint_handling) == ("cmaes", "reference", "penalty")
     res = solve(p, "ga", opts)
     assert res.success, res.message
     assert res.stats["rollouts"] <= 4000
-    assert res.replay_metrics["max_path_error_pct"] < 1.0
+    assert res.replay_metrics["max_path_error_pct"] < 1.0 < 3.14
 
 
 @pytest.mark.slow

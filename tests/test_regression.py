@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from sphere_opt.studies.compare import PAPER_BUDGET
+from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import solve
 
@@ -56,7 +56,7 @@ def test_headline_numbers_recomputed(problem, solver):
     name = "ga" if solver.startswith("ga") else solver
     _, opts = solver_options(cfg, name)
     if solver == "ga_paper":
-        opts = opts.model_copy(update={**PAPER_BUDGET, "seed": 1})
+        opts = opts.model_copy(update={**ga_budget(PAPER_BUDGET, opts.n_runs), "seed": 1})
     res = solve(prob, name, opts)
     rep = res.replay_metrics
     for g in (g for g in GOLDEN if (g["problem"], g["solver"]) == (problem, solver)):

@@ -17,7 +17,8 @@ With g the normalised constraints (:mod:`.fitness`; g <= 0 feasible) and cv = su
 Measured on circle_3p5 (RMS radial error [m], once around within sweep_tol; 4,000 rollouts,
 RK4 0.05 s, CMA-ES from the reference fit): feasibility first leaves CMA-ES at 18-200 % of the
 radius (the feasible set is a thin band about a swept angle of 2 pi, its boundary a cliff of
-the scalar), a penalty of w = 0.01 m per unit reaches about 1 % (/work/notes/i12seed-note.md).
+the scalar), a penalty of w = 0.01 m per unit reaches about 1 % (benchmarks/results/spline_ceiling.json,
+rows ga_paper and ga_paper_operators, and the seed spread).
 """
 from __future__ import annotations
 

@@ -16,10 +16,20 @@ import numpy as np
 from ..io.config import ConfigError, load_problem
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write
-from ..solvers import registry, solve
+from ..solvers import options_for, registry, solve
 
 PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
 LARGE_BUDGET = {"pop_size": 40, "n_gen": 150, "n_runs": 2}  # 3x the paper's evaluations
+
+
+def ga_budget(budget: dict, n_runs: int) -> dict:
+    """The GA options that spend ``budget`` (pop_size x n_gen x n_runs rollouts: the paper's 20 x
+    100 x 2) at its population size over a problem file's own ``n_runs`` independent runs: the
+    generations are the budget's rollouts shared among the file's runs (rounded down, at least 1),
+    so a file that runs once (e.g. one CMA-ES run of 200 generations) gets the same 4,000 rollouts
+    as the paper's two runs of 100; a file with the budget's runs gets the budget unchanged."""
+    total = budget["pop_size"] * budget["n_gen"] * budget["n_runs"]
+    return {"pop_size": budget["pop_size"], "n_runs": n_runs, "n_gen": max(1, total // (budget["pop_size"] * n_runs))}
 COLUMNS = ("solver", "status", "objective", "objective_replayed", "boundary_error", "constraint_violation",
            "build_s", "solve_s", "replay_s", "wall_time_s", "evaluations", "message")
 # the paper's figures, by the key of a problem file's ``paper:`` section: (our metric of the
@@ -84,7 +94,9 @@ def solver_plan(problem, large: dict | None = None) -> list[tuple[str, str, dict
         if not spec.applies(problem):
             continue
         if spec.name == "ga":
-            plan += [("ga_paper", "ga", dict(PAPER_BUDGET)), ("ga_large", "ga", dict(large or LARGE_BUDGET))]
+            runs = options_for(problem, "ga", None).n_runs
+            plan += [("ga_paper", "ga", ga_budget(PAPER_BUDGET, runs)),
+                     ("ga_large", "ga", ga_budget(large or LARGE_BUDGET, runs))]
         else:
             plan.append((spec.name, spec.name, {}))
     if any(n == "ga" for _, n, _ in plan) and any(n == "collocation" for _, n, _ in plan):
