@@ -1,11 +1,13 @@
 """GA search options: CMA-ES with feasibility-first scalar, fair rollout counts, shooting polish."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 
 from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.io.result import strict_json
 from sphere_opt.search.scalar import INFEASIBLE_OFFSET, feasibility_first
 from sphere_opt.solvers import solve
 
@@ -52,3 +54,6 @@ def test_polish_by_shooting_improves_the_ga_and_counts_both():
     kinds = res.stats["rollouts_by_kind"]
     assert kinds["ga_evaluations"] > 0 and kinds["shooting_jac_g"] > 0
     assert res.stats["rollouts"] == sum(kinds.values())
+    # the polished result is saved whole (the GA's own counters in extra.ga as plain JSON)
+    saved = json.loads(strict_json(res.to_dict()))
+    assert saved["extra"]["ga"]["stats"]["evaluations"] == res.extra["ga"]["stats"]["evaluations"] > 0

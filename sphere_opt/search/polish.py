@@ -32,7 +32,7 @@ def polish_with_shooting(problem: Problem, opts, ga_res: Result) -> Result:
     })
     res.settings = {**ga_res.settings, "polish": {"solver": "shooting", **res.settings}}
     res.extra["ga"] = {"status": ga_res.status, "message": ga_res.message, "params": list(map(float, ga_res.control_params)),
-                       "metrics_replayed": ga_res.replay_metrics, "stats": ga_stats}
+                       "metrics_replayed": ga_res.replay_metrics, "stats": ga_stats.to_dict()}
     res.history = ga_res.history
     res.solver = "ga"
     res.message = f"GA ({ga_res.status}) polished by shooting: {res.message}"
