@@ -81,12 +81,19 @@ class Full3DModel(Model):
         ``terminal`` unused."""
         n = max(3001, int(T / 0.005) + 1)
         tf = np.linspace(0.0, T, n)
-        pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf)
-        X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float))
-        X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
+        rolled: list[np.ndarray] = []  # the states, computed on the first call of x_of (a caller
+        # that reads only the torques, e.g. the GA's reference start, does not pay for them)
+
+        def states() -> np.ndarray:
+            if not rolled:
+                pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf)
+                X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float))
+                X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
+                rolled.append(X)
+            return rolled[0]
 
         def x_of(t):
-            return self.normalize_state(np.vstack([np.interp(t, tf, row) for row in X]))
+            return self.normalize_state(np.vstack([np.interp(t, tf, row) for row in states()]))
 
         return x_of, lambda t: np.zeros((self.nu, np.size(t)))
 

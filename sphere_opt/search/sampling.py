@@ -2,8 +2,8 @@
 box, or ``reference`` sampling about the spline fitted to the model's reference motion.
 
 ``reference`` uses the information collocation and the shooting solver start from
-(:func:`sphere_opt.solvers.multistart.reference_guess`, the model's reference motion, fitted into
-the GA's family by :func:`sphere_opt.solvers.multistart.fit_genes`; on the full 3-D model the
+(the torques of the model's reference motion, fitted into the GA's family by
+:func:`sphere_opt.solvers.multistart.reference_torque_genes`; on the full 3-D model the
 robot at rest, so torques ~ 0): the reference genes z_ref are the first individual, the others
 are drawn uniformly from the box of ``sampling_radius`` times the gene box's half-widths about
 z_ref (the shooting solver's ``start_radius`` convention), clipped to the gene box. With
@@ -22,9 +22,9 @@ from .encoding import Encoding
 
 def reference_genes(enc: Encoding) -> np.ndarray:
     """Genes (n_var,) of the family's least-squares fit to the model's reference motion."""
-    from ..solvers.multistart import fit_genes, reference_guess
+    from ..solvers.multistart import reference_torque_genes
 
-    return fit_genes(enc, reference_guess(enc.problem))
+    return reference_torque_genes(enc)
 
 
 def about(centre: np.ndarray, enc: Encoding, radius: float, n: int, rng: np.random.Generator) -> np.ndarray:

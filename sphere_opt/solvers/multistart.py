@@ -26,14 +26,19 @@ def motion_of(guess) -> Trajectory | None:
 def fit_genes(enc: Encoding, traj: Trajectory) -> np.ndarray:
     """Genes whose torques are nearest (least squares on the trajectory's samples, within the
     gene box) to a motion's torques: a start from any guess, e.g. collocation's free torques."""
+    return fit_torques(enc, traj.t, traj.u)
+
+
+def fit_torques(enc: Encoding, t: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Genes whose torques are nearest (least squares within the gene box) to the torques ``u``
+    (n_motors, n) [N m] sampled at the times ``t`` (n,) [s] over [0, T = t[-1]]."""
     from scipy.optimize import least_squares
 
-    t = traj.t
     T = float(t[-1])
 
     def resid(z):
         P, Tz = enc.decode(z[None, :] if not enc.free_T else np.append(z[:-1], T)[None, :])
-        return (enc.law.evaluate(t, P[0], float(Tz[0])) - traj.u).ravel()
+        return (enc.law.evaluate(t, P[0], float(Tz[0])) - u).ravel()
 
     lo, hi = enc.lower.copy(), enc.upper.copy()
     z0 = 0.5 * (lo + hi)
@@ -44,6 +49,16 @@ def fit_genes(enc: Encoding, traj: Trajectory) -> np.ndarray:
     if enc.free_T:
         z[-1] = np.clip(T, lo[-1], hi[-1])
     return z
+
+
+def reference_torque_genes(enc: Encoding, n: int = 1501) -> np.ndarray:
+    """The genes fitted (:func:`fit_torques`) to the torques of the model's reference motion
+    (:func:`reference_guess`'s, at the same ``n`` times), without its states."""
+    from ..nlp.guess import along_path
+
+    g = along_path(enc.problem)
+    t = np.linspace(0.0, g.T, n)
+    return fit_torques(enc, t, np.asarray(g.u(t), dtype=float))
 
 
 def reference_guess(problem: Problem, n: int = 1501) -> Trajectory:
