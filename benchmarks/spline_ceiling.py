@@ -7,7 +7,8 @@ For each problem, side by side in one run:
   algorithm, operators and repair);
 * GA variants on the same budget of evaluations and the same seeds (``--variants``): CMA-ES
   (pymoo's CMAES over ``cma``, feasibility-first scalar), CMA-ES with IPOP restarts, and the
-  paper's operators (pymoo's GA from a uniform random population, feasibility first, 2 runs);
+  paper's operators (pymoo's GA from a uniform random population, feasibility first, 2 runs),
+  and, on a file whose GA has a penalty, its weight halved and doubled;
 * ``shooting``: shooting over the same spline family (the file's GA profile) from a fit of the
   family to collocation's torques (its motion seeding the segment states);
 * ``shooting_alone``: the file's own shooting (its ``shooting`` section: the fit to the model's
@@ -60,6 +61,9 @@ VARIANTS = {
     # the paper's operators over the file's family (pymoo's GA from a uniform random population,
     # feasibility first, two runs): what a file whose GA section is another algorithm departs from
     "paper_operators": {"algorithm": "ga", "sampling": "random", "constraint_handling": "feasibility_first", "n_runs": 2},
+    # a penalised file's weight halved and doubled: how narrow the weight is (files with a penalty only)
+    "penalty_half": lambda o: {"penalty_weight": 0.5 * o.penalty_weight} if o.constraint_handling == "penalty" else None,
+    "penalty_double": lambda o: {"penalty_weight": 2.0 * o.penalty_weight} if o.constraint_handling == "penalty" else None,
 }
 
 
@@ -121,7 +125,10 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
     ga_opts = budgeted(ga_opts, {}, seed)
     plan = [("ga_paper", "ga", ga_opts)]
     if variants:
-        plan += [(f"ga_{k}", "ga", budgeted(ga_opts, v, seed)) for k, v in VARIANTS.items()]
+        for k, v in VARIANTS.items():
+            changes = v(ga_opts) if callable(v) else v
+            if changes is not None:
+                plan.append((f"ga_{k}", "ga", budgeted(ga_opts, changes, seed)))
     _, sh = solver_options(cfg, "shooting")
     # the ceiling over the GA's own feasible set: boundary conditions and sweep within its tolerances
     # (RK4 step and evaluation budget: the file's shooting section's, for the polish too)
