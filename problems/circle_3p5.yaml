@@ -33,7 +33,12 @@ objective: {path_error: 1.0, path_measure: rms}
 # collocation: Radau degree 3 on N = 100 intervals (0.3 s each) of the implicit Kane dynamics;
 # the initial guess follows the uniformly timed reference point along the circle. The pendulum's
 # xi is kept within 1.3 rad of down (the solver's xi_guard: the model is singular at xi = +-90 deg).
-collocation: {scheme: radau, degree: 3, intervals: 100}
+# IPOPT's adaptive barrier with the LOQO oracle (mu_oracle: loqo): the objective (the RMS radial
+# error) is zero on a whole family of motions (the speed along the circle is free), and with the
+# default quality-function oracle IPOPT reached that floor within 25 iterations and then spent
+# 150 more on step lengths of 1e-3 against the collocation defects (180 in all); LOQO's barrier
+# update stops in about 50. benchmarks/collocation.py records the iterations.
+collocation: {scheme: radau, degree: 3, intervals: 100, ipopt: {mu_oracle: loqo}}
 paper: {max_path_error_pct: 3.14, figures: "Figs 13-15"}
 # solver: ga -- the paper's three-piece spline per motor, genes [M0, t1, M1, t2, M2, Mf] with the
 # knot times as fractions (0.5 s <= t1, t1 + 0.5 s <= t2 <= T - 0.5 s for every gene value) and the
