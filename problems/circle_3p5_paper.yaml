@@ -14,8 +14,12 @@ path:
   direction: cw
 solver: ga
 # solver: ga -- the paper's genes and bounds: torque knots in [0, 6] N m, t1, t2 in [0, 30] s (repaired).
-ga: {knot_encoding: sorted, knot_time_bounds: [0.0, 30.0]}
+# The paper's GA, not the base's CMA-ES: every base GA setting that departs from the paper is set
+# back here (the RK4 step too: 0.02 s, the GA's default, as this file had before the base changed).
+ga: {knot_encoding: sorted, knot_time_bounds: [0.0, 30.0], algorithm: ga, sampling: random,
+     constraint_handling: feasibility_first, sigma: 0.25, pop_size: 20, n_gen: 100, n_runs: 2, dt: 0.02}
 # collocation: the base's mesh; a warm-up stage solves the same placement under the base's bounds
 # |tau| <= 6 first and warm-starts the solve under [0, 6] (a continuation in the bounds; from the
 # path guess alone IPOPT wanders). The result is solved, replayed and judged under [0, 6].
-collocation: {warm_up: [{tau_bounds: [-6.0, 6.0]}]}
+# IPOPT's barrier oracle back to its default (the base's LOQO was chosen for the base's flat optimum).
+collocation: {warm_up: [{tau_bounds: [-6.0, 6.0]}], ipopt: {mu_oracle: quality-function}}
