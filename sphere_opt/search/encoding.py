@@ -34,6 +34,7 @@ import numpy as np
 
 from ..core.problem import Problem
 from ..core.torques import ControlLaw, CubicSpline, ThreePieceSpline
+from .torque_range import shrink_into_bounds, value_slots
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,8 @@ class EncodingSettings:
     profile: ``three_piece`` or ``cubic_spline``. n_knots: cubic-spline knots K.
     knot_encoding: ``fractions`` or ``sorted``. min_knot_gap: g [s].
     tau_bounds: gene bounds of torque values [N m]. knot_time_bounds: gene bounds of t1, t2 [s]
-    for ``sorted`` (default [0, T_max]). pin_torque_conditions: see the module docstring.
+    for ``sorted`` (default [0, T_max]). pin_torque_conditions, keep_in_bounds: see the module
+    docstring.
     """
 
     profile: str
@@ -53,6 +55,7 @@ class EncodingSettings:
     tau_bounds: tuple[float, float] | None = None
     knot_time_bounds: tuple[float, float] | None = None
     pin_torque_conditions: bool = True
+    keep_in_bounds: bool = False
 
 
 class Encoding:
@@ -90,6 +93,13 @@ class Encoding:
                 if name in term:
                     pins[last] = float(term[name])
         self.pins = pins
+        if s.keep_in_bounds:
+            lo_b, hi_b = (float(v) for v in problem.bounds.tau)
+            if not (np.isfinite(lo_b) and np.isfinite(hi_b) and lo_b < hi_b):
+                raise ValueError(f"keep_in_bounds needs finite torque bounds lo < hi, got {[lo_b, hi_b]}")
+            for pr in profiles:
+                value_slots(pr)  # a profile it cannot bound raises here, not in the search
+            self.keep_bounds = (lo_b, hi_b)
 
         names, lo, hi, kinds = [], [], [], []  # kinds: ("p", index) or ("frac1"/"frac2"/"time", index) or ("T",)
         offset = 0
@@ -155,7 +165,21 @@ class Encoding:
                     t1 = np.clip(np.minimum(a1, a2), g, T - 2 * g)
                     t2 = np.clip(np.maximum(a1, a2), t1 + g, T - g)
                 P[:, i1], P[:, i2] = t1, t2
+        if self.settings.keep_in_bounds:
+            self._keep_in_bounds(P, T)
         return P, T
+
+    def _keep_in_bounds(self, P: np.ndarray, T: np.ndarray) -> None:
+        """Shrink every motor's profile in P (B, n_params), in place, into the torque bounds on
+        [0, T]: the motors' rows stacked into one call (every motor has the same profile)."""
+        lo, hi = self.keep_bounds
+        n, nm = self.law.profiles[0].n_params, len(self.motors)
+        pinned = np.zeros(self.law.n_params, dtype=bool)
+        pinned[list(self.pins)] = True
+        rows = P.reshape(-1, nm, n).transpose(1, 0, 2).reshape(-1, n)  # motor-major (nm B, n)
+        mask = np.repeat(pinned.reshape(nm, n), P.shape[0], axis=0)
+        out = shrink_into_bounds(self.law.profiles[0], rows, np.tile(T, nm), lo, hi, mask)
+        P[:] = out.reshape(nm, -1, n).transpose(1, 0, 2).reshape(P.shape)
 
     def encode(self, P, T=None) -> np.ndarray:
         """Parameters (B, n_params) [and horizons (B,)] -> genes (B, n_var), clipped to bounds.
@@ -189,5 +213,6 @@ class Encoding:
             "lower": self.lower.tolist(),
             "upper": self.upper.tolist(),
             "pinned": {self.law.param_names[i]: v for i, v in self.pins.items()},
+            "keep_in_bounds": list(self.keep_bounds) if s.keep_in_bounds else None,
             "free_T": self.free_T,
         }

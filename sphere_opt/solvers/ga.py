@@ -57,7 +57,7 @@ class Options(SolverOptions):
     cubic_spline on the planar ones),
     n_knots (cubic spline), knot_encoding, min_knot_gap [s], tau_bounds [N m] (default the
     problem's), knot_time_bounds [s] (``sorted`` encoding; default [0, T]),
-    pin_torque_conditions (see :mod:`sphere_opt.search.encoding`).
+    pin_torque_conditions, keep_in_bounds (see :mod:`sphere_opt.search.encoding`).
     Objectives: None minimises the problem's objective; a list of two or more metric names runs
     NSGA-II on them (the chosen point is then the least problem objective among the feasible).
     two_stage: stage 1 minimises the path error, stage 2 runs NSGA-II on ``stage2_objectives``
@@ -112,6 +112,10 @@ class Options(SolverOptions):
                                                                            "encoding [s] (null: [0, T])")
     pin_torque_conditions: bool = Field(True, description="write, not search, the profile values fixed by torque "
                                                           "boundary conditions")
+    keep_in_bounds: bool = Field(False, description="shrink every decoded profile toward its mid-bound anchor so "
+                                                    "that it stays within the problem's torque bounds over the "
+                                                    "whole horizon (in-bounds profiles unchanged, pins kept; "
+                                                    "sphere_opt.search.torque_range)")
     objectives: list[Metric] | None = Field(None, description="null: minimise the problem's objective; two or "
                                                               "more metric names: NSGA-II on them")
     two_stage: bool = Field(False, description="the paper's section 11: stage 1 minimises the path error, stage 2 "
@@ -181,7 +185,8 @@ class Options(SolverOptions):
 def encoding_for(problem: Problem, opts: Options) -> Encoding:
     profile = opts.profile if opts.profile != "auto" else problem.model.torque_profile
     return Encoding(problem, EncodingSettings(profile, opts.n_knots, opts.knot_encoding, opts.min_knot_gap,
-                                              opts.tau_bounds, opts.knot_time_bounds, opts.pin_torque_conditions))
+                                              opts.tau_bounds, opts.knot_time_bounds, opts.pin_torque_conditions,
+                                              opts.keep_in_bounds))
 
 
 def fitness_settings(opts: Options) -> FitnessSettings:
