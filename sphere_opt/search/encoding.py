@@ -25,6 +25,15 @@ steady arrival's tau = 0) is *pinned* when ``pin_torque_conditions`` is set: the
 parameter that equals the torque at that instant (M0 / the first knot at t = 0, Mf / the last
 knot at t = T) is written, not searched. The boundary condition is still checked as a
 constraint. With a free horizon the last gene is T in [T_min, T_max].
+
+Knot values within bounds do not keep the curve within them: the spline can overshoot between
+knots. With ``keep_in_bounds`` every decoded profile is shrunk, after its knot times are decoded,
+into the problem's torque bounds ``bounds.tau`` (the constraint checked; not ``tau_bounds``, the
+genes' box) over the whole of [0, T], exactly (:mod:`.torque_range`): knot values M become
+A + s (M - A), A an anchor within bounds (the pinned values, the mid-bound elsewhere), s the
+largest in [0, 1] that keeps the profile in bounds, times (1 - 1e-9). A profile already within
+the bounds decodes as without the option (the same family: no in-bounds profile is lost), and
+pinned values never move; a motor with no anchor within the bounds is left as decoded.
 """
 from __future__ import annotations
 

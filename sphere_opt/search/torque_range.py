@@ -14,15 +14,19 @@ every time the RK4 rollout (stages at k h and k h + h / 2, the last at T) or a C
 evaluates lies in it. Past T neither rollout reads the profile (the last RK4 stage is at T).
 
 :func:`shrink_into_bounds`: the knot vector M of one motor and an *anchor* A (the same knot
-times, the pinned values, the mid-bound c = (lo + hi) / 2 in every other value slot) give the
-profiles f(t; A + s (M - A)) = f_A(t) + s (f_M(t) - f_A(t)). If f_M leaves [lo, hi] and f_A does
-not, the largest s in [0, 1] that keeps it in bounds, s*, is the root of a convex function of s
-(the largest excess over the bounds), found by Newton steps from s = 1 (each an upper bound of
-s*), and the knot values become A + s (M - A) with s = (1 - EPS) s*, strictly inside where they
-touched. A profile already within [lo, hi] is not changed (not even by rounding). Without pins
-the anchor is the constant c, and one Newton step gives s* = min((hi - c) / (max f - c),
-(c - lo) / (c - min f)). A motor whose anchor itself leaves the bounds (a pinned value outside
-them, or a non-constant anchor that overshoots) is left unshrunk.
+times and pinned values) give the profiles f(t; A + s (M - A)) = f_A(t) + s (f_M(t) - f_A(t)).
+If f_M leaves [lo, hi] and f_A does not, the largest s in [0, 1] that keeps it in bounds, s*, is
+the root of a convex function of s (the largest excess over the bounds, a maximum of functions
+affine in s), found by Newton steps from s = 1 (each iterate an upper bound of s*), and the
+knot values become A + s (M - A) with s = (1 - EPS) times the Newton iterate, strictly inside
+the bound it left. A profile already within [lo, hi] is not changed (not even by rounding), so
+the map is the identity on the in-bounds family. Without pins the anchor is the constant
+c = (lo + hi) / 2, and one Newton step gives s* = min((hi - c) / (max f - c), (c - lo) /
+(c - min f)). With pins (mean v) the anchor's free values are v + lam (c - v), the first lam of
+ANCHOR_LAMBDAS (1, 1/2, 1/4, 0) whose anchor stays within bounds: lam = 0 with one pinned value
+(or equal ones) is the constant v, within bounds when v is, but a candidate can then shrink to
+that constant; a motor with no anchor within bounds (a pinned value outside them, or two pins
+whose anchors all overshoot) is left unshrunk.
 """
 from __future__ import annotations
 
