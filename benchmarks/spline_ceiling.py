@@ -8,7 +8,8 @@ For each problem, side by side in one run:
 * GA variants on the same budget of evaluations and the same seeds (``--variants``): CMA-ES
   (pymoo's CMAES over ``cma``, feasibility-first scalar), CMA-ES with IPOP restarts, and the
   paper's operators (pymoo's GA from a uniform random population, feasibility first, 2 runs),
-  and, on a file whose GA has a penalty, its weight halved and doubled;
+  the file's GA with its splines kept within the torque bounds between the knots
+  (``keep_in_bounds``), and, on a file whose GA has a penalty, its weight halved and doubled;
 * ``shooting``: shooting over the same spline family (the file's GA profile) from a fit of the
   family to collocation's torques (its motion seeding the segment states);
 * ``shooting_alone``: the file's own shooting (its ``shooting`` section: the fit to the model's
@@ -61,6 +62,8 @@ VARIANTS = {
     # the paper's operators over the file's family (pymoo's GA from a uniform random population,
     # feasibility first, two runs): what a file whose GA section is another algorithm departs from
     "paper_operators": {"algorithm": "ga", "sampling": "random", "constraint_handling": "feasibility_first", "n_runs": 2},
+    # the splines kept within the torque bounds between the knots (sphere_opt.search.torque_range)
+    "keep_in_bounds": {"keep_in_bounds": True},
     # a penalised file's weight halved and doubled: how narrow the weight is (files with a penalty only)
     "penalty_half": lambda o: {"penalty_weight": 0.5 * o.penalty_weight} if o.constraint_handling == "penalty" else None,
     "penalty_double": lambda o: {"penalty_weight": 2.0 * o.penalty_weight} if o.constraint_handling == "penalty" else None,
