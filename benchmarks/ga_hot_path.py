@@ -1,8 +1,8 @@
 """Where the GA's time goes on a circle: the rollout, the report, the NumPy metrics, pymoo.
 
-On ``circle_3p5`` (full 3-D model, 30 s rollouts, RK4 dt = 0.02 s: 1,500 steps) at the paper's
-budget (population 20 x 100 generations = 2,000 rollouts per run, best of two runs: 4,000
-rollouts):
+On ``circle_3p5`` (full 3-D model, 30 s rollouts, the file's GA and RK4 step) at the paper's
+budget (4,000 rollouts: 20 x 100 x 2 runs, or the same rollouts over the file's own runs,
+``sphere_opt.studies.compare.ga_budget``; the file's GA is one CMA-ES run of 20 x 200):
 
 * per 20-candidate batch, CPU and wall time of: the compiled rollout alone
   (``RK4Rollout``, guarded model), the rollout plus the report outputs the metrics read
@@ -11,12 +11,13 @@ rollouts):
   ``Motion``), and all of ``BatchFitness.evaluate``;
   with 1 and 2 threads;
 * the SX instruction counts of the model's ODE and of the rollout's step (load-independent);
-* the paper's whole budget (``solvers.ga``, two runs of 20 x 100), with 1 and 2 threads, its
+* the paper's whole budget (``solvers.ga``, the file's GA), with 1 and 2 threads, its
   wall and CPU time split into: the batched rollout with its report outputs
   (``BatchRollout.evaluate``), the fitness outside it (NumPy metrics and constraints, the
   failure checks: the rest of ``BatchFitness.evaluate``), the final RK4 trajectory, CVODES
-  replay and result (``build_result``), and the rest: pymoo's GA (mating, duplicate
-  elimination, survival, its Population objects) and the runner's history.
+  replay and result (``build_result``), and the rest: pymoo's algorithm (for the GA mating,
+  duplicate elimination, survival; for CMA-ES the ``cma`` package's ask and tell), its
+  Population objects, and the runner's history.
 
 CPU time is reported next to wall time because the machine is shared (its load average is in
 the results): CPU time is what the work costs, wall time what this run waited.
@@ -43,6 +44,7 @@ from sphere_opt.core.metrics import compute_metrics
 from sphere_opt.core.motion import Motion
 from sphere_opt.dynamics.simulate import RK4Rollout
 from sphere_opt.solvers import ga
+from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
 
 
 def search_metrics(fit, rep, t):
@@ -144,7 +146,8 @@ def main() -> None:
             "rollout_and_report": clocked(lambda: fit.rollout.evaluate(P, T), a.repeats),
             "numpy_metrics": clocked(lambda: search_metrics(fit, rep, t), a.repeats),
             "evaluate": clocked(lambda: fit.evaluate(Z), a.repeats)}
-    out["paper_budget"] = [ga_breakdown(problem, opts.model_copy(update={"n_runs": 2, "n_threads": n}))
+    budget = ga_budget(PAPER_BUDGET, opts.n_runs)
+    out["paper_budget"] = [ga_breakdown(problem, opts.model_copy(update={**budget, "n_threads": n}))
                            for n in (1, 2)]
     finish(out, time.perf_counter() - t0)
     (RESULTS / "ga_hot_path.json").write_text(json.dumps(out, indent=2) + "\n")
