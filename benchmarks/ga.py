@@ -2,8 +2,10 @@
 runs) on ``circle_3p5`` (full 3-D model, 30 s rollouts) and ``straight_power`` (small-angle
 planar model, 7 s).
 
-For each problem it reports the wall and CPU time of the whole solve (rollouts already compiled: the
-compile cache is warmed first, and the cold build time is reported apart), the GA's
+For each problem it reports the wall and CPU time of the whole solve, the least of ``--repeats``
+solves in one process (the same seed: the same result; the median and every solve's time too;
+rollouts already compiled: the compile cache is warmed first, and the cold build time is reported
+apart), the GA's
 evaluations per second, the failed-rollout fraction, and the final objective replayed with
 CVODES, next to the collocation optimum of the same problem when ``sphere_opt.solvers.collocation``
 is available (the column is skipped otherwise, or with ``--no-collocation``). It also measures
@@ -102,20 +104,25 @@ def collocation(problem, cfg) -> dict:
         return {"status": f"error: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
 
 
-def run(name: str, quick: bool, with_colloc: bool) -> dict:
+def run(name: str, quick: bool, with_colloc: bool, repeats: int = 3) -> dict:
     problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
     opts = ga_options(cfg, quick)
     build = warm_build(problem, opts)
     load0 = os.getloadavg()[0]
-    t0, c0 = time.perf_counter(), time.process_time()
-    res = ga.solve(problem, opts)
-    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    walls, cpus = [], []
+    for _ in range(repeats):  # the same seed each time: the same result, the spread is the machine's
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = ga.solve(problem, opts)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    wall, cpu = min(walls), cpus[int(np.argmin(walls))]
     m = res.replay_metrics
     row = {
         "problem": name, "model": problem.model.name,
         "budget": {"pop_size": opts.pop_size, "n_gen": opts.n_gen, "n_runs": opts.n_runs}, "n_threads": opts.n_threads,
         "status": res.status, "success": bool(res.success), "message": res.message,
-        "wall_time_s": wall, "cpu_time_s": cpu, "ga_time_s": res.stats["ga_time_s"], "replay_time_s": res.stats["replay_time_s"],
+        "wall_time_s": wall, "cpu_time_s": cpu, "repeats": repeats, "wall_time_all_s": walls,
+        "wall_time_median_s": float(np.median(walls)), "ga_time_s": res.stats["ga_time_s"], "replay_time_s": res.stats["replay_time_s"],
         "build_time_s": build, "evaluations": res.stats["evaluations"], "evals_per_s": res.stats["evals_per_s"],
         "failed_fraction": res.stats["failed_fraction"], "rk4_dt_s": res.stats["rk4_dt_s"],
         "objective_replayed": m["objective"], "objective_rk4": res.metrics["objective"],
@@ -157,12 +164,13 @@ def main():
     ap.add_argument("--problems", nargs="+", default=["circle_3p5", "straight_power"])
     ap.add_argument("--no-collocation", action="store_true")
     ap.add_argument("--quick", action="store_true", help="10 x 10, one run (a smoke test, not the benchmark)")
+    ap.add_argument("--repeats", type=int, default=3, help="solves per problem: the min and the median wall time")
     args = ap.parse_args()
     t0, out = time.perf_counter(), header()
-    rows = [run(n, args.quick, not args.no_collocation) for n in args.problems]
+    rows = [run(n, args.quick, not args.no_collocation, args.repeats) for n in args.problems]
     OUT.parent.mkdir(parents=True, exist_ok=True)
     doc = finish({"benchmark": "ga", **out, "quick": args.quick, "results": rows,
-                  "goal": "paper budget (20 x 100, best of 2) on the full model under 5 s (issue 13)"},
+                  "goal": "paper budget (4,000 rollouts) on the full model under 5 s (issue 13); wall_time_s: the min of repeats"},
                  time.perf_counter() - t0)
     OUT.write_text(json.dumps(doc, indent=2, default=float) + "\n")
     print(table(rows))
