@@ -1,5 +1,5 @@
-"""Benchmark of the GA solver at the paper's budget (population 20 x 100 generations, best of 2
-runs) on ``circle_3p5`` (full 3-D model, 30 s rollouts) and ``straight_power`` (small-angle
+"""Benchmark of the GA solver at the paper's budget (4,000 rollouts: 20 x 100 x 2 runs, or the file's own split
+of them) on ``circle_3p5`` (full 3-D model, 30 s rollouts) and ``straight_power`` (small-angle
 planar model, 7 s).
 
 For each problem it reports the wall and CPU time of the whole solve, the least of ``--repeats``
