@@ -19,7 +19,8 @@ For each problem, side by side in one run:
   (no reference start);
 
 the family's ceiling is the best successful shooting row;
-* ``ga_polish``: the paper-budget GA polished by shooting from its best (memetic);
+* ``ga_polish``: the paper-budget GA polished by shooting from its best (memetic; the file's
+  ``polish_options`` with the shooting section's RK4 step and budget);
 * ``collocation``: free torques (the file's collocation section).
 
 Every number is the CVODES replay's. For each GA it reports the gap to the ceiling and to
@@ -136,7 +137,8 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
     # the ceiling over the GA's own feasible set: boundary conditions and sweep within its tolerances
     # (RK4 step and evaluation budget: the file's shooting section's, for the polish too)
     like = {"eq_tol": ga_opts.eq_tol, "sweep_tol": ga_opts.sweep_tol, "dt": sh.dt, "max_iter": sh.max_iter}
-    plan.append(("ga_polish", "ga", ga_opts.model_copy(update={"polish": "shooting", "polish_options": like})))
+    plan.append(("ga_polish", "ga", ga_opts.model_copy(update={"polish": "shooting",
+                                                               "polish_options": {**ga_opts.polish_options, **like}})))
     _, co = solver_options(cfg, "collocation")
     plan.append(("collocation", "collocation", co))
     # the ceiling: the family fitted to collocation's torques (its motion seeds the segments)

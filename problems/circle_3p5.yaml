@@ -52,9 +52,12 @@ paper: {max_path_error_pct: 3.14, figures: "Figs 13-15"}
 # is circle_3p5_paper. RK4 at 0.05 s, the shooting section's step, so that the two search the
 # same family through the same rollout (benchmarks/ga.py's dt_study measures the step's error
 # over candidates drawn across the gene box, against RK4 at 0.005 s; the CVODES replay decides).
+# With polish: shooting, least squares from the GA's best stops when a step gains less than 1e-6
+# relative (scipy's ftol = xtol = gtol; the shooting section keeps 1e-8): a polish refines a
+# start, and at 1e-8 it crept on along the sweep constraint's edge past 5,000 evaluations.
 ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, sweep_tol: 0.05, dt: 0.05,
      algorithm: cmaes, sampling: reference, sigma: 0.05, constraint_handling: penalty, penalty_weight: 0.01,
-     pop_size: 20, n_gen: 200, n_runs: 1}
+     pop_size: 20, n_gen: 200, n_runs: 1, polish_options: {tol: 1.0e-6}}
 # solver: shooting -- the GA's own family (the ga section's spline and knot gap), by penalised
 # least squares (the RMS objective is a sum of squares; sphere_opt.nlp.least_squares) from the
 # spline fitted to the model's reference motion (collocation's guess: on the full model the robot
