@@ -285,9 +285,12 @@ GA_PROBLEMS = [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="no f
 @pytest.mark.parametrize("name", GA_PROBLEMS)
 def test_paper_budget_on_problem(name, tmp_path):
     problem, cfg = load_problem(PROBLEMS / f"{name}.yaml")
-    res = ga.solve(problem, ga.Options.model_validate({**(cfg.ga or {}), "output_dt": cfg.output_dt}))
+    opts = ga.Options.model_validate({**(cfg.ga or {}), "output_dt": cfg.output_dt})
+    assert opts.pop_size * opts.n_gen * opts.n_runs == 20 * 100 * 2  # the paper's budget, however the file splits it
+    res = ga.solve(problem, opts)
     assert isinstance(res, Result) and res.replay is not None
-    assert res.stats["evaluations"] >= 20 * 100 * 2
+    # every generation's rollouts spent (CMA-ES stops at the last whole generation within the budget)
+    assert res.stats["evaluations"] > 20 * 100 * 2 - opts.pop_size
     res.save(tmp_path / name)
     strict_json(tmp_path / name / "result.json")
     _, bound = GA_EXPECT[name]
