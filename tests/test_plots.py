@@ -156,3 +156,16 @@ def test_cli_format_flag(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["solve", str(PROBLEMS / "paper_fig4_forward.yaml"), "--format", "bmp"])
     assert exc.value.code == 2 and "png,pdf,svg" in capsys.readouterr().err
+
+
+def test_convergence_marks_an_infeasible_best_apart(full):
+    """A best that violates a constraint (best_cv > 0) is drawn on its own grey dotted line, not
+    as the feasible best: early generations' 'best' may be the robot at rest, off the task."""
+    res = replace(full, history={"best": [0.0, 0.0, 2.0, 1.5], "best_cv": [3.0, 1.0, 0.0, 0.0],
+                                 "mean": [5.0, 4.0, 3.0, 2.0]})
+    ax = plots.convergence_figure(res).axes[0]
+    lines = {ln.get_label(): np.asarray(ln.get_ydata(), dtype=float) for ln in ax.get_lines()}
+    assert np.array_equal(np.isnan(lines["best (feasible)"]), [True, True, False, False])
+    assert np.array_equal(lines["best (infeasible)"][:2], [0.0, 0.0]) and np.isnan(lines["best (infeasible)"][2:]).all()
+    only_feasible = plots.convergence_figure(full).axes[0]
+    assert "best (infeasible)" not in {ln.get_label() for ln in only_feasible.get_lines()}

@@ -112,7 +112,9 @@ def powers_figure(result):
 
 
 def convergence_figure(result):
-    """A GA's best (and mean) objective per generation; None without such a history."""
+    """A GA's best (and mean) objective per generation; None without such a history. The best
+    is drawn solid where it is feasible (``best_cv`` 0) and grey dotted where it is not (its
+    objective then says nothing of the problem's: e.g. the robot at rest, off the task)."""
     hist = result.history
     if not hist or "best" not in hist:
         return None
@@ -120,7 +122,11 @@ def convergence_figure(result):
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     best = np.asarray(hist["best"], dtype=float)
     gen = np.arange(1, best.size + 1)
-    ax.plot(gen, best, color="#1f77b4", lw=1.6, label="best")
+    feasible = np.asarray(hist.get("best_cv", np.zeros(best.size)), dtype=float) <= 0
+    ax.plot(gen, np.where(feasible, best, np.nan), color="#1f77b4", lw=1.6, label="best (feasible)")
+    if not feasible.all():
+        ax.plot(gen, np.where(feasible, np.nan, best), color="0.55", ls=(0, (1, 1.5)), lw=1.4,
+                label="best (infeasible)")
     if "mean" in hist:
         ax.plot(gen, np.asarray(hist["mean"], dtype=float), color="#ff7f0e", ls=(0, (5, 2)), lw=1.2, label="mean", alpha=0.8)
     ax.set(xlabel="generation", ylabel="objective", title=title(result, "GA convergence"))
