@@ -13,7 +13,7 @@ choices:
   - "Torques |tau1|, |tau2| <= 6 N m (the paper's magnitude; its GA used [0, 6], see circle_3p5_paper)."
   - "No slew limit: path error, unlike peak power, has a minimiser without one."
   - "RK4 step of the GA's and the shooting's rollouts: 0.05 s (one rollout for both searches of the spline; the CVODES replay of each result decides)."
-  - "GA: one CMA-ES run (4,000 rollouts) from the spline fitted to the reference motion, with the sweep constraint as a penalty of 0.01 m per unit of normalised violation. Feasibility first, every searcher (the paper's GA operators, CMA-ES, either start) stays far off the circle; the weight is narrow (0.005 and 0.02 end infeasible on seeds 1-2), and it is in the objective's units, so it is this file's, not a default (benchmarks/spline_ceiling.py: rows and seed spread)."
+  - "GA: one CMA-ES run (4,000 rollouts) from the spline fitted to the reference motion, with the sweep constraint as a penalty of 0.01 m per unit of normalised violation. Feasibility first, every searcher (the paper's GA operators, CMA-ES, either start) stays far off the circle; the weight is narrow (halved, seed 1 reaches 1.41 %; doubled, 131 %: benchmarks/results/spline_ceiling.json, rows ga_penalty_half and ga_penalty_double), and it is in the objective's units, so it is this file's, not a default (seeds 1-10: ga_seed_spread)."
   - "Shooting over the GA's spline starts from the spline fitted to the model's reference motion (the robot at rest) and two Latin-hypercube starts within 10 % of the gene box about it: starts drawn over the whole +-6 N m box diverge or end infeasible."
 model:
   name: full_3d

@@ -30,6 +30,8 @@ def ga_budget(budget: dict, n_runs: int) -> dict:
     as the paper's two runs of 100; a file with the budget's runs gets the budget unchanged."""
     total = budget["pop_size"] * budget["n_gen"] * budget["n_runs"]
     return {"pop_size": budget["pop_size"], "n_runs": n_runs, "n_gen": max(1, total // (budget["pop_size"] * n_runs))}
+
+
 COLUMNS = ("solver", "status", "objective", "objective_replayed", "boundary_error", "constraint_violation",
            "build_s", "solve_s", "replay_s", "wall_time_s", "evaluations", "message")
 # the paper's figures, by the key of a problem file's ``paper:`` section: (our metric of the
