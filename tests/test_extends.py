@@ -72,8 +72,12 @@ def test_paper_variants_are_their_base_with_the_papers_bounds(name):
     assert v.bounds.tau == (0.0, 6.0) and b.bounds.tau == (-6.0, 6.0)
     assert v.model == b.model and v.horizon == b.horizon and v.paper == b.paper
     # the same collocation mesh and settings; a variant may add warm-up stages (circle_3p5_paper's
-    # continuation from the base's bounds, see its choices)
-    assert v.collocation.model_copy(update={"warm_up": ()}) == b.collocation.model_copy(update={"warm_up": ()})
+    # continuation from the base's bounds, see its choices) and set an IPOPT option back to
+    # IPOPT's default (circle_3p5_paper: the base's LOQO barrier oracle)
+    strip = {"warm_up": (), "ipopt": {}}
+    assert v.collocation.model_copy(update=strip) == b.collocation.model_copy(update=strip)
+    changed = {k: x for k, x in v.collocation.ipopt.items() if b.collocation.ipopt.get(k) != x}
+    assert changed in ({}, {"mu_oracle": "quality-function"})
     assert v.ga["knot_encoding"] == "sorted" and tuple(v.ga["knot_time_bounds"]) == (0.0, 30.0) and v.solver == "ga"
 
 
