@@ -14,11 +14,12 @@ With g the normalised constraints (:mod:`.fitness`; g <= 0 feasible) and cv = su
   the true objective and constraints (:func:`sphere_opt.search.runner.run_once`; under
   feasibility first the best by f is that feasible candidate whenever there is one).
 
-Measured on circle_3p5 (RMS radial error [m], once around within sweep_tol; 4,000 rollouts,
-RK4 0.05 s, CMA-ES from the reference fit): feasibility first leaves CMA-ES at 18-200 % of the
-radius (the feasible set is a thin band about a swept angle of 2 pi, its boundary a cliff of
-the scalar), a penalty of w = 0.01 m per unit reaches about 1 % (benchmarks/results/spline_ceiling.json,
-rows ga_paper and ga_paper_operators, and the seed spread).
+On circle_3p5 (RMS radial error [m], once around within sweep_tol; 4,000 rollouts, RK4 0.05 s)
+feasibility first leaves the searches far off the circle (the feasible set is a thin band about
+a swept angle of 2 pi, its boundary a cliff of the scalar), and the file's penalty (0.01 m per
+unit, CMA-ES from the reference fit) comes within the paper's 3.14 % of the radius:
+benchmarks/results/spline_ceiling.json, rows ga_paper (the penalty), ga_paper_operators
+(feasibility first), ga_penalty_half / ga_penalty_double, and the seed spread.
 """
 from __future__ import annotations
 
