@@ -59,12 +59,13 @@ def run_and_signal(problem: Path, out: Path, phase: str, delay: float, sig: int,
     return rc, time.monotonic() - sent, "".join(lines)
 
 
-def check_folder(out: Path, rc: int, figures: bool = True) -> dict | None:
-    """The folder is absent or complete and valid; returns its result.json (None if absent)."""
+def check_folder(out: Path, rc: int, figures: bool = True, err: str = "") -> dict | None:
+    """The folder is absent or complete and valid; returns its result.json (None if absent).
+    ``err``, the run's stderr, is shown when a check fails."""
     leftovers = [p.name for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")]
-    assert not leftovers, leftovers
+    assert not leftovers, (leftovers, err)
     if not out.exists():
-        assert rc == 130
+        assert rc == 130, (rc, err[-3000:])
         return None
     res = json.loads((out / "result.json").read_text(),
                      parse_constant=lambda c: pytest.fail(f"bare {c} in result.json"))
@@ -102,9 +103,36 @@ def test_signal_during_save_leaves_complete_or_absent(tmp_path):
     for k in range(3):
         out = tmp_path / f"o{k}"
         rc, after, err = run_and_signal(PROBLEMS / "paper_fig4_forward.yaml", out, "save", SEED.uniform(0, 0.8), _sig())
-        res = check_folder(out, rc)
+        res = check_folder(out, rc, err=err)
         assert rc in (0, 130) and after < 2.0, err  # 0: the signal came after the run had ended
         assert res is None or res["success"]  # absent, or it was already complete when the signal came
+
+
+def test_signal_during_a_figure_waits_for_the_next_figure(tmp_path, monkeypatch):
+    """A KeyboardInterrupt raised inside matplotlib (its font loading) can abort the process with a
+    double free (matplotlib#21364; once exit -6 in CI): a signal during a figure is acted on
+    before the next figure, never inside one. The folder is absent and no temporary one is left."""
+    from sphere_opt import interrupts
+    from sphere_opt.io import plots
+    from sphere_opt.io.config import load_problem
+    from sphere_opt.solvers import solve
+
+    res = solve(load_problem(PROBLEMS / "paper_fig4_forward.yaml")[0], "simulate", {"output_dt": 0.1})
+    drawn = []
+
+    def figure(name):
+        def make(result):
+            if not drawn:
+                os.kill(os.getpid(), signal.SIGINT)  # the handler runs at the next bytecode
+            sum(range(200_000))  # Python work, as matplotlib's drawing is, after the signal
+            drawn.append(name)
+        return make
+
+    monkeypatch.setattr(plots, "FIGURES", {"a": figure("a"), "b": figure("b")})
+    with interrupts.handled(), pytest.raises(KeyboardInterrupt, match="no folder was written"):
+        res.save(tmp_path / "o")
+    assert drawn == ["a"]  # the first figure finished; the second never started
+    assert not list(tmp_path.iterdir())
 
 
 @pytest.mark.slow

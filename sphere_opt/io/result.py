@@ -214,9 +214,9 @@ class Result:
         FileExistsError: it is never deleted); with False a folder that is there and not empty
         is left alone and the result goes to ``<out_dir>-2`` (``-3``, ...). ``formats``: the
         figures' file formats (``png``, ``pdf``, ``svg``). Returns the folder written."""
-        from ..interrupts import checkpoint, phase
+        from ..interrupts import checkpoint
 
-        def write(tmp: Path) -> None:  # signals act at the checkpoints, and at once in the figures
+        def write(tmp: Path) -> None:  # signals act at the checkpoints and between figures
             (tmp / "result.json").write_text(strict_json(self.to_dict(), indent=2))
             checkpoint()
             (tmp / "trajectory.csv").write_text(trajectory_csv(self.best))
@@ -228,8 +228,7 @@ class Result:
             if figures:
                 from .plots import save_figures
 
-                with phase("figures"):  # matplotlib, no CasADi: a KeyboardInterrupt anywhere is safe
-                    save_figures(self, tmp, formats=formats)
+                save_figures(self, tmp, formats=formats)  # a signal acts between figures, never inside one
 
         return write_folder(Path(out_dir), write, replace)
 

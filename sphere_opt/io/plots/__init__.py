@@ -14,7 +14,7 @@ from ...studies.crosscheck.figures import contact_figure
 from .motion import path_error_figure, path_figure, plan_replay_figure
 from .overlay import overlay_figures, overlay_path_figure, overlay_signal_figure
 from .signals import angles_figure, convergence_figure, powers_figure, torques_figure
-from .style import DPI, FORMATS, parse_formats, save
+from .style import DPI, FORMATS, one_at_a_time, parse_formats, save
 from .style import plt as _plt  # noqa: F401  (scripts use it)
 
 # file stem -> figure function, in the order they are written
@@ -36,7 +36,7 @@ def save_figures(result, out: str | Path, formats=("png",), dpi: int = DPI) -> l
     returns the files written."""
     fmts = parse_formats(formats)
     files = []
-    for stem, make in FIGURES.items():
+    for stem, make in one_at_a_time(FIGURES.items()):
         fig = make(result)
         if fig is not None:
             files += save(fig, Path(out), stem, fmts, dpi)

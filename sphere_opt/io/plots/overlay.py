@@ -77,10 +77,10 @@ def overlay_figures(entries, out: Path, formats=("png",)) -> list[Path]:
         return []
     fmts = style.parse_formats(formats)
     keys = [k for m in pairs[0][1].problem.model.motors for k in (m.torque, m.power)] + ["v"]
+    makers = [(f"overlay_{key}", lambda key=key: overlay_signal_figure(pairs, key)) for key in keys]
     files = []
-    for key in keys:
-        files += style.save(overlay_signal_figure(pairs, key), Path(out), f"overlay_{key}", fmts)
-    fig = overlay_path_figure(pairs)
-    if fig is not None:
-        files += style.save(fig, Path(out), "overlay_path", fmts)
+    for stem, make in style.one_at_a_time([*makers, ("overlay_path", lambda: overlay_path_figure(pairs))]):
+        fig = make()
+        if fig is not None:
+            files += style.save(fig, Path(out), stem, fmts)
     return files
