@@ -104,7 +104,9 @@ def test_signal_during_save_leaves_complete_or_absent(tmp_path):
         out = tmp_path / f"o{k}"
         rc, after, err = run_and_signal(PROBLEMS / "paper_fig4_forward.yaml", out, "save", SEED.uniform(0, 0.8), _sig())
         res = check_folder(out, rc, err=err)
-        assert rc in (0, 130) and after < 2.0, err  # 0: the signal came after the run had ended
+        # 0: the signal came after the run had ended; the time allows a figure to finish first
+        # (the first, with matplotlib's import, takes 0.9 s here, about twice that under CI's load)
+        assert rc in (0, 130) and after < 3.0, (rc, after, err)
         assert res is None or res["success"]  # absent, or it was already complete when the signal came
 
 

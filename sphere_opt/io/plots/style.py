@@ -89,16 +89,23 @@ def one_at_a_time(items):
 
 def save(fig, out: Path, stem: str, formats=("png",), dpi: int = DPI) -> list[Path]:
     """Write ``fig`` as out/stem.<fmt> for every format, each through a temporary file and a
-    rename; closes the figure and returns the files."""
+    rename; closes the figure and returns the files. A signal recorded meanwhile (see
+    :func:`one_at_a_time`) is acted on before each rendering, too."""
+    from ...interrupts import checkpoint
+
     files = []
-    fig.tight_layout()
-    for fmt in formats:
-        path = Path(out) / f"{stem}.{fmt}"
-        tmp = path.with_name(f".{stem}.tmp.{fmt}")
-        fig.savefig(tmp, dpi=dpi, format=fmt)
-        os.replace(tmp, path)
-        files.append(path)
-    plt().close(fig)
+    try:
+        for fmt in formats:
+            checkpoint()
+            if not files:
+                fig.tight_layout()
+            path = Path(out) / f"{stem}.{fmt}"
+            tmp = path.with_name(f".{stem}.tmp.{fmt}")
+            fig.savefig(tmp, dpi=dpi, format=fmt)
+            os.replace(tmp, path)
+            files.append(path)
+    finally:
+        plt().close(fig)
     return files
 
 
