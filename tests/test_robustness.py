@@ -124,15 +124,19 @@ def test_file_errors(tmp_path, capsys, monkeypatch):
 
 
 @pytest.mark.parametrize("case", ["file", "under_file", "non_empty"])
-def test_out_checked_before_solving(tmp_path, capsys, case):
+def test_out_checked_before_solving(tmp_path, capsys, monkeypatch, case):
+    import sphere_opt.solvers
+
+    def must_not_run(*a, **k):
+        pytest.fail("the solver ran before --out was checked")
+
+    monkeypatch.setattr(sphere_opt.solvers, "solve", must_not_run)  # the CLI imports it at call time
     f = tmp_path / "a_file"
     f.write_text("x")
     out = {"file": f, "under_file": f / "sub" / "dir", "non_empty": tmp_path}[case]
-    t0 = time.perf_counter()
     rc = main(["solve", str(PROBLEMS / "circle_3p5.yaml"), "--out", str(out), "--quiet"])
     err = capsys.readouterr().err
     assert rc == 2 and err.startswith("error: --out") and err.count("\n") == 1, err
-    assert time.perf_counter() - t0 < 10  # no NLP was built (that alone takes 25 s) or solved
     assert f.read_text() == "x"
 
 
