@@ -5,14 +5,15 @@ does depends on the phase the run is in (:func:`phase`):
 
 * ``raise`` (the default, and any phase not named below, e.g. ``solve``): a KeyboardInterrupt
   in the main thread, as Python does for Ctrl-C. The GA keeps the best candidate found so far.
-* ``replay``, ``save``, ``least_squares`` and ``figures``: the signal is recorded, and a KeyboardInterrupt
-  raised at the next :func:`checkpoint` and at the end of the phase (shooting's least squares
-  checks before every residual and Jacobian and keeps its best point so far). Raised inside CVODES it would become a CVODES
-  failure (and SUNDIALS' own lines on stderr), raised inside CasADi's Python wrappers a stray
-  traceback, raised inside matplotlib's font loading a double free that aborts the process
-  (matplotlib#21364), so figures check before each figure
-  (:func:`sphere_opt.io.plots.style.one_at_a_time`). A save in progress is then abandoned and
-  its temporary folder removed, so the result folder is complete or absent.
+* ``replay``, ``save``, ``least_squares`` and ``figures``: the signal is recorded, and a
+  KeyboardInterrupt raised at the next :func:`checkpoint` and at the end of the phase
+  (shooting's least squares checks before every residual and Jacobian and keeps its best point
+  so far). Raised inside CVODES it would become a CVODES failure (and SUNDIALS' own lines on
+  stderr), raised inside CasADi's Python wrappers a stray traceback, raised inside
+  matplotlib's font loading a double free that aborts the process (matplotlib#21364), so
+  figures check before each figure (:func:`sphere_opt.io.plots.style.one_at_a_time`). A save
+  in progress is then abandoned and its temporary folder removed, so the result folder is
+  complete or absent.
 * ``ipopt``: only a flag is set. IPOPT checks it after every iteration through
   :func:`ipopt_should_stop` (from nlpsol's ``iteration_callback``), whose True stops
   IPOPT with ``User_Requested_Stop`` and the last iterate; raising there instead would end
