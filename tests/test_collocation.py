@@ -294,6 +294,25 @@ def test_warm_up_stages_reach_the_same_optimum():
         colloc.Options(warm_up=[{"nope": 1}])
 
 
+@pytest.mark.parametrize("stop_in", ["warm-up", "final"])
+def test_an_interrupt_says_which_stage_it_stopped(stop_in):
+    """Stopped by the callback in the warm-up stage or in the final one, the message counts that
+    stage's iterations and says which stage they were (the final stage's alone would read as if
+    the warm-up had not run)."""
+    problem, cfg = load("straight_power")
+    _, opts = solver_options(cfg, "collocation")
+    starts = []
+
+    def stop(progress):
+        starts.append(progress.iteration == 0)
+        return (sum(starts) == 1 if stop_in == "warm-up" else sum(starts) == 2) and progress.iteration >= 3
+
+    res = solve(problem, "collocation", opts.model_copy(update={"warm_up": ({"intervals": 25},)}), callback=stop)
+    assert res.status == "interrupted" and not res.success
+    where = "of warm-up stage 1 of 1" if stop_in == "warm-up" else "of the final stage, after 1 warm-up stage"
+    assert f"after 3 IPOPT iterations {where}, not replayed" in res.message, res.message
+
+
 # --- failure paths -----------------------------------------------------------------------------
 
 def infeasible_problem():

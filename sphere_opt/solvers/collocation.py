@@ -248,19 +248,21 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
                          "problem's own bounds)")
     say = (lambda msg: print(msg, flush=True)) if progress else _silent
     t_start = time.perf_counter()
-    stages = []
-    for k in range(len(options.warm_up)):
+    stages, n_wu = [], len(options.warm_up)
+    for k in range(n_wu):
         sk = options.stage(k)
-        say(f"collocation: warm-up stage {k + 1}/{len(options.warm_up)}: {options.warm_up[k]}")
+        say(f"collocation: warm-up stage {k + 1}/{n_wu}: {options.warm_up[k]}")
         r = _solve_nlp(problem, sk, guess, say, callback)
         stages.append({"changes": dict(options.warm_up[k]), "status": r.status, **r.stats()})
         guess = r.traj
         if r.status in STOPPED:  # the stage's last iterate is what there is: reported as the solve
             stages.pop()
+            stage = f" of warm-up stage {k + 1} of {n_wu}"
             break
     else:
         r = _solve_nlp(problem, options, guess, say, callback)
-    res = _finish(problem, options, r, t_start, say)
+        stage = f" of the final stage, after {n_wu} warm-up stage{'s' if n_wu > 1 else ''}" if n_wu else ""
+    res = _finish(problem, options, r, t_start, say, stage)
     if stages:
         res.stats["warm_up"] = stages
         res.stats["solve_time_total_s"] = res.stats["solve_time_s"] + sum(s["solve_time_s"] for s in stages)
@@ -355,8 +357,9 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
                   float(ist.get("t_wall_total", np.nan)), int(ist.get("n_call_nlp_f", -1)), diagnosis, point)
 
 
-def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) -> Result:
-    """Replay a solve's torques through CVODES, check agreement, and make the Result."""
+def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, stage: str = "") -> Result:
+    """Replay a solve's torques through CVODES, check agreement, and make the Result. ``stage``
+    names the solve among warm-up stages in an interrupt's message (" of warm-up stage 1 of 1")."""
     tr, sol, traj, status, iters = r.tr, r.sol, r.traj, r.status, r.iters
     interrupted = status in STOPPED
     if interrupted:  # by a signal, or by solve()'s callback: IPOPT's code says which way it stopped
@@ -379,7 +382,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say) 
     details = {}
     if interrupted:
         message = (f"interrupted ({interrupts.signal_name() or 'SIGINT'}): " + (
-            rep_msg or f"the last iterate after {iters} IPOPT iterations, not replayed (it need not satisfy the "
+            rep_msg or f"the last iterate after {iters} IPOPT iterations{stage}, not replayed (it need not satisfy the "
                        f"dynamics); " + worst_message(tr, r.g, r.lbg, r.ubg, sol.T)))
     elif ok:
         message = f"IPOPT: {status} in {iters} iterations"
