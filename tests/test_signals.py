@@ -137,6 +137,22 @@ def test_signal_during_a_figure_waits_for_the_next_figure(tmp_path, monkeypatch)
     assert not list(tmp_path.iterdir())
 
 
+def test_a_failing_figure_leaves_no_phase_or_handler_behind(tmp_path, monkeypatch):
+    """An error in a figure propagates, and the figures phase and its SIGINT handler end with it
+    (library use: the caller's own handler is back at once)."""
+    from sphere_opt import interrupts
+    from sphere_opt.io import plots
+
+    def broken(result):
+        raise ValueError("a broken figure")
+
+    monkeypatch.setattr(plots, "FIGURES", {"a": broken})
+    before = (interrupts.STATE.phase, signal.getsignal(signal.SIGINT))
+    with pytest.raises(ValueError, match="a broken figure"):
+        plots.save_figures(object(), tmp_path)
+    assert (interrupts.STATE.phase, signal.getsignal(signal.SIGINT)) == before
+
+
 @pytest.mark.slow
 def test_signal_during_ipopt_keeps_the_last_iterate(tmp_path):
     p = variant(tmp_path, "straight_power", collocation={"intervals": 800, "tol": 1e-12, "acceptable_tol": 1e-12})

@@ -34,13 +34,8 @@ def save_figures(result, out: str | Path, formats=("png",), dpi: int = DPI) -> l
     """Write every figure that applies to ``result`` into ``out`` as <name>.<fmt> for each of
     ``formats`` (``png``, ``pdf``, ``svg``; a sequence or a comma-separated string) at ``dpi``;
     returns the files written."""
-    fmts = parse_formats(formats)
-    files = []
-    for stem, make in one_at_a_time(FIGURES.items()):
-        fig = make(result)
-        if fig is not None:
-            files += save(fig, Path(out), stem, fmts, dpi)
-    return files
+    return one_at_a_time([(stem, lambda make=make: make(result)) for stem, make in FIGURES.items()], Path(out),
+                         parse_formats(formats), dpi)
 
 
 def _save(fig, path: str | Path) -> Path:

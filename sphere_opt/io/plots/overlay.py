@@ -78,9 +78,4 @@ def overlay_figures(entries, out: Path, formats=("png",)) -> list[Path]:
     fmts = style.parse_formats(formats)
     keys = [k for m in pairs[0][1].problem.model.motors for k in (m.torque, m.power)] + ["v"]
     makers = [(f"overlay_{key}", lambda key=key: overlay_signal_figure(pairs, key)) for key in keys]
-    files = []
-    for stem, make in style.one_at_a_time([*makers, ("overlay_path", lambda: overlay_path_figure(pairs))]):
-        fig = make()
-        if fig is not None:
-            files += style.save(fig, Path(out), stem, fmts)
-    return files
+    return style.one_at_a_time([*makers, ("overlay_path", lambda: overlay_path_figure(pairs))], Path(out), fmts)

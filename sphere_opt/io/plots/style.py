@@ -73,24 +73,30 @@ def parse_formats(text: str | tuple | list | None) -> tuple[str, ...]:
     return tuple(dict.fromkeys(items))
 
 
-def one_at_a_time(items):
-    """Yield ``items`` (the figures to make), with SIGINT and SIGTERM acted on only between them:
-    a KeyboardInterrupt raised inside matplotlib (in its font loading) can abort the process with
-    a double free (matplotlib#21364; it once ended a CI run's save with exit -6). A signal during
-    a figure is recorded, and raised as a KeyboardInterrupt before the next one and at the end
-    (the ``figures`` phase of :mod:`sphere_opt.interrupts`, with its handler also for library use)."""
+def one_at_a_time(figures, out: Path, formats=("png",), dpi: int = DPI) -> list[Path]:
+    """Make and save ``figures``, (file stem, function of no arguments returning a Figure or
+    None) pairs, in order, with SIGINT and SIGTERM acted on only between them: a KeyboardInterrupt
+    raised inside matplotlib (in its font loading) can abort the process with a double free
+    (matplotlib#21364; it once ended a CI run's save with exit -6). A signal during a figure is
+    recorded, and raised as a KeyboardInterrupt before the next one, before each rendering
+    (:func:`save`) and at the end (the ``figures`` phase of :mod:`sphere_opt.interrupts`, with
+    its handler also for library use). Returns the files written."""
     from ... import interrupts
 
+    files = []
     with interrupts.handled(), interrupts.phase("figures"):
-        for item in items:
+        for stem, make in figures:
             interrupts.checkpoint()
-            yield item
+            fig = make()
+            if fig is not None:
+                files += save(fig, Path(out), stem, formats, dpi)
+    return files
 
 
 def save(fig, out: Path, stem: str, formats=("png",), dpi: int = DPI) -> list[Path]:
     """Write ``fig`` as out/stem.<fmt> for every format, each through a temporary file and a
     rename; closes the figure and returns the files. A signal recorded meanwhile (see
-    :func:`one_at_a_time`) is acted on before each rendering, too."""
+    :func:`one_at_a_time`) is acted on before each rendering."""
     from ...interrupts import checkpoint
 
     files = []
