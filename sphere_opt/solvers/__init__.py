@@ -28,9 +28,10 @@ def options_for(problem, name: str, options=None):
     if isinstance(options, spec.Options):
         return options
     if isinstance(options, BaseModel):
-        raise TypeError(f"options: got {type(options).__module__.rsplit('.', 1)[-1]}.{type(options).__name__}, "
-                        f"but solver {name!r} takes {spec.module.__name__.rsplit('.', 1)[-1]}.Options, a dict "
-                        f"of its fields, or None")
+        owner = next((f"{s.module.__name__.rsplit('.', 1)[-1]}.Options" for s in registry.specs()
+                      if type(options) is s.Options), type(options).__name__)
+        raise TypeError(f"options: got {owner}, but solver {name!r} takes "
+                        f"{spec.module.__name__.rsplit('.', 1)[-1]}.Options, a dict of its fields, or None")
     if options is not None and not isinstance(options, dict):
         raise TypeError(f"options: expected None, a dict or solver {name!r}'s Options, not {type(options).__name__}")
     base = problem.solver_options.get(name)
