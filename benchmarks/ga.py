@@ -89,6 +89,20 @@ def dt_study(problem, opts, params, T: float, replay_obj: float) -> list[dict]:
     return rows
 
 
+def import_time(module: str, repeats: int = 3) -> float:
+    """Seconds to import ``module`` (the least of ``repeats`` fresh processes) where numpy, casadi,
+    pymoo's core and the GA solver are already imported: a cost the first solve of a process pays
+    once (CMA-ES imports the ``cma`` package, which imports matplotlib.pyplot and scipy.stats)."""
+    import subprocess
+    import sys
+
+    code = ("import time, numpy, casadi, pymoo.core.problem, sphere_opt.solvers.ga; t = time.perf_counter(); "
+            f"import {module}; print(time.perf_counter() - t)")
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+    return min(float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                                    env=env).stdout) for _ in range(repeats))
+
+
 def collocation(problem, cfg) -> dict:
     if "collocation" not in available():
         return {"status": "skipped: sphere_opt.solvers.collocation is not available"}
@@ -133,6 +147,9 @@ def run(name: str, quick: bool, with_colloc: bool, repeats: int = 3) -> dict:
         "loadavg_1min": [load0, os.getloadavg()[0]],
         "paper": dict(cfg.paper),
     }
+    if opts.algorithm == "cmaes":  # the first of the repeats imported it; the rest did not
+        row["first_solve_import_s"] = {"module": "sphere_opt.search.cmaes (cma, matplotlib.pyplot, scipy.stats)",
+                                       "seconds": import_time("sphere_opt.search.cmaes")}
     row["collocation"] = collocation(problem, cfg) if with_colloc else {"status": "skipped (--no-collocation)"}
     row["dt_study"] = dt_study(problem, opts, res.control_params, float(res.trajectory.t[-1]), m["objective"])
     return row
