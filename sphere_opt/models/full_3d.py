@@ -16,6 +16,7 @@ the shell's angular velocity in world axes [rad/s]. Control u (2): [tau1, tau2] 
 """
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -81,16 +82,12 @@ class Full3DModel(Model):
         ``terminal`` unused."""
         n = max(3001, int(T / 0.005) + 1)
         tf = np.linspace(0.0, T, n)
-        rolled: list[np.ndarray] = []  # the states, computed on the first call of x_of (a caller
-        # that reads only the torques, e.g. the GA's reference start, does not pay for them)
-
-        def states() -> np.ndarray:
-            if not rolled:
-                pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf)
-                X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float))
-                X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
-                rolled.append(X)
-            return rolled[0]
+        @functools.cache  # the states, rolled on the first call of x_of (a caller that reads
+        def states() -> np.ndarray:  # only the torques, e.g. the GA's reference start, does not pay)
+            pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf)
+            X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float))
+            X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
+            return X
 
         def x_of(t):
             return self.normalize_state(np.vstack([np.interp(t, tf, row) for row in states()]))
