@@ -8,11 +8,11 @@ import pytest
 
 from sphere_opt.cli import main
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.search.sampling import initial_population, reference_genes
+from sphere_opt.search.sampling import initial_population
 from sphere_opt.search.scalar import penalised
 from sphere_opt.solvers import solve
 from sphere_opt.solvers.ga import Options, encoding_for
-from sphere_opt.solvers.multistart import fit_genes, reference_guess
+from sphere_opt.solvers.multistart import fit_genes, reference_guess, reference_torque_genes
 
 ROOT = Path(__file__).resolve().parents[1]
 CIRCLE = str(ROOT / "problems" / "circle_3p5.yaml")
@@ -32,7 +32,7 @@ def test_reference_population_is_in_the_box_about_the_reference_genes(name, radi
     X = initial_population(opts, enc, None, 3, None)
     z_ref = fit_genes(enc, reference_guess(p))
     assert X.shape == (opts.pop_size, enc.n_var)
-    assert np.array_equal(X[0], z_ref) and np.array_equal(reference_genes(enc), z_ref)
+    assert np.array_equal(X[0], z_ref) and np.array_equal(reference_torque_genes(enc), z_ref)
     assert np.all(X >= enc.lower) and np.all(X <= enc.upper)
     half = 0.5 * radius * (enc.upper - enc.lower)
     assert np.all(np.abs(X - z_ref) <= half * (1 + 1e-12) + 1e-12)
@@ -51,7 +51,7 @@ def test_a_guess_comes_before_the_reference():
     _, opts, enc = _enc(sampling="reference", sampling_radius=0.1)
     g = enc.lower + 0.25 * (enc.upper - enc.lower)
     X = initial_population(opts, enc, None, 5, g[None, :])
-    assert np.array_equal(X[0], g) and np.array_equal(X[1], reference_genes(enc)) and len(X) == opts.pop_size
+    assert np.array_equal(X[0], g) and np.array_equal(X[1], reference_torque_genes(enc)) and len(X) == opts.pop_size
 
 
 def test_penalty_is_objective_plus_weighted_violation():

@@ -20,13 +20,6 @@ from pymoo.operators.sampling.rnd import FloatRandomSampling
 from .encoding import Encoding
 
 
-def reference_genes(enc: Encoding) -> np.ndarray:
-    """Genes (n_var,) of the family's least-squares fit to the model's reference motion."""
-    from ..solvers.multistart import reference_torque_genes
-
-    return reference_torque_genes(enc)
-
-
 def about(centre: np.ndarray, enc: Encoding, radius: float, n: int, rng: np.random.Generator) -> np.ndarray:
     """(n, n_var) points uniform in the box of ``radius`` times the gene box's half-widths about
     ``centre``, clipped to the gene box."""
@@ -37,9 +30,11 @@ def about(centre: np.ndarray, enc: Encoding, radius: float, n: int, rng: np.rand
 def seed_rows(opts, enc: Encoding, seeds: np.ndarray | None) -> np.ndarray | None:
     """The individuals placed first, (n, n_var) or None: a guess's genes (clipped to the box),
     then, for ``sampling: reference``, the reference genes (CMA-ES's x0 is the first row)."""
+    from ..solvers.multistart import reference_torque_genes
+
     rows = [] if seeds is None else list(np.clip(np.atleast_2d(seeds), enc.lower, enc.upper))
     if opts.sampling == "reference":
-        rows.append(reference_genes(enc))
+        rows.append(reference_torque_genes(enc))
     return np.array(rows) if rows else None
 
 
