@@ -101,10 +101,9 @@ def save(fig, out: Path, stem: str, formats=("png",), dpi: int = DPI) -> list[Pa
 
     files = []
     try:
+        fig.tight_layout()
         for fmt in formats:
             checkpoint()
-            if not files:
-                fig.tight_layout()
             path = Path(out) / f"{stem}.{fmt}"
             tmp = path.with_name(f".{stem}.tmp.{fmt}")
             fig.savefig(tmp, dpi=dpi, format=fmt)
