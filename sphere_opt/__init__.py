@@ -15,17 +15,38 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .io.config import ConfigError, load_problem
-from .models import Model, build_model, full_3d, planar_exact, planar_small_angle
-from .core.params import RobotParams
-from .core.problem import Bounds, Horizon, Objective, PathSpec, Problem
-from .io.result import Result
-from .dynamics.simulate import RK4Rollout, Trajectory, simulate_cvodes
-from .solvers import Progress, solve
-from .core.stats import Stats, Status
+# The names below are imported on first use (PEP 562): ``python -m sphere_opt`` then installs its
+# signal handler before the heavy imports (CasADi, pymoo, SciPy), so that a Ctrl-C during them
+# is a one-line "interrupted" and exit 130, not a traceback.
+_EXPORTS = {
+    "ConfigError": "io.config", "load_problem": "io.config",
+    "Model": "models", "build_model": "models", "full_3d": "models", "planar_exact": "models",
+    "planar_small_angle": "models",
+    "RobotParams": "core.params",
+    "Bounds": "core.problem", "Horizon": "core.problem", "Objective": "core.problem", "PathSpec": "core.problem",
+    "Problem": "core.problem",
+    "Result": "io.result",
+    "RK4Rollout": "dynamics.simulate", "Trajectory": "dynamics.simulate", "simulate_cvodes": "dynamics.simulate",
+    "Progress": "solvers", "solve": "solvers",
+    "Stats": "core.stats", "Status": "core.stats",
+}
+__all__ = sorted(_EXPORTS)
 
-__all__ = [
-    "Bounds", "ConfigError", "Horizon", "Model", "Objective", "PathSpec", "Problem", "Progress", "RK4Rollout",
-    "Result", "RobotParams", "Stats", "Status", "Trajectory", "build_model", "full_3d", "load_problem", "planar_exact",
-    "planar_small_angle", "simulate_cvodes", "solve",
-]
+
+def __getattr__(name: str):
+    import importlib
+
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    try:
+        return importlib.import_module(f".{name}", __name__)  # a subpackage, e.g. sphere_opt.models
+    except ModuleNotFoundError as exc:
+        if exc.name != f"{__name__}.{name}":
+            raise
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+
+
+def __dir__():
+    return sorted({*globals(), *_EXPORTS})

@@ -286,21 +286,30 @@ def _formats(text: str) -> tuple[str, ...]:
 
 def main(argv: list[str] | None = None) -> int:
     from . import interrupts
+
+    interrupts.reset()  # a signal of an earlier call in this process is not this run's
+    handlers = interrupts.install()
+    try:
+        return _run(argv)
+    except KeyboardInterrupt as exc:  # from the first import on: a Ctrl-C is never a traceback
+        why = interrupts.signal_name() or "SIGINT"
+        return _fail(f"interrupted ({why}){f' {exc}' if str(exc) and str(exc) != why else ''}", 130)
+    finally:
+        interrupts.uninstall(handlers)
+
+
+def _run(argv: list[str] | None) -> int:
+    """Parse the command line and run its command; an error is one line and an exit status."""
     from .io.config import ConfigError
     from .io.guard import RunRefused
 
     args = build_parser().parse_args(argv)
-    handlers = interrupts.install()
-    interrupts.reset()  # a signal of an earlier call in this process is not this run's
     try:
         return args.func(args)
     except (ConfigError, RunRefused) as exc:
         return _fail(exc, 2)
     except CLIError as exc:
         return _fail(exc, 1)
-    except KeyboardInterrupt as exc:
-        why = interrupts.signal_name() or "SIGINT"
-        return _fail(f"interrupted ({why}){f' {exc}' if str(exc) and str(exc) != why else ''}", 130)
     except MemoryError:
         return _fail("out of memory (raise --max-memory only if the machine has the memory)", 1)
     except OSError as exc:
@@ -308,8 +317,6 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(f"{where}{exc.strerror or exc}", 1)
     except (ValueError, RuntimeError) as exc:
         return _fail(exc, 1)
-    finally:
-        interrupts.uninstall(handlers)
 
 
 def _fail(exc, code: int) -> int:

@@ -5,6 +5,11 @@ does depends on the phase the run is in (:func:`phase`):
 
 * ``raise`` (the default, and any phase not named below, e.g. ``solve``): a KeyboardInterrupt
   in the main thread, as Python does for Ctrl-C. The GA keeps the best candidate found so far.
+  The signal also stays pending until the code that catches the KeyboardInterrupt says it has
+  acted on it (:func:`acknowledge`): raised inside CasADi's Python wrappers (a conversion that
+  SWIG calls back into Python), a KeyboardInterrupt can be swallowed, and the run would go on
+  as if no signal had come. The next :func:`checkpoint` (the GA checks before every
+  generation, IPOPT after every iteration) then raises it again.
 * ``replay``, ``save``, ``least_squares`` and ``figures``: the signal is recorded, and a
   KeyboardInterrupt raised at the next :func:`checkpoint` and at the end of the phase
   (shooting's least squares checks before every residual and Jacobian and keeps its best point
@@ -36,8 +41,10 @@ import os
 import signal
 import sys
 import threading
+from typing import TYPE_CHECKING
 
-import casadi as ca
+if TYPE_CHECKING:
+    import casadi as ca
 
 EXIT_INTERRUPTED = 130
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -82,9 +89,9 @@ FLAG_ONLY = ("ipopt", "defer", "build", *CHECKED)  # phases in which the handler
 def _handler(signum, frame):
     if STATE.signum is None:
         STATE.signum = signum
+    STATE.pending = True
     if STATE.phase not in FLAG_ONLY:
         raise KeyboardInterrupt(signal.Signals(signum).name)
-    STATE.pending = True
 
 
 def _watchdog(fd: int) -> None:
@@ -114,6 +121,8 @@ def install() -> dict | None:
         STATE.wakeup_fd = wr
     prev["wakeup_fd"] = signal.set_wakeup_fd(STATE.wakeup_fd, warn_on_full_buffer=False)
     STATE.installed = True
+    if os.environ.get("SPHERE_OPT_TRACE_PHASES"):
+        print(f"phase: {STATE.phase}", file=sys.stderr, flush=True)
     return prev
 
 
@@ -151,10 +160,17 @@ def phase(name: str):
 
 
 def checkpoint() -> None:
-    """Act on a pending signal: raise KeyboardInterrupt (a safe point, e.g. of a ``save``)."""
+    """Act on a pending signal: raise KeyboardInterrupt (a safe point, e.g. of a ``save``, or
+    the next generation of a GA whose KeyboardInterrupt was swallowed)."""
     if STATE.pending:
         STATE.pending = False
         raise KeyboardInterrupt(signal_name())
+
+
+def acknowledge() -> None:
+    """Say that the KeyboardInterrupt of the signals received so far has been caught and acted
+    on (e.g. the GA stopped and keeps its best so far): no checkpoint raises for them again."""
+    STATE.pending = False
 
 
 def ipopt_should_stop() -> bool:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import signal
+import time
 from pathlib import Path
 
 import numpy as np
@@ -194,6 +196,34 @@ def test_interrupt_writes_a_valid_loadable_result(straight, tmp_path):
     h = strict_json(out / "history.json")
     assert len(h["best"]) == len(h["mean"]) == 3
     assert (out / "convergence.png").exists()
+
+
+def test_a_swallowed_interrupt_stops_the_ga_at_the_next_generation(straight, tmp_path):
+    """A KeyboardInterrupt raised by the command line's handler can be swallowed (inside
+    CasADi's Python wrappers, a SWIG conversion catches it): the signal stays pending and the
+    GA stops before its next generation, keeps its best so far, and the save is not disturbed."""
+    from sphere_opt import interrupts
+
+    def swallowed(algorithm, history):
+        if len(history["best"]) == 3:
+            try:
+                signal.raise_signal(signal.SIGINT)  # the handler raises here ...
+                time.sleep(0.01)
+            except KeyboardInterrupt:  # ... and the exception never reaches the GA
+                pass
+
+    handlers = interrupts.install()
+    interrupts.reset()
+    try:
+        res = ga.run(straight, ga.Options(pop_size=10, n_gen=50, n_runs=2), callback=swallowed)
+        assert res.status == "interrupted" and "interrupted" in res.message
+        assert res.stats["generations"] == 3 and res.stats["n_runs"] == 1
+        assert not interrupts.pending()  # acted on: the save's checkpoints do not raise for it
+        out = res.save(tmp_path / "r", figures=False)
+        assert strict_json(out / "result.json")["status"] == "interrupted"
+    finally:
+        interrupts.uninstall(handlers)
+        interrupts.reset()
 
 
 def test_minimum_time_has_a_T_gene():

@@ -166,6 +166,17 @@ def test_signal_during_ipopt_keeps_the_last_iterate(tmp_path):
             assert "replay" not in res or "interrupted during the CVODES replay" in res["message"]
 
 
+def test_signal_during_the_start_up_imports_is_one_line(tmp_path):
+    """The handler is installed before the heavy imports (CasADi, pymoo, SciPy: a second or
+    more): a signal among them ends the run with exit 130 and a one-line error, no traceback."""
+    p = variant(tmp_path, "straight_power", ga={"n_gen": 400, "pop_size": 20, "n_runs": 1})
+    out = tmp_path / "o"
+    for delay in (0.0, SEED.uniform(0.05, 0.4)):
+        rc, after, err = run_and_signal(p, out, "raise", delay, _sig(), "--solver", "ga")
+        assert rc == 130 and "Traceback" not in err, err[-3000:]
+        assert "error: interrupted (SIG" in err and not out.exists()
+
+
 @pytest.mark.slow
 def test_signal_during_ga_keeps_the_best_so_far(tmp_path):
     p = variant(tmp_path, "straight_power", ga={"n_gen": 400, "pop_size": 20, "n_runs": 2})

@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from .. import interrupts
 from ..core.metrics import compute_metrics
 from ..core.problem import Problem
 from ..io.result import Result, jsonable
@@ -30,6 +31,7 @@ def replay(problem: Problem, fitness: BatchFitness, p, T: float, opts) -> tuple[
     except RuntimeError as exc:
         return None, str(exc)
     except KeyboardInterrupt:
+        interrupts.acknowledge()
         return None, "replay interrupted"
 
 

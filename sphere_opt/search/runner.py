@@ -21,6 +21,7 @@ from pymoo.core.problem import Problem as PymooProblem
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 
+from .. import interrupts
 from ..core.dominance import non_dominated
 from .fitness import WORST_F, BatchFitness
 from .sampling import initial_population, seed_rows
@@ -166,8 +167,10 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
     interrupted = False
     try:
         while algorithm.has_next():
+            interrupts.checkpoint()  # a signal whose KeyboardInterrupt was swallowed (interrupts' docstring)
             algorithm.next()
     except KeyboardInterrupt:
+        interrupts.acknowledge()
         interrupted = True
         if algorithm.opt is None or len(algorithm.opt) == 0:
             raise

@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 
+from .. import interrupts
 from ..core.metrics import compute_metrics
 from .finish import build_result, replay
 from ..core.seeds import run_seeds
@@ -45,6 +46,7 @@ def solve_two_stage(problem, opts, enc, fset, seeds, progress, callback, t_start
     except KeyboardInterrupt:
         if not s1:
             raise
+        interrupts.acknowledge()
         (s2 or s1)[-1].interrupted = True
     finally:
         bar.close()

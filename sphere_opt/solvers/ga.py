@@ -26,7 +26,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
-from .. import executors
+from .. import executors, interrupts
 from ..search.encoding import Encoding, EncodingSettings
 from ..search.finish import build_result
 from ..search.fitness import BatchFitness, FitnessSettings
@@ -278,6 +278,7 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
     except KeyboardInterrupt:  # before any population of a later run was evaluated
         if not runs:
             raise
+        interrupts.acknowledge()
         runs[-1].interrupted = True
     finally:
         bar.close()
