@@ -104,8 +104,24 @@ def ga_hot_path(d: dict) -> dict:
     return out
 
 
+def ipopt_breakdown(d: dict) -> dict:
+    """IPOPT's time split (its timing statistics): MUMPS, function evaluations, the rest."""
+    out = {}
+    for r in d.get("circles", []):
+        out[r["problem"]] = (f"IPOPT {r['ipopt_s']:.1f} s, MUMPS {r['linear_solver_s'] / r['ipopt_s']:.0%} of it; "
+                             f"without MUMPS {r['without_linear_solver_s']:.1f} s")
+    for r in d.get("planar", []):
+        for kind in ("resolve", "resolve_warm"):
+            b = r[kind]
+            out[f"{r['problem']}, N = {r['N']}, {kind.replace('_', ' ')}"] = (
+                f"{b['solve_wall_s']:.3f} s, IPOPT {b['ipopt_wall_s']:.3f} s ({b['iterations']} iterations, MUMPS "
+                f"{b['linear_solver_s'] / b['ipopt_wall_s']:.0%}); without MUMPS {b['floor_s']:.3f} s")
+    return out
+
+
 SUMMARIES = {"rollouts": rollouts, "nlp_builds": nlp_builds, "peers": peers, "scaling": scaling,
-             "crosscheck": crosscheck, "spline_ceiling": spline_ceiling, "ga_hot_path": ga_hot_path}
+             "crosscheck": crosscheck, "spline_ceiling": spline_ceiling, "ga_hot_path": ga_hot_path,
+             "ipopt_breakdown": ipopt_breakdown}
 
 
 def summarise(stem: str, data: dict) -> dict | None:
