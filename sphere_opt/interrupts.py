@@ -176,7 +176,8 @@ def acknowledge() -> None:
 def ipopt_should_stop() -> bool:
     """Called by IPOPT's iteration callback after every iteration
     (:class:`sphere_opt.nlp.iterations.IpoptIterations`): True once a signal has been
-    received, or past the iteration budget of :func:`call_ipopt`."""
+    received and not yet acted on, or past the iteration budget of :func:`call_ipopt` (the
+    feasibility checks' short solves)."""
     STATE.iterations += 1
     over = STATE.max_iterations is not None and STATE.iterations > STATE.max_iterations
     return bool(STATE.pending or over)

@@ -57,6 +57,38 @@ def test_compare_straight_line_has_every_column(tmp_path):
         assert (tmp_path / png).exists()
 
 
+def test_an_interrupted_solver_ends_the_comparison(tmp_path, monkeypatch):
+    """Ctrl-C during one solver (here the GA's callback stops it, as a signal does): the solvers
+    after it are not run, the comparison of the one run is written, with no figures, and
+    ``interrupted`` says so."""
+    from sphere_opt.studies import compare
+
+    real = compare.solve
+
+    def stopped_at_once(problem, name, changes, guess=None, progress=False):
+        return real(problem, name, changes, guess=guess, progress=progress, callback=lambda p: True)
+
+    monkeypatch.setattr(compare, "solve", stopped_at_once)
+    comp = run_compare(PROBLEMS / "straight_power.yaml", tmp_path, solvers=("ga_paper", "collocation"))
+    assert comp["interrupted"]
+    data = json.loads((tmp_path / "comparison.json").read_text())
+    assert data["interrupted"] and [(r["solver"], r["status"]) for r in data["rows"]] == [
+        ("ga_paper", "interrupted"), ("collocation", "not run")]
+    assert (tmp_path / "ga_paper" / "result.json").exists() and not (tmp_path / "collocation").exists()
+    assert not list(tmp_path.glob("*.png")) and not list((tmp_path / "ga_paper").glob("*.png"))
+
+
+def test_a_callback_stop_is_not_called_a_signal():
+    """Collocation stopped by solve()'s callback says so; it names no signal that never came."""
+    from sphere_opt.io.config import load_problem
+    from sphere_opt.solvers import solve
+
+    problem, _ = load_problem(PROBLEMS / "straight_power.yaml")
+    res = solve(problem, "collocation", {"intervals": 30}, callback=lambda p: p.iteration >= 2)
+    assert res.status == "interrupted" and res.message.startswith("interrupted (stopped by the callback): ")
+    assert "SIG" not in res.message
+
+
 def _comp():
     ok = {"solver": "collocation", "success": True, "status": "ok", "objective": 1.5e-4, "objective_replayed": 1.6e-4,
           "max_path_error_pct": 0.0094, "message": "IPOPT: Solve_Succeeded in 30 iterations"}

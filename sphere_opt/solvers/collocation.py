@@ -215,7 +215,9 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     names the solve among warm-up stages in an interrupt's message (" of warm-up stage 1 of 1")."""
     tr, sol, traj, status, iters = r.tr, r.sol, r.traj, r.status, r.iters
     interrupted = status in STOPPED
-    if interrupted:  # by a signal, or by solve()'s callback: IPOPT's code says which way it stopped
+    # by a signal (call_ipopt says "interrupted"), or by solve()'s callback (IPOPT's own code)
+    why = (interrupts.signal_name() or "SIGINT") if status == "interrupted" else "stopped by the callback"
+    if interrupted:
         status = "User_Requested_Stop"
     t0 = time.perf_counter()
     rep_traj, rep_msg = None, ""
@@ -234,7 +236,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     verdict = Status.INTERRUPTED if interrupted else Status.of_ipopt(status)
     details = {}
     if interrupted:
-        message = (f"interrupted ({interrupts.signal_name() or 'SIGINT'}): " + (
+        message = (f"interrupted ({why}): " + (
             rep_msg or f"the last iterate after {iters} IPOPT iterations{stage}, not replayed (it need not satisfy the "
                        f"dynamics); " + worst_message(tr, r.g, r.lbg, r.ubg, sol.T)))
     elif ok:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import interrupts
 from ..io.config import ConfigError, load_problem
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write
@@ -124,16 +125,21 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
     """Run every applicable solver on a problem file and write the comparison; returns it.
     ``say(line)`` (e.g. ``print``) reports each solver as it starts and ends. ``crosscheck``: also replay each
     solver's result in MuJoCo (its figures in its folder) and append the cross-check table to
-    comparison.md."""
+    comparison.md. After a Ctrl-C (a solver's result ``interrupted``) the solvers after it are
+    not run (rows ``not run``), the comparison of those run is written without the overlay
+    figures, and ``comp["interrupted"]`` is True."""
     problem, cfg = load_problem(problem_path)
     plan = select(solver_plan(problem, large), solvers)
     say = say or (lambda line: None)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     entries: list[Entry] = []
-    best_ga = None
+    best_ga, stopped = None, False
     t0 = time.perf_counter()
     for k, (label, name, overrides) in enumerate(plan):
+        if stopped:
+            entries.append(Entry(label, None, "not run: the comparison was interrupted"))
+            continue
         changes = {**overrides, **({"seed": seed} if seed is not None and name == "ga" else {})}
         guess = None
         if label == "hybrid":
@@ -149,7 +155,8 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
             entries.append(Entry(label, None, str(exc).splitlines()[0]))
             say(f"[{k + 1}/{len(plan)}] {label}: error: {entries[-1].error}")
             continue
-        res.save(out / label)
+        stopped = res.status == "interrupted" or interrupts.requested()
+        res.save(out / label, figures=not stopped)
         entries.append(Entry(label, res))
         say(f"[{k + 1}/{len(plan)}] {label}: {'ok' if res.success else res.status.value}, objective "
             f"{format_cell((res.replay_metrics or res.metrics).get('objective'))}, {res.stats.wall_time_s:.1f} s")
@@ -160,20 +167,21 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
     rows = [_row(e.label, e.result, cfg, e.error) for e in entries]
     _ga_against_collocation(rows, entries)
     comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
-            "rows": rows, "wall_time_s": time.perf_counter() - t0}
+            "rows": rows, "interrupted": stopped, "wall_time_s": time.perf_counter() - t0}
     from ..io.result import provenance
 
     comp.update(provenance())  # commit and versions
     atomic_write(out / "comparison.json", json.dumps(comp, indent=2, default=_default) + "\n")
     report = comparison_markdown(comp)
-    if crosscheck:
+    if crosscheck and not stopped:
         from .crosscheck.command import crosscheck_folder, markdown_section
 
         comp["crosscheck"] = {e.label: crosscheck_folder(out / e.label) for e in entries if e.result is not None}
         report += markdown_section(comp["crosscheck"])
         atomic_write(out / "comparison.json", json.dumps(comp, indent=2, default=_default) + "\n")
     atomic_write(out / "comparison.md", report)
-    overlay_figures([e for e in entries if e.result is not None], out)
+    if not stopped:
+        overlay_figures([e for e in entries if e.result is not None], out)
     return comp
 
 
@@ -316,6 +324,9 @@ def _cmd_compare(args) -> int:
         comp = run_compare(args.problem, out, solvers, args.seed, say=say, crosscheck=args.crosscheck)
     print(comparison_markdown(comp))
     print(f"written to {out}/")
+    if comp["interrupted"]:
+        ran = sum(r["status"] != "not run" for r in comp["rows"])
+        raise KeyboardInterrupt(f"after {ran} of {len(comp['rows'])} solvers; the comparison of those run is in {out}/")
     failed = [r["solver"] for r in comp["rows"] if not r.get("success")]
     if failed:
         raise CLIError(f"{comp['problem']}: {len(failed)} of {len(comp['rows'])} solvers failed: {', '.join(failed)}")
