@@ -108,7 +108,7 @@ def ipopt_breakdown(d: dict) -> dict:
     """IPOPT's time split (its timing statistics): MUMPS, function evaluations, the rest."""
     out = {}
     for r in d.get("circles", []):
-        out[r["problem"]] = (f"IPOPT {r['ipopt_s']:.1f} s, MUMPS {r['linear_solver_s'] / r['ipopt_s']:.0%} of it; "
+        out[f"{r['problem']} ({r.get('build', 'local')} build)"] = (f"IPOPT {r['ipopt_s']:.1f} s, MUMPS {r['linear_solver_s'] / r['ipopt_s']:.0%} of it; "
                              f"without MUMPS {r['without_linear_solver_s']:.1f} s")
     for r in d.get("planar", []):
         for kind in ("resolve", "resolve_warm"):
