@@ -6,7 +6,9 @@ IPOPT call of:
 * the circle problems at their files' settings (warm-up stages, then the final stage), with
   the derivatives in CasADi's virtual machine (``build: local``, what a process with an empty
   cache runs) and compiled (``build: codegen``, loaded from the disk cache, compiled first if
-  it is not there: the compile counts in ``build_s``, not in IPOPT's time);
+  it is not there: the compile counts in ``build_s``, not in IPOPT's time); and compiled with
+  MUMPS' automatic ordering (``mumps_pivot_order`` 7, METIS here) where a file chooses another
+  (``ordering: automatic``), side by side with the file's;
 * the planar re-solves of ``benchmarks/peers.py`` (a changed target or bound, the same NLP):
   from the original guess (``resolve``) and from the first solution (``resolve_warm``), the
   min over ``--repeats`` of each, with the solve's replay and check times.
@@ -91,26 +93,29 @@ def timed_solve(problem, opts, guess=None):
         return r, calls(open(log.name).read())
 
 
-def with_timing(opts, build: str = "local"):
-    """The options with IPOPT printing its timing statistics (warm-up stages too)."""
-    ip = {"print_level": 3, "print_timing_statistics": "yes"}
+def with_timing(opts, build: str = "local", extra: dict | None = None):
+    """The options with IPOPT printing its timing statistics (warm-up stages too), and
+    ``extra`` IPOPT options."""
+    ip = {"print_level": 3, "print_timing_statistics": "yes", **(extra or {})}
     wu = tuple({**s, "ipopt": {**s.get("ipopt", opts.ipopt), **ip}} for s in opts.warm_up)  # a stage's ipopt replaces the file's
     return opts.model_copy(update={"ipopt": {**opts.ipopt, **ip}, "warm_up": wu, "build": build})
 
 
-def circle(name: str, build: str) -> dict:
+def circle(name: str, build: str, ordering: str = "file") -> dict:
     from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
 
     problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
     _, opts = solver_options(cfg, "collocation")
     colloc._CACHE.clear()
-    r, ipopt = timed_solve(problem, with_timing(opts, build))
+    extra = {"mumps_pivot_order": 7} if ordering == "automatic" else None
+    r, ipopt = timed_solve(problem, with_timing(opts, build, extra))
     names = [f"warm-up {k + 1} (N = {s.get('intervals', opts.intervals)})" for k, s in enumerate(opts.warm_up)]
     for row, stage in zip(ipopt, names + [f"final (N = {opts.intervals})"]):
         row["stage"] = stage
     s = r.stats
-    return {"problem": name, "build": build, "nlp_build": r.settings["nlp_build"], "success": r.success, "objective": r.metrics["objective"], "calls": ipopt,
+    return {"problem": name, "build": build, "ordering": ordering, "nlp_build": r.settings["nlp_build"],
+            "mumps_pivot_order": opts.ipopt.get("mumps_pivot_order", 7) if ordering == "file" else 7, "success": r.success, "objective": r.metrics["objective"], "calls": ipopt,
             "build_s": s["build_time_s"] + sum(x["build_time_s"] for x in s.get("warm_up", [])),
             "ipopt_s": sum(c["ipopt_wall_s"] for c in ipopt), "linear_solver_s": sum(c["linear_solver_s"] for c in ipopt),
             "without_linear_solver_s": sum(c["without_linear_solver_s"] for c in ipopt), "wall_s": s["wall_time_s"]}
@@ -146,11 +151,17 @@ def main() -> None:
     a = ap.parse_args()
     t0 = time.perf_counter()
     out = {**header(), "description": __doc__.split("\n\n")[0], "repeats": a.repeats, "circles": [], "planar": []}
-    for name, build in ((n, b) for n in CIRCLES for b in ("local", "codegen")):
-        if a.only is None or name in a.only:
-            row = circle(name, build)
+    for name in CIRCLES:
+        if a.only is not None and name not in a.only:
+            continue
+        from sphere_opt.io.config import load_problem, solver_options
+
+        chosen = "mumps_pivot_order" in solver_options(load_problem(ROOT / "problems" / f"{name}.yaml")[1], "collocation")[1].ipopt
+        runs = [("local", "file"), ("codegen", "file")] + ([("codegen", "automatic")] if chosen else [])
+        for build, ordering in runs:
+            row = circle(name, build, ordering)
             out["circles"].append(row)
-            print(f"{name:20s} {build:8s} IPOPT {row['ipopt_s']:6.2f} s, MUMPS {row['linear_solver_s']:6.2f} s, without it "
+            print(f"{name:20s} {build:8s} {ordering:9s} IPOPT {row['ipopt_s']:6.2f} s, MUMPS {row['linear_solver_s']:6.2f} s, without it "
                   f"{row['without_linear_solver_s']:6.2f} s  {'ok' if row['success'] else 'FLAGGED'}", flush=True)
     for name, N in PLANAR:
         if a.only is None or name in a.only:

@@ -40,10 +40,13 @@ objective: {path_error: 1.0, path_measure: rms}
 # beside another job). Measured at MUMPS's older pivot tolerance 1e-6 (the solver now fixes
 # 1e-3): 352 iterations from the interpolated guess, and a long end game on the flat optimum
 # (1082 iterations at tol 1e-8), hence tol 1e-6 / acceptable 1e-4 (5 iterations), which stop
-# within 2 % of the tight objective.
+# within 2 % of the tight objective. MUMPS orders the KKT matrix by approximate minimum degree
+# (mumps_pivot_order 0, both stages), as circle_4p5_power does: its factorisations take less time
+# than under MUMPS' automatic choice (METIS), for the same optimum.
 collocation: {scheme: radau, degree: 3, intervals: 200, regularization: 0.05, xi_guard: 1.0, tol: 1.0e-6, acceptable_tol: 1.0e-4,
-              mu_strategy: monotone, ipopt: {acceptable_iter: 5, mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
-              warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {acceptable_iter: 5}}]}
+              mu_strategy: monotone, ipopt: {acceptable_iter: 5, mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6,
+                                             mumps_pivot_order: 0},
+              warm_up: [{intervals: 50, mu_strategy: adaptive, ipopt: {acceptable_iter: 5, mumps_pivot_order: 0}}]}
 paper: {figures: "Figs 16-17"}
 # solver: ga -- the paper's three-piece spline per motor, genes [M0, t1, M1, t2, M2, Mf] with the
 # knot times as fractions (0.5 s <= t1, t1 + 0.5 s <= t2 <= T - 0.5 s for every gene value) and the

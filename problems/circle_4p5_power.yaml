@@ -39,10 +39,14 @@ objective: {peak_power: 1.0, peak_power_mode: sum}
 # 27 % over 30 s at N = 100 (omega h = 1.7), 1 % at N = 200; the NLP then plans a motion
 # steadier than the real one, and at N = 100 the CVODES replay peaks 10 % above the NLP. At
 # N = 200 the replay is 1.3 % above, 0.4 % with the check points (the rest was the power
-# bulging between collocation points).
+# bulging between collocation points). MUMPS orders the KKT matrix by approximate minimum degree
+# (mumps_pivot_order 0, both stages) rather than by its automatic choice (METIS on this matrix):
+# measured with the compiled NLP, its factorisations take 20 % less time on these banded
+# systems, for the same optimum (benchmarks/results/ipopt_breakdown.json). On circle_3p5 (N = 100)
+# the same ordering took 86 iterations instead of 48, so it is this file's choice, not a default.
 collocation: {scheme: radau, degree: 3, intervals: 200, check_points: 2, xi_guard: 1.0, regularization: 0.05, mu_strategy: monotone,
-              ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6},
-              warm_up: [{intervals: 50, check_points: 0, mu_strategy: adaptive, ipopt: {}}]}
+              ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6, mumps_pivot_order: 0},
+              warm_up: [{intervals: 50, check_points: 0, mu_strategy: adaptive, ipopt: {mumps_pivot_order: 0}}]}
 paper: {peak_power1_before: 5.3260, peak_power1_after: 5.2535, peak_power2_before: 1.4507, peak_power2_after: 1.3502, table: "Table 4"}
 # solver: ga -- the paper's section 11 in two stages, each run: stage 1 (GA) minimises the path
 # error under all constraints, stage 2 (NSGA-II, seeded with stage 1's final population) minimises
