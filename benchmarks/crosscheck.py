@@ -28,11 +28,10 @@ from sphere_opt.io.config import build_problem, load_problem, solver_options
 from sphere_opt.io.schema import ProblemCfg
 from sphere_opt.studies.crosscheck.check import crosscheck
 from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings
-from sphere_opt.io.result import atomic_write, git_commit, jsonable, versions
+from sphere_opt.io.result import atomic_write, jsonable, versions
 from sphere_opt.solvers import solve
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "benchmarks" / "results"
+from meta import RESULTS, ROOT, commit
 SINE = {"tau1": {"type": "sine", "amplitude": 3.0, "omega": 1.3, "offset": 0.5},
         "tau2": {"type": "sine", "amplitude": 2.0, "omega": 0.7, "phase": 1.0}}
 VARIANTS = {
@@ -140,7 +139,7 @@ def main() -> None:
         res = {"defaults": MujocoSettings().__dict__, "settings_and_speed": settings_and_speed(tmp), "planar": planar(tmp)}
         if not args.quick:
             res["problems"] = problems(tmp)
-    res.update({"versions": versions() | {"mujoco": __import__("mujoco").__version__}, "commit": _commit(),
+    res.update({"versions": versions() | {"mujoco": __import__("mujoco").__version__}, "commit": commit(),
                 "wall_time_s": time.perf_counter() - t0,
                 "note": "times measured one after the other in one process on a shared 2-core machine: quote ratios"})
     RESULTS.mkdir(parents=True, exist_ok=True)
@@ -154,10 +153,6 @@ def _clean(o):
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
     raise TypeError(type(o).__name__)
-
-
-def _commit() -> str:
-    return git_commit(ROOT) or "unknown"
 
 
 if __name__ == "__main__":

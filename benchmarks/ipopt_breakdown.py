@@ -97,16 +97,24 @@ def with_timing(opts, build: str = "local", extra: dict | None = None):
     """The options with IPOPT printing its timing statistics (warm-up stages too), and
     ``extra`` IPOPT options."""
     ip = {"print_level": 3, "print_timing_statistics": "yes", **(extra or {})}
-    wu = tuple({**s, "ipopt": {**s.get("ipopt", opts.ipopt), **ip}} for s in opts.warm_up)  # a stage's ipopt replaces the file's
+    # a stage's ipopt replaces the file's (Options.stage), so the timing options go into both
+    wu = tuple({**s, "ipopt": {**s.get("ipopt", opts.ipopt), **ip}} for s in opts.warm_up)
     return opts.model_copy(update={"ipopt": {**opts.ipopt, **ip}, "warm_up": wu, "build": build})
 
 
-def circle(name: str, build: str, ordering: str = "file") -> dict:
+def file_problem(name: str):
+    """(problem, collocation options) of ``problems/<name>.yaml``."""
     from sphere_opt.io.config import load_problem, solver_options
-    from sphere_opt.solvers import collocation as colloc
 
     problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
-    _, opts = solver_options(cfg, "collocation")
+    return problem, solver_options(cfg, "collocation")[1]
+
+
+def circle(name: str, problem, opts, build: str, ordering: str = "file") -> dict:
+    """One circle solve's row: ``build`` of the NLP, and the file's MUMPS ordering or the
+    automatic one (``ordering``)."""
+    from sphere_opt.solvers import collocation as colloc
+
     colloc._CACHE.clear()
     extra = {"mumps_pivot_order": 7} if ordering == "automatic" else None
     r, ipopt = timed_solve(problem, with_timing(opts, build, extra))
@@ -115,17 +123,16 @@ def circle(name: str, build: str, ordering: str = "file") -> dict:
         row["stage"] = stage
     s = r.stats
     return {"problem": name, "build": build, "ordering": ordering, "nlp_build": r.settings["nlp_build"],
-            "mumps_pivot_order": opts.ipopt.get("mumps_pivot_order", 7) if ordering == "file" else 7, "success": r.success, "objective": r.metrics["objective"], "calls": ipopt,
+            "mumps_pivot_order": opts.ipopt.get("mumps_pivot_order", 7) if ordering == "file" else 7,
+            "success": r.success, "objective": r.metrics["objective"], "calls": ipopt,
             "build_s": s["build_time_s"] + sum(x["build_time_s"] for x in s.get("warm_up", [])),
-            "ipopt_s": sum(c["ipopt_wall_s"] for c in ipopt), "linear_solver_s": sum(c["linear_solver_s"] for c in ipopt),
+            "ipopt_s": sum(c["ipopt_wall_s"] for c in ipopt),
+            "linear_solver_s": sum(c["linear_solver_s"] for c in ipopt),
             "without_linear_solver_s": sum(c["without_linear_solver_s"] for c in ipopt), "wall_s": s["wall_time_s"]}
 
 
 def planar(name: str, N: int, repeats: int) -> dict:
-    from sphere_opt.io.config import load_problem, solver_options
-
-    problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
-    _, opts = solver_options(cfg, "collocation")
+    problem, opts = file_problem(name)
     opts = with_timing(opts.model_copy(update={"intervals": N}))
     r1, _ = timed_solve(problem, opts)
     p2 = changed(problem, name)
@@ -154,15 +161,16 @@ def main() -> None:
     for name in CIRCLES:
         if a.only is not None and name not in a.only:
             continue
-        from sphere_opt.io.config import load_problem, solver_options
-
-        chosen = "mumps_pivot_order" in solver_options(load_problem(ROOT / "problems" / f"{name}.yaml")[1], "collocation")[1].ipopt
-        runs = [("local", "file"), ("codegen", "file")] + ([("codegen", "automatic")] if chosen else [])
+        problem, opts = file_problem(name)
+        runs = [("local", "file"), ("codegen", "file")]
+        if "mumps_pivot_order" in opts.ipopt:  # the file chose an ordering: the automatic one beside it
+            runs.append(("codegen", "automatic"))
         for build, ordering in runs:
-            row = circle(name, build, ordering)
+            row = circle(name, problem, opts, build, ordering)
             out["circles"].append(row)
-            print(f"{name:20s} {build:8s} {ordering:9s} IPOPT {row['ipopt_s']:6.2f} s, MUMPS {row['linear_solver_s']:6.2f} s, without it "
-                  f"{row['without_linear_solver_s']:6.2f} s  {'ok' if row['success'] else 'FLAGGED'}", flush=True)
+            print(f"{name:20s} {build:8s} {ordering:9s} IPOPT {row['ipopt_s']:6.2f} s, MUMPS "
+                  f"{row['linear_solver_s']:6.2f} s, without it {row['without_linear_solver_s']:6.2f} s  "
+                  f"{'ok' if row['success'] else 'FLAGGED'}", flush=True)
     for name, N in PLANAR:
         if a.only is None or name in a.only:
             row = planar(name, N, a.repeats)

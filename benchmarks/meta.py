@@ -22,14 +22,7 @@ RESULTS = ROOT / "benchmarks" / "results"
 def commit() -> str:
     """The checked-out commit, with ``+dirty`` when the tree has uncommitted changes other than
     results files (``benchmarks/results/``: a run of several benchmarks writes them in turn)."""
-    import subprocess
-
-    head = git_commit(ROOT)
-    if head is None:
-        return "unknown"
-    changed = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".", ":!benchmarks/results"],
-                             cwd=ROOT, capture_output=True, text=True).stdout.strip()
-    return head.removesuffix("+dirty") + ("+dirty" if changed else "")
+    return git_commit(ROOT, exclude=("benchmarks/results",)) or "unknown"
 
 
 def timeit(fn: Callable[[], object], k: int) -> dict[str, float]:

@@ -43,18 +43,18 @@ import argparse
 import json
 import os
 import time
-from pathlib import Path
 
 import numpy as np
 
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.io.result import jsonable
-from sphere_opt.io.result import git_commit, versions
+from sphere_opt.io.result import versions
 from sphere_opt.solvers import solve
 from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
 
-ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "benchmarks" / "results" / "spline_ceiling.json"
+from meta import RESULTS, ROOT, commit as tree_commit
+
+OUT = RESULTS / "spline_ceiling.json"
 PROBLEMS = ("straight_power", "straight_time", "straight_power_exact", "straight_time_exact", "circle_3p5")
 SPREAD_PROBLEMS = ("straight_power", "straight_time", "circle_3p5")
 VARIANTS = {
@@ -200,7 +200,7 @@ def main() -> None:
                     help="seeds of the GA's spread (none: skip)")
     ap.add_argument("--spread-problems", nargs="*", default=list(SPREAD_PROBLEMS), help="problems of the GA's spread")
     args = ap.parse_args()
-    commit = git_commit(ROOT) or "unknown"
+    commit = tree_commit()
     old = json.loads(OUT.read_text()) if OUT.exists() else {}
     results = dict(old.get("results", {}))
     for name in args.problems:

@@ -109,8 +109,9 @@ def ipopt_breakdown(d: dict) -> dict:
     out = {}
     for r in d.get("circles", []):
         order = ", MUMPS' automatic ordering" if r.get("ordering") == "automatic" else ""
-        out[f"{r['problem']} ({r.get('build', 'local')} build{order})"] = (f"IPOPT {r['ipopt_s']:.1f} s, MUMPS {r['linear_solver_s'] / r['ipopt_s']:.0%} of it; "
-                             f"without MUMPS {r['without_linear_solver_s']:.1f} s")
+        out[f"{r['problem']} ({r.get('build', 'local')} build{order})"] = (
+            f"IPOPT {r['ipopt_s']:.1f} s, MUMPS {r['linear_solver_s'] / r['ipopt_s']:.0%} of it; "
+            f"without MUMPS {r['without_linear_solver_s']:.1f} s")
     for r in d.get("planar", []):
         for kind in ("resolve", "resolve_warm"):
             b = r[kind]

@@ -30,16 +30,17 @@ CSV_COLUMNS = ("t", "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi
                "tau1", "tau2", "power1", "power2")
 
 
-def git_commit(where: str | Path | None = None) -> str | None:
-    """The git commit of the source tree (``+dirty`` when it has uncommitted changes), or None
-    outside a git checkout."""
+def git_commit(where: str | Path | None = None, exclude: tuple[str, ...] = ()) -> str | None:
+    """The git commit of the source tree (``+dirty`` when it has uncommitted changes outside the
+    ``exclude`` paths, relative to the top of the checkout), or None outside a git checkout."""
     import subprocess
 
     cwd = Path(where or Path(__file__).resolve().parent)
+    spec = ["--", ":(top)", *(f":(top,exclude){p}" for p in exclude)] if exclude else []
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd, capture_output=True,
-                               text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", *spec], cwd=cwd,
+                               capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return None
     return head + ("+dirty" if dirty else "")
