@@ -33,8 +33,9 @@ def nlp_builds(d: dict) -> dict:
     best, out = d.get("best", {}), {}
     for problem in sorted({k.split("/")[0] for k in best}):
         rows = {k.split("/")[1]: v for k, v in best.items() if k.startswith(problem + "/")}
+        flagged = {x["run"] for x in d.get("rows", []) if x["problem"] == problem and not x.get("success")}
         parts = [f"{b} build {r['build_s']:.2f} s + solve {r['solve_s']:.1f} s ({r['iterations']} iterations)"
-                 for b, r in rows.items()]
+                 f"{' (flagged)' if b in flagged else ''}" for b, r in rows.items()]
         out[problem] = "; ".join(parts)
     for r in d.get("build_cpu", {}).get("rows", []):
         out[f"{r['problem']} {r['build']} build, CPU time [s]"] = _f(r["build_cpu_s"])
@@ -111,13 +112,14 @@ def ipopt_breakdown(d: dict) -> dict:
         order = ", MUMPS' automatic ordering" if r.get("ordering") == "automatic" else ""
         out[f"{r['problem']} ({r.get('build', 'local')} build{order})"] = (
             f"IPOPT {r['ipopt_s']:.1f} s, MUMPS {r['linear_solver_s'] / r['ipopt_s']:.0%} of it; "
-            f"without MUMPS {r['without_linear_solver_s']:.1f} s")
+            f"without MUMPS {r['without_linear_solver_s']:.1f} s{'' if r.get('success') else ' (flagged)'}")
     for r in d.get("planar", []):
         for kind in ("resolve", "resolve_warm"):
             b = r[kind]
             out[f"{r['problem']}, N = {r['N']}, {kind.replace('_', ' ')}"] = (
                 f"{b['solve_wall_s']:.3f} s, IPOPT {b['ipopt_wall_s']:.3f} s ({b['iterations']} iterations, MUMPS "
-                f"{b['linear_solver_s'] / b['ipopt_wall_s']:.0%}); without MUMPS {b['floor_s']:.3f} s")
+                f"{b['linear_solver_s'] / b['ipopt_wall_s']:.0%}); without MUMPS {b['floor_s']:.3f} s"
+                f"{'' if b.get('success') else ' (flagged)'}")
     return out
 
 
