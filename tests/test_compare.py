@@ -78,6 +78,32 @@ def test_an_interrupted_solver_ends_the_comparison(tmp_path, monkeypatch):
     assert not list(tmp_path.glob("*.png")) and not list((tmp_path / "ga_paper").glob("*.png"))
 
 
+def test_a_solver_that_raised_is_an_error_row_and_counts_as_run(tmp_path, monkeypatch, capsys):
+    """A solver that raised is a row with status ``error`` (its message the reason), not one
+    that was never started: after a later Ctrl-C, "after k of n solvers" counts it as run."""
+    from sphere_opt.cli import main
+    from sphere_opt.studies import compare
+
+    real = compare.solve
+
+    def raise_then_stop(problem, name, changes, guess=None, progress=False):
+        if name == "ga":
+            raise ValueError("the GA could not start\nsecond line")
+        return real(problem, name, changes, guess=guess, progress=progress, callback=lambda p: True)
+
+    monkeypatch.setattr(compare, "solve", raise_then_stop)
+    code = main(["compare", str(PROBLEMS / "straight_power.yaml"), "--solvers", "ga_paper,collocation,hybrid",
+                 "--out", str(tmp_path), "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 130 and len(err) == 1 and "after 2 of 3 solvers" in err[0], err
+    rows = json.loads((tmp_path / "comparison.json").read_text())["rows"]
+    assert [(r["solver"], r["status"]) for r in rows] == [
+        ("ga_paper", "error"), ("collocation", "interrupted"), ("hybrid", "not run")]
+    assert rows[0]["message"] == "the GA could not start" and not rows[0]["success"]
+    md = (tmp_path / "comparison.md").read_text()
+    assert "| ga_paper | error †1 |" in md and "†1 ga_paper: not a result, the GA could not start" in md
+
+
 def test_a_callback_stop_is_not_called_a_signal():
     """Collocation stopped by solve()'s callback says so; it names no signal that never came."""
     from sphere_opt.io.config import load_problem

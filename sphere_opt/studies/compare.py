@@ -47,6 +47,7 @@ class Entry:
     label: str
     result: object | None
     error: str | None = None
+    status: str = "not run"  # of a row without a result: "not run", or "error" (the solver raised)
 
 
 def paper_figures(paper: dict) -> list[tuple[str, str, float]]:
@@ -71,9 +72,9 @@ def phase_times(res) -> dict:
     return {}
 
 
-def _row(label: str, res, cfg, error: str | None) -> dict:
+def _row(label: str, res, cfg, error: str | None, status: str = "not run") -> dict:
     if res is None:
-        return {"solver": label, "success": False, "status": "not run", "message": error}
+        return {"solver": label, "success": False, "status": status, "message": error}
     m, r = res.metrics, (res.replay_metrics or res.metrics)
     row = {
         "solver": label, "success": bool(res.success), "status": str(res.status),
@@ -152,7 +153,7 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
         try:
             res = solve(problem, name, changes or None, guess=guess, progress=progress)
         except (ValueError, RuntimeError) as exc:
-            entries.append(Entry(label, None, str(exc).splitlines()[0]))
+            entries.append(Entry(label, None, str(exc).splitlines()[0], "error"))
             say(f"[{k + 1}/{len(plan)}] {label}: error: {entries[-1].error}")
             continue
         stopped = res.status == "interrupted" or interrupts.requested()
@@ -164,7 +165,7 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
             score = (res.replay_metrics or res.metrics)
             if best_ga is None or _better(score, best_ga.replay_metrics or best_ga.metrics):
                 best_ga = res
-    rows = [_row(e.label, e.result, cfg, e.error) for e in entries]
+    rows = [_row(e.label, e.result, cfg, e.error, e.status) for e in entries]
     _ga_against_collocation(rows, entries)
     comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
             "rows": rows, "interrupted": stopped, "wall_time_s": time.perf_counter() - t0}
