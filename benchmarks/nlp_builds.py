@@ -9,7 +9,12 @@ collocation solver (``transcription.collocation.BUILDS``):
   mapped (``transcription.local``), run in CasADi's virtual machine (the default);
 * ``codegen``: the same compiled to C with gcc -O1 and cached on disk, run twice, each in a new
   process: ``codegen-cold`` starts from an empty cache (it compiles), ``codegen-warm`` finds the
-  library by the NLP's fingerprint and builds nothing.
+  library by the NLP's fingerprint and builds nothing;
+* ``auto`` (the default, what ``python -m sphere_opt solve`` runs), twice, each in a new process,
+  in a cache of its own: ``auto-first`` starts from an empty cache, so it solves with ``local``
+  derivatives and, after a stage that spent 0.5 s or more evaluating them, compiles them in a
+  background process; ``auto-second`` starts once those compiles have ended (``wait_s``: how long
+  after the first run's process they did) and loads them.
 
 Each run is a new Python process (``--one``), so the process wall time (imports, build, solve,
 replay) is the user's cold-start time. Objectives are checked against
@@ -38,7 +43,8 @@ import time
 from meta import RESULTS, ROOT, finish, header
 
 PROBLEMS = ("circle_3p5", "circle_4p5_offpath", "circle_4p5_power")
-RUNS = ("expand", "mx", "local", "codegen-cold", "codegen-warm")
+RUNS = ("expand", "mx", "local", "codegen-cold", "codegen-warm", "auto-first", "auto-second")
+SECOND_RUNS = ("codegen-warm", "auto-second")  # they reuse what the run before them compiled
 
 
 def one(name: str, build: str) -> dict:
@@ -56,7 +62,9 @@ def one(name: str, build: str) -> dict:
     ist = tr.solver.stats()
     iters = s.get("iterations_total", s["iterations"])
     solve_s = s.get("solve_time_total_s", s["solve_time_s"])
-    return {"problem": name, "build": build, "success": r.success, "objective": r.metrics["objective"],
+    return {"problem": name, "build": build, "nlp_build": r.settings["nlp_build"],
+            "background_compile": any(x.get("nlp_background_compile") for x in [*stages, s.to_dict()]),
+            "success": r.success, "objective": r.metrics["objective"],
             "build_s": s["build_time_s"] + sum(x["build_time_s"] for x in stages), "solve_s": solve_s,
             "iterations": iters, "solve_per_iteration_s": solve_s / max(iters, 1),
             "replay_s": s["replay_time_s"], "final_stage_function_s": {k[7:]: v for k, v in ist.items()
@@ -94,6 +102,16 @@ def run_child(name: str, build: str, cache: str, mode: str = "--one") -> dict:
     return row
 
 
+def wait_for_background(cache: str, timeout: float = 600.0) -> float:
+    """Seconds until no background compile is pending in ``cache`` (``dynamics.background``)."""
+    from pathlib import Path
+
+    t0 = time.perf_counter()
+    while list(Path(cache).glob("*.pending")) and time.perf_counter() - t0 < timeout:
+        time.sleep(0.2)
+    return time.perf_counter() - t0
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--one", nargs=2, metavar=("NAME", "BUILD"), help=argparse.SUPPRESS)
@@ -128,10 +146,14 @@ def main() -> None:
     ref = {r["problem"]: r for r in json.loads((RESULTS / "collocation.json").read_text())["problems"]}
     for name in a.only:
         for rep in range(a.repeats):
-            with tempfile.TemporaryDirectory(prefix="sphere_opt_nlp_") as cache:
+            with tempfile.TemporaryDirectory(prefix="sphere_opt_nlp_") as cache, \
+                    tempfile.TemporaryDirectory(prefix="sphere_opt_auto_") as auto_cache:
                 for run in a.runs:
-                    row = run_child(name, run.split("-")[0], cache)
-                    row.update(run=run, repeat=rep, total_s=row["build_s"] + row["solve_s"],
+                    where, extra = (auto_cache if run.startswith("auto") else cache), {}
+                    if run == "auto-second":
+                        extra["wait_s"] = wait_for_background(auto_cache)
+                    row = run_child(name, run.split("-")[0], where)
+                    row.update(run=run, repeat=rep, total_s=row["build_s"] + row["solve_s"], **extra,
                                objective_ref=ref.get(name, {}).get("objective"))
                     if row["objective_ref"]:
                         row["objective_rel_diff"] = abs(row["objective"] - row["objective_ref"]) / abs(row["objective_ref"])
@@ -148,7 +170,7 @@ def main() -> None:
     out["best"] = {f"{p}/{r}": {k: v[k] for k in ("build_s", "solve_s", "iterations", "solve_per_iteration_s",
                                                    "total_s", "process_wall_s", "objective")}
                    for (p, r), v in best.items()}
-    out["pick_by_total"] = {p: min((r for (q, r) in best if q == p and r != "codegen-warm"),
+    out["pick_by_total"] = {p: min((r for (q, r) in best if q == p and r not in SECOND_RUNS),
                                    key=lambda r: best[(p, r)]["total_s"]) for p in a.only}
     finish(out, time.perf_counter() - t_start)
     (RESULTS / "nlp_builds.json").write_text(json.dumps(out, indent=2) + "\n")

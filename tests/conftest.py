@@ -25,13 +25,18 @@ def pytest_collection_modifyitems(config, items):
 
 @pytest.fixture(scope="session", autouse=True)
 def _private_cache(tmp_path_factory):
-    """Compiled rollouts go to a cache private to the test session."""
+    """Compiled rollouts go to a cache private to the test session, and no solve starts a
+    background compile (``dynamics.background``; its own tests turn it on), so that no test's
+    timing or cache depends on another's leftover gcc."""
     import os
 
-    old = os.environ.get("SPHERE_OPT_CACHE")
+    names = ("SPHERE_OPT_CACHE", "SPHERE_OPT_BACKGROUND_COMPILE")
+    old = {k: os.environ.get(k) for k in names}
     os.environ["SPHERE_OPT_CACHE"] = str(tmp_path_factory.mktemp("so_cache"))
+    os.environ["SPHERE_OPT_BACKGROUND_COMPILE"] = "0"
     yield
-    if old is None:
-        os.environ.pop("SPHERE_OPT_CACHE", None)
-    else:
-        os.environ["SPHERE_OPT_CACHE"] = old
+    for k, v in old.items():
+        if v is None:
+            os.environ.pop(k, None)
+        else:
+            os.environ[k] = v

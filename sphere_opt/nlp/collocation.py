@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 
 from ..models.base import Model
+from ..dynamics import background
 from ..dynamics.compile import NLP_FLAGS, cached_library, compile_functions
 from .layout import Layout
 from .local import DERIVATIVE_NAMES, LocalNLP
@@ -31,6 +32,10 @@ from .structure import Structure
 from .terms import accumulators, collocation_terms
 
 BUILDS = ("auto", "local", "codegen", "expand", "mx")
+# ``auto`` running local derivatives compiles them in the background after a solve that spent this
+# long [s] evaluating them in CasADi's virtual machine (the full model's circles: 5-10 s; the planar
+# problems: 0.01-0.05 s, where gcc would cost more than it saves)
+BACKGROUND_MIN_EVAL_S = 0.5
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,7 @@ class Transcription:
         self.nlp = {"x": V, "p": P, "f": f, "g": g}
         self.solver = None
         self._restart, self._warm_solver = None, None  # make_solver's arguments; warm_solver's solver
+        self._make_args, self._pending = None, None  # make_solver's call; auto's library to be (name, key, path, fns)
 
     def _term_value(self, t, V, T, acc):
         """The NLP's value of objective term ``t`` (MX), or None when the NLP does not carry it:
@@ -185,19 +191,21 @@ class Transcription:
         """IPOPT on this NLP. ``build`` (see ``BUILDS``): ``local`` gives IPOPT the derivatives
         assembled from the terms' own (``local``), ``codegen`` the same compiled to C (cached on
         disk under the NLP's fingerprint, ``compile``), ``auto`` is ``codegen`` when that library
-        is already cached and ``local`` otherwise (``self.build`` says which), ``expand`` CasADi's
+        is already cached and ``local`` otherwise (``self.build`` says which; then
+        :meth:`compile_in_background` can make it for later solves), ``expand`` CasADi's
         AD of the whole NLP expanded to SX, ``mx`` CasADi's AD of the mapped MX graph.
         ``iteration_callback``: a casadi Callback IPOPT calls after every iteration
         (:class:`~sphere_opt.nlp.iterations.IpoptIterations`)."""
+        self._make_args = (ipopt, build, iteration_callback)
         opts = {"ipopt": dict(ipopt), "print_time": False, "error_on_fail": False, "calc_lam_p": False}
         if iteration_callback is not None:
             opts["iteration_callback"] = iteration_callback
         self.build = build
-        self._restart, self._warm_solver = None, None
+        self._restart, self._warm_solver, self._pending = None, None, None
         if build in ("expand", "mx"):
             self.solver = ca.nlpsol("collocation", "ipopt", self.nlp, {**opts, "expand": build == "expand"})
             return self.solver
-        name, key = f"nlp_{self.st.model}_{self.st.N}", None
+        name, key, so = f"nlp_{self.st.model}_{self.st.N}", None, None
         if build == "auto":
             key = self.local.fingerprint()
             so = cached_library(name, key, NLP_FLAGS)
@@ -209,6 +217,8 @@ class Transcription:
                                     progress=progress)
         elif build == "local":
             fns = self.derivatives()
+            if so is not None:  # auto without a cached library: compile_in_background may make it
+                self._pending = (name, key, so, fns)
         else:
             raise ValueError(f"unknown NLP build {build!r}; choose one of {', '.join(BUILDS)}")
         fns = {"nlp": self.functions["nlp"], **fns}
@@ -216,6 +226,25 @@ class Transcription:
         self.solver = ca.nlpsol("collocation", "ipopt", fns["nlp"], opts)
         self._restart = (fns["nlp"], opts)
         return self.solver
+
+    def compile_in_background(self) -> bool:
+        """Under ``build: auto`` running local derivatives: start compiling them into the disk
+        cache in a background process (:mod:`~sphere_opt.dynamics.background`), once; True when
+        started. A later solve of this NLP (:meth:`compiled_since`), or a new process, loads them."""
+        if self._pending is None or self._pending[3] is None or not background.enabled():
+            return False
+        name, key, so, fns = self._pending
+        self._pending = (name, key, so, None)
+        return background.start([fns[k] for k in DERIVATIVE_NAMES], name, key, NLP_FLAGS) is not None
+
+    def compiled_since(self) -> bool:
+        """True when this NLP runs local derivatives under ``build: auto`` and their compiled library
+        has since appeared in the disk cache (a background compile ended): :meth:`upgrade` loads it."""
+        return self._pending is not None and self._pending[2].exists()
+
+    def upgrade(self) -> None:
+        """Make the solver again as :meth:`make_solver` did, now loading the compiled derivatives."""
+        self.make_solver(*self._make_args)
 
     def warm_solver(self) -> ca.Function | None:
         """IPOPT on this NLP, as :attr:`solver`, but started from the primal-dual point it is

@@ -34,7 +34,7 @@ from ..io.result import Result, trajectory_metrics
 from ..dynamics.simulate import Trajectory
 from ..core.stats import Stats, Status
 from ..nlp import start
-from ..nlp.collocation import Transcription
+from ..nlp.collocation import BACKGROUND_MIN_EVAL_S, Transcription
 from ..nlp.diagnostics import worst_message
 from ..nlp.bounds import constraint_bounds, variable_bounds
 from ..nlp.points import report_function
@@ -47,6 +47,7 @@ SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 STOPPED = ("interrupted", "User_Requested_Stop")  # a signal (interrupts.call_ipopt), or solve()'s callback
 
 
+EVALUATIONS = ("t_wall_nlp_f", "t_wall_nlp_g", "t_wall_nlp_grad_f", "t_wall_nlp_jac_g", "t_wall_nlp_hess_l")
 _CACHE: dict = {}
 _CACHE_MAX = 16
 BUILD_COUNT = {"n": 0}  # NLPs built in this process (tests check reuse)
@@ -59,7 +60,13 @@ def cached_transcription(problem: Problem, options: Options, progress: bool = Fa
                       options.dynamics_form(problem), options.build, options.ipopt_options(), options.xi_guard,
                       options.check_points)
     if st in _CACHE:
-        return _CACHE[st], False, 0.0
+        tr = _CACHE[st]
+        if not tr.compiled_since():
+            return tr, False, 0.0
+        t0 = time.perf_counter()  # a background compile has ended since: load its library
+        with interrupts.phase("build"):
+            tr.upgrade()
+        return tr, False, time.perf_counter() - t0
     t0 = time.perf_counter()
     with interrupts.phase("build"), announce(f"the collocation NLP ({problem.model.name}, N = {options.intervals}, "
                                              f"{options.build})", progress):
@@ -148,6 +155,8 @@ class _Solve:
     n_f: int = -1
     diagnosis: str = ""  # for an infeasible problem: the constraint groups to blame
     point: start.NlpPoint | None = None  # the solution's NLP point, for an exact restart
+    t_eval: float = 0.0  # IPOPT's time in the NLP's functions [s]
+    compiling: bool = False  # this solve started compiling the NLP's derivatives in the background
 
     def stats(self) -> dict:
         """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
@@ -156,7 +165,8 @@ class _Solve:
                 "evaluations": self.n_f,
                 "nlp_built": self.built, "n_variables": self.tr.nv, "n_constraints": self.tr.ng,
                 "nlp_objective": self.nlp_obj, "regularization_term": self.reg, "guess": self.guess,
-                "ipopt_t_wall_total": self.ipopt_t_wall_total}
+                "ipopt_t_wall_total": self.ipopt_t_wall_total, "function_evaluations_time_s": self.t_eval,
+                "nlp_background_compile": self.compiling}
 
 
 def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
@@ -193,6 +203,11 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     status = "interrupted" if interrupted else str(ist.get("return_status", "unknown"))
     iters = int(ist.get("iter_count", -1))
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
+    t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
+    compiling = t_eval >= BACKGROUND_MIN_EVAL_S and tr.compile_in_background()
+    if compiling:
+        say(f"collocation: compiling the NLP's derivatives in the background (this solve spent {t_eval:.1f} s "
+            "evaluating them in CasADi's virtual machine); later solves of this NLP load them")
     diagnosis = ""
     if status in feasibility.INFEASIBLE:
         say("collocation: feasibility checks, one constraint group removed at a time")
@@ -207,7 +222,8 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     point = start.NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), sz, sw, sT)
     return _Solve(tr, sol, collocation_trajectory(tr, sol), status, iters, out["g"], lbg, ubg, built, t_build, t_setup,
                   t_solve, nlp_obj, term_vals, float(options.regularization * float(reg_v)), s0.source,
-                  float(ist.get("t_wall_total", np.nan)), int(ist.get("n_call_nlp_f", -1)), diagnosis, point)
+                  float(ist.get("t_wall_total", np.nan)), int(ist.get("n_call_nlp_f", -1)), diagnosis, point, t_eval,
+                  compiling)
 
 
 def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, stage: str = "") -> Result:

@@ -1,0 +1,106 @@
+"""Compile CasADi Functions into the on-disk cache in a background process.
+
+``start(fns, name, key, flags)`` saves the Functions (``Function.save``) into a job folder of the
+cache and starts ``python -m sphere_opt.dynamics.background JOB``, which runs, at a lower CPU
+priority (``nice`` 10), the same :func:`~sphere_opt.dynamics.compile.compile_to_library` call a
+foreground build makes, so the library is the one a foreground build would cache under ``key``.
+The caller goes on at once: a later solve, in this process or a new one, finds the library.
+
+* One job per library: a marker file ``<library>.pending`` (created exclusively) keeps a second
+  caller from starting the same compile; the job removes it when it ends, and a marker older than
+  :data:`STALE_S` (a job that was killed) no longer counts.
+* The job is a plain child process: it outlives a parent that exits, and a Ctrl-C at the terminal
+  stops it too (it shares the foreground process group). It writes nothing but the library (made
+  atomically by ``compile_to_library``) and removes its job folder.
+* ``SPHERE_OPT_BACKGROUND_COMPILE=0`` turns it off (the test suite does, but for its own test).
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+
+from .compile import cache_dir, cached_library, compile_to_library
+
+ENV = "SPHERE_OPT_BACKGROUND_COMPILE"
+STALE_S = 1800.0  # a marker this old belongs to a job that did not end (killed): it no longer counts
+
+
+def enabled() -> bool:
+    return os.environ.get(ENV, "1") != "0"
+
+
+def marker(so: Path) -> Path:
+    return so.with_suffix(".pending")
+
+
+def pending(so: Path) -> bool:
+    """A background compile of library ``so`` is under way (its marker exists and is fresh)."""
+    try:
+        return time.time() - marker(so).stat().st_mtime < STALE_S
+    except FileNotFoundError:
+        return False
+
+
+def _claim(so: Path) -> bool:
+    """Create ``so``'s marker exclusively; False when a live job holds it."""
+    m = marker(so)
+    if m.exists() and not pending(so):
+        m.unlink(missing_ok=True)  # stale: its job was killed
+    try:
+        fd = os.open(m, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:
+        return False
+    os.close(fd)
+    return True
+
+
+def start(fns: list[ca.Function], name: str, key: bytes, flags: tuple[str, ...]) -> Path | None:
+    """Start compiling ``fns`` into the library ``name`` cached under ``key``; returns where it
+    will be, or None when it is not started (turned off, no C compiler, already cached, or a job
+    for it already under way)."""
+    so = cached_library(name, key, flags) if enabled() else None
+    if so is None or so.exists() or not _claim(so):
+        return None
+    job = Path(tempfile.mkdtemp(prefix=f"{name}_job_", dir=cache_dir()))
+    try:
+        for i, f in enumerate(fns):
+            f.save(str(job / f"{i}.casadi"))
+        (job / "job.json").write_text(json.dumps({"name": name, "key": key.hex(), "flags": list(flags),
+                                                  "n": len(fns), "library": str(so)}))
+        subprocess.Popen([sys.executable, "-m", "sphere_opt.dynamics.background", str(job)],
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                         close_fds=True)
+    except Exception:  # noqa: BLE001 - a failed start leaves the foreground run as it was
+        shutil.rmtree(job, ignore_errors=True)
+        marker(so).unlink(missing_ok=True)
+        return None
+    return so
+
+
+def run_job(job: Path) -> int:
+    """The background process: compile the job's Functions, then remove the job and the marker."""
+    spec = json.loads((job / "job.json").read_text())
+    so = Path(spec["library"])
+    try:
+        if hasattr(os, "nice"):
+            os.nice(10)
+        fns = [ca.Function.load(str(job / f"{i}.casadi")) for i in range(spec["n"])]
+        out = compile_to_library(fns, tuple(spec["flags"]), spec["name"], bytes.fromhex(spec["key"]))
+        return 0 if out is not None else 1
+    except (Exception, KeyboardInterrupt):  # noqa: BLE001 - nobody reads this process's output
+        return 1
+    finally:
+        shutil.rmtree(job, ignore_errors=True)
+        marker(so).unlink(missing_ok=True)
+
+
+if __name__ == "__main__":
+    sys.exit(run_job(Path(sys.argv[1])))

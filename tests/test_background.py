@@ -1,0 +1,92 @@
+"""Background compiles (``dynamics.background``) and ``build: auto``'s use of them."""
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from sphere_opt.dynamics import background
+from sphere_opt.dynamics.compile import cached_library, find_compiler
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+pytestmark = pytest.mark.skipif(find_compiler() is None, reason="no C compiler")
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    """A private cache with background compiles turned on (the session turns them off)."""
+    monkeypatch.setenv("SPHERE_OPT_CACHE", str(tmp_path))
+    monkeypatch.setenv(background.ENV, "1")
+    return tmp_path
+
+
+def _wait_for(so: Path, timeout: float = 120.0) -> None:
+    t0 = time.monotonic()
+    while background.pending(so) and time.monotonic() - t0 < timeout:
+        time.sleep(0.05)
+    assert not background.pending(so), "the background compile did not end"
+
+
+def _square():
+    x = ca.SX.sym("x", 2)
+    return ca.Function("bg_square", [x], [x * x + 1], ["x"], ["y"])
+
+
+def test_a_background_compile_caches_the_library_a_foreground_build_would(cache):
+    so = background.start([_square()], "bg_square", b"key-1", ("-O1",))
+    assert so == cached_library("bg_square", b"key-1", ("-O1",))
+    assert background.start([_square()], "bg_square", b"key-1", ("-O1",)) is None  # one job per library
+    _wait_for(so)
+    assert so.exists()
+    f = ca.external("bg_square", str(so))
+    assert np.allclose(np.asarray(f(ca.DM([2.0, -3.0]))).ravel(), [5.0, 10.0])
+    assert sorted(p.name for p in cache.iterdir()) == [so.name]  # no job folder, marker or partial file left
+    assert background.start([_square()], "bg_square", b"key-1", ("-O1",)) is None  # already cached
+
+
+def test_a_stale_marker_does_not_block_and_off_means_off(cache, monkeypatch):
+    so = cached_library("bg_square", b"key-2", ("-O1",))
+    marker = background.marker(so)
+    marker.touch()
+    assert background.start([_square()], "bg_square", b"key-2", ("-O1",)) is None  # a live job holds it
+    old = time.time() - background.STALE_S - 10
+    os.utime(marker, (old, old))  # its job was killed long ago
+    assert background.start([_square()], "bg_square", b"key-2", ("-O1",)) == so
+    _wait_for(so)
+    assert so.exists() and not marker.exists()
+    monkeypatch.setenv(background.ENV, "0")
+    assert background.start([_square()], "bg_square", b"key-3", ("-O1",)) is None
+    assert not cached_library("bg_square", b"key-3", ("-O1",)).exists()
+
+
+def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(cache, monkeypatch):
+    """``build: auto`` without a cached library solves with local derivatives; a solve that spent
+    at least BACKGROUND_MIN_EVAL_S evaluating them starts a background compile (the threshold is set
+    to 0 here, so that a small planar NLP qualifies), and the next solve of the same NLP in this
+    process loads the library and gives the same answer, to the bit."""
+    from sphere_opt.io.config import load_problem, solver_options
+    from sphere_opt.solvers import collocation as colloc
+
+    monkeypatch.setattr(colloc, "_CACHE", {})
+    monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 0.0)
+    problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
+    _, opts = solver_options(cfg, "collocation")
+    opts = opts.model_copy(update={"intervals": 50})
+    r1 = colloc.solve(problem, opts)
+    tr = next(iter(colloc._CACHE.values()))
+    assert r1.success and r1.settings["nlp_build"] == "local" and r1.stats["nlp_background_compile"]
+    assert r1.stats["function_evaluations_time_s"] > 0
+    so = tr._pending[2]
+    assert not tr.compile_in_background()  # once per NLP
+    _wait_for(so)
+    assert so.exists() and tr.compiled_since()
+    r2 = colloc.solve(problem, opts)
+    assert r2.settings["nlp_build"] == "codegen" and not r2.stats["nlp_built"] and r2.stats["build_time_s"] > 0
+    assert not r2.stats["nlp_background_compile"] and not tr.compiled_since()
+    assert r2.metrics["objective"] == r1.metrics["objective"] and r2.stats["iterations"] == r1.stats["iterations"]
+    r3 = colloc.solve(problem, opts, guess=r2)  # the restart from the solution works on the loaded library
+    assert r3.success and abs(r3.metrics["objective"] - r1.metrics["objective"]) < 1e-9
