@@ -12,7 +12,7 @@ collocation solver (``transcription.collocation.BUILDS``):
   library by the NLP's fingerprint and builds nothing;
 * ``auto`` (the default, what ``python -m sphere_opt solve`` runs), twice, each in a new process,
   in a cache of its own: ``auto-first`` starts from an empty cache, so it solves with ``local``
-  derivatives and, after a stage that spent 0.5 s or more evaluating them, compiles them in a
+  derivatives and, once a stage has spent 0.5 s evaluating them, compiles them in a
   background process; ``auto-second`` starts once those compiles have ended (``wait_s``: how long
   after the first run's process they did) and loads them.
 

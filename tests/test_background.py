@@ -90,3 +90,25 @@ def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(ca
     assert r2.metrics["objective"] == r1.metrics["objective"] and r2.stats["iterations"] == r1.stats["iterations"]
     r3 = colloc.solve(problem, opts, guess=r2)  # the restart from the solution works on the loaded library
     assert r3.success and abs(r3.metrics["objective"] - r1.metrics["objective"]) < 1e-9
+
+
+def test_auto_counts_the_evaluations_of_every_solve_of_the_nlp(cache, monkeypatch):
+    """The threshold is on the NLP's evaluations summed over its solves in this process: cheap
+    re-solves of one NLP start the compile once together they have cost enough."""
+    from sphere_opt.io.config import load_problem, solver_options
+    from sphere_opt.solvers import collocation as colloc
+
+    monkeypatch.setattr(colloc, "_CACHE", {})
+    problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
+    _, opts = solver_options(cfg, "collocation")
+    opts = opts.model_copy(update={"intervals": 50})
+    monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", float("inf"))
+    r1 = colloc.solve(problem, opts)
+    tr = next(iter(colloc._CACHE.values()))
+    t1 = r1.stats["function_evaluations_time_s"]
+    assert t1 > 0 and tr.eval_time == t1 and not r1.stats["nlp_background_compile"]
+    monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 1.2 * t1)  # more than one solve, less than two
+    r2 = colloc.solve(problem, opts)
+    assert tr.eval_time == t1 + r2.stats["function_evaluations_time_s"] and r2.stats["nlp_background_compile"]
+    _wait_for(tr._pending[2])
+    assert colloc.solve(problem, opts).settings["nlp_build"] == "codegen"

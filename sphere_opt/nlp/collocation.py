@@ -32,9 +32,9 @@ from .structure import Structure
 from .terms import accumulators, collocation_terms
 
 BUILDS = ("auto", "local", "codegen", "expand", "mx")
-# ``auto`` running local derivatives compiles them in the background after a solve that spent this
-# long [s] evaluating them in CasADi's virtual machine (the full model's circles: 5-10 s; the planar
-# problems: 0.01-0.05 s, where gcc would cost more than it saves)
+# ``auto`` running local derivatives compiles them in the background once the solves of the NLP
+# have spent this long [s] evaluating them in CasADi's virtual machine: after one solve of a full-
+# model circle (3-10 s each), after 10-50 re-solves of a planar problem (0.01-0.05 s each)
 BACKGROUND_MIN_EVAL_S = 0.5
 
 
@@ -104,6 +104,7 @@ class Transcription:
         self.solver = None
         self._restart, self._warm_solver = None, None  # make_solver's arguments; warm_solver's solver
         self._make_args, self._pending = None, None  # make_solver's call; auto's library to be (name, key, path, fns)
+        self.eval_time = 0.0  # [s] IPOPT has spent in this NLP's functions, over its solves in this process
 
     def _term_value(self, t, V, T, acc):
         """The NLP's value of objective term ``t`` (MX), or None when the NLP does not carry it:

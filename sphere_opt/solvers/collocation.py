@@ -204,10 +204,11 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     iters = int(ist.get("iter_count", -1))
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
-    compiling = t_eval >= BACKGROUND_MIN_EVAL_S and tr.compile_in_background()
+    tr.eval_time += t_eval
+    compiling = tr.eval_time >= BACKGROUND_MIN_EVAL_S and tr.compile_in_background()
     if compiling:
-        say(f"collocation: compiling the NLP's derivatives in the background (this solve spent {t_eval:.1f} s "
-            "evaluating them in CasADi's virtual machine); later solves of this NLP load them")
+        say(f"collocation: compiling the NLP's derivatives in the background (its solves have spent "
+            f"{tr.eval_time:.1f} s evaluating them in CasADi's virtual machine); later solves of it load them")
     diagnosis = ""
     if status in feasibility.INFEASIBLE:
         say("collocation: feasibility checks, one constraint group removed at a time")

@@ -42,8 +42,9 @@ class Options(SolverOptions):
     point's own SX derivatives (measured fastest build + solve from a cold cache), ``codegen``
     compiles those to C (gcc, cached on disk: slow the first time, then the fastest), ``auto``
     (the default) takes ``codegen`` when its library is already cached and ``local`` otherwise,
-    and then, after a solve that spent 0.5 s or more evaluating the local derivatives, compiles
-    them in a background process, which later solves, in this process or a new one, load
+    and then, once the solves of the NLP have spent 0.5 s evaluating the local derivatives (one
+    solve of a full-model circle, tens of planar re-solves), compiles them in a background
+    process, which later solves, in this process or a new one, load
     (``dynamics.background``; ``SPHERE_OPT_BACKGROUND_COMPILE=0`` turns that off), ``expand`` differentiates the whole NLP expanded to SX, ``mx`` the mapped MX graph (measured
     in ``benchmarks/nlp_builds.py``).
     tol, acceptable_tol, max_iter, mu_strategy, ipopt: IPOPT settings (``ipopt`` adds raw
@@ -82,7 +83,7 @@ class Options(SolverOptions):
     build: Literal["auto", "local", "codegen", "expand", "mx"] = Field(
         "auto", description="how IPOPT's derivatives are made: local (assembled from each interval's and point's "
                             "own), codegen (the same compiled with gcc, cached on disk), auto (codegen when cached, "
-                            "else local, compiled in the background after a solve that spent >= 0.5 s "
+                            "else local, compiled in the background once its solves have spent 0.5 s "
                             "evaluating them), expand (AD of the whole NLP in SX), mx (AD of the MX graph)")
     tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="IPOPT tol [scaled NLP units]")
     acceptable_tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-6, description="IPOPT acceptable_tol [scaled NLP "
