@@ -11,7 +11,8 @@ IPOPT call of:
   (``ordering: automatic``), side by side with the file's;
 * the planar re-solves of ``benchmarks/peers.py`` (a changed target or bound, the same NLP):
   from the original guess (``resolve``) and from the first solution (``resolve_warm``), the
-  min over ``--repeats`` of each, with the solve's replay and check times.
+  min over ``--repeats`` of each, with the solve's replay and check times, with the derivatives
+  compiled (``build: codegen``, as in ``peers.py``'s rows).
 
 Each call's row: iterations, IPOPT's wall time (``OverallAlgorithm``), of which the primal-dual
 linear systems (``PDSystemSolverTotal``: MUMPS' factorisations and back-solves) and the
@@ -133,7 +134,7 @@ def circle(name: str, problem, opts, build: str, ordering: str = "file") -> dict
 
 def planar(name: str, N: int, repeats: int) -> dict:
     problem, opts = file_problem(name)
-    opts = with_timing(opts.model_copy(update={"intervals": N}))
+    opts = with_timing(opts.model_copy(update={"intervals": N}), "codegen")  # compiled first if not cached
     r1, _ = timed_solve(problem, opts)
     p2 = changed(problem, name)
     row = {"problem": name, "N": N, "change": CHANGE[name]}

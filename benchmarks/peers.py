@@ -7,9 +7,11 @@ the control), same IPOPT tolerances (tol 1e-8, acceptable_tol 1e-6), N = 70 and 
 
 * ``first``: build + first solve from a fresh start (sphere_opt's NLP cache cleared; a new Opti /
   Ocp object), wall and CPU time; sphere_opt's default build (``auto``) loads the NLP's compiled
-  derivatives when an earlier process left them in the on-disk cache (``nlp_build``: ``codegen``),
-  so ``first_local`` (sphere_opt only) is the same with the ``local`` build, what a process with
-  an empty cache does;
+  derivatives from the on-disk cache (``nlp_build``: ``codegen``), which the benchmark fills
+  beforehand, untimed, so that every row is measured alike (as a run after one that compiled
+  them: ``build: codegen``, or ``auto`` once the NLP's evaluations have cost 0.5 s in a process);
+  ``first_local`` (sphere_opt only) is the same with the ``local`` build, what a process with an
+  empty cache runs;
 * ``resolve``: the same structure with a changed number (straight_power: X(T) = 5.5 m instead of
   5; straight_time: the power cap 7.0 W instead of 6.604), each tool's own way (sphere_opt
   ``solve`` again; Opti and rockit: set a parameter and solve again), from the same initial
@@ -84,6 +86,12 @@ def phase(r, wall: float, cpu: float) -> dict:
             "iterations": r.stats["iterations"], "objective": r.metrics["objective"], "ok": r.success,
             "rebuilt": r.stats["nlp_built"], "nlp_build": r.settings["nlp_build"], "breakdown": parts,
             "replay_method": r.settings["replay_integrator"]["scheme"]}
+
+
+def compile_nlp(problem, opts) -> None:
+    """Put the NLP's compiled derivatives in the disk cache (untimed; a no-op when there)."""
+    colloc.cached_transcription(problem, opts.model_copy(update={"build": "codegen"}))
+    colloc._CACHE.clear()
 
 
 def run_sphere_opt(problem, opts, name) -> dict:
@@ -274,6 +282,7 @@ def main() -> None:
         _, opts = solver_options(cfg, "collocation")
         for N in a.N:
             o = opts.model_copy(update={"intervals": N})
+            compile_nlp(problem, o)
             runs = {"sphere_opt": [], "opti": [], "rockit": []}
             for _ in range(a.repeats):  # interleaved, so that a load spike hits every tool alike
                 runs["sphere_opt"].append(run_sphere_opt(problem, o, name))
