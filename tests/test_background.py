@@ -54,13 +54,25 @@ def test_a_stale_marker_does_not_block_and_off_means_off(cache, monkeypatch):
     marker.touch()
     assert background.start([_square()], "bg_square", b"key-2", ("-O1",)) is None  # a live job holds it
     old = time.time() - background.STALE_S - 10
-    os.utime(marker, (old, old))  # its job was killed long ago
+    os.utime(marker, (old, old))  # its job was killed long ago, and left its folder
+    left = cache / "bg_square_job_killed"
+    left.mkdir()
+    (left / "0.casadi").write_text("x")
+    os.utime(left, (old, old))
     assert background.start([_square()], "bg_square", b"key-2", ("-O1",)) == so
     _wait_for(so)
-    assert so.exists() and not marker.exists()
+    assert so.exists() and not marker.exists() and not left.exists()
     monkeypatch.setenv(background.ENV, "0")
     assert background.start([_square()], "bg_square", b"key-3", ("-O1",)) is None
     assert not cached_library("bg_square", b"key-3", ("-O1",)).exists()
+
+
+def test_an_unusable_cache_starts_nothing_and_raises_nothing(tmp_path, monkeypatch):
+    blocker = tmp_path / "not_a_folder"
+    blocker.write_text("")
+    monkeypatch.setenv("SPHERE_OPT_CACHE", str(blocker / "cache"))
+    monkeypatch.setenv(background.ENV, "1")
+    assert background.start([_square()], "bg_square", b"key-4", ("-O1",)) is None
 
 
 def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(cache, monkeypatch):

@@ -11,7 +11,9 @@ The caller goes on at once: a later solve, in this process or a new one, finds t
   :data:`STALE_S` (a job that was killed) no longer counts.
 * The job is a plain child process: it outlives a parent that exits, and a Ctrl-C at the terminal
   stops it too (it shares the foreground process group). It writes nothing but the library (made
-  atomically by ``compile_to_library``) and removes its job folder.
+  atomically by ``compile_to_library``) and removes its job folder (the saved Functions: 73 MB
+  and 0.5 s of the caller's time for ``circle_4p5_power``'s N = 200); a job folder left by a
+  killed job is removed by the next start of the same library name once it is stale.
 * ``SPHERE_OPT_BACKGROUND_COMPILE=0`` turns it off (the test suite does, but for its own test).
 """
 from __future__ import annotations
@@ -62,14 +64,28 @@ def _claim(so: Path) -> bool:
     return True
 
 
+def _remove_stale_jobs(name: str) -> None:
+    """Remove job folders of ``name`` older than :data:`STALE_S` (their process was killed)."""
+    for job in cache_dir().glob(f"{name}_job_*"):
+        try:
+            if time.time() - job.stat().st_mtime > STALE_S:
+                shutil.rmtree(job, ignore_errors=True)
+        except FileNotFoundError:
+            pass
+
+
 def start(fns: list[ca.Function], name: str, key: bytes, flags: tuple[str, ...]) -> Path | None:
     """Start compiling ``fns`` into the library ``name`` cached under ``key``; returns where it
     will be, or None when it is not started (turned off, no C compiler, already cached, or a job
     for it already under way)."""
-    so = cached_library(name, key, flags) if enabled() else None
-    if so is None or so.exists() or not _claim(so):
+    try:  # an unwritable cache leaves the foreground run as it was
+        so = cached_library(name, key, flags) if enabled() else None
+        if so is None or so.exists() or not _claim(so):
+            return None
+        _remove_stale_jobs(name)
+        job = Path(tempfile.mkdtemp(prefix=f"{name}_job_", dir=cache_dir()))
+    except OSError:
         return None
-    job = Path(tempfile.mkdtemp(prefix=f"{name}_job_", dir=cache_dir()))
     try:
         for i, f in enumerate(fns):
             f.save(str(job / f"{i}.casadi"))
@@ -99,6 +115,7 @@ def run_job(job: Path) -> int:
         return 1
     finally:
         shutil.rmtree(job, ignore_errors=True)
+        so.with_suffix(f".{os.getpid()}.tmp").unlink(missing_ok=True)  # compile_to_library's, if stopped
         marker(so).unlink(missing_ok=True)
 
 
