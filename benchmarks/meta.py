@@ -17,6 +17,10 @@ from sphere_opt.io.result import git_commit, versions
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
+# no background compile (``build: auto``, sphere_opt.dynamics.background) competes with a timed run
+# for the CPUs or changes the cache between runs, unless a benchmark sets it on for what it measures
+# (nlp_builds.py's auto runs)
+os.environ.setdefault("SPHERE_OPT_BACKGROUND_COMPILE", "0")
 
 
 def commit() -> str:

@@ -34,11 +34,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from meta import RESULTS, ROOT, finish, header
 
@@ -92,8 +94,9 @@ def build_only(name: str, build: str) -> dict:
 
 def run_child(name: str, build: str, cache: str, mode: str = "--one") -> dict:
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, __file__, mode, name, build], capture_output=True, text=True,
-                          env={**__import__("os").environ, "SPHERE_OPT_CACHE": cache})
+    env = {**os.environ, "SPHERE_OPT_CACHE": cache,  # the auto runs measure auto's background compile
+           "SPHERE_OPT_BACKGROUND_COMPILE": "1" if build == "auto" else "0"}
+    proc = subprocess.run([sys.executable, __file__, mode, name, build], capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise RuntimeError(f"{name} {build}: {proc.stderr.strip().splitlines()[-1]}")
@@ -104,8 +107,6 @@ def run_child(name: str, build: str, cache: str, mode: str = "--one") -> dict:
 
 def wait_for_background(cache: str, timeout: float = 600.0) -> float:
     """Seconds until no background compile is pending in ``cache`` (``dynamics.background``)."""
-    from pathlib import Path
-
     t0 = time.perf_counter()
     while list(Path(cache).glob("*.pending")) and time.perf_counter() - t0 < timeout:
         time.sleep(0.2)
