@@ -67,6 +67,16 @@ def test_a_stale_marker_does_not_block_and_off_means_off(cache, monkeypatch):
     assert not cached_library("bg_square", b"key-3", ("-O1",)).exists()
 
 
+def test_a_ctrl_c_while_starting_leaves_nothing_and_goes_on(cache, monkeypatch):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(background.subprocess, "Popen", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        background.start([_square()], "bg_square", b"key-5", ("-O1",))
+    assert list(cache.iterdir()) == []  # no marker to block a later start, no job folder
+
+
 def test_an_unusable_cache_starts_nothing_and_raises_nothing(tmp_path, monkeypatch):
     blocker = tmp_path / "not_a_folder"
     blocker.write_text("")

@@ -94,9 +94,11 @@ def start(fns: list[ca.Function], name: str, key: bytes, flags: tuple[str, ...])
         subprocess.Popen([sys.executable, "-m", "sphere_opt.dynamics.background", str(job)],
                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                          close_fds=True)
-    except Exception:  # noqa: BLE001 - a failed start leaves the foreground run as it was
+    except BaseException as exc:  # a failed start leaves the foreground run as it was; a Ctrl-C goes on
         shutil.rmtree(job, ignore_errors=True)
         marker(so).unlink(missing_ok=True)
+        if not isinstance(exc, Exception):
+            raise
         return None
     return so
 

@@ -205,7 +205,8 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
     tr.eval_time += t_eval
-    compiling = tr.eval_time >= BACKGROUND_MIN_EVAL_S and tr.compile_in_background()
+    compiling = (tr.eval_time >= BACKGROUND_MIN_EVAL_S and not interrupted and not interrupts.requested()
+                 and tr.compile_in_background())
     if compiling:
         say(f"collocation: compiling the NLP's derivatives in the background (its solves have spent "
             f"{tr.eval_time:.1f} s evaluating them in CasADi's virtual machine); later solves of it load them")
