@@ -134,3 +134,29 @@ def test_auto_counts_the_evaluations_of_every_solve_of_the_nlp(cache, monkeypatc
     assert tr.eval_time == t1 + r2.stats["function_evaluations_time_s"] and r2.stats["nlp_background_compile"]
     _wait_for(tr._pending[2])
     assert colloc.solve(problem, opts).settings["nlp_build"] == "codegen"
+
+
+@pytest.mark.slow
+def test_the_cli_s_second_run_loads_what_the_first_compiled_after_it_exited(cache):
+    """End to end, as a user runs it: the first CLI run of a full-model problem (default build, empty
+    cache) solves with local derivatives and starts the background compile; the job outlives the
+    process; the second run loads the library, and gives the same answer to the bit."""
+    import json
+    import subprocess
+    import sys
+
+    def run(out):
+        proc = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(PROBLEMS / "circle_3p5.yaml"),
+                               "--out", str(out), "--no-figures"], capture_output=True, text=True, env=os.environ)
+        assert proc.returncode == 0, proc.stderr
+        return proc.stdout, json.loads((out / "result.json").read_text())
+
+    out1, r1 = run(cache / "r1")
+    assert "compiling the NLP's derivatives in the background" in out1
+    libs = {p.with_suffix(".so") for p in [*cache.glob("nlp_full_3d_*.pending"), *cache.glob("nlp_full_3d_*.so")]}
+    assert r1["settings"]["nlp_build"] == "local" and len(libs) == 1  # pending (as a rule) or done
+    _wait_for(next(iter(libs)))
+    out2, r2 = run(cache / "r2")
+    assert r2["settings"]["nlp_build"] == "codegen" and "in the background" not in out2
+    assert r2["metrics"]["objective"] == r1["metrics"]["objective"] and r2["status"] == r1["status"] == "success"
+    assert not list(cache.glob("*_job_*")) and not list(cache.glob("*.pending"))
