@@ -111,6 +111,18 @@ def test_plan_against_replay_shows_the_gap(full):
     gap = fig.axes[2].get_lines()[0].get_ydata()
     assert np.max(gap) > 1e-3  # the two simulations differ, and the figure shows it
     assert "objective: plan" in _texts(fig)
+    assert not _hlines(fig)  # the path-error tolerance is no threshold on the position gap
+
+
+def test_plan_against_replay_states_the_path_error_check(full):
+    """On a path, the figure states the check the solver makes: the largest path errors of plan and
+    replay and the tolerance they must agree within, and plots their path errors' difference."""
+    fig = plots.plan_replay_figure(full)
+    e_plan, e_rep = full.metrics["max_path_error"], full.replay_metrics["max_path_error"]
+    assert e_plan != e_rep
+    assert f"largest path error: plan {e_plan:.4g} m, replay {e_rep:.4g} m (to agree within 0.02 m)" in _texts(fig)
+    diff = next(ln for ln in fig.axes[2].get_lines() if ln.get_label() == "|path error: plan − replay|")
+    assert np.max(diff.get_ydata()) >= abs(e_plan - e_rep) - 1e-3  # it bounds the checked difference
 
 
 def test_save_figures_in_every_format(planar, tmp_path):

@@ -119,8 +119,12 @@ def path_error_figure(result):
 
 def plan_replay_figure(result):
     """The plan (solver grid, markers) against its replay (line): the positions, and the
-    distance between them against time, with the agreement tolerance on the path error when the
-    solver states one. None without a replay."""
+    distance between them against time; on a path, also the difference of their path errors, and
+    the check the solver makes (their largest path errors, which must agree within its
+    ``replay_path_tol``), as text: the open-loop position gap may grow past that tolerance (the
+    heading drifts) while the path errors agree. None without a replay."""
+    from ...core.metrics import path_errors
+
     if result.replay is None:
         return None
     plt = style.plt()
@@ -137,14 +141,21 @@ def plan_replay_figure(result):
     gap = np.linalg.norm([plan[k] - np.interp(t, rep["t"], rep[k]) for k in ground], axis=0)
     ax = axes[2]
     ax.plot(t, np.maximum(gap, 1e-9), color="k", lw=1.2, label="|plan − replay| (position)")
-    tol = result.settings.get("replay_path_tol")
-    if tol is not None and result.problem.path is not None:
-        ax.axhline(tol, color="firebrick", ls=(0, (4, 2)), lw=1.0, label=f"path-error agreement tolerance {tol:g} m")
     m, rm = result.metrics, result.replay_metrics
-    ax.text(0.01, 0.04, f"objective: plan {m['objective']:.4g}, replay {rm['objective']:.4g}", transform=ax.transAxes,
+    text = [f"objective: plan {m['objective']:.4g}, replay {rm['objective']:.4g}"]
+    if result.problem.path is not None:
+        e_plan = path_errors(result.problem, plan, t)
+        e_rep = np.interp(t, rep["t"], path_errors(result.problem, rep, rep["t"]))
+        ax.plot(t, np.maximum(np.abs(e_plan - e_rep), 1e-9), color="#d62728", lw=1.0, ls=(0, (5, 2)),
+                label="|path error: plan − replay|")
+        tol = result.settings.get("replay_path_tol")
+        if tol is not None and m.get("max_path_error") is not None and rm.get("max_path_error") is not None:
+            text.append(f"largest path error: plan {m['max_path_error']:.4g} m, replay {rm['max_path_error']:.4g} m "
+                        f"(to agree within {tol:g} m)")
+    ax.text(0.01, 0.04, "\n".join(text), transform=ax.transAxes,
             fontsize=8, color="0.2", bbox=dict(fc="white", ec="0.8", alpha=0.9))
     ax.set(yscale="log", ylabel="gap [m]", xlabel="t [s]")
-    ax.legend(loc="lower right")
+    ax.legend(loc="center right")  # the text sits at the bottom left
     why = "the replay agrees" if result.success else result.message.split(", but ")[-1]
     axes[0].set_title(title(result, f"plan against replay: {why}"))
     return fig
