@@ -28,7 +28,9 @@ the setup (guess, scales, bounds), IPOPT, the CVODES replay (with its method), t
 Differences kept on purpose (each tool as its user writes it): the peers use IPOPT's default
 options besides the tolerances, and rockit enforces path constraints on its control grid only
 (its default), Opti and sphere_opt at the mesh and collocation points; their objectives are
-shown side by side. sphere_opt's times include its CVODES replay and checks (``solve_s`` is
+shown side by side. ``rockit_roots`` is rockit like for like: its path constraints also at its
+integrator roots (``grid="integrator_roots"``: the collocation points), so that its NLP has the
+constraint points of Opti's and sphere_opt's. sphere_opt's times include its CVODES replay and checks (``solve_s`` is
 IPOPT alone). acados: not run (see ``ACADOS``). Times are the min of ``--repeats`` runs, side
 by side on a shared machine; read the ratios.
 
@@ -174,7 +176,10 @@ class PlainOpti:
 
 
 class PlainRockit:
-    """The same problem in rockit's DirectCollocation (Radau), as its examples write it."""
+    """The same problem in rockit's DirectCollocation (Radau), as its examples write it: path
+    constraints on the control grid (``roots``: also at the integrator roots, like for like)."""
+
+    roots = False
 
     def __init__(self, problem, N: int, d: int = 3):
         from rockit import DirectCollocation, FreeTime, Ocp
@@ -193,7 +198,13 @@ class PlainRockit:
         ocp.set_der(M, Md)
         self.target, self.cap = ocp.parameter(), ocp.parameter()
         P = M * (x[3] - x[2])
-        ocp.subject_to(b.tau[0] <= (M <= b.tau[1]))
+
+        def path(c):
+            ocp.subject_to(c)
+            if self.roots:
+                ocp.subject_to(c, grid="integrator_roots")
+
+        path(b.tau[0] <= (M <= b.tau[1]))
         ocp.subject_to(-b.tau_rate <= (Md <= b.tau_rate))
         ocp.subject_to(ocp.at_t0(x) == 0)
         ocp.subject_to(ocp.at_t0(M) == 0)
@@ -203,13 +214,13 @@ class PlainRockit:
         ocp.subject_to(ocp.at_tf(x[3]) == 0)
         ocp.subject_to(ocp.at_tf(M) == 0)
         if free:
-            ocp.subject_to(-self.cap <= (P <= self.cap))
+            path(-self.cap <= (P <= self.cap))
             ocp.subject_to(problem.horizon.T_min <= (ocp.T <= problem.horizon.T_max))
             ocp.add_objective(ocp.T)
             self.objective = ocp.T
         else:
             E = ocp.variable()
-            ocp.subject_to(-E <= (P <= E))
+            path(-E <= (P <= E))
             ocp.add_objective(E)
             self.objective = E
         ocp.set_initial(q[0], -problem.terminal["x"] / Rs * ocp.t / problem.horizon.T)
@@ -226,6 +237,15 @@ class PlainRockit:
             self.ocp.set_value(self.cap, cap)
         sol = self.ocp.solve()
         return float(sol.value(self.objective)), int(sol.stats["iter_count"])
+
+
+class RootsRockit(PlainRockit):
+    """rockit like for like: the path constraints also at the collocation points."""
+
+    roots = True
+
+
+PEERS = {"opti": PlainOpti, "rockit": PlainRockit, "rockit_roots": RootsRockit}
 
 
 def run_peer(cls, problem, N, name) -> dict:
@@ -283,23 +303,23 @@ def main() -> None:
         for N in a.N:
             o = opts.model_copy(update={"intervals": N})
             compile_nlp(problem, o)
-            runs = {"sphere_opt": [], "opti": [], "rockit": []}
+            runs = {"sphere_opt": [], **{peer: [] for peer in PEERS}}
             for _ in range(a.repeats):  # interleaved, so that a load spike hits every tool alike
                 runs["sphere_opt"].append(run_sphere_opt(problem, o, name))
-                runs["opti"].append(run_peer(PlainOpti, problem, N, name))
-                runs["rockit"].append(run_peer(PlainRockit, problem, N, name))
+                for peer, cls in PEERS.items():
+                    runs[peer].append(run_peer(cls, problem, N, name))
             row = {"problem": name, "N": N, **{k: best(v) for k, v in runs.items()}}
             so = row["sphere_opt"]
             row["ratios"] = {f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["wall_s"] / so[ph]["wall_s"]
-                             for peer in ("opti", "rockit") for ph in ("first", "resolve")}
+                             for peer in PEERS for ph in ("first", "resolve")}
             row["ratios"].update({f"{peer}_resolve_over_sphere_opt_warm": row[peer]["resolve"]["wall_s"] / so["resolve_warm"]["wall_s"]
-                                  for peer in ("opti", "rockit")})
+                                  for peer in PEERS})
             row["ratios"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["wall_s"] / so["first_local"]["wall_s"]
-                                  for peer in ("opti", "rockit")})
+                                  for peer in PEERS})
             row["ratios_cpu"] = {f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["cpu_min_s"] / so[ph]["cpu_min_s"]
-                                 for peer in ("opti", "rockit") for ph in ("first", "resolve")}
+                                 for peer in PEERS for ph in ("first", "resolve")}
             row["ratios_cpu"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["cpu_min_s"] /
-                                      so["first_local"]["cpu_min_s"] for peer in ("opti", "rockit")})
+                                      so["first_local"]["cpu_min_s"] for peer in PEERS})
             row["targets"] = targets(row)
             out["rows"].append(row)
             print(f"{name} N={N}: " + "  ".join(

@@ -45,16 +45,18 @@ def nlp_builds(d: dict) -> dict:
 
 
 def peers(d: dict) -> dict:
-    """sphere_opt against CasADi Opti and rockit on the planar problems (build + first solve)."""
+    """sphere_opt against CasADi Opti and rockit (as its examples write it, and like for like:
+    ``rockit_roots``) on the planar problems: build + first solve, and the re-solve."""
     out = {}
     for r in d.get("rows", []):
         rc = r.get("ratios_cpu", {})
         rw = r.get("ratios", {})
+        peers = [p for p in ("opti", "rockit", "rockit_roots") if f"{p}_first_over_sphere_opt" in rw]
         text = [f"{peer} {rw.get(f'{peer}_first_over_sphere_opt', float('nan')):.1f}x "
-                f"({rc.get(f'{peer}_first_over_sphere_opt', float('nan')):.1f}x CPU)" for peer in ("opti", "rockit")]
+                f"({rc.get(f'{peer}_first_over_sphere_opt', float('nan')):.1f}x CPU)" for peer in peers]
         out[f"{r['problem']}, N = {r['N']}: peer time / sphere_opt time, build + first solve"] = ", ".join(text)
-        out[f"{r['problem']}, N = {r['N']}: re-solve, Opti / sphere_opt (CPU)"] = _f(
-            rc.get("opti_resolve_over_sphere_opt", float("nan")))
+        out[f"{r['problem']}, N = {r['N']}: re-solve, peer / sphere_opt (CPU)"] = ", ".join(
+            f"{peer} {_f(rc.get(f'{peer}_resolve_over_sphere_opt', float('nan')))}" for peer in peers)
     if "acados" in d:
         out["acados"] = str(d["acados"]).split(".")[0]
     return out
