@@ -108,7 +108,9 @@ def run_child(name: str, build: str, cache: str, mode: str = "--one") -> dict:
 def wait_for_background(cache: str, timeout: float = 600.0) -> float:
     """Seconds until no background compile is pending in ``cache`` (``dynamics.background``)."""
     t0 = time.perf_counter()
-    while list(Path(cache).glob("*.pending")) and time.perf_counter() - t0 < timeout:
+    from sphere_opt.dynamics.background import MARKER
+
+    while list(Path(cache).glob(f"*{MARKER}")) and time.perf_counter() - t0 < timeout:
         time.sleep(0.2)
     return time.perf_counter() - t0
 

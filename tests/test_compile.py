@@ -85,3 +85,32 @@ def test_ldlt_solve_matches_a_general_solve():
         xdot = np.asarray(m.ode(x, u)).ravel()
         res = np.asarray(m.implicit(x, u, xdot)).ravel()
         assert np.max(np.abs(res)) < 1e-12 * (1 + np.max(np.abs(xdot)))
+
+
+@pytest.mark.parametrize("how", ["fails", "is_stopped"])
+def test_a_compile_that_fails_or_is_stopped_leaves_no_partial_library(tmp_path, monkeypatch, how):
+    """The compiler wrote part of the library, then failed or was stopped by a Ctrl-C: the cache
+    holds neither the library nor the partial file (a background compile relies on this)."""
+    import casadi as ca
+    import subprocess
+
+    monkeypatch.setenv("SPHERE_OPT_CACHE", str(tmp_path))
+    x = ca.SX.sym("x")
+    F = ca.Function("partial_test", [x], [x + 1])
+
+    def compiler(cmd, **kwargs):
+        out = cmd[cmd.index("-o") + 1]
+        with open(out, "wb") as fh:
+            fh.write(b"half a library")
+        if how == "is_stopped":
+            raise KeyboardInterrupt
+        return subprocess.CompletedProcess(cmd, 1, "", "error: no")
+
+    monkeypatch.setattr(so_compile.subprocess, "run", compiler)
+    if how == "is_stopped":
+        with pytest.raises(KeyboardInterrupt):
+            so_compile.compile_to_library(F, ("-O1",), "partial_test", b"k")
+    else:
+        with pytest.warns(RuntimeWarning, match="compilation failed"):
+            assert so_compile.compile_to_library(F, ("-O1",), "partial_test", b"k") is None
+    assert list(tmp_path.iterdir()) == []

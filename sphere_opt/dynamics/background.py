@@ -11,9 +11,10 @@ The caller goes on at once: a later solve, in this process or a new one, finds t
   :data:`STALE_S` (a job that was killed) no longer counts.
 * The job is a plain child process: it outlives a parent that exits, and a Ctrl-C at the terminal
   stops it too (it shares the foreground process group). It writes nothing but the library (made
-  atomically by ``compile_to_library``) and removes its job folder (the saved Functions: 73 MB
-  and 0.5 s of the caller's time for ``circle_4p5_power``'s N = 200); a job folder left by a
-  killed job is removed by the next start of the same library name once it is stale.
+  atomically by ``compile_to_library``, which removes a partial one) and removes its job folder
+  (the saved Functions: 73 MB and 0.5 s of the caller's time for ``circle_4p5_power``'s N = 200);
+  a job folder left by a killed job is removed by the next start of the same library name once
+  it is stale.
 * ``SPHERE_OPT_BACKGROUND_COMPILE=0`` turns it off (the test suite does, but for its own test).
 """
 from __future__ import annotations
@@ -39,8 +40,11 @@ def enabled() -> bool:
     return os.environ.get(ENV, "1") != "0"
 
 
+MARKER = ".pending"  # the suffix of a job's marker file beside the library it makes
+
+
 def marker(so: Path) -> Path:
-    return so.with_suffix(".pending")
+    return so.with_suffix(MARKER)
 
 
 def pending(so: Path) -> bool:
@@ -117,7 +121,6 @@ def run_job(job: Path) -> int:
         return 1
     finally:
         shutil.rmtree(job, ignore_errors=True)
-        so.with_suffix(f".{os.getpid()}.tmp").unlink(missing_ok=True)  # compile_to_library's, if stopped
         marker(so).unlink(missing_ok=True)
 
 

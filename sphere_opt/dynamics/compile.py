@@ -110,15 +110,18 @@ def compile_to_library(F: ca.Function | list[ca.Function], flags: tuple[str, ...
         if not so.exists():
             part = so.with_suffix(f".{os.getpid()}.tmp")
             cmd = [cc, *flags, "-shared", "-fPIC", "-o", str(part), str(Path(tmp, cname)), "-lm"]
-            proc = subprocess.run(cmd, capture_output=True, text=True)
-            if proc.returncode != 0 and "-march=native" in flags:
-                cmd.remove("-march=native")
+            try:
                 proc = subprocess.run(cmd, capture_output=True, text=True)
-            if proc.returncode != 0:
-                warnings.warn(f"C compilation failed, using CasADi's virtual machine: {proc.stderr.strip()[:200]}",
-                              RuntimeWarning, stacklevel=2)
-                return None
-            os.replace(part, so)  # atomic: concurrent builders never see a half-written file
+                if proc.returncode != 0 and "-march=native" in flags:
+                    cmd.remove("-march=native")
+                    proc = subprocess.run(cmd, capture_output=True, text=True)
+                if proc.returncode != 0:
+                    warnings.warn(f"C compilation failed, using CasADi's virtual machine: {proc.stderr.strip()[:200]}",
+                                  RuntimeWarning, stacklevel=2)
+                    return None
+                os.replace(part, so)  # atomic: concurrent builders never see a half-written file
+            finally:  # a failed or stopped (Ctrl-C) compile leaves no partial library
+                part.unlink(missing_ok=True)
     return so
 
 
