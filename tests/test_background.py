@@ -102,7 +102,7 @@ def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(ca
     tr = next(iter(colloc._CACHE.values()))
     assert r1.success and r1.settings["nlp_build"] == "local" and r1.stats["nlp_background_compile"]
     assert r1.stats["function_evaluations_time_s"] > 0
-    so = tr._pending[2]
+    so = tr.auto_library
     assert not tr.compile_in_background()  # once per NLP
     _wait_for(so)
     assert so.exists() and tr.compiled_since()
@@ -132,7 +132,7 @@ def test_auto_counts_the_evaluations_of_every_solve_of_the_nlp(cache, monkeypatc
     monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 1.2 * t1)  # more than one solve, less than two
     r2 = colloc.solve(problem, opts)
     assert tr.eval_time == t1 + r2.stats["function_evaluations_time_s"] and r2.stats["nlp_background_compile"]
-    _wait_for(tr._pending[2])
+    _wait_for(tr.auto_library)
     assert colloc.solve(problem, opts).settings["nlp_build"] == "codegen"
 
 

@@ -103,7 +103,10 @@ class Transcription:
         self.nlp = {"x": V, "p": P, "f": f, "g": g}
         self.solver = None
         self._restart, self._warm_solver = None, None  # make_solver's arguments; warm_solver's solver
-        self._make_args, self._pending = None, None  # make_solver's call; auto's library to be (name, key, path, fns)
+        self._make_args = None  # make_solver's call, for upgrade
+        # under build: auto running local derivatives: where their compiled library is to appear,
+        # and (name, key, derivatives) of the background compile not yet started
+        self.auto_library, self._job = None, None
         self.eval_time = 0.0  # [s] IPOPT has spent in this NLP's functions, over its solves in this process
 
     def _term_value(self, t, V, T, acc):
@@ -202,7 +205,7 @@ class Transcription:
         if iteration_callback is not None:
             opts["iteration_callback"] = iteration_callback
         self.build = build
-        self._restart, self._warm_solver, self._pending = None, None, None
+        self._restart, self._warm_solver, self.auto_library, self._job = None, None, None, None
         if build in ("expand", "mx"):
             self.solver = ca.nlpsol("collocation", "ipopt", self.nlp, {**opts, "expand": build == "expand"})
             return self.solver
@@ -219,7 +222,7 @@ class Transcription:
         elif build == "local":
             fns = self.derivatives()
             if so is not None:  # auto without a cached library: compile_in_background may make it
-                self._pending = (name, key, so, fns)
+                self.auto_library, self._job = so, (name, key, fns)
         else:
             raise ValueError(f"unknown NLP build {build!r}; choose one of {', '.join(BUILDS)}")
         fns = {"nlp": self.functions["nlp"], **fns}
@@ -232,16 +235,15 @@ class Transcription:
         """Under ``build: auto`` running local derivatives: start compiling them into the disk
         cache in a background process (:mod:`~sphere_opt.dynamics.background`), once; True when
         started. A later solve of this NLP (:meth:`compiled_since`), or a new process, loads them."""
-        if self._pending is None or self._pending[3] is None or not background.enabled():
+        if self._job is None or not background.enabled():
             return False
-        name, key, so, fns = self._pending
-        self._pending = (name, key, so, None)
+        (name, key, fns), self._job = self._job, None
         return background.start([fns[k] for k in DERIVATIVE_NAMES], name, key, NLP_FLAGS) is not None
 
     def compiled_since(self) -> bool:
         """True when this NLP runs local derivatives under ``build: auto`` and their compiled library
         has since appeared in the disk cache (a background compile ended): :meth:`upgrade` loads it."""
-        return self._pending is not None and self._pending[2].exists()
+        return self.auto_library is not None and self.auto_library.exists()
 
     def upgrade(self) -> None:
         """Make the solver again as :meth:`make_solver` did, now loading the compiled derivatives."""
