@@ -27,6 +27,7 @@ from meta import RESULTS, ROOT, finish, header
 from sphere_opt.io.config import load_config, load_problem, solver_options, variant_base
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
+from sphere_opt.studies.compare import phase_times
 
 OUT = RESULTS / "collocation.json"
 
@@ -56,8 +57,7 @@ def run(path: Path, **override) -> dict:
         "dynamics": r.settings["dynamics_form"], "build": opts.build, "nlp_build": r.settings["nlp_build"],
         "regularization": opts.regularization, "wall_s": w, "cpu_s": c,
         "last_stage_eval_cpu_s": evals,
-        "build_s": r.stats["build_time_s"] + sum(s["build_time_s"] for s in stages),
-        "solve_s": r.stats.get("solve_time_total_s", r.stats["solve_time_s"]), "replay_s": r.stats["replay_time_s"],
+        **phase_times(r),  # build_s, solve_s (summed over the warm-up stages), replay_s
         "iterations": r.stats.get("iterations_total", r.stats["iterations"]), "n_variables": r.stats["n_variables"],
         "warm_up": stages,
         "objective": m["objective"], "objective_replay": rm.get("objective"),

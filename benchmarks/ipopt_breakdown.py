@@ -115,6 +115,7 @@ def circle(name: str, problem, opts, build: str, ordering: str = "file") -> dict
     """One circle solve's row: ``build`` of the NLP, and the file's MUMPS ordering or the
     automatic one (``ordering``)."""
     from sphere_opt.solvers import collocation as colloc
+    from sphere_opt.studies.compare import phase_times
 
     colloc._CACHE.clear()
     extra = {"mumps_pivot_order": 7} if ordering == "automatic" else None
@@ -126,7 +127,7 @@ def circle(name: str, problem, opts, build: str, ordering: str = "file") -> dict
     return {"problem": name, "build": build, "ordering": ordering, "nlp_build": r.settings["nlp_build"],
             "mumps_pivot_order": opts.ipopt.get("mumps_pivot_order", 7) if ordering == "file" else 7,
             "success": r.success, "objective": r.metrics["objective"], "calls": ipopt,
-            "build_s": s["build_time_s"] + sum(x["build_time_s"] for x in s.get("warm_up", [])),
+            "build_s": phase_times(r)["build_s"],  # summed over the warm-up stages
             "ipopt_s": sum(c["ipopt_wall_s"] for c in ipopt),
             "linear_solver_s": sum(c["linear_solver_s"] for c in ipopt),
             "without_linear_solver_s": sum(c["without_linear_solver_s"] for c in ipopt), "wall_s": s["wall_time_s"]}

@@ -53,6 +53,7 @@ def one(name: str, build: str) -> dict:
     """Solve one problem with one build in this process; the row of the results file."""
     from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
+    from sphere_opt.studies.compare import phase_times
 
     problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
     _, opts = solver_options(cfg, "collocation")
@@ -63,11 +64,12 @@ def one(name: str, build: str) -> dict:
     tr, _, _ = colloc.cached_transcription(problem, opts)
     ist = tr.solver.stats()
     iters = s.get("iterations_total", s["iterations"])
-    solve_s = s.get("solve_time_total_s", s["solve_time_s"])
+    times = phase_times(r)  # summed over the warm-up stages
+    solve_s = times["solve_s"]
     return {"problem": name, "build": build, "nlp_build": r.settings["nlp_build"],
             "background_compile": any(x.get("nlp_background_compile") for x in [*stages, s.to_dict()]),
             "success": r.success, "objective": r.metrics["objective"],
-            "build_s": s["build_time_s"] + sum(x["build_time_s"] for x in stages), "solve_s": solve_s,
+            "build_s": times["build_s"], "solve_s": solve_s,
             "iterations": iters, "solve_per_iteration_s": solve_s / max(iters, 1),
             "replay_s": s["replay_time_s"], "final_stage_function_s": {k[7:]: v for k, v in ist.items()
                                                                        if k.startswith("t_wall_nlp") and v > 0}}
