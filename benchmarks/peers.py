@@ -30,8 +30,8 @@ options besides the tolerances, and rockit enforces path constraints on its cont
 (its default), Opti and sphere_opt at the mesh and collocation points; their objectives are
 shown side by side. ``rockit_roots`` is rockit like for like: its path constraints also at its
 integrator roots (``grid="integrator_roots"``: the collocation points), so that its NLP has the
-constraint points of Opti's and sphere_opt's. sphere_opt's times include its CVODES replay and checks (``solve_s`` is
-IPOPT alone). acados: not run (see ``ACADOS``). Times are the min of ``--repeats`` runs, side
+constraint points of Opti's and sphere_opt's. sphere_opt's times include its CVODES replay and
+checks (``solve_s`` is IPOPT alone). acados: not run (see ``ACADOS``). Times are the min of ``--repeats`` runs, side
 by side on a shared machine; read the ratios.
 
     python benchmarks/peers.py [--repeats 3] [--N 70 140]
