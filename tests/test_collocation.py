@@ -94,6 +94,33 @@ def test_rolling_states_straight_line():
     assert np.allclose(X[7], 0, atol=1e-9)
 
 
+def test_rolling_states_are_the_quaternion_helpers_step_by_step_to_the_bit():
+    """The attitude and the pendulum angles equal those of rotations.quat_mul_np and quat_matrix_np
+    applied point by point (the plain form, 10x slower), bit for bit, on a circle with the spin."""
+    from sphere_opt.models.rolling import ground_reference, heading_rate
+    from sphere_opt.models.rotations import quat_matrix_np, quat_mul_np
+
+    problem, _ = load("circle_4p5_power")
+    t = np.linspace(0, problem.horizon.T, 1501)
+    pos = ground_reference(np.zeros(2), problem.path, problem.horizon.T, t)
+    q0 = np.array([0.9, 0.1, 0.3, 0.2])
+    X = rolling_states(problem.model, t, pos, q0)
+    v = np.gradient(pos, t, axis=1)
+    Rs = problem.model.params.Rs
+    omega = np.vstack([-v[1] / Rs, v[0] / Rs, heading_rate(t, v)])
+    Q = [q0 / np.linalg.norm(q0)]
+    for i in range(t.size - 1):
+        w = 0.5 * (omega[:, i] + omega[:, i + 1]) * (t[i + 1] - t[i])
+        a = np.linalg.norm(w)
+        dq = np.concatenate([[np.cos(a / 2)], np.sin(a / 2) * w / a]) if a > 1e-15 else np.array([1.0, 0, 0, 0])
+        Q.append(quat_mul_np(dq, Q[-1]))
+    up = np.array([quat_matrix_np(q).T @ np.array([0.0, 0.0, 1.0]) for q in Q]).T
+    assert np.array_equal(X[2:6], np.array(Q).T)
+    assert np.array_equal(X[6], np.unwrap(np.arctan2(up[0], up[2])))
+    assert np.array_equal(X[7], -np.arcsin(np.clip(up[1], -1, 1)))
+    assert np.ptp(X[6]) > 1.0  # the pendulum angle really winds
+
+
 def test_options_forbid_unknown_keys_and_accept_output_dt():
     assert colloc.Options.model_validate({"output_dt": 0.01}).output_dt == 0.01
     with pytest.raises(Exception):

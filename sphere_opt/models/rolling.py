@@ -11,8 +11,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .rotations import quat_matrix_np, quat_mul_np
-
 if TYPE_CHECKING:
     from ..core.problem import PathSpec
     from .base import Model
@@ -68,17 +66,20 @@ def rolling_states(model: Model, t: np.ndarray, pos: np.ndarray, q0: np.ndarray,
     v = np.gradient(pos, t, axis=1)
     wz = heading_rate(t, v) if spin else np.zeros(t.size)
     omega = np.vstack([-v[1] / Rs, v[0] / Rs, wz])
-    Q = np.zeros((4, t.size))
+    w = 0.5 * (omega[:, :-1] + omega[:, 1:]) * np.diff(t)  # (3, n-1) rotation increments [rad]
+    Q = np.empty((4, t.size))
     Q[:, 0] = q0 / np.linalg.norm(q0)
-    for i in range(t.size - 1):
-        w = 0.5 * (omega[:, i] + omega[:, i + 1]) * (t[i + 1] - t[i])
-        a = np.linalg.norm(w)
-        dq = np.concatenate([[np.cos(a / 2)], np.sin(a / 2) * w / a]) if a > 1e-15 else np.array([1.0, 0, 0, 0])
-        Q[:, i + 1] = quat_mul_np(dq, Q[:, i])  # world-axes rotation increment
-    lam, xi = np.zeros(t.size), np.zeros(t.size)
-    for i in range(t.size):
-        b = quat_matrix_np(Q[:, i]).T @ np.array([0.0, 0.0, 1.0])  # world up in shell axes
-        xi[i] = -np.arcsin(np.clip(b[1], -1, 1))
-        lam[i] = np.arctan2(b[0], b[2])
+    q = Q[:, 0].tolist()
+    for i, wi in enumerate(w.T):  # q <- dq q, the world-axes increment, in floats: quat_mul_np's
+        a = np.linalg.norm(wi)  # sums and products to the bit, 6000 steps in 0.07 s instead of 0.5 s
+        w1, x1, y1, z1 = [np.cos(a / 2), *(np.sin(a / 2) * wi / a)] if a > 1e-15 else [1.0, 0.0, 0.0, 0.0]
+        w2, x2, y2, z2 = q
+        q = [w1 * w2 - (x1 * x2 + y1 * y2 + z1 * z2), (w1 * x2 + w2 * x1) + (y1 * z2 - z1 * y2),
+             (w1 * y2 + w2 * y1) + (z1 * x2 - x1 * z2), (w1 * z2 + w2 * z1) + (x1 * y2 - y1 * x2)]
+        Q[:, i + 1] = q
+    qw, qx, qy, qz = Q / np.array([np.linalg.norm(c) for c in Q.T])
+    b = np.vstack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), qw * qw - qx * qx - qy * qy + qz * qz])
+    xi = -np.arcsin(np.clip(b[1], -1, 1))  # b: world up in shell axes, R(q)^T e_z (quat_matrix_np's last row)
+    lam = np.arctan2(b[0], b[2])
     lam = np.unwrap(lam)
     return np.vstack([pos, Q, lam, xi, omega, np.gradient(lam, t), np.gradient(xi, t)])
