@@ -1,8 +1,10 @@
 """Background compiles (``dynamics.background``) and ``build: auto``'s use of them."""
 from __future__ import annotations
 
+import json
 import os
 import time
+import warnings
 from pathlib import Path
 
 import casadi as ca
@@ -83,6 +85,74 @@ def test_an_unusable_cache_starts_nothing_and_raises_nothing(tmp_path, monkeypat
     monkeypatch.setenv("SPHERE_OPT_CACHE", str(blocker / "cache"))
     monkeypatch.setenv(background.ENV, "1")
     assert background.start([_square()], "bg_square", b"key-4", ("-O1",)) is None
+
+
+def _job(cache: Path, key: bytes) -> tuple[Path, Path]:
+    """(library, job folder) as ``start`` leaves them, for ``run_job`` to run in this process."""
+    so = cached_library("bg_square", key, ("-O1",))
+    job = cache / "bg_square_job_test"
+    job.mkdir()
+    _square().save(str(job / "0.casadi"))
+    (job / "job.json").write_text(json.dumps({"name": "bg_square", "key": key.hex(), "flags": ["-O1"], "n": 1,
+                                              "library": str(so)}))
+    background.marker(so).touch()
+    return so, job
+
+
+def test_a_failed_compile_leaves_its_reason_and_is_not_started_again_for_a_day(cache, monkeypatch):
+    so, job = _job(cache, b"key-6")
+    real = background.compile_to_library
+
+    def fails(*args, **kwargs):
+        warnings.warn("C compilation failed, using CasADi's virtual machine: error: no", RuntimeWarning)
+
+    monkeypatch.setattr(background, "compile_to_library", fails)
+    assert background.run_job(job) == 1
+    assert not job.exists() and not background.marker(so).exists() and not so.exists()
+    assert "error: no" in background.failure(so)
+    assert background.start([_square()], "bg_square", b"key-6", ("-O1",)) is None  # not again
+    assert not background.pending(so)
+    monkeypatch.setattr(background, "compile_to_library", real)
+    failed = so.with_suffix(background.FAILED)
+    old = time.time() - background.RETRY_S - 10
+    os.utime(failed, (old, old))  # a day later it is tried again
+    assert background.failure(so) is None and not failed.exists()
+    assert background.start([_square()], "bg_square", b"key-6", ("-O1",)) == so
+    _wait_for(so)
+    assert so.exists() and background.failure(so) is None
+
+
+def test_a_stopped_compile_is_no_failure(cache, monkeypatch):
+    so, job = _job(cache, b"key-7")
+
+    def stopped(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(background, "compile_to_library", stopped)
+    assert background.run_job(job) == 1
+    assert list(cache.iterdir()) == [] and background.failure(so) is None
+
+
+def test_auto_says_why_it_does_not_compile_after_a_failure(cache, monkeypatch, capsys):
+    from sphere_opt.io.config import load_problem, solver_options
+    from sphere_opt.solvers import collocation as colloc
+
+    monkeypatch.setattr(colloc, "_CACHE", {})
+    monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", float("inf"))
+    problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
+    _, opts = solver_options(cfg, "collocation")
+    opts = opts.model_copy(update={"intervals": 50})
+    colloc.solve(problem, opts)
+    tr = next(iter(colloc._CACHE.values()))
+    tr.auto_library.with_suffix(background.FAILED).write_text("C compilation failed: error: no")
+    monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 0.0)
+    capsys.readouterr()
+    r = colloc.solve(problem, opts, progress=True)
+    said = capsys.readouterr().out
+    assert r.success and not r.stats["nlp_background_compile"] and not background.pending(tr.auto_library)
+    assert "the last attempt failed (C compilation failed: error: no)" in said
+    colloc.solve(problem, opts, progress=True)
+    assert "not compiling" not in capsys.readouterr().out  # said once
 
 
 def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(cache, monkeypatch):

@@ -9,6 +9,10 @@ The caller goes on at once: a later solve, in this process or a new one, finds t
 * One job per library: a marker file ``<library>.pending`` (created exclusively) keeps a second
   caller from starting the same compile; the job removes it when it ends, and a marker older than
   :data:`STALE_S` (a job that was killed) no longer counts.
+* A job whose compile fails (a compiler error, no memory, a full disk; not a Ctrl-C) leaves a
+  marker ``<library>.failed`` holding the reason, and no job starts for that library while it is
+  younger than :data:`RETRY_S` (a day): every run would otherwise save the Functions and fail again.
+  A foreground ``build: codegen`` still tries, and shows the compiler's error.
 * The job is a plain child process: it outlives a parent that exits, and a Ctrl-C at the terminal
   stops it too (it shares the foreground process group). It writes nothing but the library (made
   atomically by ``compile_to_library``, which removes a partial one) and removes its job folder
@@ -26,6 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import casadi as ca
@@ -34,6 +39,7 @@ from .compile import cache_dir, cached_library, compile_to_library
 
 ENV = "SPHERE_OPT_BACKGROUND_COMPILE"
 STALE_S = 1800.0  # a marker this old belongs to a job that did not end (killed): it no longer counts
+RETRY_S = 86400.0  # a failed compile is not started again in the background for this long
 
 
 def enabled() -> bool:
@@ -45,6 +51,22 @@ MARKER = ".pending"  # the suffix of a job's marker file beside the library it m
 
 def marker(so: Path) -> Path:
     return so.with_suffix(MARKER)
+
+
+FAILED = ".failed"  # the suffix of the marker a failed job leaves, holding why
+
+
+def failure(so: Path) -> str | None:
+    """Why the last background compile of ``so`` failed, when that was less than :data:`RETRY_S`
+    ago; else None (an older marker is removed)."""
+    m = so.with_suffix(FAILED)
+    try:
+        if time.time() - m.stat().st_mtime < RETRY_S:
+            return m.read_text() or "unknown"
+        m.unlink(missing_ok=True)
+    except OSError:
+        pass
+    return None
 
 
 def pending(so: Path) -> bool:
@@ -80,11 +102,11 @@ def _remove_stale_jobs(name: str) -> None:
 
 def start(fns: list[ca.Function], name: str, key: bytes, flags: tuple[str, ...]) -> Path | None:
     """Start compiling ``fns`` into the library ``name`` cached under ``key``; returns where it
-    will be, or None when it is not started (turned off, no C compiler, already cached, or a job
-    for it already under way)."""
+    will be, or None when it is not started (turned off, no C compiler, already cached, a job
+    for it already under way, or one that failed less than :data:`RETRY_S` ago)."""
     try:  # an unwritable cache leaves the foreground run as it was
         so = cached_library(name, key, flags) if enabled() else None
-        if so is None or so.exists() or not _claim(so):
+        if so is None or so.exists() or failure(so) is not None or not _claim(so):
             return None
         _remove_stale_jobs(name)
         job = Path(tempfile.mkdtemp(prefix=f"{name}_job_", dir=cache_dir()))
@@ -108,18 +130,32 @@ def start(fns: list[ca.Function], name: str, key: bytes, flags: tuple[str, ...])
 
 
 def run_job(job: Path) -> int:
-    """The background process: compile the job's Functions, then remove the job and the marker."""
+    """The background process: compile the job's Functions, then remove the job and the marker;
+    a failure (not a Ctrl-C) leaves the ``.failed`` marker with its reason."""
     spec = json.loads((job / "job.json").read_text())
     so = Path(spec["library"])
+    why = None
     try:
         if hasattr(os, "nice"):
             os.nice(10)
         fns = [ca.Function.load(str(job / f"{i}.casadi")) for i in range(spec["n"])]
-        out = compile_to_library(fns, tuple(spec["flags"]), spec["name"], bytes.fromhex(spec["key"]))
+        with warnings.catch_warnings(record=True) as said:
+            warnings.simplefilter("always")
+            out = compile_to_library(fns, tuple(spec["flags"]), spec["name"], bytes.fromhex(spec["key"]))
+        if out is None:
+            why = "; ".join(str(w.message) for w in said) or "the compile failed"
         return 0 if out is not None else 1
-    except (Exception, KeyboardInterrupt):  # noqa: BLE001 - nobody reads this process's output
+    except KeyboardInterrupt:  # stopped, not failed: the next run may start it again
+        return 1
+    except Exception as exc:  # noqa: BLE001 - nobody reads this process's output
+        why = f"{type(exc).__name__}: {exc}"
         return 1
     finally:
+        if why is not None:
+            try:
+                so.with_suffix(FAILED).write_text(why[:2000])
+            except OSError:
+                pass
         shutil.rmtree(job, ignore_errors=True)
         marker(so).unlink(missing_ok=True)
 

@@ -231,13 +231,18 @@ class Transcription:
         self._restart = (fns["nlp"], opts)
         return self.solver
 
-    def compile_in_background(self) -> bool:
+    def compile_in_background(self) -> bool | str:
         """Under ``build: auto`` running local derivatives: start compiling them into the disk
         cache in a background process (:mod:`~sphere_opt.dynamics.background`), once; True when
-        started. A later solve of this NLP (:meth:`compiled_since`), or a new process, loads them."""
+        started, the reason when a background compile of them failed less than a day ago (not
+        tried again), else False. A later solve of this NLP (:meth:`compiled_since`), or a new
+        process, loads them."""
         if self._job is None or not background.enabled():
             return False
         (name, key, fns), self._job = self._job, None
+        why = background.failure(self.auto_library)
+        if why is not None:
+            return why
         return background.start([fns[k] for k in DERIVATIVE_NAMES], name, key, NLP_FLAGS) is not None
 
     def compiled_since(self) -> bool:

@@ -205,11 +205,15 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
     tr.eval_time += t_eval
-    compiling = (tr.eval_time >= BACKGROUND_MIN_EVAL_S and not interrupted and not interrupts.requested()
-                 and tr.compile_in_background())
+    started = (tr.eval_time >= BACKGROUND_MIN_EVAL_S and not interrupted and not interrupts.requested()
+               and tr.compile_in_background())
+    compiling = started is True
     if compiling:
         say(f"collocation: compiling the NLP's derivatives in the background (its solves have spent "
             f"{tr.eval_time:.1f} s evaluating them in CasADi's virtual machine); later solves of it load them")
+    elif started:  # the reason a background compile of them failed, less than a day ago
+        say(f"collocation: not compiling the NLP's derivatives in the background: the last attempt failed "
+            f"({started[:160]}); build: codegen shows the compiler's output")
     diagnosis = ""
     if status in feasibility.INFEASIBLE:
         say("collocation: feasibility checks, one constraint group removed at a time")
