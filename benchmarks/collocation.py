@@ -4,22 +4,26 @@ For each problem but the ``*_paper`` variants (its own ``collocation:`` section)
 solve time (IPOPT only, the build excluded; both summed over any warm-up stages, which are
 listed too), the whole call's wall and CPU time (``wall_s``, ``cpu_s``: build, solves, replay;
 the machine is shared, CPU time is what the work costs), which derivatives IPOPT got
-(``nlp_build``: ``codegen`` when the compiled library was already in the on-disk cache
-``$SPHERE_OPT_CACHE``, else ``local``), the CPU time IPOPT spent in each NLP function in the
+(``nlp_build``: ``local``, as a first run's: the benchmark runs in an empty cache of its own,
+unless ``--user-cache``, which takes ``$SPHERE_OPT_CACHE`` as it is and so ``codegen`` where its
+compiled library is there; ``nlp_builds.py`` measures the second run), the CPU time IPOPT spent in each NLP function in the
 last stage (``last_stage_eval_cpu_s``: f, g, grad_f, jac_g, hess_l; the rest of its time is its
 own algebra, mostly MUMPS), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
 replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
 the explicit form of the full model's dynamics on one circle problem (expression nodes, build
 and solve time, iterations).
 
-    python benchmarks/collocation.py [--only NAME ...] [--dynamics] [--skip-full]
+    python benchmarks/collocation.py [--only NAME ...] [--dynamics] [--skip-full] [--user-cache]
 
 Writes ``benchmarks/results/collocation.json`` and prints a table.
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
+import tempfile
 import time
 from pathlib import Path
 
@@ -94,8 +98,18 @@ def main() -> None:
     ap.add_argument("--only", nargs="*", help="problem names to run")
     ap.add_argument("--skip-full", action="store_true", help="planar problems only")
     ap.add_argument("--dynamics", action="store_true", help="also compare implicit and explicit dynamics")
+    ap.add_argument("--user-cache", action="store_true",
+                    help="use $SPHERE_OPT_CACHE as it is (compiled NLPs found there are loaded), not an empty one")
     args = ap.parse_args()
+    with contextlib.ExitStack() as stack:
+        if not args.user_cache:  # every row a first run, whatever earlier runs left in the user's cache
+            os.environ["SPHERE_OPT_CACHE"] = stack.enter_context(tempfile.TemporaryDirectory(prefix="sphere_opt_"))
+        measure(args)
+
+
+def measure(args) -> None:
     t_run, out, rows = time.perf_counter(), header(), []
+    out["cache"] = "the user's ($SPHERE_OPT_CACHE)" if args.user_cache else "empty (a first run)"
     for path in optimize_problems():
         if args.only and path.stem not in args.only:
             continue
