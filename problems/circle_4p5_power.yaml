@@ -41,8 +41,8 @@ objective: {peak_power: 1.0, peak_power_mode: sum}
 # N = 200 the replay is 1.3 % above, 0.4 % with the check points (the rest was the power
 # bulging between collocation points). MUMPS orders the KKT matrix by approximate minimum degree
 # (mumps_pivot_order 0, both stages) rather than by its automatic choice (METIS on this matrix):
-# measured with the compiled NLP, its factorisations take 20 % less time on these banded
-# systems, for the same optimum (benchmarks/results/ipopt_breakdown.json). On circle_3p5 (N = 100)
+# measured with the compiled NLP, its factorisations take 15-23 % less time on these banded
+# systems, for the same optimum (benchmarks/results/ipopt_breakdown.json, at b7837ef and 5bbb693). On circle_3p5 (N = 100)
 # the same ordering took 86 iterations instead of 48, so it is this file's choice, not a default.
 collocation: {scheme: radau, degree: 3, intervals: 200, check_points: 2, xi_guard: 1.0, regularization: 0.05, mu_strategy: monotone,
               ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6, mumps_pivot_order: 0},
