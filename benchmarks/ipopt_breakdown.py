@@ -26,37 +26,19 @@ Writes ``benchmarks/results/ipopt_breakdown.json``.
 from __future__ import annotations
 
 import argparse
-import ctypes
 import json
-import os
 import re
 import tempfile
 import time
-from contextlib import contextmanager
 
 from meta import RESULTS, ROOT, finish, header
 from peers import CHANGE, changed
+from sphere_opt.solvers.ipopt_interface import c_stdout
 
 CIRCLES = ("circle_3p5", "circle_4p5_offpath", "circle_4p5_power")
 PLANAR = tuple((name, N) for name in CHANGE for N in (70, 140))
 LINE = re.compile(r"^\s*(\w[\w ]*?)\.+:\s+([\d.]+) \(sys:\s+([\d.]+) wall:\s+([\d.]+)\)")
 ITERS = re.compile(r"^Number of Iterations\.+:\s+(\d+)")
-
-
-@contextmanager
-def c_stdout(path: str):
-    """Send the process' C-level standard output (IPOPT's) to ``path`` for the block."""
-    libc = ctypes.CDLL(None)
-    libc.fflush(None)
-    saved = os.dup(1)
-    with open(path, "w") as f:
-        os.dup2(f.fileno(), 1)
-    try:
-        yield
-    finally:
-        libc.fflush(None)
-        os.dup2(saved, 1)
-        os.close(saved)
 
 
 def calls(text: str) -> list[dict]:

@@ -42,6 +42,7 @@ from ..nlp.solution import Solution, agreement, collocation_trajectory, replay, 
 from ..nlp.structure import effective_angles, structure_of
 from ..nlp.iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
 from .collocation_options import Options
+from .ipopt_interface import iterations
 
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 STOPPED = ("interrupted", "User_Requested_Stop")  # a signal (interrupts.call_ipopt), or solve()'s callback
@@ -201,7 +202,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     t_solve = time.perf_counter() - t0
     ist = solver.stats()
     status = "interrupted" if interrupted else str(ist.get("return_status", "unknown"))
-    iters = int(ist.get("iter_count", -1))
+    iters = iterations(ist)
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
     tr.eval_time += t_eval

@@ -7,6 +7,7 @@ from typing import Annotated, Any, Literal
 from pydantic import ConfigDict, Field, field_validator
 
 from ..core.problem import Problem
+from .ipopt_interface import IpoptOptions
 from .registry import SolverOptions
 
 # IPOPT options fixed for reproducible iteration counts: no time limits, a fixed linear solver
@@ -90,8 +91,8 @@ class Options(SolverOptions):
                                                                                   "units]")
     max_iter: Annotated[int, Field(ge=1, strict=True)] = Field(3000, description="IPOPT iteration limit [-]")
     mu_strategy: Literal["adaptive", "monotone"] = Field("adaptive", description="IPOPT barrier update strategy")
-    ipopt: dict[str, float | int | str] = Field({}, description="raw IPOPT options, added last (e.g. mu_init, "
-                                                                "print_level)")
+    ipopt: IpoptOptions = Field({}, description="raw IPOPT options, added last (e.g. mu_init, print_level); "
+                                                "checked with IPOPT when read")
     scale_floor: Annotated[float, Field(gt=0)] = Field(1.0, description="smallest state scale [state units]")
     regularization: Annotated[float, Field(ge=0)] = Field(
         0.0, description="weight of the mean square of the scaled control (torque / bound, or rate / slew limit) "

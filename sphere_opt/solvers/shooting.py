@@ -55,6 +55,7 @@ from ..nlp.shooting import NLPSettings, ShootingNLP
 from ..nlp.solution import agreement
 from ..core.stats import Status
 from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes
+from .ipopt_interface import IpoptOptions, iterations
 from .registry import SolverOptions
 
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
@@ -121,7 +122,7 @@ class Options(SolverOptions):
         description="IPOPT tol [scaled NLP units]; least_squares: scipy ftol = xtol = gtol")
     max_iter: Annotated[int, Field(ge=1, strict=True)] = Field(300,
         description="IPOPT iteration limit per start (least_squares: residual evaluations per start, all penalty rounds) [-]")
-    ipopt: dict = Field({}, description="raw IPOPT options, added last")
+    ipopt: IpoptOptions = Field({}, description="raw IPOPT options, added last; checked with IPOPT when read")
     replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9,
         description="CVODES relative tolerance of the replay [-]")
     replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-11,
@@ -204,7 +205,7 @@ def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Traject
     viol = float(np.max(np.concatenate([[0.0], nlp.lbg - g, g - nlp.ubg]))) if g.size else 0.0
     f = float(out["f"])
     return {"w": np.asarray(out["x"]).ravel(), "z0": np.asarray(z0, dtype=float), "objective": f if np.isfinite(f) else None,
-            "status": str(st.get("return_status", "unknown")), "iterations": int(st.get("iter_count", -1)),
+            "status": str(st.get("return_status", "unknown")), "iterations": iterations(st),
             "grid_violation": viol, "solve_time_s": t_solve, "build_time_s": t_build, "built": built,
             "evals": {k: int(st.get(k, 0)) for k in EVAL_KINDS}}
 
