@@ -35,10 +35,13 @@ def test_numbers_written_without_a_dot_are_numbers():
     assert numbers({"mu_init": "1e-4", "max_iter": "30", "mu_oracle": "loqo", "tol": 1e-8}) == \
         {"mu_init": 1e-4, "max_iter": 30, "mu_oracle": "loqo", "tol": 1e-8}
     assert isinstance(numbers({"max_iter": "30"})["max_iter"], int)
+    assert numbers({"warm_start_init_point": True, "print_timing_statistics": False}) == \
+        {"warm_start_init_point": "yes", "print_timing_statistics": "no"}  # YAML's yes and no
 
 
 def test_both_ipopt_solvers_check_their_sections():
-    assert collocation_options.Options(ipopt={"mu_init": "1e-4"}).ipopt == {"mu_init": 1e-4}
+    assert collocation_options.Options(ipopt={"mu_init": "1e-4", "warm_start_init_point": True}).ipopt == \
+        {"mu_init": 1e-4, "warm_start_init_point": "yes"}
     for options in (collocation_options.Options, shooting.Options):
         with pytest.raises(ValidationError, match="IPOPT does not take linear_solver = 'ma57'"):
             options(ipopt={"linear_solver": "ma57"})

@@ -1,13 +1,14 @@
 """What the IPOPT solvers pass to IPOPT and read back: raw options, checked when a solver section
 is read (:data:`IpoptOptions`), and the iteration count (:func:`iterations`).
 
-Raw options (a solver section's ``ipopt:``): IPOPT itself only objects once a solver is made or, for a linear solver it cannot load, once it
-starts solving: a CasADi error naming no option, or a failed run "after" an uninitialised
-iteration count. :data:`IpoptOptions` is the field type of those sections: it tries the options on
-a one-variable NLP (a few milliseconds, once per set of options and process) and rejects, with
-their names, those IPOPT will not take: an unknown option, a value of the wrong type or out of its
-range, or a linear solver this IPOPT cannot load (HSL's and Pardiso need libraries that are not
-installed with CasADi). IPOPT's own text about them is dropped.
+Raw options (a solver section's ``ipopt:``): IPOPT itself only objects once a solver is made
+or, for a linear solver it cannot load, once it starts solving: a CasADi error naming no option,
+or a failed run "after" an uninitialised iteration count. :data:`IpoptOptions` is the field type
+of those sections: it tries the options on a one-variable NLP (a few milliseconds, once per set
+of options and process) and rejects, with their names, those IPOPT will not take: an unknown
+option, a value of the wrong type or out of its range, or a linear solver this IPOPT cannot load
+(HSL's and Pardiso need libraries that are not installed with CasADi). IPOPT's own text about
+them is dropped.
 """
 from __future__ import annotations
 
@@ -67,13 +68,16 @@ def check(options: dict) -> dict:
 
 
 def numbers(options):
-    """A value written as a number but read as a string (YAML reads ``1e-4`` so, without a dot)
-    is the number: IPOPT's string options are words."""
+    """Values as IPOPT reads them: one written as a number but read as a string (YAML reads
+    ``1e-4`` so, without a dot) is the number, IPOPT's string options being words; a YAML
+    boolean (``yes``, ``no``, ``true``) is IPOPT's ``yes`` or ``no``."""
     if not isinstance(options, dict):
         return options
     out = {}
     for k, v in options.items():
-        if isinstance(v, str):
+        if isinstance(v, bool):
+            v = "yes" if v else "no"
+        elif isinstance(v, str):
             for kind in (int, float):
                 try:
                     v = kind(v)
@@ -85,7 +89,6 @@ def numbers(options):
 
 
 IpoptOptions = Annotated[dict[str, float | int | str], BeforeValidator(numbers), AfterValidator(check)]
-
 
 
 # IPOPT's return statuses for a problem it refused before iterating
