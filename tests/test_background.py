@@ -87,8 +87,10 @@ def test_an_unusable_cache_starts_nothing_and_raises_nothing(tmp_path, monkeypat
     assert background.start([_square()], "bg_square", b"key-4", ("-O1",)) is None
 
 
-def _job(cache: Path, key: bytes) -> tuple[Path, Path]:
-    """(library, job folder) as ``start`` leaves them, for ``run_job`` to run in this process."""
+def _job(cache: Path, key: bytes, monkeypatch) -> tuple[Path, Path]:
+    """(library, job folder) as ``start`` leaves them, for ``run_job`` to run in this process
+    (whose priority it must not lower: ``os.nice`` is a no-op here)."""
+    monkeypatch.setattr(background.os, "nice", lambda increment: 0)
     so = cached_library("bg_square", key, ("-O1",))
     job = cache / "bg_square_job_test"
     job.mkdir()
@@ -100,7 +102,7 @@ def _job(cache: Path, key: bytes) -> tuple[Path, Path]:
 
 
 def test_a_failed_compile_leaves_its_reason_and_is_not_started_again_for_a_day(cache, monkeypatch):
-    so, job = _job(cache, b"key-6")
+    so, job = _job(cache, b"key-6", monkeypatch)
     real = background.compile_to_library
 
     def fails(*args, **kwargs):
@@ -123,7 +125,7 @@ def test_a_failed_compile_leaves_its_reason_and_is_not_started_again_for_a_day(c
 
 
 def test_a_stopped_compile_is_no_failure(cache, monkeypatch):
-    so, job = _job(cache, b"key-7")
+    so, job = _job(cache, b"key-7", monkeypatch)
 
     def stopped(*args, **kwargs):
         raise KeyboardInterrupt
