@@ -20,7 +20,6 @@ Writes ``benchmarks/results/collocation.json`` and prints a table.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import tempfile
@@ -101,9 +100,9 @@ def main() -> None:
     ap.add_argument("--user-cache", action="store_true",
                     help="use $SPHERE_OPT_CACHE as it is (compiled NLPs found there are loaded), not an empty one")
     args = ap.parse_args()
-    with contextlib.ExitStack() as stack:
+    with tempfile.TemporaryDirectory(prefix="sphere_opt_") as empty:
         if not args.user_cache:  # every row a first run, whatever earlier runs left in the user's cache
-            os.environ["SPHERE_OPT_CACHE"] = stack.enter_context(tempfile.TemporaryDirectory(prefix="sphere_opt_"))
+            os.environ["SPHERE_OPT_CACHE"] = empty
         measure(args)
 
 

@@ -115,7 +115,7 @@ def test_a_failed_compile_leaves_its_reason_and_is_not_started_again_for_a_day(c
     assert background.start([_square()], "bg_square", b"key-6", ("-O1",)) is None  # not again
     assert not background.pending(so)
     monkeypatch.setattr(background, "compile_to_library", real)
-    failed = so.with_suffix(background.FAILED)
+    failed = background.failure_marker(so)
     old = time.time() - background.RETRY_S - 10
     os.utime(failed, (old, old))  # a day later it is tried again
     assert background.failure(so) is None and not failed.exists()
@@ -146,7 +146,7 @@ def test_auto_says_why_it_does_not_compile_after_a_failure(cache, monkeypatch, c
     opts = opts.model_copy(update={"intervals": 50})
     colloc.solve(problem, opts)
     tr = next(iter(colloc._CACHE.values()))
-    tr.auto_library.with_suffix(background.FAILED).write_text("C compilation failed: error: no")
+    background.failure_marker(tr.auto_library).write_text("C compilation failed: error: no")
     monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 0.0)
     capsys.readouterr()
     r = colloc.solve(problem, opts, progress=True)

@@ -56,10 +56,14 @@ def marker(so: Path) -> Path:
 FAILED = ".failed"  # the suffix of the marker a failed job leaves, holding why
 
 
+def failure_marker(so: Path) -> Path:
+    return so.with_suffix(FAILED)
+
+
 def failure(so: Path) -> str | None:
     """Why the last background compile of ``so`` failed, when that was less than :data:`RETRY_S`
     ago; else None (an older marker is removed)."""
-    m = so.with_suffix(FAILED)
+    m = failure_marker(so)
     try:
         if time.time() - m.stat().st_mtime < RETRY_S:
             return m.read_text() or "unknown"
@@ -153,7 +157,7 @@ def run_job(job: Path) -> int:
     finally:
         if why is not None:
             try:
-                so.with_suffix(FAILED).write_text(why[:2000])
+                failure_marker(so).write_text(why[:2000])
             except OSError:
                 pass
         shutil.rmtree(job, ignore_errors=True)

@@ -77,7 +77,7 @@ def rolling_states(model: Model, t: np.ndarray, pos: np.ndarray, q0: np.ndarray,
         q = [w1 * w2 - (x1 * x2 + y1 * y2 + z1 * z2), (w1 * x2 + w2 * x1) + (y1 * z2 - z1 * y2),
              (w1 * y2 + w2 * y1) + (z1 * x2 - x1 * z2), (w1 * z2 + w2 * z1) + (x1 * y2 - y1 * x2)]
         Q[:, i + 1] = q
-    qw, qx, qy, qz = Q / np.array([np.linalg.norm(c) for c in Q.T])
+    qw, qx, qy, qz = Q / np.array([np.linalg.norm(c) for c in Q.T])  # per column: quat_matrix_np's norm
     b = np.vstack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), qw * qw - qx * qx - qy * qy + qz * qz])
     xi = -np.arcsin(np.clip(b[1], -1, 1))  # b: world up in shell axes, R(q)^T e_z (quat_matrix_np's last row)
     lam = np.arctan2(b[0], b[2])
