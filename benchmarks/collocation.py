@@ -6,8 +6,8 @@ listed too), the whole call's wall and CPU time (``wall_s``, ``cpu_s``: build, s
 the machine is shared, CPU time is what the work costs), which derivatives IPOPT got
 (``nlp_build``: ``local``, as a first run's: the benchmark runs in an empty cache of its own,
 unless ``--user-cache``, which takes ``$SPHERE_OPT_CACHE`` as it is and so ``codegen`` where its
-compiled library is there; ``nlp_builds.py`` measures the second run), the CPU time IPOPT spent in each NLP function in the
-last stage (``last_stage_eval_cpu_s``: f, g, grad_f, jac_g, hess_l; the rest of its time is its
+compiled library is there; ``nlp_builds.py`` measures the second run), the CPU time IPOPT
+spent in each NLP function in the last stage (``last_stage_eval_cpu_s``: f, g, grad_f, jac_g, hess_l; the rest of its time is its
 own algebra, mostly MUMPS), IPOPT iterations, the NLP objective and the objective recomputed on the CVODES
 replay, the boundary errors, N and degree. ``--dynamics`` also measures the implicit against
 the explicit form of the full model's dynamics on one circle problem (expression nodes, build
