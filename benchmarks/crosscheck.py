@@ -28,7 +28,9 @@ from sphere_opt.io.config import build_problem, load_problem, solver_options
 from sphere_opt.io.schema import ProblemCfg
 from sphere_opt.studies.crosscheck.check import crosscheck
 from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings
-from sphere_opt.io.result import atomic_write, jsonable, versions
+from sphere_opt.io.result import atomic_write, save_result
+from sphere_opt.core.jsondata import jsonable
+from sphere_opt.core.provenance import versions
 from sphere_opt.solvers import solve
 
 from meta import RESULTS, ROOT, commit
@@ -62,7 +64,7 @@ def _simulate(name: str, model: str, torques: dict, T: float, tmp: Path):
     t0 = time.perf_counter()
     res = solve(build_problem(cfg), "simulate", {"rtol": 1e-10, "atol": 1e-12})
     wall = time.perf_counter() - t0
-    return res.save(tmp / name, figures=False), wall
+    return save_result(res, tmp / name, figures=False), wall
 
 
 def _fig4(tmp: Path):
@@ -71,7 +73,7 @@ def _fig4(tmp: Path):
     t0 = time.perf_counter()
     res = solve(problem, "simulate", opts)
     wall = time.perf_counter() - t0
-    return res.save(tmp / "paper_fig4_forward", figures=False), wall
+    return save_result(res, tmp / "paper_fig4_forward", figures=False), wall
 
 
 def _pick(s: dict) -> dict:
@@ -113,7 +115,7 @@ def problems(tmp: Path) -> dict:
         t0 = time.perf_counter()
         res = solve(problem, name, opts)
         wall = time.perf_counter() - t0
-        folder = res.save(tmp / path.stem, figures=False)
+        folder = save_result(res, tmp / path.stem, figures=False)
         m = res.replay_metrics or res.metrics
         row = {"solver": name, "success": bool(res.success), "solve_wall_time_s": wall,
                "friction_required": m.get("friction_required"), "normal_force_min": m.get("normal_force_min"),

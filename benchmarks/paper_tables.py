@@ -26,7 +26,8 @@ from sphere_opt.studies.compare import format_cell, run_compare, solver_plan, st
 from sphere_opt.io.catalogue import catalogue
 from sphere_opt.io.config import load_problem, variant_base
 from sphere_opt.core.metrics import timed_lag_floor
-from sphere_opt.io.result import atomic_write, provenance
+from sphere_opt.io.result import atomic_write
+from sphere_opt.core.provenance import provenance
 
 import summaries
 

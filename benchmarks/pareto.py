@@ -22,7 +22,8 @@ import numpy as np
 
 from sphere_opt.core.dominance import non_dominated
 from sphere_opt.studies.pareto import collocation_front, hypervolume, nsga_front
-from sphere_opt.io.result import atomic_write, versions
+from sphere_opt.io.result import atomic_write
+from sphere_opt.core.provenance import versions
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -33,7 +33,8 @@ import numpy as np
 
 from sphere_opt.io.config import build_problem, problem_data, solver_options
 from sphere_opt.io.schema import ProblemCfg
-from sphere_opt.io.result import atomic_write, provenance
+from sphere_opt.io.result import atomic_write
+from sphere_opt.core.provenance import provenance
 from sphere_opt.dynamics.simulate import simulate_cvodes
 from sphere_opt.solvers import solve
 from sphere_opt.core.torques import Constant, ControlLaw

@@ -47,8 +47,8 @@ import time
 import numpy as np
 
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.io.result import jsonable
-from sphere_opt.io.result import versions
+from sphere_opt.core.jsondata import jsonable
+from sphere_opt.core.provenance import versions
 from sphere_opt.solvers import solve
 from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
 
@@ -63,7 +63,7 @@ VARIANTS = {
     # the paper's operators over the file's family (pymoo's GA from a uniform random population,
     # feasibility first, two runs): what a file whose GA section is another algorithm departs from
     "paper_operators": {"algorithm": "ga", "sampling": "random", "constraint_handling": "feasibility_first", "n_runs": 2},
-    # the splines kept within the torque bounds between the knots (sphere_opt.search.torque_range)
+    # the splines kept within the torque bounds between the knots (sphere_opt.core.torque_range)
     "keep_in_bounds": {"keep_in_bounds": True},
     # a penalised file's weight halved and doubled: how narrow the weight is (files with a penalty only)
     "penalty_half": lambda o: {"penalty_weight": 0.5 * o.penalty_weight} if o.constraint_handling == "penalty" else None,

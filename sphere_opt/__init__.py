@@ -1,12 +1,12 @@
 """sphere_opt: dynamics and trajectory optimisation of a pendulum-driven spherical robot.
 
-The library API in five names::
+The library API in a few names::
 
-    from sphere_opt import load_problem, solve
+    from sphere_opt import load_problem, save_result, solve
     problem, cfg = load_problem("problems/straight_power.yaml")
     result = solve(problem)               # the file's solver and settings, as the CLI
     result = solve(problem, "ga")         # or "polynomial", ...: the file's section for it
-    result.save("out/straight_power")     # Result.load("out/straight_power") reads it back
+    save_result(result, "out/straight_power")  # load_result("out/straight_power") reads it back
 
 Models (:func:`full_3d`, :func:`planar_exact`, :func:`planar_small_angle`), torque profiles
 (:mod:`sphere_opt.core.torques`) and integrators (:mod:`sphere_opt.dynamics.simulate`) are usable on their own.
@@ -19,14 +19,14 @@ __version__ = "0.1.0"
 # signal handler before the heavy imports (CasADi, pymoo, SciPy), so that a Ctrl-C during them
 # is a one-line "interrupted" and exit 130, not a traceback.
 _EXPORTS = {
-    "ConfigError": "io.config", "load_problem": "io.config",
+    "ConfigError": "core.errors", "load_problem": "io.config",
     "Model": "models", "build_model": "models", "full_3d": "models", "planar_exact": "models",
     "planar_small_angle": "models",
     "RobotParams": "core.params",
     "Bounds": "core.problem", "Horizon": "core.problem", "Objective": "core.problem", "PathSpec": "core.problem",
     "Problem": "core.problem",
-    "Result": "io.result",
-    "RK4Rollout": "dynamics.simulate", "Trajectory": "dynamics.simulate", "simulate_cvodes": "dynamics.simulate",
+    "Result": "core.result", "load_result": "io.result", "save_result": "io.result",
+    "RK4Rollout": "dynamics.simulate", "Trajectory": "core.trajectory", "simulate_cvodes": "dynamics.simulate",
     "Progress": "solvers", "solve": "solvers",
     "Stats": "core.stats", "Status": "core.stats",
 }

@@ -2,7 +2,7 @@
 import os
 import sys
 
-from . import interrupts
+from .core import interrupts
 
 interrupts.install()  # for the whole process, before the heavy imports: a signal after main() must not kill it half-way
 

@@ -10,6 +10,7 @@ import pytest
 from sphere_opt.io.animate import animate, read_motion
 from sphere_opt.cli import main
 from sphere_opt.io.config import build_problem, load_config, load_problem, solver_options
+from sphere_opt.io.result import save_result
 from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -21,7 +22,7 @@ def full_folder(tmp_path_factory):
     """Fig. 4's forward simulation, shortened to 2 s, saved as a result folder."""
     cfg = load_config(PROBLEMS / "paper_fig4_forward.yaml").model_copy(update={"final_time": 2.0})
     out = tmp_path_factory.mktemp("fig4")
-    solve(build_problem(cfg), "simulate", progress=False).save(out, figures=False)
+    save_result(solve(build_problem(cfg), "simulate", progress=False), out, figures=False)
     return out
 
 
@@ -30,7 +31,8 @@ def planar_folder(tmp_path_factory):
     problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
     _, opts = solver_options(cfg, "collocation")
     out = tmp_path_factory.mktemp("straight")
-    solve(problem, "collocation", opts.model_copy(update={"intervals": 15}), progress=False).save(out, figures=False)
+    save_result(solve(problem, "collocation", opts.model_copy(update={"intervals": 15}), progress=False), out,
+                figures=False)
     return out
 
 

@@ -14,6 +14,7 @@ from sphere_opt import Result, load_problem, solve
 from sphere_opt.cli import main
 from sphere_opt.solvers import Progress, registry
 from sphere_opt.core.stats import Stats, Status
+from sphere_opt.io.result import load_result, save_result
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -108,8 +109,8 @@ def straight():
 
 def test_result_load_round_trips_with_replay(tmp_path, straight):
     res = solve(straight, "collocation", {"intervals": 40})
-    res.save(tmp_path / "r", figures=False)
-    back = Result.load(tmp_path / "r")
+    save_result(res, tmp_path / "r", figures=False)
+    back = load_result(tmp_path / "r")
     assert back.replay is not None
     for a, b in ((res.trajectory, back.trajectory), (res.replay, back.replay)):
         assert np.array_equal(a.t, b.t) and np.array_equal(a.x, b.x) and np.array_equal(a.u, b.u)
@@ -124,15 +125,15 @@ def test_result_load_round_trips_with_replay(tmp_path, straight):
 
 def test_result_load_round_trips_a_ga_history(tmp_path, straight):
     res = solve(straight, "ga", {"n_gen": 3, "n_runs": 1, "pop_size": 8})
-    res.save(tmp_path / "g", figures=False)
-    back = Result.load(tmp_path / "g")
+    save_result(res, tmp_path / "g", figures=False)
+    back = load_result(tmp_path / "g")
     assert back.history["best"] == res.history["best"]
     assert back.replay_metrics == res.replay_metrics and back.stats.seed == 1
 
 
 def test_result_load_refuses_a_folder_without_result(tmp_path):
     with pytest.raises(ValueError, match="no result.json"):
-        Result.load(tmp_path)
+        load_result(tmp_path)
 
 
 def test_result_load_detects_a_problem_changed_after_loading(tmp_path, straight):
@@ -143,10 +144,10 @@ def test_result_load_detects_a_problem_changed_after_loading(tmp_path, straight)
 
     changed = dataclasses.replace(straight, bounds=dataclasses.replace(straight.bounds, power=3.0))
     res = solve(changed, "polynomial")
-    res.save(tmp_path / "p", figures=False)
+    save_result(res, tmp_path / "p", figures=False)
     with pytest.raises(ValueError, match="not the problem solved"):
-        Result.load(tmp_path / "p")
-    assert Result.load(tmp_path / "p", changed).replay_metrics == res.replay_metrics
+        load_result(tmp_path / "p")
+    assert load_result(tmp_path / "p", changed).replay_metrics == res.replay_metrics
 
 
 def test_dense_output_interpolates_between_samples():
@@ -251,7 +252,7 @@ def test_counts_are_strict_integers(tmp_path):
 # --- the registry -------------------------------------------------------------------------------
 
 def test_registry_is_the_one_list():
-    from sphere_opt.cli import build_parser
+    from sphere_opt.cli.parser import build_parser
     from sphere_opt.io.schema import ProblemCfg
 
     names = registry.names()

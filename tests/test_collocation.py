@@ -25,7 +25,7 @@ from sphere_opt.core.problem import Bounds, Horizon, Objective, Problem
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
 from sphere_opt.models.rolling import rolling_states
-from sphere_opt.nlp.guess import along_path
+from sphere_opt.core.guess import along_path
 from sphere_opt.nlp.scheme import make_scheme
 
 ROOT = Path(__file__).resolve().parents[1]

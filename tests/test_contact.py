@@ -14,6 +14,7 @@ from sphere_opt.models import full_3d, planar_exact, planar_small_angle
 from sphere_opt.core.params import RobotParams
 from sphere_opt.dynamics.simulate import simulate_cvodes
 from sphere_opt.core.torques import ControlLaw, Sine
+from sphere_opt.io.result import save_result
 
 P = RobotParams()
 W0 = (P.Ms + P.Mp) * P.g
@@ -128,12 +129,12 @@ def test_collocation_keeps_the_plan_in_the_friction_cone():
 
 
 def test_every_result_folder_has_the_contact_figure(tmp_path):
-    from sphere_opt.io.result import Result
+    from sphere_opt.core.result import Result
 
     m = planar_exact()
     tr = simulate_cvodes(m, ControlLaw((Sine(),)), [2.0, 1.0, 0.0, 0.0], 2.0, np.zeros(4))
-    res = Result(problem=_problem(friction=0.2), solver="simulate", success=True, message="", status="ok", trajectory=tr)
-    out = res.save(tmp_path / "r")
+    res = Result(problem=_problem(friction=0.2), solver="simulate", message="", status="success", trajectory=tr)
+    out = save_result(res, tmp_path / "r")
     assert (out / "contact.png").stat().st_size > 0
     meta = json.loads((out / "result.json").read_text())
     assert 0 < meta["metrics"]["friction_required"] < 0.2 and meta["metrics"]["normal_force_min"] > 0

@@ -17,6 +17,7 @@ from sphere_opt.studies.crosscheck.folder import read_result_folder  # noqa: E40
 from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings, build_model  # noqa: E402
 from sphere_opt.core.params import RobotParams  # noqa: E402
 from sphere_opt.solvers import solve  # noqa: E402
+from sphere_opt.io.result import save_result
 from tests.conftest import PROBLEMS  # noqa: E402
 
 MM = 1e-3
@@ -28,7 +29,7 @@ def _simulate(tmp_path, name: str, model: str, torques: dict, T: float):
                                      "integrator": {"method": "cvodes", "rtol": 1e-10, "atol": 1e-12}})
     problem = build_problem(cfg)
     res = solve(problem, "simulate", {"rtol": 1e-10, "atol": 1e-12})
-    return res.save(tmp_path / name, figures=False)
+    return save_result(res, tmp_path / name, figures=False)
 
 
 def _fig4(tmp_path, T: float = 20.0):
@@ -38,7 +39,7 @@ def _fig4(tmp_path, T: float = 20.0):
 
         problem = dataclasses.replace(problem, horizon=dataclasses.replace(problem.horizon, T=T))
     res = solve(problem, "simulate", {"rtol": 1e-10, "atol": 1e-12})
-    return res.save(tmp_path / f"fig4_{T:g}", figures=False)
+    return save_result(res, tmp_path / f"fig4_{T:g}", figures=False)
 
 
 def test_model_is_built_from_the_parameters():
@@ -120,7 +121,7 @@ def test_too_little_friction_slips_as_predicted(tmp_path):
     res = solve(pr, "collocation")
     mu_req = res.replay_metrics["friction_required"]
     assert mu_req > 0.05
-    folder = res.save(tmp_path / "sp", figures=False)
+    folder = save_result(res, tmp_path / "sp", figures=False)
     slip, _, _ = crosscheck(folder, MujocoSettings(mu=0.05), tolerance=MM)
     assert slip["slip_max"] > 0.05 and slip["path_diff_max"] > 0.05 and slip["ok"] is False
     grip, _, _ = crosscheck(folder, MujocoSettings(mu=mu_req * 1.15), tolerance=MM)
@@ -132,7 +133,7 @@ def test_folder_maps_a_planar_start_onto_the_full_model(tmp_path):
     cfg = {"initial_state": {"x": 0.3, "v": 0.5, "alpha": 0.1}}
     pc = ProblemCfg.model_validate({"kind": "simulate", "name": "p", "model": {"name": "planar_exact"},
                                     "torques": torques, "final_time": 1.0, **cfg})
-    folder = solve(build_problem(pc), "simulate").save(tmp_path / "p", figures=False)
+    folder = save_result(solve(build_problem(pc), "simulate"), tmp_path / "p", figures=False)
     r = read_result_folder(folder)
     x = r.full_state0()
     Rs = r.params.Rs

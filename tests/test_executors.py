@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt import executors
+from sphere_opt.core import executors
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import shooting
 

@@ -17,11 +17,12 @@ import pytest
 import yaml
 
 from sphere_opt.io.config import load_config, load_problem
-from sphere_opt.search.encoding import Encoding, EncodingSettings
+from sphere_opt.core.encoding import Encoding, EncodingSettings
 from sphere_opt.search.fitness import WORST_F, BatchFitness, FitnessSettings
 from sphere_opt.core.metrics import compute_metrics
 from sphere_opt.core.problem import Horizon, Objective
-from sphere_opt.io.result import Result
+from sphere_opt.core.result import Result
+from sphere_opt.io.result import save_result
 from sphere_opt.dynamics.simulate import RK4Rollout
 from sphere_opt.solvers import ga
 
@@ -189,7 +190,7 @@ def test_interrupt_writes_a_valid_loadable_result(straight, tmp_path):
     res = ga.run(straight, ga.Options(pop_size=10, n_gen=50, n_runs=2), callback=ctrl_c)
     assert res.status == "interrupted" and not res.success and "interrupted" in res.message
     assert res.stats["generations"] == 3 and res.stats["n_runs"] == 1
-    out = res.save(tmp_path / "r")
+    out = save_result(res, tmp_path / "r")
     d = strict_json(out / "result.json")
     assert d["status"] == "interrupted" and d["stats"]["generations"] == 3
     assert len(d["control_params"]) == 8 and d["replay"]["metrics"]["objective"] is not None
@@ -202,7 +203,7 @@ def test_a_swallowed_interrupt_stops_the_ga_at_the_next_generation(straight, tmp
     """A KeyboardInterrupt raised by the command line's handler can be swallowed (inside
     CasADi's Python wrappers, a SWIG conversion catches it): the signal stays pending and the
     GA stops before its next generation, keeps its best so far, and the save is not disturbed."""
-    from sphere_opt import interrupts
+    from sphere_opt.core import interrupts
 
     def swallowed(algorithm, history):
         if len(history["best"]) == 3:
@@ -219,7 +220,7 @@ def test_a_swallowed_interrupt_stops_the_ga_at_the_next_generation(straight, tmp
         assert res.status == "interrupted" and "interrupted" in res.message
         assert res.stats["generations"] == 3 and res.stats["n_runs"] == 1
         assert not interrupts.pending()  # acted on: the save's checkpoints do not raise for it
-        out = res.save(tmp_path / "r", figures=False)
+        out = save_result(res, tmp_path / "r", figures=False)
         assert strict_json(out / "result.json")["status"] == "interrupted"
     finally:
         interrupts.uninstall(handlers)
@@ -321,7 +322,7 @@ def test_paper_budget_on_problem(name, tmp_path):
     assert isinstance(res, Result) and res.replay is not None
     # every generation's rollouts spent (CMA-ES stops at the last whole generation within the budget)
     assert res.stats["evaluations"] > 20 * 100 * 2 - opts.pop_size
-    res.save(tmp_path / name)
+    save_result(res, tmp_path / name)
     strict_json(tmp_path / name / "result.json")
     _, bound = GA_EXPECT[name]
     assert res.success and res.status == "success", res.message  # feasible on RK4 and on the CVODES replay

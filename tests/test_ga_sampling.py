@@ -12,7 +12,8 @@ from sphere_opt.search.sampling import initial_population
 from sphere_opt.search.scalar import penalised
 from sphere_opt.solvers import solve
 from sphere_opt.solvers.ga import Options, encoding_for
-from sphere_opt.solvers.multistart import fit_genes, reference_guess, reference_torque_genes
+from sphere_opt.core.encoding import fit_genes, reference_torque_genes
+from sphere_opt.solvers.multistart import reference_guess
 
 ROOT = Path(__file__).resolve().parents[1]
 CIRCLE = str(ROOT / "problems" / "circle_3p5.yaml")

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.io.result import strict_json
+from sphere_opt.core.jsondata import strict_json
 from sphere_opt.search.scalar import INFEASIBLE_OFFSET, feasibility_first
 from sphere_opt.solvers import solve
 

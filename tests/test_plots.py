@@ -11,7 +11,7 @@ import pytest
 
 from sphere_opt.io import plots
 from sphere_opt.io.config import build_problem, load_config, load_problem, solver_options
-from sphere_opt.io.result import Result
+from sphere_opt.core.result import Result
 from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -35,7 +35,7 @@ def full():
     plan = solve(sim, "simulate", progress=False).trajectory
     replay = solve(replace(sim, law_params=sim.law_params * np.array([1.0, 0.9])), "simulate", progress=False).trajectory
     problem, _ = load_problem(PROBLEMS / "figure8.yaml")
-    return Result(problem=problem, solver="collocation", success=False, status="Solve_Succeeded",
+    return Result(problem=problem, solver="collocation", status="replay_disagrees", solver_status="Solve_Succeeded",
                   message="IPOPT: Solve_Succeeded in 9 iterations, but the CVODES replay disagrees with the NLP: "
                           "objective off by 0.1", trajectory=plan, replay=replay,
                   settings={"xi_guard": 1.3, "replay_path_tol": 0.02},

@@ -17,7 +17,7 @@ import pytest
 from sphere_opt.core.torques import ControlLaw, Samples
 from sphere_opt.dynamics.simulate import simulate_cvodes
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.io.result import trajectory_metrics
+from sphere_opt.core.result import trajectory_metrics
 from sphere_opt.models import build_model
 from sphere_opt.solvers import collocation as colloc
 

@@ -17,7 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt.cli import build_parser, main
+from sphere_opt.cli import main
+from sphere_opt.cli.parser import build_parser
+from sphere_opt.io.result import save_result
 
 ROOT = Path(__file__).resolve().parents[1]
 BAD = ROOT / "tests" / "bad_configs"
@@ -183,7 +185,7 @@ def test_concurrent_saves_do_not_collide(tmp_path):
     problem, _ = load_problem(PROBLEMS / "paper_fig4_forward.yaml")
     res = solve(problem, "simulate", {"output_dt": 0.1})
     with ThreadPoolExecutor(4) as ex:
-        outs = list(ex.map(lambda k: res.save(tmp_path / "o", figures=False, replace=False), range(4)))
+        outs = list(ex.map(lambda k: save_result(res, tmp_path / "o", figures=False, replace=False), range(4)))
     assert len(set(outs)) == 4
     for o in outs:
         assert json.loads((o / "result.json").read_text())["success"] is True
@@ -197,7 +199,7 @@ def test_result_json_is_strict(tmp_path):
     res = solve(problem, "simulate", {"output_dt": 0.1})
     res.stats["nan_value"] = float("nan")
     res.stats["inf_array"] = np.array([1.0, np.inf])
-    out = res.save(tmp_path / "o", figures=False)
+    out = save_result(res, tmp_path / "o", figures=False)
     text = (out / "result.json").read_text()
     assert "NaN" not in text and "Infinity" not in text
     d = json.loads(text, parse_constant=lambda c: pytest.fail(f"bare {c} in result.json"))

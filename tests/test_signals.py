@@ -114,9 +114,10 @@ def test_signal_during_a_figure_waits_for_the_next_figure(tmp_path, monkeypatch)
     """A KeyboardInterrupt raised inside matplotlib (its font loading) can abort the process with a
     double free (matplotlib#21364; once exit -6 in CI): a signal during a figure is acted on
     before the next figure, never inside one. The folder is absent and no temporary one is left."""
-    from sphere_opt import interrupts
+    from sphere_opt.core import interrupts
     from sphere_opt.io import plots
     from sphere_opt.io.config import load_problem
+    from sphere_opt.io.result import save_result
     from sphere_opt.solvers import solve
 
     res = solve(load_problem(PROBLEMS / "paper_fig4_forward.yaml")[0], "simulate", {"output_dt": 0.1})
@@ -132,7 +133,7 @@ def test_signal_during_a_figure_waits_for_the_next_figure(tmp_path, monkeypatch)
 
     monkeypatch.setattr(plots, "FIGURES", {"a": figure("a"), "b": figure("b")})
     with interrupts.handled(), pytest.raises(KeyboardInterrupt, match="no folder was written"):
-        res.save(tmp_path / "o")
+        save_result(res, tmp_path / "o")
     assert drawn == ["a"]  # the first figure finished; the second never started
     assert not list(tmp_path.iterdir())
 
@@ -140,7 +141,7 @@ def test_signal_during_a_figure_waits_for_the_next_figure(tmp_path, monkeypatch)
 def test_a_failing_figure_leaves_no_phase_or_handler_behind(tmp_path, monkeypatch):
     """An error in a figure propagates, and the figures phase and its SIGINT handler end with it
     (library use: the caller's own handler is back at once)."""
-    from sphere_opt import interrupts
+    from sphere_opt.core import interrupts
     from sphere_opt.io import plots
 
     def broken(result):
@@ -205,7 +206,7 @@ def test_library_ctrl_c_during_ipopt_returns_the_last_iterate():
     runs normally."""
     import threading
 
-    from sphere_opt import interrupts
+    from sphere_opt.core import interrupts
     from sphere_opt.io.config import load_problem
     from sphere_opt.solvers import solve
 

@@ -65,7 +65,7 @@ class Constraint:
     def ga_scale(self, settings) -> tuple[float, float]:
         return 1.0, 0.0
 
-    def shape(self) -> "Constraint":
+    def shape(self) -> Constraint:
         """The constraint without its numbers (what decides the NLP's structure)."""
         return dataclasses.replace(self, **{f.name: None for f in dataclasses.fields(self) if f.metadata.get("number")})
 

@@ -155,20 +155,6 @@ def objective_value(problem: Problem, m: dict) -> np.ndarray:
     return total
 
 
-def to_jsonable(m: dict) -> dict:
-    """Metrics of one motion as plain floats/lists (inf becomes None)."""
-    out = {}
-    for k, v in m.items():
-        a = np.asarray(v)
-        if a.dtype.kind in "US":
-            out[k] = a.tolist()
-        elif a.ndim == 0:
-            out[k] = float(a) if np.isfinite(a) else None
-        else:
-            out[k] = [float(z) if np.isfinite(z) else None for z in a.ravel()]
-    return out
-
-
 def steady_accelerations(problem: Problem, n_dirs: int = 144) -> np.ndarray:
     """Steady accelerations (n_dirs, 2) [m/s^2] of the full model's centre at the edge of what
     the problem's torque bounds allow: the pendulum held still at a tilt (lam, xi) (all rates

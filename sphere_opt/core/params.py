@@ -32,7 +32,7 @@ class RobotParams:
         if self.l >= self.Rs:
             raise ValueError(f"RobotParams.l ({self.l}) must be smaller than Rs ({self.Rs}): the pendulum sits inside the shell")
 
-    def with_overrides(self, **overrides: float) -> "RobotParams":
+    def with_overrides(self, **overrides: float) -> RobotParams:
         """Return a copy with some parameters replaced."""
         return replace(self, **overrides)
 

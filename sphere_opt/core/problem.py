@@ -9,15 +9,18 @@ Boundary conditions are written on the model's *report* quantities (``x``, ``v``
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, make_dataclass
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import objectives
-from ..models.base import Model
 from .paths import Path
 from .torques import ControlLaw
+
+if TYPE_CHECKING:
+    from ..models.base import Model
 
 
 @dataclass(frozen=True)

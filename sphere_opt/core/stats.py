@@ -5,6 +5,9 @@ import math
 from dataclasses import dataclass, field, fields
 from enum import Enum
 
+# IPOPT's return statuses of a converged solve: the one list every solver and check uses.
+IPOPT_CONVERGED = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
+
 
 class Status(str, Enum):
     """How a solve ended. ``success``: converged (and, where there is a replay, it agrees);
@@ -27,22 +30,22 @@ class Status(str, Enum):
         return self.value
 
     @classmethod
-    def of_ipopt(cls, return_status: str) -> "Status":
+    def of_ipopt(cls, return_status: str) -> Status:
         """The status of an IPOPT return status, before any replay check."""
-        return {"Solve_Succeeded": cls.SUCCESS, "Solved_To_Acceptable_Level": cls.SUCCESS,
-                "Infeasible_Problem_Detected": cls.INFEASIBLE, "User_Requested_Stop": cls.INTERRUPTED,
+        if return_status in IPOPT_CONVERGED:
+            return cls.SUCCESS
+        return {"Infeasible_Problem_Detected": cls.INFEASIBLE, "User_Requested_Stop": cls.INTERRUPTED,
                 "Diverging_Iterates": cls.DIVERGED}.get(return_status, cls.FAILED)
 
     @classmethod
-    def coerce(cls, value, success: bool) -> "Status":
-        """``value`` as a Status: itself, its value, an IPOPT return status, else success/failed."""
+    def coerce(cls, value) -> Status:
+        """``value`` as a Status: itself, its value, else an IPOPT return status (:meth:`of_ipopt`)."""
         if isinstance(value, cls):
             return value
         try:
             return cls(value)
         except ValueError:
-            st = cls.of_ipopt(str(value))
-            return st if st is not cls.SUCCESS or success else cls.FAILED
+            return cls.of_ipopt(str(value))
 
 
 @dataclass
@@ -73,7 +76,7 @@ class Stats:
         return tuple(f.name for f in fields(cls) if f.name != "solver")
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Stats":
+    def from_dict(cls, d: dict) -> Stats:
         """Stats from a flat mapping (result.json's ``stats``): known keys to fields, the rest to
         ``solver``."""
         typed = cls.typed_keys()

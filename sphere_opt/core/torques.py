@@ -13,6 +13,8 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from .errors import os_error_message
+
 
 class TorqueProfile:
     """Base class. Subclasses set ``param_names`` and implement :meth:`expr`."""
@@ -201,8 +203,6 @@ class Samples(TorqueProfile):
         except UnicodeDecodeError:
             raise ValueError(f"{path}: not a text CSV file") from None
         except OSError as exc:
-            from ..io.document import os_error_message
-
             raise ValueError(os_error_message(path, exc)) from None
         if not rows:
             raise ValueError(f"{path}: no samples")

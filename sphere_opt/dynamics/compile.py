@@ -7,19 +7,18 @@ machine) with a warning.
 """
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import os
 import shutil
 import subprocess
-import tempfile
-import warnings
-from pathlib import Path
-
-import ctypes
 import sys
+import tempfile
 import threading
 import time
+import warnings
 from contextlib import contextmanager
+from pathlib import Path
 
 import casadi as ca
 import numpy as np

@@ -5,54 +5,15 @@ horizon ``T`` [s], and return a :class:`Trajectory` sampled on a uniform output 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
+from concurrent.futures import ThreadPoolExecutor
 
 import casadi as ca
 import numpy as np
 
-from concurrent.futures import ThreadPoolExecutor
-
-from .compile import NativeFunction, compile_to_library
-from ..models.base import Model
 from ..core.torques import ControlLaw
-
-
-@dataclass
-class Trajectory:
-    """A sampled motion.
-
-    Attributes:
-        model: the model that produced it.
-        t: times [s], shape (n,).
-        x: states, shape (nx, n), in ``model.state_names`` order.
-        u: torques [N m], shape (nu, n).
-        work: cumulative motor work int(sum of powers) dt [J], shape (n,), integrated with the
-            motion (a quadrature in CVODES, an extra state in RK4).
-    """
-
-    model: Model
-    t: np.ndarray
-    x: np.ndarray
-    u: np.ndarray
-    work: np.ndarray
-
-    @cached_property
-    def report(self) -> dict[str, np.ndarray]:
-        """The model's report outputs (x, y, angles, torques, powers, energy, ...), each (n,)."""
-        rep = self.model.evaluate_report(self.x, self.u)
-        for k in self.model.unwrap:  # Euler angles wrap; unwrap for readable plots and CSVs
-            rep[k] = np.unwrap(rep[k])
-        return {"t": self.t, **rep}
-
-    def energy_work_residual(self) -> float:
-        """max over t of |E(t) - E(0) - W(t)| [J]: zero for exact dynamics."""
-        E = self.report["energy"]
-        return float(np.max(np.abs(E - E[0] - self.work)))
-
-    @property
-    def finite(self) -> bool:
-        return bool(np.all(np.isfinite(self.x)))
+from ..core.trajectory import Trajectory
+from ..models.base import Model
+from .compile import NativeFunction, compile_to_library
 
 
 def _grid(T: float, dt: float) -> np.ndarray:

@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..models import build_model
 from ..core.params import RobotParams
+from ..models import build_model
 
 
 @dataclass
@@ -237,20 +237,3 @@ def _draw(a: dict, m: Motion, s: dict, k: int, tq: np.ndarray) -> None:
         a[f"mass_{view}"].set_data([mass[h]], [mass[v]])
     a["side"].set_xlim(x - 3 * m.Rs, x + 3 * m.Rs)
     a["clock"].set_text(f"{m.name} · {m.solver} · {m.model}    t = {tq[k]:6.2f} s")
-
-
-def add_animate_command(sub) -> None:
-    """The ``animate`` subcommand."""
-    c = sub.add_parser("animate", help="animate a saved result folder (top and side views) as GIF or MP4")
-    c.add_argument("folder", help="a result folder (trajectory.csv and result.json)")
-    c.add_argument("--out", help="output file, .gif or .mp4 (default FOLDER/animation.gif)")
-    c.add_argument("--fps", type=float, default=15.0, help="frames per second (default 15)")
-    c.add_argument("--duration", type=float, help="length of the film [s] (default the motion's, within 2-20 s)")
-    c.add_argument("--problem", help="the problem file, to draw its desired path")
-    c.set_defaults(func=_cmd_animate)
-
-
-def _cmd_animate(args) -> int:
-    path = animate(args.folder, args.out, fps=args.fps, duration=args.duration, problem=args.problem)
-    print(f"written {path}")
-    return 0

@@ -12,18 +12,15 @@ from pathlib import Path
 import numpy as np
 from pydantic import ValidationError
 
-from .document import read_document
-from ..models import build_model
-from .overrides import OverrideError, apply_overrides
+from ..core.errors import ConfigError
 from ..core.params import RobotParams
 from ..core.paths import Circle, Lemniscate, Polyline, Spline, read_points_csv
 from ..core.problem import Bounds, Horizon, Objective, PathSpec, Problem
-from .schema import ConstantCfg, CubicSplineCfg, PathCfg, ProblemCfg, SineCfg, ThreePieceCfg
 from ..core.torques import Constant, ControlLaw, CubicSpline, Samples, Sine, ThreePieceSpline
-
-
-class ConfigError(ValueError):
-    """A problem file is invalid; the message is one line."""
+from ..models import build_model
+from .document import read_document
+from .overrides import OverrideError, apply_overrides
+from .schema import ConstantCfg, CubicSplineCfg, PathCfg, ProblemCfg, SineCfg, ThreePieceCfg
 
 
 def _format(exc: ValidationError) -> str:

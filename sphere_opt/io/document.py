@@ -8,7 +8,7 @@ schema sees it.
 * :func:`check_document` refuses deep nesting, alias bombs, recursive aliases and non-finite
   numbers anywhere (naming the key).
 
-Errors are :class:`sphere_opt.io.config.ConfigError`.
+Errors are :class:`sphere_opt.core.errors.ConfigError`.
 """
 from __future__ import annotations
 
@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ..core.errors import ConfigError, os_error_message
 
-def _error(msg: str):
-    from .config import ConfigError  # config imports this module
 
+def _error(msg: str) -> ConfigError:
     return ConfigError(msg)
 
 
@@ -49,17 +49,6 @@ class UniqueKeyLoader(yaml.SafeLoader):
                     raise yaml.constructor.ConstructorError(
                         None, None, f"duplicate key {key!r} (line {mark.line + 1}, column {mark.column + 1})", mark)
         return super().construct_mapping(node, deep=deep)
-
-
-def os_error_message(path, exc: OSError) -> str:
-    """One line saying why the file ``path`` could not be read."""
-    if isinstance(exc, FileNotFoundError):
-        return f"{path}: no such file"
-    if isinstance(exc, IsADirectoryError):
-        return f"{path}: is a folder, not a file"
-    if isinstance(exc, PermissionError):
-        return f"{path}: cannot be read (permission denied)"
-    return f"{path}: cannot be read ({exc.strerror or type(exc).__name__})"
 
 
 def _read_text(path: Path) -> str:

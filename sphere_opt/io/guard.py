@@ -15,12 +15,10 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..core.errors import RunRefused
+
 BYTES_PER_VALUE = 32  # a float64 held ~2x (arrays, report dict) plus its CSV text (~14 chars)
 GA_BYTES_PER_VALUE = 24  # a rollout batch: states, torques, work and report arrays, each float64, ~3 copies
-
-
-class RunRefused(ValueError):
-    """A run refused before it starts (too large, or an unusable output folder); one line."""
 
 
 @dataclass(frozen=True)

@@ -152,7 +152,7 @@ def planar_momentum(p: RobotParams, x: ca.SX) -> ca.SX:
 
 def _kane_planar(p: RobotParams, q: ca.SX, u: ca.SX, M: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """Kane's equations of the exact planar robot; returns (Mmat, f, udot, kinetic energy)."""
-    phi, al = q[0], q[1]
+    al = q[1]
     ey = ca.DM([0, 1, 0])
     omega_s = -ey * u[0]  # counter-clockwise about -y
     omega_p = -ey * u[1]

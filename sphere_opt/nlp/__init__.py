@@ -4,7 +4,7 @@ Direct collocation (used by ``solvers.collocation``), one concept per module: ``
 (collocation coefficients), ``layout`` (grid and point order), ``structure`` (what decides the
 NLP's shape, the cache key), ``points`` (per-point functions), ``terms`` and ``local`` (the NLP as
 a sum of local terms and their derivatives), ``collocation`` (the NLP), ``bounds`` (bounds of one
-solve), ``scaling``, ``guess`` (initial guesses), ``start`` (where IPOPT starts: a guess on the
+solve), ``scaling``, ``start`` (where IPOPT starts: a guess on the
 grid, or an earlier result's primal-dual point), ``solution`` (unscaling, trajectories, replay),
 ``diagnostics`` (worst-violated constraints by name), ``feasibility`` (which constraint groups
 make it infeasible).

@@ -20,14 +20,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..models.base import Model
+from ..core import objectives
+from ..core.objectives import PointQuantities
 from ..dynamics import background
 from ..dynamics.compile import NLP_FLAGS, cached_library, compile_functions
+from ..models.base import Model
 from .layout import Layout
 from .local import DERIVATIVE_NAMES, LocalNLP
 from .scheme import make_scheme
-from ..core import objectives
-from ..core.objectives import PointQuantities
 from .structure import Structure
 from .terms import accumulators, collocation_terms
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import interrupts
+from ..core import interrupts
 from ..core.constraints import AngleBound
 
 ITERATIONS = 600

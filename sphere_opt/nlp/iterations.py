@@ -40,7 +40,7 @@ class Progress:
 class IpoptIterations(ca.Callback):
     """IPOPT's ``iteration_callback``, the one per NLP: passes each iterate to the listener set
     by :meth:`listening` (none: a no-op), and stops IPOPT when the listener returns True or
-    :func:`sphere_opt.interrupts.ipopt_should_stop` says so (a signal, an iteration budget)."""
+    :func:`sphere_opt.core.interrupts.ipopt_should_stop` says so (a signal, an iteration budget)."""
 
     def __init__(self, nx: int, ng: int, np_: int):
         ca.Callback.__init__(self)
@@ -67,7 +67,7 @@ class IpoptIterations(ca.Callback):
         return ca.Sparsity.dense(size, 1) if size else ca.Sparsity(0, 0)
 
     def eval(self, arg):
-        from ..interrupts import ipopt_should_stop
+        from ..core.interrupts import ipopt_should_stop
 
         stop = ipopt_should_stop()  # SIGINT/SIGTERM, or call_ipopt's iteration budget
         if self.listener is not None:

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import least_squares
 
-from .. import interrupts
+from ..core import interrupts
 from .shooting import ShootingNLP, compiled_functions
 
 STATUS = {-1: "Least_Squares_Failed", 0: "Maximum_Evaluations_Exceeded", 1: "Least_Squares_Converged",
@@ -62,7 +62,7 @@ class PenalisedLeastSquares:
         is the last round's (``Maximum_Evaluations_Exceeded`` when it stopped at max_nfev)
         once the violation is within ``viol_tol``, else ``Infeasible_Penalty_Solution``;
         ``Invalid_Number_Detected`` when the rollout of z0 is not finite; ``interrupted`` on
-        SIGINT/SIGTERM (checked before every evaluation, :mod:`sphere_opt.interrupts`), with
+        SIGINT/SIGTERM (checked before every evaluation, :mod:`sphere_opt.core.interrupts`), with
         z the point of least penalised cost evaluated in the round it came in."""
         with interrupts.handled(), interrupts.phase("least_squares"):
             return self._solve(z0, rho0, rounds, viol_tol, max_nfev, tol)

@@ -27,7 +27,6 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-
 DERIVATIVE_NAMES = {"grad_f": "nlp_grad_f", "jac_g": "nlp_jac_g", "hess_lag": "nlp_hess_l"}
 
 

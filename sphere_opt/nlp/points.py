@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import casadi as ca
 
-from ..models.base import Model
 from ..core.paths import Circle
 from ..core.problem import PathSpec
+from ..models.base import Model
 
 
 def signed_error(spec: PathSpec | None) -> bool:

@@ -2,7 +2,7 @@
 
 Decision vector ``w = [z; S; e]``:
 
-* ``z`` (n_var,): the genes of a :class:`~sphere_opt.search.encoding.Encoding` (the GA's own
+* ``z`` (n_var,): the genes of a :class:`~sphere_opt.core.encoding.Encoding` (the GA's own
   family: the same profile, knot count, pinned torques, gene bounds and, with a free horizon,
   T as the last gene). Three-piece knot times are always in the ``fractions`` coordinates
   (smooth, within box bounds); the ``sorted`` genes of the paper-faithful files span the same
@@ -39,10 +39,10 @@ import numpy as np
 
 from ..core import objectives
 from ..core.constraints import BoundsContext, FrictionCone, by_name, path_constraints, problem_constraints
+from ..core.encoding import Encoding
 from ..core.objectives import PointQuantities
 from ..core.problem import Problem
 from ..dynamics.compile import cache_dir, find_compiler
-from ..search.encoding import Encoding
 from ..dynamics.simulate import rk4_step
 from .points import point_function, report_function, signed_error, sweep_function
 from .structure import effective_angles

@@ -12,8 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.problem import Problem
-from ..dynamics.simulate import Trajectory, simulate_cvodes
 from ..core.torques import ControlLaw, Samples
+from ..core.trajectory import Trajectory
+from ..dynamics.simulate import simulate_cvodes
 from .collocation import Transcription
 
 

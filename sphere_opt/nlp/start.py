@@ -16,10 +16,10 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..core import guess as guesses
 from ..core.problem import Problem
-from ..dynamics.simulate import Trajectory
-from ..io.result import Result
-from . import guess as guesses
+from ..core.result import Result
+from ..core.trajectory import Trajectory
 from .collocation import Transcription
 from .scaling import scales
 

@@ -196,7 +196,7 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         u = control(loc, xs, ctrl)
         T = horizon(loc, ctrl)
         at_point = rows_at(quantities(xs[:nx], u, c[0] * T, T),
-                           lambda t: loc.add(tr.peak_part(t), one[tr.peak_part(t)][ctrl]))
+                           lambda t, loc=loc, ctrl=ctrl: loc.add(tr.peak_part(t), one[tr.peak_part(t)][ctrl]))
         r = [rk for _, rk, *_ in at_point]
         rr = [start[b] + ii[:, None] * rk.numel() + np.arange(rk.numel()) for b, rk, *_ in at_point]
         if r:

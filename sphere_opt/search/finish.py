@@ -14,12 +14,14 @@ import time
 
 import numpy as np
 
-from .. import interrupts
+from ..core import interrupts
+from ..core.jsondata import jsonable
 from ..core.metrics import compute_metrics
 from ..core.problem import Problem
-from ..io.result import Result, jsonable
-from ..dynamics.simulate import Trajectory, simulate_cvodes
+from ..core.result import Result
 from ..core.stats import Status
+from ..core.trajectory import Trajectory
+from ..dynamics.simulate import simulate_cvodes
 from .fitness import BatchFitness
 
 
@@ -101,6 +103,6 @@ def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, *
           "final_time": Tf, "genes": [float(v) for v in np.ravel(z)],
           "param_names": list(fitness.encoding.law.param_names)}
     ex.update(extra or {})
-    return Result(problem=problem, solver="ga", success=status is Status.SUCCESS, message=msg, status=status,
+    return Result(problem=problem, solver="ga", message=msg, status=status,
                   trajectory=traj, replay=rep, control_params=p, stats=jsonable(stats), settings=jsonable(settings),
                   history=jsonable(history), extra=jsonable(ex))

@@ -32,14 +32,15 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..dynamics.compile import compile_function
 from ..core.constraints import problem_constraints
+from ..core.encoding import Encoding
 from ..core.metrics import compute_metrics, constraint_violations
 from ..core.motion import Motion
-from ..models.base import Model, named_function
 from ..core.problem import Problem
-from ..dynamics.simulate import RK4Rollout, Trajectory
-from .encoding import Encoding
+from ..core.trajectory import Trajectory
+from ..dynamics.compile import compile_function
+from ..dynamics.simulate import RK4Rollout
+from ..models.base import Model, named_function
 
 WORST_F = 1e10  # objective of a failed rollout
 WORST_G = 1e6  # every normalised constraint of a failed rollout

@@ -67,7 +67,7 @@ class TerminalRepair(Repair):
             J = np.repeat(J, B, axis=0)
         if self.fitness.encoding.free_T:  # the GA chooses T; the repair moves the torque genes only
             J[:, :, -1] = 0.0
-        for it in range(self.n_iter):
+        for _ in range(self.n_iter):
             ok = np.all(np.isfinite(r), axis=1) & np.all(np.isfinite(J), axis=(1, 2))
             if not ok.any():
                 break

@@ -21,7 +21,7 @@ from pymoo.core.problem import Problem as PymooProblem
 from pymoo.operators.crossover.sbx import SBX
 from pymoo.operators.mutation.pm import PM
 
-from .. import interrupts
+from ..core import interrupts
 from ..core.dominance import non_dominated
 from .fitness import WORST_F, BatchFitness
 from .sampling import initial_population, seed_rows

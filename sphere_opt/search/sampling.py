@@ -3,7 +3,7 @@ box, or ``reference`` sampling about the spline fitted to the model's reference 
 
 ``reference`` uses the information collocation and the shooting solver start from
 (the torques of the model's reference motion, fitted into the GA's family by
-:func:`sphere_opt.solvers.multistart.reference_torque_genes`; on the full 3-D model the
+:func:`sphere_opt.core.encoding.reference_torque_genes`; on the full 3-D model the
 robot at rest, so torques ~ 0): the reference genes z_ref are the first individual, the others
 are drawn uniformly from the box of ``sampling_radius`` times the gene box's half-widths about
 z_ref (the shooting solver's ``start_radius`` convention), clipped to the gene box. With
@@ -17,7 +17,7 @@ import numpy as np
 from pymoo.operators.sampling.lhs import LHS
 from pymoo.operators.sampling.rnd import FloatRandomSampling
 
-from .encoding import Encoding
+from ..core.encoding import Encoding, reference_torque_genes
 
 
 def about(centre: np.ndarray, enc: Encoding, radius: float, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -30,8 +30,6 @@ def about(centre: np.ndarray, enc: Encoding, radius: float, n: int, rng: np.rand
 def seed_rows(opts, enc: Encoding, seeds: np.ndarray | None) -> np.ndarray | None:
     """The individuals placed first, (n, n_var) or None: a guess's genes (clipped to the box),
     then, for ``sampling: reference``, the reference genes (CMA-ES's x0 is the first row)."""
-    from ..solvers.multistart import reference_torque_genes
-
     rows = [] if seeds is None else list(np.clip(np.atleast_2d(seeds), enc.lower, enc.upper))
     if opts.sampling == "reference":
         rows.append(reference_torque_genes(enc))

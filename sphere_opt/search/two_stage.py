@@ -18,10 +18,10 @@ import time
 
 import numpy as np
 
-from .. import interrupts
+from ..core import interrupts
 from ..core.metrics import compute_metrics
-from .finish import build_result, replay
 from ..core.seeds import run_seeds
+from .finish import build_result, replay
 from .fitness import BatchFitness
 from .runner import choose_from_front, pick_best, progress_bar, run_once
 

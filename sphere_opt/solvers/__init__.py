@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ValidationError
 
-from . import registry
 from ..nlp.iterations import Progress, verbose_table
+from . import registry
 
 
 def available() -> list[str]:
@@ -64,8 +64,8 @@ def applicable_solver(problem, solver: str | None = None) -> str:
 def _check_arguments(problem, solver, guess, callback) -> str:
     """The solver's name; TypeError or ValueError naming a misused argument."""
     from ..core.problem import Problem
-    from ..io.result import Result
-    from ..dynamics.simulate import Trajectory
+    from ..core.result import Result
+    from ..core.trajectory import Trajectory
 
     if not isinstance(problem, Problem):
         hint = " (to solve a file: problem, _ = sphere_opt.load_problem(path))" if isinstance(problem, str) else ""

@@ -26,21 +26,20 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..nlp import feasibility
-from .. import interrupts
-from ..dynamics.compile import announce
+from ..core import interrupts
 from ..core.problem import Problem
-from ..io.result import Result, trajectory_metrics
-from ..dynamics.simulate import Trajectory
+from ..core.result import Result, trajectory_metrics
 from ..core.stats import Stats, Status
-from ..nlp import start
+from ..core.trajectory import Trajectory
+from ..dynamics.compile import announce
+from ..nlp import feasibility, start
+from ..nlp.bounds import constraint_bounds, variable_bounds
 from ..nlp.collocation import BACKGROUND_MIN_EVAL_S, Transcription
 from ..nlp.diagnostics import worst_message
-from ..nlp.bounds import constraint_bounds, variable_bounds
+from ..nlp.iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
 from ..nlp.points import report_function
 from ..nlp.solution import Solution, agreement, collocation_trajectory, replay, unscale
 from ..nlp.structure import effective_angles, structure_of
-from ..nlp.iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
 from .collocation_options import Options
 from .ipopt_interface import iterations
 
@@ -291,7 +290,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     extra = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
-    res = Result(problem=problem, solver="collocation", success=ok, message=message, status=verdict, solver_status=status,
+    res = Result(problem=problem, solver="collocation", message=message, status=verdict, solver_status=status,
                  trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
                  extra=extra, metrics_override={"objective": r.nlp_obj})
     if status in SUCCESS and not interrupted:  # a re-solve of the same NLP from this result starts at its point

@@ -143,7 +143,7 @@ class Options(SolverOptions):
             Options(**stage)  # same names, types and ranges as the options themselves
         return stages
 
-    def stage(self, k: int) -> "Options":
+    def stage(self, k: int) -> Options:
         """The options of warm-up stage ``k``: these options with the stage's changes."""
         return Options(**{**self.model_dump(exclude={"warm_up"}), **self.warm_up[k]})
 

@@ -2,7 +2,7 @@
 objective) or NSGA-II (several), every candidate a forward RK4 rollout of the model, the whole
 population in one batched, compiled call; the chosen profile is replayed with CVODES.
 
-* Decision vector: :mod:`sphere_opt.search.encoding` (three-piece spline per motor for the 3-D model,
+* Decision vector: :mod:`sphere_opt.core.encoding` (three-piece spline per motor for the 3-D model,
   a K-knot cubic spline for planar models, and T when the horizon is free).
 * Fitness and constraints: :mod:`sphere_opt.search.fitness` (normalised; feasibility first, or a
   penalty, :mod:`sphere_opt.search.scalar`). Initial population: :mod:`sphere_opt.search.sampling`.
@@ -26,16 +26,16 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
-from .. import executors, interrupts
-from ..search.encoding import Encoding, EncodingSettings
-from ..search.finish import build_result
-from ..search.fitness import BatchFitness, FitnessSettings
-from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
+from ..core import executors, interrupts
+from ..core.encoding import Encoding, EncodingSettings
 from ..core.problem import Problem
-from ..io.result import Result
+from ..core.result import Result
 from ..core.seeds import run_seeds
 from ..core.torques import CubicSpline
 from ..nlp.iterations import ga_callback
+from ..search.finish import build_result
+from ..search.fitness import BatchFitness, FitnessSettings
+from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
 from .registry import SolverOptions
 
 Metric = Literal["objective", "final_time", "distance", "peak_power1", "peak_power2", "peak_power_sum", "peak_power",
@@ -57,7 +57,7 @@ class Options(SolverOptions):
     cubic_spline on the planar ones),
     n_knots (cubic spline), knot_encoding, min_knot_gap [s], tau_bounds [N m] (default the
     problem's), knot_time_bounds [s] (``sorted`` encoding; default [0, T]),
-    pin_torque_conditions, keep_in_bounds (see :mod:`sphere_opt.search.encoding`).
+    pin_torque_conditions, keep_in_bounds (see :mod:`sphere_opt.core.encoding`).
     Objectives: None minimises the problem's objective; a list of two or more metric names runs
     NSGA-II on them (the chosen point is then the least problem objective among the feasible).
     two_stage: stage 1 minimises the path error, stage 2 runs NSGA-II on ``stage2_objectives``
@@ -115,7 +115,7 @@ class Options(SolverOptions):
     keep_in_bounds: bool = Field(False, description="shrink every decoded profile toward its mid-bound anchor so "
                                                     "that it stays within the problem's torque bounds over the "
                                                     "whole horizon (in-bounds profiles unchanged, pins kept; "
-                                                    "sphere_opt.search.torque_range)")
+                                                    "sphere_opt.core.torque_range)")
     objectives: list[Metric] | None = Field(None, description="null: minimise the problem's objective; two or "
                                                               "more metric names: NSGA-II on them")
     two_stage: bool = Field(False, description="the paper's section 11: stage 1 minimises the path error, stage 2 "
@@ -222,7 +222,9 @@ def sampled_params(enc: Encoding, traj, T: float) -> np.ndarray:
     spline's knot values; a three-piece spline's M0, M1, M2, Mf at t = 0, T/3, 2T/3, T."""
     out = []
     for k, prof in enumerate(enc.law.profiles):
-        def tau(t, row=np.asarray(traj.u[k], dtype=float)):
+        row = np.asarray(traj.u[k], dtype=float)
+
+        def tau(t, row=row):
             return np.interp(t, traj.t, row)
         if isinstance(prof, CubicSpline):
             out.extend(tau(np.linspace(0.0, T, prof.n_knots)))
@@ -298,7 +300,7 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
                         generations=sum(r.generations for r in runs), runs=runs, best_run=best,
                         interrupted=interrupted, history=hist, algorithm=algorithm, extra=extra)
     if options.polish == "shooting" and not interrupted:
-        from ..search.polish import polish_with_shooting
+        from ..solvers.polish import polish_with_shooting
 
         return polish_with_shooting(problem, options, res)
     return res

@@ -1,6 +1,6 @@
 """Multi-start for the shooting solver: where its starts come from, how they rank, their spread.
 
-The starts are gene vectors of the GA's encoding (:mod:`sphere_opt.search.encoding`): a guess's
+The starts are gene vectors of the GA's encoding (:mod:`sphere_opt.core.encoding`): a guess's
 (a GA result's own parameters, or the family fitted to any motion's torques, e.g.
 collocation's, or the model's reference motion, :func:`reference_guess`), then seeded
 Latin-hypercube points over the gene box or a box about the guess (:func:`starting_genes`).
@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.encoding import Encoding, fit_genes
 from ..core.problem import Problem
-from ..dynamics.simulate import Trajectory
-from ..search.encoding import Encoding
+from ..core.trajectory import Trajectory
 
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Least_Squares_Converged")
 
@@ -23,50 +23,12 @@ def motion_of(guess) -> Trajectory | None:
     return getattr(guess, "trajectory", None)
 
 
-def fit_genes(enc: Encoding, traj: Trajectory) -> np.ndarray:
-    """Genes whose torques are nearest (least squares on the trajectory's samples, within the
-    gene box) to a motion's torques: a start from any guess, e.g. collocation's free torques."""
-    return fit_torques(enc, traj.t, traj.u)
-
-
-def fit_torques(enc: Encoding, t: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Genes whose torques are nearest (least squares within the gene box) to the torques ``u``
-    (n_motors, n) [N m] sampled at the times ``t`` (n,) [s] over [0, T = t[-1]]."""
-    from scipy.optimize import least_squares
-
-    T = float(t[-1])
-
-    def resid(z):
-        P, Tz = enc.decode(z[None, :] if not enc.free_T else np.append(z[:-1], T)[None, :])
-        return (enc.law.evaluate(t, P[0], float(Tz[0])) - u).ravel()
-
-    lo, hi = enc.lower.copy(), enc.upper.copy()
-    z0 = 0.5 * (lo + hi)
-    if enc.free_T:
-        z0[-1] = np.clip(T, lo[-1], hi[-1])
-    fit = least_squares(resid, z0, bounds=(lo, hi + 1e-12), max_nfev=200)
-    z = fit.x
-    if enc.free_T:
-        z[-1] = np.clip(T, lo[-1], hi[-1])
-    return z
-
-
-def reference_torque_genes(enc: Encoding, n: int = 1501) -> np.ndarray:
-    """The genes fitted (:func:`fit_torques`) to the torques of the model's reference motion
-    (:func:`reference_guess`'s, at the same ``n`` times), without its states."""
-    from ..nlp.guess import along_path
-
-    g = along_path(enc.problem)
-    t = np.linspace(0.0, g.T, n)
-    return fit_torques(enc, t, np.asarray(g.u(t), dtype=float))
-
-
 def reference_guess(problem: Problem, n: int = 1501) -> Trajectory:
-    """The model's reference motion (:func:`sphere_opt.nlp.guess.along_path`, collocation's own
+    """The model's reference motion (:func:`sphere_opt.core.guess.along_path`, collocation's own
     initial guess) sampled at ``n`` times over [0, T]: the default start of a shooting solve
     given no guess (its torques fitted into the family; on the full model they are zero, the
     robot at rest)."""
-    from ..nlp.guess import along_path
+    from ..core.guess import along_path
 
     g = along_path(problem)
     t = np.linspace(0.0, g.T, n)

@@ -25,13 +25,14 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import ConfigDict, Field
 
-from ..models import full_3d, planar_exact
-from ..models.planar import quasi_static_lean, quasi_static_torque, rolling_inertia, shell_angle
 from ..core.problem import Problem
-from ..io.result import Result
-from ..dynamics.simulate import Trajectory, simulate_cvodes
+from ..core.result import Result
 from ..core.stats import Status
 from ..core.torques import Constant, ControlLaw, Samples
+from ..core.trajectory import Trajectory
+from ..dynamics.simulate import simulate_cvodes
+from ..models import full_3d, planar_exact
+from ..models.planar import quasi_static_lean, quasi_static_torque, rolling_inertia, shell_angle
 from .registry import SolverOptions
 
 WARM_START = False  # a closed-form construction: nothing to warm-start
@@ -157,7 +158,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
             status, msg = "replay_failed", f"{msg}, but the replay failed: {str(exc).splitlines()[0]}"
     stats["wall_time_s"] = time.perf_counter() - t0
     stats["peak_torque"] = peak
-    return Result(problem=problem, solver="polynomial", success=status == "ok", message=msg,
+    return Result(problem=problem, solver="polynomial", message=msg,
                   status=Status.SUCCESS if status == "ok" else Status(status), trajectory=planned, replay=replay,
                   stats=stats, settings=options.model_dump(), extra=extra)
 

@@ -1,7 +1,7 @@
 """The `shooting` solver: gradient search (IPOPT or Gauss-Newton, exact derivatives through the integrator) over
 the GA's own torque family, from many starts.
 
-* **Decision variables**: the genes of the GA's encoding (:mod:`sphere_opt.search.encoding`), by
+* **Decision variables**: the genes of the GA's encoding (:mod:`sphere_opt.core.encoding`), by
   default the problem file's ``ga`` section's profile, knots, knot gap, torque-gene bounds and
   pins (:func:`defaults_from`), so that ``--solver shooting`` and ``--solver ga`` search the same
   family; with a free horizon T is a decision too. The NLP: :mod:`sphere_opt.nlp.shooting`.
@@ -22,7 +22,7 @@ the GA's own torque family, from many starts.
   initial guess: on circle_3p5 that start, the robot at rest, converged to a better spline than
   the fit to collocation's optimum, measured in benchmarks/spline_ceiling.py), solved
   independently through the current executor
-  (:mod:`sphere_opt.executors`). The best start, IPOPT-converged and feasible first, is the
+  (:mod:`sphere_opt.core.executors`). The best start, IPOPT-converged and feasible first, is the
   family's ceiling; ``stats.starts`` lists every start and ``stats.spread`` their objectives.
 * **Replay**: the best parameters are replayed by CVODES and accepted when the normalised
   constraints of the replay stay within ``replay_slack`` (as the GA's; equalities within
@@ -43,19 +43,20 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from .. import executors, interrupts
-from ..search.encoding import Encoding, EncodingSettings
-from ..search.fitness import Constraints, FitnessSettings
+from ..core import executors, interrupts
+from ..core.encoding import Encoding, EncodingSettings
 from ..core.metrics import constraint_violations
 from ..core.problem import Problem
-from ..io.result import Result, trajectory_metrics
-from ..dynamics.simulate import Trajectory, simulate_cvodes
+from ..core.result import Result, trajectory_metrics
+from ..core.stats import Status
+from ..core.trajectory import Trajectory
+from ..dynamics.simulate import simulate_cvodes
 from ..nlp.least_squares import PenalisedLeastSquares
 from ..nlp.shooting import NLPSettings, ShootingNLP
 from ..nlp.solution import agreement
-from ..core.stats import Status
-from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes
+from ..search.fitness import Constraints, FitnessSettings
 from .ipopt_interface import IpoptOptions, iterations
+from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes
 from .registry import SolverOptions
 
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
@@ -189,11 +190,11 @@ def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Traject
         return _solve_least_squares(nlp, opts, z0, built, t_build)
     states = None
     if opts.segments > 1 and motion is not None:
-        from ..nlp.guess import from_trajectory
+        from ..core.guess import from_trajectory
 
         states = from_trajectory(motion, problem).x
     elif opts.segments > 1 and opts.segment_states == "path":
-        from ..nlp.guess import along_path
+        from ..core.guess import along_path
 
         states = along_path(problem).x
     w0 = nlp.initial_w(z0, states)
@@ -330,7 +331,7 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
              "replay_constraints": None if G_rep is None else {k: float(v) for k, v in zip(cons.keys, G_rep)}}
     verdict = {"ok": Status.SUCCESS, "interrupted": Status.INTERRUPTED, "not_converged": Status.FAILED, "replay_failed": Status.REPLAY_FAILED,
                "replay_infeasible": Status.REPLAY_DISAGREES, "replay_disagrees": Status.REPLAY_DISAGREES}[status]
-    return Result(problem=problem, solver="shooting", success=status == "ok", message=msg, status=verdict,
+    return Result(problem=problem, solver="shooting", message=msg, status=verdict,
                   solver_status=str(best["status"]),
                   trajectory=traj, replay=rep, control_params=p, stats=stats, settings=settings, extra=extra,
                   metrics_override={"objective": best["objective"]})

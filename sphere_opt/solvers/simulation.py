@@ -7,9 +7,9 @@ from typing import Annotated, Literal
 from pydantic import ConfigDict, Field
 
 from ..core.problem import Problem
-from ..io.result import Result
-from ..dynamics.simulate import RK4Rollout, simulate_cvodes
+from ..core.result import Result
 from ..core.stats import Stats, Status
+from ..dynamics.simulate import RK4Rollout, simulate_cvodes
 from .registry import SolverOptions
 
 NAME = "simulate"
@@ -51,7 +51,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     wall = time.perf_counter() - t0
     ok = traj.finite
     return Result(
-        problem=problem, solver="simulate", success=ok,
+        problem=problem, solver="simulate",
         message="integrated to the final time" if ok else "the state became non-finite",
         status=Status.SUCCESS if ok else Status.DIVERGED, trajectory=traj, control_params=problem.law_params,
         stats=Stats(wall_time_s=wall, solve_time_s=wall, solver={"n_samples": int(traj.t.size)}),

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import interrupts
+from ..core import interrupts
 from ..io.config import ConfigError, load_problem
 from ..io.plots import overlay_figures
-from ..io.result import atomic_write
+from ..io.result import atomic_write, save_result
 from ..solvers import options_for, registry, solve
 
 PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
@@ -157,7 +157,7 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
             say(f"[{k + 1}/{len(plan)}] {label}: error: {entries[-1].error}")
             continue
         stopped = res.status == "interrupted" or interrupts.requested()
-        res.save(out / label, figures=not stopped)
+        save_result(res, out / label, figures=not stopped)
         entries.append(Entry(label, res))
         say(f"[{k + 1}/{len(plan)}] {label}: {'ok' if res.success else res.status.value}, objective "
             f"{format_cell((res.replay_metrics or res.metrics).get('objective'))}, {res.stats.wall_time_s:.1f} s")
@@ -169,7 +169,7 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
     _ga_against_collocation(rows, entries)
     comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
             "rows": rows, "interrupted": stopped, "wall_time_s": time.perf_counter() - t0}
-    from ..io.result import provenance
+    from ..core.provenance import provenance
 
     comp.update(provenance())  # commit and versions
     atomic_write(out / "comparison.json", json.dumps(comp, indent=2, default=_default) + "\n")
@@ -295,40 +295,3 @@ def comparison_markdown(comp: dict) -> str:
               "collocation's NLP build or the GA's compile and set-up, solve_s IPOPT or the GA's search, replay_s the "
               "final CVODES replay.", f"Paper: {comp['paper']}", "", "Choices:"] + [f"- {c}" for c in comp["choices"]]
     return "\n".join(lines) + "\n"
-
-
-def add_compare_command(sub) -> None:
-    c = sub.add_parser("compare", help="run every applicable solver on a problem and tabulate them")
-    c.add_argument("problem")
-    c.add_argument("--out", help="folder (default out/<problem>_compare)")
-    c.add_argument("--solvers", help="comma-separated subset: labels (ga_paper, ga_large, hybrid) or solver "
-                                     f"names ({', '.join(registry.names())})")
-    c.add_argument("--seed", type=int, help="GA seed override")
-    c.add_argument("--quiet", action="store_true", help="no progress lines")
-    c.add_argument("--crosscheck", action="store_true", help="also replay every result in MuJoCo")
-    from ..executors import add_arguments
-
-    add_arguments(c)
-    c.set_defaults(func=_cmd_compare)
-
-
-def _cmd_compare(args) -> int:
-    """Print the table; exit status 1 when a solver asked for failed (the table names it)."""
-    from ..cli import CLIError
-
-    out = Path(args.out) if args.out else Path("out") / f"{Path(args.problem).stem}_compare"
-    solvers = tuple(s.strip() for s in args.solvers.split(",")) if args.solvers else None
-    say = None if args.quiet else (lambda line: print(line, flush=True))
-    from .. import executors
-
-    with executors.for_command(args):
-        comp = run_compare(args.problem, out, solvers, args.seed, say=say, crosscheck=args.crosscheck)
-    print(comparison_markdown(comp))
-    print(f"written to {out}/")
-    if comp["interrupted"]:
-        ran = sum(r["status"] != "not run" for r in comp["rows"])
-        raise KeyboardInterrupt(f"after {ran} of {len(comp['rows'])} solvers; the comparison of those run is in {out}/")
-    failed = [r["solver"] for r in comp["rows"] if not r.get("success")]
-    if failed:
-        raise CLIError(f"{comp['problem']}: {len(failed)} of {len(comp['rows'])} solvers failed: {', '.join(failed)}")
-    return 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ...studies.crosscheck.figures import contact_figure
+from .contact import contact_figure
 from .motion import path_error_figure, path_figure, plan_replay_figure
 from .overlay import overlay_figures, overlay_path_figure, overlay_signal_figure
 from .signals import angles_figure, convergence_figure, powers_figure, torques_figure

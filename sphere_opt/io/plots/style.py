@@ -79,9 +79,9 @@ def one_at_a_time(figures, out: Path, formats=("png",), dpi: int = DPI) -> list[
     raised inside matplotlib (in its font loading) can abort the process with a double free
     (matplotlib#21364; it once ended a CI run's save with exit -6). A signal during a figure is
     recorded, and raised as a KeyboardInterrupt before the next one, before each rendering
-    (:func:`save`) and at the end (the ``figures`` phase of :mod:`sphere_opt.interrupts`, with
+    (:func:`save`) and at the end (the ``figures`` phase of :mod:`sphere_opt.core.interrupts`, with
     its handler also for library use). Returns the files written."""
-    from ... import interrupts
+    from ...core import interrupts
 
     files = []
     with interrupts.handled(), interrupts.phase("figures"):
@@ -97,7 +97,7 @@ def save(fig, out: Path, stem: str, formats=("png",), dpi: int = DPI) -> list[Pa
     """Write ``fig`` as out/stem.<fmt> for every format, each through a temporary file and a
     rename; closes the figure and returns the files. A signal recorded meanwhile (see
     :func:`one_at_a_time`) is acted on before each rendering."""
-    from ...interrupts import checkpoint
+    from ...core.interrupts import checkpoint
 
     files = []
     try:

@@ -18,7 +18,8 @@ def crosscheck_folder(folder, tolerance: float | None = None, out: Path | None =
                       figures: bool = True) -> dict:
     """Cross-check a result folder; writes crosscheck.json and the overlay figures into ``out``
     (default: the folder itself) and returns the summary."""
-    from ...io.result import atomic_write, jsonable
+    from ...core.jsondata import jsonable
+    from ...io.result import atomic_write
     from .check import crosscheck
 
     summary, res, run = crosscheck(folder, tolerance=tolerance)
@@ -56,39 +57,3 @@ def markdown_section(summaries: dict[str, dict]) -> str:
     for label, s in summaries.items():
         lines += [f"![{label} {f}]({label}/{f})" for f in s.get("figures", [])]
     return "\n".join(lines) + "\n"
-
-
-def _cmd(args) -> int:
-    from ...cli import CLIError
-
-    try:
-        summary = crosscheck_folder(args.result_dir, args.tolerance, Path(args.out) if args.out else None,
-                                    figures=not args.no_figures)
-    except ModuleNotFoundError as exc:
-        raise CLIError(f"crosscheck needs MuJoCo: pip install 'sphere_opt[mujoco]' ({exc})") from None
-    print("\n".join(summary_lines(summary)))
-    if summary["ok"] is False:
-        raise CLIError(f"MuJoCo and the result differ by {summary['path_diff_max']:.3g} m "
-                       f"(tolerance {args.tolerance:g} m)")
-    return 0
-
-
-def _positive(text: str) -> float:
-    import argparse
-
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
-    return v
-
-
-def add_crosscheck_command(sub) -> None:
-    c = sub.add_parser("crosscheck", help="replay a result's torques in MuJoCo and compare")
-    c.add_argument("result_dir", help="a result folder (result.json, trajectory.csv)")
-    c.add_argument("--tolerance", type=_positive, help="largest path difference [m] accepted; more exits with 1")
-    c.add_argument("--out", help="folder for crosscheck.json and the figures (default RESULT_DIR)")
-    c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    c.set_defaults(func=_cmd)

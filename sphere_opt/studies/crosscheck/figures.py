@@ -1,5 +1,5 @@
 """Figures: the MuJoCo overlays (in the style of the paper's Figs 4, 7, 14 and 17, where the
-Kane model's motion is drawn over Visual Nastran's), and the contact force of any result.
+Kane model's motion is drawn over Visual Nastran's).
 
 Imports matplotlib only, never MuJoCo.
 """
@@ -15,6 +15,7 @@ def overlay_figures(summary: dict, res, run, out: Path) -> list[Path]:
     velocity, Fig. 7), crosscheck_energy.png (energy change and motor work),
     crosscheck_angles.png (lam, xi) and crosscheck_contact.png (N, |F_t|)."""
     from ...io.plots import _plt, _save
+    from ...io.plots.contact import contact_axes
 
     plt = _plt()
     c, t = res.columns, res.t
@@ -64,39 +65,6 @@ def overlay_figures(summary: dict, res, run, out: Path) -> list[Path]:
 
     if "contact_N" in c:
         model_F = np.hypot(c["contact_Fx"], c["contact_Fy"])
-        files.append(_save(_contact_axes(plt, t, c["contact_N"], model_F, f"{title}: contact force",
+        files.append(_save(contact_axes(plt, t, c["contact_N"], model_F, f"{title}: contact force",
                                          (run.t, run.N, np.hypot(*run.F_t)), lab_r), out / "crosscheck_contact.png"))
     return files
-
-
-def _contact_axes(plt, t, N, F, title, mujoco=None, label="model", mu=None):
-    fig, axes = plt.subplots(3, 1, figsize=(7, 7.5), sharex=True)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        series = [(axes[0], N, "N [N]"), (axes[1], F, "|F_t| [N]"), (axes[2], np.where(N > 0, F / N, np.nan), "|F_t| / N")]
-        for k, (ax, y, lab) in enumerate(series):
-            ax.plot(t, y, lw=2.5 if mujoco else 1.2, alpha=0.6 if mujoco else 1.0, label=label)
-            if mujoco is not None:
-                tm, Nm, Fm = mujoco
-                ym = (Nm, Fm, np.where(Nm > 0, Fm / Nm, np.nan))[k]
-                ax.plot(tm, ym, "k--", lw=1, label="MuJoCo")
-            ax.set(ylabel=lab)
-            ax.grid(alpha=0.3)
-    if mu is not None:
-        axes[2].axhline(mu, color="r", lw=0.8, label=f"mu = {mu:g}")
-    for ax in axes:
-        ax.legend(fontsize=8)
-    axes[0].set_title(title)
-    axes[-1].set_xlabel("t [s]")
-    return fig
-
-
-def contact_figure(result):
-    """The contact figure (``contact``): the normal force N, the tangential force |F_t| and
-    their ratio (the friction the plan needs at each instant) along the result's trusted
-    trajectory, with the problem's friction bound when it has one."""
-    from ...io.plots.style import plt, title
-
-    rep = result.best.report
-    F = np.hypot(rep["contact_Fx"], rep["contact_Fy"])
-    return _contact_axes(plt(), rep["t"], rep["contact_N"], F, title(result, "contact force"),
-                         mu=result.problem.bounds.friction)

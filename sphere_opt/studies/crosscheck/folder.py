@@ -14,9 +14,9 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ...core.params import RobotParams
 from ...models import Model, build_model
 from ...models.rotations import euler_xyz_to_quat
-from ...core.params import RobotParams
 
 
 @dataclass

@@ -62,7 +62,7 @@ class MujocoSettings:
     solver_iterations: int = 100
     solver_tolerance: float = 1e-12
 
-    def with_changes(self, **changes) -> "MujocoSettings":
+    def with_changes(self, **changes) -> MujocoSettings:
         return replace(self, **changes)
 
 

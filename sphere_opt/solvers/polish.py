@@ -9,8 +9,8 @@ rollouts of both counted in ``stats.rollouts_by_kind``.
 from __future__ import annotations
 
 from ..core.problem import Problem
-from ..io.result import Result
-from ..solvers import shooting
+from ..core.result import Result
+from . import shooting
 
 FAMILY = ("n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
 

@@ -41,9 +41,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.problem import Problem
-from ..core.torques import ControlLaw, CubicSpline, ThreePieceSpline
+from .guess import along_path
+from .problem import Problem
 from .torque_range import shrink_into_bounds, value_slots
+from .torques import ControlLaw, CubicSpline, ThreePieceSpline
+from .trajectory import Trajectory
 
 
 @dataclass(frozen=True)
@@ -225,3 +227,39 @@ class Encoding:
             "keep_in_bounds": list(self.keep_bounds) if s.keep_in_bounds else None,
             "free_T": self.free_T,
         }
+
+
+def fit_genes(enc: Encoding, traj: Trajectory) -> np.ndarray:
+    """Genes whose torques are nearest (least squares on the trajectory's samples, within the
+    gene box) to a motion's torques: a start from any guess, e.g. collocation's free torques."""
+    return fit_torques(enc, traj.t, traj.u)
+
+
+def fit_torques(enc: Encoding, t: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Genes whose torques are nearest (least squares within the gene box) to the torques ``u``
+    (n_motors, n) [N m] sampled at the times ``t`` (n,) [s] over [0, T = t[-1]]."""
+    from scipy.optimize import least_squares
+
+    T = float(t[-1])
+
+    def resid(z):
+        P, Tz = enc.decode(z[None, :] if not enc.free_T else np.append(z[:-1], T)[None, :])
+        return (enc.law.evaluate(t, P[0], float(Tz[0])) - u).ravel()
+
+    lo, hi = enc.lower.copy(), enc.upper.copy()
+    z0 = 0.5 * (lo + hi)
+    if enc.free_T:
+        z0[-1] = np.clip(T, lo[-1], hi[-1])
+    fit = least_squares(resid, z0, bounds=(lo, hi + 1e-12), max_nfev=200)
+    z = fit.x
+    if enc.free_T:
+        z[-1] = np.clip(T, lo[-1], hi[-1])
+    return z
+
+
+def reference_torque_genes(enc: Encoding, n: int = 1501) -> np.ndarray:
+    """The genes fitted (:func:`fit_torques`) to the torques of the model's reference motion
+    (:func:`reference_guess`'s, at the same ``n`` times), without its states."""
+    g = along_path(enc.problem)
+    t = np.linspace(0.0, g.T, n)
+    return fit_torques(enc, t, np.asarray(g.u(t), dtype=float))

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.problem import Problem
-from ..dynamics.simulate import Trajectory
+from .problem import Problem
+from .trajectory import Trajectory
 
 
 @dataclass

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import contextvars
 import multiprocessing
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 
 _CURRENT: contextvars.ContextVar[Executor | None] = contextvars.ContextVar("sphere_opt_executor", default=None)
@@ -83,12 +83,6 @@ def from_args(jobs: int | None = None, dask: str | None = None):
         yield ex
 
 
-def add_arguments(parser) -> None:
-    """The ``--jobs N`` / ``--dask ADDRESS`` options of a command."""
-    parser.add_argument("--jobs", type=int, help="run independent starts/runs on N local processes")
-    parser.add_argument("--dask", metavar="ADDRESS", help="run them on a Dask cluster (scheduler address)")
-
-
 def for_command(args):
     """The executor context of a parsed command line (see :func:`add_arguments`), made current."""
     return _current_from(getattr(args, "jobs", None), getattr(args, "dask", None))
@@ -105,8 +99,3 @@ def run_all(fn, tasks: list[tuple], executor: Executor | None = None) -> list:
     ex = executor or current()
     futures = [ex.submit(fn, *t) for t in tasks]
     return [f.result() for f in futures]
-
-
-def is_threaded(executor: Executor) -> bool:
-    """True for a thread pool (IPOPT with MUMPS is not thread-safe: such work needs processes)."""
-    return isinstance(executor, ThreadPoolExecutor)

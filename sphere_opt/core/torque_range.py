@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.torques import CubicSpline, ThreePieceSpline, TorqueProfile
+from .torques import CubicSpline, ThreePieceSpline, TorqueProfile
 
 EPS = 1e-9  # a shrunk profile ends (1 - EPS) of the way to the bound, strictly inside it [-]
 MAX_NEWTON = 50  # Newton steps on s before the anchor itself is taken (not seen in practice)

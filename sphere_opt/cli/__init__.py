@@ -1,0 +1,58 @@
+"""Command line: ``sphere-opt {solve,validate,schema,plot,compare,crosscheck,animate} ...`` (or
+``python -m sphere_opt``). Every argparse parser of the package is in :mod:`.parser`; the
+commands are in :mod:`.solve` (solve, validate, schema, plot) and :mod:`.studies` (compare,
+crosscheck, animate).
+
+Bad input and solver failures end with one line on stderr and a non-zero exit status
+(:data:`sphere_opt.cli.parser.EXIT_CODES`). SIGINT (Ctrl-C) and SIGTERM are handled alike (:mod:`sphere_opt.core.interrupts`).
+"""
+from __future__ import annotations
+
+import sys
+
+from ..core.errors import ConfigError, RunFailed, RunRefused
+
+
+def main(argv: list[str] | None = None) -> int:
+    from ..core import interrupts
+
+    interrupts.reset()  # a signal of an earlier call in this process is not this run's
+    handlers = interrupts.install()
+    try:
+        return _run(argv)
+    except KeyboardInterrupt as exc:  # from the first import on: a Ctrl-C is never a traceback
+        why = interrupts.signal_name() or "SIGINT"
+        return _fail(f"interrupted ({why}){f' {exc}' if str(exc) and str(exc) != why else ''}", 130)
+    finally:
+        interrupts.uninstall(handlers)
+
+
+def _run(argv: list[str] | None) -> int:
+    """Parse the command line and run its command; an error is one line and an exit status."""
+    from .parser import build_parser
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ConfigError, RunRefused) as exc:
+        return _fail(exc, 2)
+    except RunFailed as exc:
+        return _fail(exc, 1)
+    except MemoryError:
+        return _fail("out of memory (raise --max-memory only if the machine has the memory)", 1)
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _fail(f"{where}{exc.strerror or exc}", 1)
+    except (ValueError, RuntimeError) as exc:
+        return _fail(exc, 1)
+
+
+def _fail(exc, code: int) -> int:
+    text = str(exc).strip()
+    line = text.splitlines()[0] if text else type(exc).__name__
+    print(f"error: {line}", file=sys.stderr)
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,171 @@
+"""The `Result` type: what every solver returns.
+
+Modelled on scipy's ``OptimizeResult``: ``success``, ``message``, a ``status``
+(:class:`~sphere_opt.core.stats.Status`) and counters in ``stats``
+(:class:`~sphere_opt.core.stats.Stats`). A Result is a value: writing it as a folder and reading
+it back are :func:`sphere_opt.io.result.save_result` and :func:`~sphere_opt.io.result.load_result`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .jsondata import metrics_jsonable
+from .metrics import compute_metrics
+from .problem import Problem
+from .provenance import versions
+from .stats import Stats, Status
+from .trajectory import Trajectory, interpolate
+
+
+def trajectory_metrics(problem: Problem, traj: Trajectory) -> dict:
+    """JSON-ready metrics of one trajectory, including the energy-work residual."""
+    m = metrics_jsonable(compute_metrics(problem, traj.report, traj.t))
+    m["energy_work_residual"] = traj.energy_work_residual()
+    return m
+
+
+@dataclass(repr=False)
+class Result:
+    """What a solver returns.
+
+    Attributes:
+        problem: the problem solved. solver: solver name.
+        message: one line saying why it stopped.
+        status: how it ended (:class:`~sphere_opt.core.stats.Status`, a str-valued Enum); a solver
+            may pass its own status string, which is coerced (``Status.coerce``).
+            ``success`` is ``status is Status.SUCCESS``: converged, and the replay agrees.
+        trajectory: the motion as the solver saw it (collocation points, RK4 grid, ...).
+        replay: the same controls replayed through CVODES, or None.
+        control_params: the control law's parameters (the GA's and shooting's torque profile,
+            collocation's torque samples, a simulation's law), or None; ``control_params`` in
+            result.json.
+        stats: counters (:class:`~sphere_opt.core.stats.Stats`; a dict is converted).
+        settings: solver settings used (IPOPT options, GA operators, ...).
+        history: per-iteration or per-generation records (GA convergence), or None.
+        extra: solver-specific JSON-able data (Pareto set, ...).
+        solver_status: the solver's own status code (IPOPT's return status), default ``status``.
+    """
+
+    problem: Problem
+    solver: str
+    message: str
+    status: Status
+    trajectory: Trajectory
+    replay: Trajectory | None = None
+    control_params: np.ndarray | None = None
+    stats: Stats = field(default_factory=Stats)
+    settings: dict = field(default_factory=dict)
+    history: dict | None = None
+    extra: dict = field(default_factory=dict)
+    metrics_override: dict = field(default_factory=dict)
+    solver_status: str = ""
+
+    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    # The metrics are computed once; setting a field they depend on forgets them.
+    _METRIC_INPUTS = frozenset({"problem", "trajectory", "replay", "metrics_override"})
+
+    def __post_init__(self) -> None:
+        raw = self.status
+        self.status = Status.coerce(raw)
+        if not self.solver_status:
+            self.solver_status = str(raw.value if isinstance(raw, Status) else raw)
+        if not isinstance(self.stats, Stats):
+            self.stats = Stats.from_dict(dict(self.stats))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in self._METRIC_INPUTS and "_cache" in self.__dict__:
+            self._cache.clear()
+        object.__setattr__(self, name, value)
+
+    @property
+    def success(self) -> bool:
+        """True when the solver converged and the replay agrees (``status`` is success)."""
+        return self.status is Status.SUCCESS
+
+    @property
+    def metrics(self) -> dict:
+        """Metrics on ``trajectory``, with any solver-reported values (e.g. the NLP objective)."""
+        if "metrics" not in self._cache:
+            self._cache["metrics"] = {**trajectory_metrics(self.problem, self.trajectory), **self.metrics_override}
+        return dict(self._cache["metrics"])
+
+    @property
+    def replay_metrics(self) -> dict | None:
+        """Metrics on ``replay`` (the CVODES replay), or None without one."""
+        if self.replay is None:
+            return None
+        if "replay_metrics" not in self._cache:
+            self._cache["replay_metrics"] = trajectory_metrics(self.problem, self.replay)
+        return dict(self._cache["replay_metrics"])
+
+    @property
+    def best(self) -> Trajectory:
+        """The trajectory to trust: the replay when there is one."""
+        return self.replay if self.replay is not None else self.trajectory
+
+    def at(self, t) -> Trajectory:
+        """Dense output: the trusted trajectory (:attr:`best`) at times ``t`` [s] (a scalar or an
+        array within [0, T]), as a Trajectory (``.x`` states, ``.u`` torques, ``.report`` every
+        named quantity). States: cubic Hermite between samples, with the model's xdot at each;
+        torques: linear between samples (:func:`sphere_opt.core.trajectory.interpolate`)."""
+        return interpolate(self.best, t)
+
+    def __repr__(self) -> str:
+        """A short summary, like scipy's OptimizeResult."""
+        m = self.metrics
+        rm = self.replay_metrics
+        rows = [("problem", f"{self.problem.name} ({self.problem.model.name})"), ("solver", self.solver),
+                ("success", self.success),
+                ("status", self.status.value + (f" ({self.solver_status})" if self.solver_status != self.status.value
+                                                else "")),
+                ("message", self.message), ("objective", _num(m.get("objective")))]
+        if rm is not None:
+            rows.append(("replayed", f"objective {_num(rm.get('objective'))}, constraint violation "
+                                     f"{_num(rm.get('constraint_violation'))} (CVODES)"))
+        rows.append(("final_time", _num(m.get("final_time"))))
+        st = self.stats
+        for k in ("iterations", "evaluations", "seed"):
+            if st[k] is not None:
+                rows.append((k, st[k]))
+        rows.append(("wall_time", f"{st.wall_time_s:.3f} s"))
+        w = max(len(k) for k, _ in rows)
+        return "\n".join(f"{k:>{w}}: {v}" for k, v in rows)
+
+    __str__ = __repr__
+
+    def to_dict(self) -> dict:
+        d = {
+            "problem": self.problem.name,
+            "model": self.problem.model.name,
+            "solver": self.solver,
+            "success": bool(self.success),
+            "message": self.message,
+            "status": self.status.value,
+            "solver_status": self.solver_status,
+            "wall_time_s": float(self.stats.wall_time_s),
+            "versions": versions(),
+            "params_robot": self.problem.model.params.as_dict(),
+            "choices": list(self.problem.choices),
+            "metrics": self.metrics,
+            "stats": self.stats.to_dict(),
+            "settings": self.settings,
+        }
+        if self.metrics_override:
+            d["metrics_override"] = dict(self.metrics_override)
+        if self.problem.source is not None:
+            d["problem_source"] = dict(self.problem.source)
+        if self.replay is not None:
+            d["replay"] = {"integrator": "cvodes", "metrics": self.replay_metrics}
+        if self.control_params is not None:
+            d["control_params"] = [float(v) for v in np.ravel(self.control_params)]
+        if self.extra:
+            d["extra"] = self.extra
+        return d
+
+
+def _num(v) -> str:
+    return "—" if v is None else f"{v:.6g}" if isinstance(v, float) else str(v)
