@@ -163,7 +163,8 @@ def test_plot_and_guess_from_a_saved_result(tmp_path, capsys):
     a, b = (json.loads((d / "result.json").read_text())["stats"] for d in (first, warm))
     assert b["guess"] == "trajectory" and b["iterations"] < a["iterations"]
     assert main(["plot", str(tmp_path / "nothing")]) == 2
-    assert main(["solve", STRAIGHT, "--guess", str(tmp_path / "nothing"), "--quiet"]) == 2
+    assert main(["solve", STRAIGHT, "--guess", str(tmp_path / "nothing"), "--out", str(tmp_path / "w2"),
+                 "--quiet"]) == 2
     assert "--guess" in capsys.readouterr().err
 
 
