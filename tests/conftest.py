@@ -40,3 +40,27 @@ def _private_cache(tmp_path_factory):
             os.environ.pop(k, None)
         else:
             os.environ[k] = v
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _children_import_this_checkout():
+    """``python -m sphere_opt`` started by a test imports this checkout's package, not whichever
+    one is installed: the tests run in temporary folders (below), where the current folder no
+    longer puts the checkout on the child's path."""
+    import os
+
+    old = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = os.pathsep.join([str(ROOT), *([old] if old else [])])
+    yield
+    if old is None:
+        os.environ.pop("PYTHONPATH", None)
+    else:
+        os.environ["PYTHONPATH"] = old
+
+
+@pytest.fixture(autouse=True)
+def _cwd_in_a_temporary_folder(tmp_path_factory, monkeypatch):
+    """Each test runs in an empty folder of its own (not its ``tmp_path``): a relative path that
+    is written (the CLI's default ``out/``) lands there, never in the checkout or the folder
+    pytest was started from, and a test that reads a relative path fails wherever it runs."""
+    monkeypatch.chdir(tmp_path_factory.mktemp("cwd"))
