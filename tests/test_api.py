@@ -222,7 +222,7 @@ def test_ga_callback_each_generation_and_stop(straight):
 # --- misuse: one clear error naming the argument -----------------------------------------------
 
 @pytest.mark.parametrize("call, error, fragment", [
-    (lambda p: solve("problems/straight_power.yaml"), TypeError, "load_problem"),
+    (lambda p: solve(str(PROBLEMS / "straight_power.yaml")), TypeError, "load_problem"),
     (lambda p: solve(p, ["ga"]), TypeError, "solver: expected one solver name"),
     (lambda p: solve(p, "nope"), ValueError, "unknown solver 'nope'"),
     (lambda p: solve(p, "ga", registry.get("collocation").Options()), TypeError, "collocation.Options"),

@@ -368,7 +368,7 @@ def test_cli_infeasible_problem_one_line_error(tmp_path):
     f.write_text(text)
     proc = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(f), "--solver", "collocation",
                            "--quiet", "--no-figures", "--out", str(tmp_path / "out")],
-                          capture_output=True, text=True, cwd=ROOT)
+                          capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 1
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error:") and "Traceback" not in proc.stderr
