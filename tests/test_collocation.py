@@ -94,9 +94,12 @@ def test_rolling_states_straight_line():
     assert np.allclose(X[7], 0, atol=1e-9)
 
 
-def test_rolling_states_are_the_quaternion_helpers_step_by_step_to_the_bit():
+def test_rolling_states_are_the_quaternion_helpers_step_by_step():
     """The attitude and the pendulum angles equal those of rotations.quat_mul_np and quat_matrix_np
-    applied point by point (the plain form, 10x slower), bit for bit, on a circle with the spin."""
+    applied point by point (the plain form, 10x slower), to rounding, on a circle with the spin.
+    Not to the bit: quat_mul_np's dot product and cross product may round differently from
+    rolling_states' float arithmetic on another CPU (measured: 1.2e-15 on an AMD EPYC); 1e-12
+    is 1000x that, and the increments multiplied in the wrong order miss by far more."""
     from sphere_opt.models.rolling import ground_reference, heading_rate
     from sphere_opt.models.rotations import quat_matrix_np, quat_mul_np
 
@@ -108,17 +111,27 @@ def test_rolling_states_are_the_quaternion_helpers_step_by_step_to_the_bit():
     v = np.gradient(pos, t, axis=1)
     Rs = problem.model.params.Rs
     omega = np.vstack([-v[1] / Rs, v[0] / Rs, heading_rate(t, v)])
-    Q = [q0 / np.linalg.norm(q0)]
-    for i in range(t.size - 1):
-        w = 0.5 * (omega[:, i] + omega[:, i + 1]) * (t[i + 1] - t[i])
-        a = np.linalg.norm(w)
-        dq = np.concatenate([[np.cos(a / 2)], np.sin(a / 2) * w / a]) if a > 1e-15 else np.array([1.0, 0, 0, 0])
-        Q.append(quat_mul_np(dq, Q[-1]))
-    up = np.array([quat_matrix_np(q).T @ np.array([0.0, 0.0, 1.0]) for q in Q]).T
-    assert np.array_equal(X[2:6], np.array(Q).T)
-    assert np.array_equal(X[6], np.unwrap(np.arctan2(up[0], up[2])))
-    assert np.array_equal(X[7], -np.arcsin(np.clip(up[1], -1, 1)))
+
+    def attitude(step):
+        Q = [q0 / np.linalg.norm(q0)]
+        for i in range(t.size - 1):
+            w = 0.5 * (omega[:, i] + omega[:, i + 1]) * (t[i + 1] - t[i])
+            a = np.linalg.norm(w)
+            dq = np.concatenate([[np.cos(a / 2)], np.sin(a / 2) * w / a]) if a > 1e-15 else np.array([1.0, 0, 0, 0])
+            Q.append(step(dq, Q[-1]))
+        return np.array(Q).T
+
+    def close(a, b):  # 1e-12 relative to the row's size (quaternion entries are at most 1)
+        return np.allclose(a, b, rtol=1e-12, atol=1e-12 * max(1.0, np.max(np.abs(b))))
+
+    Q = attitude(quat_mul_np)  # q <- dq q: the world-axes increment on the left
+    up = np.array([quat_matrix_np(q).T @ np.array([0.0, 0.0, 1.0]) for q in Q.T]).T
+    assert close(X[2:6], Q), np.max(np.abs(X[2:6] - Q))
+    assert close(X[6], np.unwrap(np.arctan2(up[0], up[2]))), np.max(np.abs(X[6] - np.unwrap(np.arctan2(up[0], up[2]))))
+    assert close(X[7], -np.arcsin(np.clip(up[1], -1, 1))), np.max(np.abs(X[7] + np.arcsin(np.clip(up[1], -1, 1))))
     assert np.ptp(X[6]) > 1.0  # the pendulum angle really winds
+    wrong = attitude(lambda dq, q: quat_mul_np(q, dq))  # q <- q dq, the shell-axes order
+    assert np.max(np.abs(X[2:6] - wrong)) > 1e-3  # the tolerance tells the order apart
 
 
 def test_options_forbid_unknown_keys_and_accept_output_dt():
