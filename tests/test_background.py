@@ -161,7 +161,7 @@ def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(ca
     """``build: auto`` without a cached library solves with local derivatives; a solve that spent
     at least BACKGROUND_MIN_EVAL_S evaluating them starts a background compile (the threshold is set
     to 0 here, so that a small planar NLP qualifies), and the next solve of the same NLP in this
-    process loads the library and gives the same answer, to the bit."""
+    process loads the library and gives the same answer, to rounding."""
     from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
 
@@ -181,7 +181,9 @@ def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(ca
     r2 = colloc.solve(problem, opts)
     assert r2.settings["nlp_build"] == "codegen" and not r2.stats["nlp_built"] and r2.stats["build_time_s"] > 0
     assert not r2.stats["nlp_background_compile"] and not tr.compiled_since()
-    assert r2.metrics["objective"] == r1.metrics["objective"] and r2.stats["iterations"] == r1.stats["iterations"]
+    # VM and compiled C round alike on x86-64 (-O1, no FMA) but need not elsewhere: to 1e-9, as test_local_nlp
+    assert abs(r2.metrics["objective"] - r1.metrics["objective"]) <= 1e-9 * max(1.0, abs(r1.metrics["objective"]))
+    assert r2.stats["iterations"] == r1.stats["iterations"]
     r3 = colloc.solve(problem, opts, guess=r2)  # the restart from the solution works on the loaded library
     assert r3.success and abs(r3.metrics["objective"] - r1.metrics["objective"]) < 1e-9
 
@@ -212,7 +214,7 @@ def test_auto_counts_the_evaluations_of_every_solve_of_the_nlp(cache, monkeypatc
 def test_the_cli_s_second_run_loads_what_the_first_compiled_after_it_exited(cache):
     """End to end, as a user runs it: the first CLI run of a full-model problem (default build, empty
     cache) solves with local derivatives and starts the background compile; the job outlives the
-    process; the second run loads the library, and gives the same answer to the bit."""
+    process; the second run loads the library, and gives the same answer to rounding."""
     import json
     import subprocess
     import sys
@@ -230,5 +232,8 @@ def test_the_cli_s_second_run_loads_what_the_first_compiled_after_it_exited(cach
     _wait_for(next(iter(libs)))
     out2, r2 = run(cache / "r2")
     assert r2["settings"]["nlp_build"] == "codegen" and "in the background" not in out2
-    assert r2["metrics"]["objective"] == r1["metrics"]["objective"] and r2["status"] == r1["status"] == "success"
+    # local (VM) and codegen derivatives: equal to rounding, not bit for bit on every CPU (as above)
+    o1, o2 = r1["metrics"]["objective"], r2["metrics"]["objective"]
+    assert abs(o2 - o1) <= 1e-9 * max(1.0, abs(o1))
+    assert r2["status"] == r1["status"] == "success"
     assert not list(cache.glob("*_job_*")) and not list(cache.glob("*.pending"))

@@ -77,7 +77,7 @@ def test_figure8_geometry():
     assert 0.6 < f.distance(x, y)[4] < 1.0  # above the crossing, beyond both lobes' tops
     # the first lobe counter-clockwise: it heads down-right first, is at the tip at T / 4
     xr, yr = f.reference(np.array([0.0, 0.5, 6.0]), 24.0)
-    assert xr[0] == 0 and yr[0] == 0 and xr[1] > 0 and yr[1] < 0 and xr[2] == pytest.approx(a, abs=1e-4)
+    assert abs(xr[0]) < 1e-12 and abs(yr[0]) < 1e-12 and xr[1] > 0 and yr[1] < 0 and xr[2] == pytest.approx(a, abs=1e-4)
     # the mirrored one heads up-right; a rotation turns the whole figure
     assert Lemniscate((0.0, 0.0), a, -1).reference(np.array([0.5]), 24.0)[1][0] > 0
     xr, yr = Lemniscate((1.0, 1.0), a, 1, np.pi / 2).reference(np.array([6.0]), 24.0)
