@@ -200,7 +200,7 @@ def test_batch_equals_single(full, compiled, tmp_path, monkeypatch):
     assert X.shape == (B, 13, 201) and U.shape == (B, 2, 201)
     for b in range(B):
         one = rk(X0[:, b], P[:, b], Tv[b])
-        assert np.array_equal(X[b], one.x), b  # bit for bit
+        assert np.array_equal(X[b], one.x), b  # bit for bit: the same function runs each column
         assert np.array_equal(U[b], one.u), b
     assert not np.array_equal(X[0], X[1])  # the columns really differ
 
