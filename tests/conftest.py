@@ -10,6 +10,25 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
 
 
+def pytest_configure(config):
+    """Hypothesis keeps its caches in ``.hypothesis/`` of the folder pytest starts in, the checkout
+    as a rule: in a temporary folder instead, removed at the end (unless one is set already)."""
+    import os
+    import shutil
+    import tempfile
+
+    if os.environ.get("HYPOTHESIS_STORAGE_DIRECTORY"):
+        return
+    folder = tempfile.mkdtemp(prefix="sphere_opt_hypothesis_")
+    os.environ["HYPOTHESIS_STORAGE_DIRECTORY"] = folder
+
+    def cleanup():
+        os.environ.pop("HYPOTHESIS_STORAGE_DIRECTORY", None)
+        shutil.rmtree(folder, ignore_errors=True)
+
+    config.add_cleanup(cleanup)
+
+
 def pytest_addoption(parser):
     parser.addoption("--slow", action="store_true", default=False, help="also run tests marked slow")
 
