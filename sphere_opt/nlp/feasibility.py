@@ -17,10 +17,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..core import interrupts
+from ..core.stats import IPOPT_CONVERGED
 from ..core.constraints import AngleBound
 
 ITERATIONS = 600
-FEASIBLE = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 INFEASIBLE = ("Infeasible_Problem_Detected", "Restoration_Failed")
 
 
@@ -84,7 +84,7 @@ def diagnose(tr, problem, starts, p_feas, lbx, ubx, lbg, ubg) -> str:
                                                    lbx=lx, ubx=ux, lbg=lg, ubg=ug)
             if interrupted:
                 return "the feasibility checks were interrupted"
-            if str(tr.solver.stats().get("return_status")) in FEASIBLE:
+            if str(tr.solver.stats().get("return_status")) in IPOPT_CONVERGED:
                 culprits.append(label)
                 break
     if not culprits:

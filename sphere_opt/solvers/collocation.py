@@ -29,7 +29,7 @@ import numpy as np
 from ..core import interrupts
 from ..core.problem import Problem
 from ..core.result import Result, trajectory_metrics
-from ..core.stats import Stats, Status
+from ..core.stats import IPOPT_CONVERGED, Stats, Status
 from ..core.trajectory import Trajectory
 from ..dynamics.compile import announce
 from ..nlp import feasibility, start
@@ -43,7 +43,6 @@ from ..nlp.structure import effective_angles, structure_of
 from .collocation_options import Options
 from .ipopt_interface import iterations
 
-SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 STOPPED = ("interrupted", "User_Requested_Stop")  # a signal (interrupts.call_ipopt), or solve()'s callback
 
 
@@ -254,7 +253,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
         rep_msg, interrupted = f"IPOPT: {status} in {iters} iterations, interrupted during the CVODES replay", True
     t_replay = time.perf_counter() - t0
 
-    ok = status in SUCCESS and not interrupted
+    ok = status in IPOPT_CONVERGED and not interrupted
     verdict = Status.INTERRUPTED if interrupted else Status.of_ipopt(status)
     details = {}
     if interrupted:
@@ -293,6 +292,6 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     res = Result(problem=problem, solver="collocation", message=message, status=verdict, solver_status=status,
                  trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
                  extra=extra, metrics_override={"objective": r.nlp_obj})
-    if status in SUCCESS and not interrupted:  # a re-solve of the same NLP from this result starts at its point
+    if status in IPOPT_CONVERGED and not interrupted:  # a re-solve of the same NLP from this result starts at its point
         start.keep(res, r.point)
     return res

@@ -11,9 +11,11 @@ import numpy as np
 
 from ..core.encoding import Encoding, fit_genes
 from ..core.problem import Problem
+from ..core.stats import IPOPT_CONVERGED
 from ..core.trajectory import Trajectory
 
-SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Least_Squares_Converged")
+# A start converged: IPOPT, or the Gauss-Newton least squares (nlp.least_squares).
+SUCCESS = IPOPT_CONVERGED | {"Least_Squares_Converged"}
 
 
 def motion_of(guess) -> Trajectory | None:

@@ -6,7 +6,6 @@ one, collocation, and the hybrid (collocation warm-started from the best GA resu
 """
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +13,10 @@ from pathlib import Path
 import numpy as np
 
 from ..core import interrupts
-from ..io.config import ConfigError, load_problem
+from ..core.errors import ConfigError
+from ..core.jsondata import strict_json
+from ..core.stats import IPOPT_CONVERGED
+from ..io.config import load_problem
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write, save_result
 from ..solvers import options_for, registry, solve
@@ -172,14 +174,14 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
     from ..core.provenance import provenance
 
     comp.update(provenance())  # commit and versions
-    atomic_write(out / "comparison.json", json.dumps(comp, indent=2, default=_default) + "\n")
+    atomic_write(out / "comparison.json", strict_json(comp, indent=2))
     report = comparison_markdown(comp)
     if crosscheck and not stopped:
         from .crosscheck.command import crosscheck_folder, markdown_section
 
         comp["crosscheck"] = {e.label: crosscheck_folder(out / e.label) for e in entries if e.result is not None}
         report += markdown_section(comp["crosscheck"])
-        atomic_write(out / "comparison.json", json.dumps(comp, indent=2, default=_default) + "\n")
+        atomic_write(out / "comparison.json", strict_json(comp, indent=2))
     atomic_write(out / "comparison.md", report)
     if not stopped:
         overlay_figures([e for e in entries if e.result is not None], out)
@@ -233,14 +235,6 @@ def _better(a: dict, b: dict) -> bool:
     return (a.get("objective") or np.inf) < (b.get("objective") or np.inf)
 
 
-def _default(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)
-
-
 def format_cell(v, flag: str = "") -> str:
     """A table cell: 4 significant digits, yes/no, or a dash for None; a number of a flagged
     run carries the run's footnote mark ``flag`` (e.g. ``†1``) in its own cell."""
@@ -261,7 +255,7 @@ def status_label(row: dict) -> str:
     if row.get("success"):
         return "ok"
     status = row.get("status") or "flagged"
-    return "flagged" if status in ("ok", "success", "Solve_Succeeded", "Solved_To_Acceptable_Level") else status
+    return "flagged" if status in {"ok", "success", *IPOPT_CONVERGED} else status
 
 
 def footnote_marks(rows: list[dict], start: int = 1) -> dict[str, str]:

@@ -1,7 +1,6 @@
 """The ``crosscheck`` command, and the ``--crosscheck`` step of ``solve`` and ``compare``."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from .figures import overlay_figures
@@ -18,7 +17,7 @@ def crosscheck_folder(folder, tolerance: float | None = None, out: Path | None =
                       figures: bool = True) -> dict:
     """Cross-check a result folder; writes crosscheck.json and the overlay figures into ``out``
     (default: the folder itself) and returns the summary."""
-    from ...core.jsondata import jsonable
+    from ...core.jsondata import strict_json
     from ...io.result import atomic_write
     from .check import crosscheck
 
@@ -27,7 +26,7 @@ def crosscheck_folder(folder, tolerance: float | None = None, out: Path | None =
     out.mkdir(parents=True, exist_ok=True)
     if figures:
         summary["figures"] = [p.name for p in overlay_figures(summary, res, run, out)]
-    atomic_write(out / "crosscheck.json", json.dumps(jsonable(summary), indent=2) + "\n")
+    atomic_write(out / "crosscheck.json", strict_json(summary, indent=2))
     return summary
 
 
