@@ -1,16 +1,18 @@
-"""Regenerate the README's problem catalogue, results table and benchmark ratios.
+"""Regenerate the results table (README and docs), the problem catalogue and the benchmark pages.
 
-    python benchmarks/paper_tables.py            # run every paper problem, rewrite README.md
-    python benchmarks/paper_tables.py --catalogue-only
+    python benchmarks/paper_tables.py            # run every paper problem, rewrite the pages
+    python benchmarks/paper_tables.py --catalogue-only   # no solves: rewrite the pages from benchmarks/results/*.json
     python benchmarks/paper_tables.py --only paper_fig4_forward   # the directly run figures only
-    python benchmarks/paper_tables.py --readme /tmp/README.md     # write the sections elsewhere
+    python benchmarks/paper_tables.py --readme /tmp/README.md --docs /tmp/docs   # write the sections elsewhere
 
 Each paper experiment is run through ``sphere_opt.studies.compare.run_compare`` (polynomial, GA at the
 paper's budget and a larger one, collocation, hybrid) into ``out/paper_tables/<problem>/``;
 the raw numbers go to ``benchmarks/results/paper_tables.json`` with the seed, the git commit,
 the package versions and the wall times (each problem's own, and a total recomputed from them,
-so that an ``--only`` rerun replaces its parts and keeps the others'), and the README sections
-between the ``<!-- name:start -->`` markers (catalogue, results, benchmarks) are rewritten.
+so that an ``--only`` rerun replaces its parts and keeps the others'), and the sections between
+the ``<!-- name:start -->`` markers are rewritten: ``results`` in the README and in
+``docs/results.md``, ``catalogue`` in ``docs/reference/catalogue.md``, ``benchmarks`` in
+``docs/benchmarks.md`` (:data:`DOCS_PAGES`).
 In the tables every number of a flagged run (infeasible, or a replay that disagrees with the
 solver) carries a dagger and a footnote with the reason: it is not a result.
 """
@@ -121,10 +123,14 @@ def direct_table(direct: dict, notes: "Footnotes") -> list[str]:
     return lines + [""]
 
 
-def replace_section(text: str, name: str, body: str) -> str:
+# the docs pages (relative to the docs folder) whose marked sections this script writes
+DOCS_PAGES = {"results": "results.md", "catalogue": "reference/catalogue.md", "benchmarks": "benchmarks.md"}
+
+
+def replace_section(text: str, name: str, body: str, where: str = "README.md") -> str:
     pat = re.compile(rf"(<!-- {name}:start -->\n).*?(<!-- {name}:end -->)", re.S)
     if not pat.search(text):
-        raise SystemExit(f"README.md has no <!-- {name}:start/end --> markers")
+        raise SystemExit(f"{where} has no <!-- {name}:start/end --> markers")
     return pat.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
 
 
@@ -370,11 +376,15 @@ def merge_results(new: dict, old: dict | None, seed: int, only: list[str] | None
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--catalogue-only", action="store_true")
+    ap.add_argument("--catalogue-only", "--no-solve", dest="catalogue_only", action="store_true",
+                    help="solve nothing: rewrite every marked section from benchmarks/results/*.json and problems/")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=str(ROOT / "out" / "paper_tables"))
     ap.add_argument("--only", nargs="+", help="re-run only these problems, keeping the others' stored results")
-    ap.add_argument("--readme", default=str(ROOT / "README.md"), help="the file whose marked sections are rewritten")
+    ap.add_argument("--readme", default=str(ROOT / "README.md"), help="the file whose results section is rewritten")
+    ap.add_argument("--docs", default=str(ROOT / "docs"),
+                    help="the docs folder whose pages' marked sections are rewritten (results.md, "
+                         "reference/catalogue.md, benchmarks.md)")
     ap.add_argument("--golden", help="only write the regression test's golden file (from the stored results) here")
     args = ap.parse_args()
     if args.golden:
@@ -390,13 +400,18 @@ def main() -> int:
         data = merge_results(new, old, args.seed, args.only, made)
         RESULTS.mkdir(parents=True, exist_ok=True)
         atomic_write(stored_path, json.dumps(data, indent=1, default=str) + "\n")
-    text = replace_section(readme.read_text(), "catalogue", catalogue(PROBLEMS))  # read late: keep edits made meanwhile
+    bodies = {"catalogue": catalogue(PROBLEMS), "benchmarks": benchmark_section()}
     if stored_path.exists():
         stored = json.loads(stored_path.read_text())
-        text = replace_section(text, "results", results_table(stored["runs"], stored.get("direct")))
-    text = replace_section(text, "benchmarks", benchmark_section())
-    atomic_write(readme, text)
-    print(f"{readme} updated")
+        bodies["results"] = results_table(stored["runs"], stored.get("direct"))
+    targets = [(readme, ("results",))] + [(Path(args.docs) / page, (name,)) for name, page in DOCS_PAGES.items()]
+    for path, names in targets:
+        text = path.read_text()  # read late: keep edits made meanwhile
+        for name in names:
+            if name in bodies:
+                text = replace_section(text, name, bodies[name], str(path))
+        atomic_write(path, text)
+        print(f"{path} updated")
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Headline figures of the benchmark results files, for the README's benchmark section.
+"""Headline figures of the benchmark results files, for the docs' benchmarks page (docs/benchmarks.md).
 
 ``paper_tables.py`` writes the section; each function here reads one file of
 ``benchmarks/results/`` (written by the script of the same name) and returns its headline

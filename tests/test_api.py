@@ -20,7 +20,7 @@ PROBLEMS = ROOT / "problems"
 
 
 def readme_library_blocks() -> list[str]:
-    """The Python blocks of the README's Quick start from "The same as a library" on."""
+    """The Python blocks of the README's section "As a library" (from "The same as a library" on)."""
     text = (ROOT / "README.md").read_text()
     start = text.index("The same as a library")
     section = text[start:text.index("\n## ", start)]
@@ -79,9 +79,9 @@ def test_cli_and_library_agree_on_every_problem(tmp_path, path):
     assert_same_answer(cli, solve(problem))
 
 
-def test_readme_library_examples_run_and_print_the_cli_numbers(tmp_path, monkeypatch, capsys):
+def test_readme_library_example_runs_and_prints_the_cli_numbers(tmp_path, monkeypatch, capsys):
     blocks = readme_library_blocks()
-    assert len(blocks) == 2, "the README's library example and its Python-only problem"
+    assert len(blocks) == 1, "the README's library example (the Python-only problem is in docs/tutorials)"
     cli = cli_result(tmp_path, PROBLEMS / "straight_power.yaml")
     monkeypatch.chdir(tmp_path)
     (tmp_path / "problems").symlink_to(PROBLEMS)
@@ -89,14 +89,9 @@ def test_readme_library_examples_run_and_print_the_cli_numbers(tmp_path, monkeyp
     exec(compile(blocks[0], "README block 1", "exec"), ns)
     printed = capsys.readouterr().out.splitlines()
     assert float(printed[-1]) == cli["replay"]["metrics"]["peak_power1"]
+    assert str(ns["result"]) in "\n".join(printed)
     assert (tmp_path / "out" / "straight_power" / "result.json").exists()
     assert ns["ga"].solver == "ga" and ns["ga"].stats.iterations == 2 * 10
-    ns = {}
-    exec(compile(blocks[1], "README block 2", "exec"), ns)
-    res = ns["result"]
-    assert res.success, res.message
-    assert abs(res.best.report["x"][-1] - 2.0) < 1e-3
-    assert str(res) in capsys.readouterr().out
 
 
 # --- results you can come back to --------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""The README's benchmark lines mark a flagged run's numbers (benchmarks/summaries.py), on
+"""The benchmarks page's lines (docs/benchmarks.md) mark a flagged run's numbers (benchmarks/summaries.py), on
 hand-made results."""
 from __future__ import annotations
 

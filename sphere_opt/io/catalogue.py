@@ -1,4 +1,4 @@
-"""The problem catalogue written into the README (by ``benchmarks/paper_tables.py``): every
+"""The problem catalogue written into docs/reference/catalogue.md (by ``benchmarks/paper_tables.py``): every
 problem file with its choices, and for a variant (``extends:``) the keys it changes."""
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def differences(path: Path) -> list[str]:
 
 
 def catalogue(problems: Path) -> str:
-    """The README's problem catalogue: every file in ``problems``, its kind, model, description
+    """The docs' problem catalogue: every file in ``problems``, its kind, model, description
     and choices; a variant (``extends:``) with its differences from its base."""
     lines = ["## Problem catalogue", "", "Every file in `problems/`, with the choices it documents "
              "(where the paper is silent or garbled, the choice is made once, in the file, and kept "
