@@ -5,12 +5,10 @@ kind: optimize
 description: >
   Full 3-D model. Start at rest at the origin and follow a reference point that goes once
   around a circle of radius 3.5 m in 30 s, minimising the distance to it; report the largest
-  distance in metres and in % of the radius. From rest the robot must trail the reference at
-  the start, so the largest error has a floor set by the acceleration the torque bound allows
-  (computed by benchmarks/paper_tables.py from the model, printed beside the result).
+  distance in metres and in % of the radius.
 choices:
   - "Circle: centre (0, 3.5) m, radius 3.5 m, so it passes through the start (the paper's printed centre '(-2, 2.5)' is garbled) and is tangent there to the x axis; travelled counter-clockwise, i.e. the robot sets off along +x."
-  - "Timing law: a reference point moves uniformly once around in 30 s, starting at the origin; the path error is the distance to that point. The robot starts from rest while the reference starts at 0.733 m/s, so the largest error sits at the start and has a floor near the lag v^2 / (2 a) that the acceleration limit a allows (about 0.32 m, 9.1 % of the radius, from the full model's steady acceleration limit: sphere_opt.core.metrics.timed_lag_floor, printed in the README row; collocation reaches 12.6 %): the paper's 3.14 % cannot be a timed distance, see circle_3p5."
+  - "Timing law: a reference point moves uniformly once around in 30 s, starting at the origin; the path error is the distance to that point. The robot starts from rest while the reference starts at 0.733 m/s, so the largest error sits at the start and has a floor near the lag v^2 / (2 a) that the acceleration limit a allows (sphere_opt.core.metrics.timed_lag_floor, printed in the results row): the paper's 3.14 % cannot be a timed distance."
   - "Objective: RMS over time of the distance to the reference point."
   - "Start: at rest, Euler angles zero, pendulum down."
   - "Torques |tau1|, |tau2| <= 6 N m (the paper's magnitude)."
@@ -30,15 +28,10 @@ path:
 bounds:
   tau: [-6.0, 6.0]
 objective: {path_error: 1.0, path_measure: rms}
-# collocation: Radau degree 3 on N = 100 intervals (0.3 s each) of the implicit Kane dynamics.
-# At N = 60 the NLP's motion is too coarse to survive an open-loop replay (0.5 m off by t = 20 s);
-# at N = 100 the CVODES replay stays within ~2 cm over the 30 s and the objective within 2 %.
-# The pendulum's xi is kept within 1.3 rad of down (the solver's xi_guard: the model is singular
-# at xi = +-90 deg).
+# collocation: Radau degree 3 on N = 100 intervals (0.3 s): a coarser mesh does not survive the
+# open-loop replay (docs/log.md). xi_guard keeps the pendulum off the model's singular xi = +-90 deg.
 collocation: {scheme: radau, degree: 3, intervals: 100}
 paper: {figures: "Figs 13-15"}
-# solver: ga -- the paper's three-piece spline per motor, genes [M0, t1, M1, t2, M2, Mf] with the
-# knot times as fractions (0.5 s <= t1, t1 + 0.5 s <= t2 <= T - 0.5 s for every gene value) and the
-# torque genes within the torque bounds; the paper's budget, population 20 x 100 generations, best
-# of 2 runs (seeds 1, 2); SBX + polynomial mutation (pymoo defaults).
+# solver: ga -- the paper's three-piece spline per motor, knot times as gap-respecting fractions;
+# the paper's budget, 20 x 100, best of 2 runs; SBX + polynomial mutation (pymoo defaults).
 ga: {profile: three_piece, knot_encoding: fractions, min_knot_gap: 0.5, pop_size: 20, n_gen: 100, n_runs: 2}

@@ -6,7 +6,7 @@ choices:
   - "Torque bounds 0 <= tau1, tau2 <= 6 N m (paper eqs 43-44), on the knot values (the GA genes) and, as a constraint, on the torque over the whole RK4 grid; the paper bounds only the knot values, and the spline's quartic middle piece can overshoot between knots."
   - "GA genes as in the paper: [M0, t1, M1, t2, M2, Mf] per motor with t1, t2 and the torque knots in the paper's ranges [0, 30] s and [0, 6] N m (eq 44). The spline needs 0 < t1 < t2 < T, so the knot times are repaired on decoding: sorted, then kept 0.5 s apart and 0.5 s from 0 and T."
   - "GA budget as in the paper: population 20, 100 generations, best of 2 runs; SBX crossover and polynomial mutation (pymoo's defaults: the paper names no operators)."
-  - "Direction: clockwise (the base goes counter-clockwise). Under 0 <= tau <= 6 collocation itself, replayed, is the proof (benchmarks/placements.py, results in benchmarks/results/placements.json): clockwise it converges (N = 50 warm-up, then N = 200, 74 iterations) to a replayed peak of |P1| + |P2| of 0.8545 W, joining at 12.9 s and within 0.05 m after, with its CVODES replay agreeing; counter-clockwise IPOPT reported the problem infeasible (2536 iterations). The paper gives the centre (2, -2) but not the direction."
+  - "Direction: clockwise (the base goes counter-clockwise). The paper gives the centre (2, -2) but not the direction; under 0 <= tau <= 6 collocation finds a motion clockwise, and IPOPT reports the problem infeasible counter-clockwise (benchmarks/placements.py; docs/log.md)."
 bounds:
   tau: [0.0, 6.0]
 path:

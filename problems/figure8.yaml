@@ -23,13 +23,7 @@ path:
 bounds:
   tau: [-6.0, 6.0]
 objective: {path_error: 1.0, path_measure: rms}
-# collocation: Radau degree 3 on N = 160 intervals (0.15 s each), from the interpolated guess
-# along the path, with a small regulariser (0.05 x the mean square of tau / 6 N m, reported apart
-# from the objective). The open-loop CVODES replay is what limits the mesh: the pendulum's swing
-# is unstable about the plan, and the figure-eight turns both ways. Measured: N = 80 without the
-# regulariser, the replay's objective 4x the NLP's (flagged); N = 80 and N = 120 with it, 4.2x and
-# 6 % off (flagged; tolerance 2 %); regulariser 0.2 on N = 120, 85 % off; N = 160 with 0.05,
-# 0.2 % off, 56 iterations, RMS 0.0315 m, largest error 0.178 m (at the start). A smaller figure
-# (a = 1.5 m in 18 s, N = 120) and a slower one (30 s, N = 120) did not replay either (18 % and
-# 3x off).
+# collocation: Radau degree 3 on N = 160 (0.15 s) with a small regulariser: the open-loop replay
+# limits the mesh, since the pendulum's swing is unstable about the plan and the figure-eight turns
+# both ways; coarser meshes or other weights do not replay (docs/log.md).
 collocation: {scheme: radau, degree: 3, intervals: 160, regularization: 0.05}

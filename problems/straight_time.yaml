@@ -20,17 +20,13 @@ bounds:
   tau_rate: 10.0
   power: 6.604
 objective: {final_time: 1.0}
-# collocation: Radau points of degree 3 on N = 100 intervals, as for straight_power (the same
-# dynamics and slew limit; the optimal T changes by < 0.1 % from N = 70 to 140); the final time
-# is a decision variable in [T_min, T_max].
+# collocation: Radau degree 3 on N = 100 intervals, as straight_power; the final time is a
+# decision variable in [T_min, T_max].
 collocation: {scheme: radau, degree: 3, intervals: 100}
 paper: {final_time_polynomial: 7.0, final_time_ga: 5.538, reduction_pct: 20.88, table: "Table 3"}
-# solver: ga -- a natural cubic spline torque through K = 10 equally spaced knots on [0, T]; the
-# first and last knot are pinned to 0 (M(0) = 0, and M(T) = 0 of steady arrival), the other 8 are
-# genes in the torque bounds; the slew limit and the boundary conditions are constraints checked
-# on the RK4 grid (each equality within eq_tol = 0.01 in its unit: m, m/s, rad, rad/s). Every new
-# candidate is first moved onto the terminal conditions by 2 Gauss-Newton steps with a Jacobian
-# shared by its generation (repair: terminal); the GA then searches along them. The final
-# time is a gene in [T_min, T_max]; the RK4 grid has round(T_max / dt) steps, so dt <= 0.02 s.
+# solver: ga -- a natural cubic spline through 10 equally spaced knots, the first and last pinned
+# to 0 (M(0) = 0, and M(T) = 0 of steady arrival); each new candidate is first moved onto the
+# terminal conditions by 2 Gauss-Newton steps (repair: terminal), so the GA searches along them.
+# The final time is a gene in [T_min, T_max].
 ga: {profile: cubic_spline, n_knots: 10, eq_tol: 0.01, repair: terminal, repair_jacobian: shared, repair_iters: 2,
      pop_size: 20, n_gen: 100, n_runs: 2}

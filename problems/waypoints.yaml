@@ -22,10 +22,6 @@ path:
 bounds:
   tau: [-6.0, 6.0]
 objective: {path_error: 1.0, path_measure: rms}
-# collocation: Radau degree 3 on N = 100 intervals (0.2 s each), from the interpolated guess, with
-# a small regulariser (0.05 x the mean square of tau / 6 N m, reported apart from the objective)
-# that picks the gentle one of nearly equal motions. Measured: on N = 70 without it the open-loop
-# CVODES replay's objective is 33 % off the NLP's (flagged); on N = 70 with it 3 % (flagged, the
-# tolerance is 2 %); on N = 100 with it 0.08 %, 30 iterations, RMS 0.0345 m, largest error
-# 0.192 m (at the start).
+# collocation: Radau degree 3 on N = 100 (0.2 s) with a small regulariser that picks the gentle one
+# of nearly equal motions; without it, or on N = 70, the open-loop replay disagrees (docs/log.md).
 collocation: {scheme: radau, degree: 3, intervals: 100, regularization: 0.05}
