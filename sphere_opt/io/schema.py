@@ -26,8 +26,10 @@ class Strict(BaseModel):
 
 
 class ModelCfg(Strict):
-    name: Literal[tuple(MODELS)]  # the model registry is the one list of names
-    params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = {}
+    name: Literal[tuple(MODELS)] = Field(description="the model (the model registry is the one list of names)")
+    params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = Field(
+        {}, description="robot parameters replacing Table 1's: masses Ms, Mp [kg], inertia Is [kg m^2], shell radius "
+                        "Rs and pendulum length l [m], gravity g [m/s^2] (units per key)")
 
 
 def initial_state_cfg(models: Mapping[str, ModelEntry]) -> type[Strict]:
@@ -57,39 +59,42 @@ InitialStateCfg = initial_state_cfg(MODELS)
 
 
 class ConstantCfg(Strict):
-    type: Literal["constant"]
-    value: Finite
+    type: Literal["constant"] = Field(description="tau(t) = value")
+    value: Finite = Field(description="the torque [N m]")
 
 
 class SineCfg(Strict):
-    type: Literal["sine"]
-    amplitude: Finite
-    omega: Finite
-    phase: Finite = 0.0
-    offset: Finite = 0.0
+    type: Literal["sine"] = Field(description="tau(t) = amplitude sin(omega t + phase) + offset")
+    amplitude: Finite = Field(description="amplitude [N m]")
+    omega: Finite = Field(description="angular frequency [rad/s]")
+    phase: Finite = Field(0.0, description="phase [rad]")
+    offset: Finite = Field(0.0, description="offset [N m]")
 
 
 class ThreePieceCfg(Strict):
-    type: Literal["three_piece"]
-    M0: Finite
-    t1: Positive
-    M1: Finite
-    t2: Positive
-    M2: Finite
-    Mf: Finite
+    type: Literal["three_piece"] = Field(description="the paper's spline (Fig. 11): degrees 2, 4, 2 on [0, t1], "
+                                                     "[t1, t2], [t2, T], through (0, M0), (t1, M1), (t2, M2), (T, Mf), "
+                                                     "C2, zero slope at 0; needs 0 < t1 < t2 < T")
+    M0: Finite = Field(description="torque at t = 0 [N m]")
+    t1: Positive = Field(description="first knot time [s]")
+    M1: Finite = Field(description="torque at t1 [N m]")
+    t2: Positive = Field(description="second knot time [s]")
+    M2: Finite = Field(description="torque at t2 [N m]")
+    Mf: Finite = Field(description="torque at T [N m]")
 
 
 class CubicSplineCfg(Strict):
-    type: Literal["cubic_spline"]
-    values: list[Finite] = Field(min_length=2)
+    type: Literal["cubic_spline"] = Field(description="natural cubic spline through equally spaced knots on [0, T]")
+    values: list[Finite] = Field(min_length=2, description="the knot values, at least 2 [N m]")
 
 
 class SamplesCfg(Strict):
-    type: Literal["samples"]
-    times: list[Finite] | None = None
-    values: list[Finite] | None = None
-    csv: str | None = None
-    hold: Literal["linear", "previous"] = "linear"
+    type: Literal["samples"] = Field(description="interpolated samples at fixed times, constant outside them")
+    times: list[Finite] | None = Field(None, description="sample times (with values; or csv) [s]")
+    values: list[Finite] | None = Field(None, description="sample torques [N m]")
+    csv: str | None = Field(None, description="a CSV file of times and values, relative to the problem file")
+    hold: Literal["linear", "previous"] = Field("linear", description="linear interpolation, or previous: each value "
+                                                                      "held until the next time")
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -104,11 +109,11 @@ TorqueCfg = Annotated[ConstantCfg | SineCfg | ThreePieceCfg | CubicSplineCfg | S
 
 
 class HorizonCfg(Strict):
-    T: Positive | None = None
-    free: bool = False
-    T_min: Positive | None = None
-    T_max: Positive | None = None
-    guess: Positive | None = None
+    T: Positive | None = Field(None, description="the final time of a fixed horizon [s]")
+    free: bool = Field(False, description="the final time is a decision variable in [T_min, T_max]")
+    T_min: Positive | None = Field(None, description="free horizon: least final time [s]")
+    T_max: Positive | None = Field(None, description="free horizon: largest final time [s]")
+    guess: Positive | None = Field(None, description="free horizon: the final time of the initial guess [s]")
 
     @model_validator(mode="after")
     def _check(self):
@@ -122,12 +127,14 @@ class HorizonCfg(Strict):
 
 
 class BoundsCfg(Strict):
-    tau: tuple[Finite, Finite] = (-6.0, 6.0)
-    tau_rate: Positive | None = None
-    angles: dict[Literal["alpha", "lam", "xi"], tuple[Finite, Finite]] = {}
-    power: Positive | None = None
-    power_sum: Positive | None = None
-    friction: Positive | None = None  # ground friction coefficient mu: |F_t| <= mu N throughout
+    tau: tuple[Finite, Finite] = Field((-6.0, 6.0), description="(lo, hi) on every motor's torque [N m]")
+    tau_rate: Positive | None = Field(None, description="slew limit |dtau/dt| on every motor (null: none) [N m/s]")
+    angles: dict[Literal["alpha", "lam", "xi"], tuple[Finite, Finite]] = Field(
+        {}, description="(lo, hi) bounds on joint angles by name [rad]")
+    power: Positive | None = Field(None, description="cap on each motor's |P_i| at every point (null: none) [W]")
+    power_sum: Positive | None = Field(None, description="cap on |P1| + |P2| at every point (null: none) [W]")
+    friction: Positive | None = Field(None, description="ground friction coefficient mu: |F_t| <= mu N throughout "
+                                                        "(null: unconstrained) [-]")
 
     @model_validator(mode="after")
     def _order(self):
@@ -140,28 +147,31 @@ class BoundsCfg(Strict):
 
 
 class PathCfg(Strict):
-    """A path. circle: center, radius [m]. line/polyline: points [m]. figure8: the lemniscate of
-    Bernoulli with half-width a [m] (it spans 2a by a / sqrt 2), crossing point center [m] (default: the
-    robot's start), turned by rotation [rad]; direction is its first lobe's sense. spline: a C2
-    cubic spline through points (at least 4). csv: points read from the file csv (columns x, y
-    [m], relative to the problem file), joined by straight segments, or by a spline with smooth.
-    laps: circle and figure8 only."""
+    """The path to follow on the ground; which keys a path type takes is said in each field."""
 
-    type: Literal["circle", "line", "polyline", "figure8", "spline", "csv"]
-    center: tuple[Finite, Finite] | None = None
-    radius: Positive | None = None
-    a: Positive | None = None
-    rotation: Finite = 0.0
-    csv: str | None = None
-    smooth: bool = False
-    direction: Literal["ccw", "cw"] = "ccw"
-    laps: Positive = 1.0
-    start_angle: Finite | None = None
-    points: list[tuple[Finite, Finite]] | None = None
-    error: Literal["radial", "reference"] = "radial"
-    tolerance: Positive | None = None
-    join_time: NonNegative = 0.0
-    sweep: bool = True
+    type: Literal["circle", "line", "polyline", "figure8", "spline", "csv"] = Field(
+        description="circle; line (2 points) or polyline; figure8 (the lemniscate of Bernoulli); spline (C2 cubic "
+                    "through at least 4 points); csv (points read from a file)")
+    center: tuple[Finite, Finite] | None = Field(None, description="circle: its centre; figure8: its crossing point "
+                                                                   "(default: the robot's start) [m]")
+    radius: Positive | None = Field(None, description="circle: its radius [m]")
+    a: Positive | None = Field(None, description="figure8: half-width a; it spans 2a by a / sqrt 2 [m]")
+    rotation: Finite = Field(0.0, description="figure8: turned by this angle [rad]")
+    csv: str | None = Field(None, description="csv: the file of x, y samples in m, relative to the problem file")
+    smooth: bool = Field(False, description="csv: join the samples by a C2 spline, not straight segments")
+    direction: Literal["ccw", "cw"] = Field("ccw", description="circle: its sense; figure8: its first lobe's sense")
+    laps: Positive = Field(1.0, description="circle and figure8: times around [-]")
+    start_angle: Finite | None = Field(None, description="circle: polar angle of the reference's start (default: "
+                                                         "the point nearest the robot) [rad]")
+    points: list[tuple[Finite, Finite]] | None = Field(None, description="line, polyline, spline: the points [m]")
+    error: Literal["radial", "reference"] = Field(
+        "radial", description="the path error: radial, the distance to the path; reference, the distance to a "
+                              "point moving at uniform speed along it over the horizon")
+    tolerance: Positive | None = Field(None, description="path error at most this from join_time on (null: no "
+                                                         "constraint; join_time metrics then use 0.05 m) [m]")
+    join_time: NonNegative = Field(0.0, description="when the tolerance starts to hold [s]")
+    sweep: bool = Field(True, description="circle: the polar angle swept about the centre must be laps x 2 pi in "
+                                          "the path's direction")
 
     @model_validator(mode="after")
     def _shape(self):
@@ -187,7 +197,8 @@ ObjectiveCfg = create_model(
                                              "terms' options.",
     **{t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
        for t in objectives.TERMS},
-    **{name: (Literal[choices], default) for name, choices, default in objectives.options()})
+    **{name: (Literal[choices], Field(default, description=f"option of the {t.name} term: {t.description}"))
+       for t in objectives.TERMS for name, choices, default in t.options})
 
 
 class _ProblemFields(Strict):
@@ -195,25 +206,34 @@ class _ProblemFields(Strict):
     ``solver`` names the solver used by default; each solver's own section (``integrator`` for
     simulate, else the solver's name) holds its options (:func:`problem_cfg_model`)."""
 
-    kind: Literal["simulate", "optimize"]
-    name: str | None = None
-    description: str = ""
-    choices: list[str] = []
-    model: ModelCfg
-    initial_state: InitialStateCfg = InitialStateCfg()
-    output_dt: Positive = 0.02
+    kind: Literal["simulate", "optimize"] = Field(description="simulate: prescribed torques; optimize: a solver "
+                                                              "chooses them")
+    name: str | None = Field(None, description="the problem's name (default: the file's stem)")
+    description: str = Field("", description="the task, in words")
+    choices: list[str] = Field([], description="the modelling choices the file makes where the paper is silent, "
+                                               "one sentence each (copied into results)")
+    model: ModelCfg = Field(description="the robot model and its parameters")
+    initial_state: InitialStateCfg = Field(InitialStateCfg(), description="the state at t = 0, by named "
+                                                                          "quantities of the model")
+    output_dt: Positive = Field(0.02, description="output step of trajectories [s]")
     # simulate
-    torques: dict[Literal["tau1", "tau2"], TorqueCfg] | None = None
-    final_time: Positive | None = None
+    torques: dict[Literal["tau1", "tau2"], TorqueCfg] | None = Field(
+        None, description="simulate: a torque profile per motor, by type")
+    final_time: Positive | None = Field(None, description="simulate: the simulated time [s]")
     # optimize
-    horizon: HorizonCfg | None = None
-    initial: dict[str, Finite] = {}
-    terminal: dict[str, Finite] = {}
-    steady_arrival: bool = False
-    bounds: BoundsCfg = BoundsCfg()
-    path: PathCfg | None = None
-    objective: ObjectiveCfg = ObjectiveCfg()
-    paper: dict[str, Finite | str] = {}
+    horizon: HorizonCfg | None = Field(None, description="optimize: the horizon, fixed or free")
+    initial: dict[str, Finite] = Field({}, description="boundary conditions at t = 0 on report quantities of the "
+                                                       "model (e.g. tau1: 0) [each quantity's unit]")
+    terminal: dict[str, Finite] = Field({}, description="boundary conditions at T on report quantities of the model "
+                                                        "(e.g. x: 5, v: 1.5) [each quantity's unit]")
+    steady_arrival: bool = Field(False, description="arrive rolling steadily with the motors idle: the model's "
+                                                    "steady quantities vanish at T")
+    bounds: BoundsCfg = Field(BoundsCfg(), description="torque, rate, angle, power and friction bounds")
+    path: PathCfg | None = Field(None, description="a path to follow")
+    objective: ObjectiveCfg = Field(ObjectiveCfg(), description="a weight per objective term, and the terms' "
+                                                                "options")
+    paper: dict[str, Finite | str] = Field({}, description="the paper's values for this experiment, for the results "
+                                                           "tables")
 
     @model_validator(mode="after")
     def _kind(self):
