@@ -15,7 +15,7 @@ from .registry import SolverOptions
 # is raised from IPOPT's default 1e-6 to 1e-3 (pivoting for stability over sparsity): at 1e-6 the
 # full-model NLPs with N = 200 crept for thousands of iterations with the inertia correction at
 # 1e2-1e8 (an inaccurate factorisation miscounts the inertia); at 1e-3 the correction is not
-# needed and the circles converge in 30-170 iterations in all (README, "Full-model solve times").
+# needed and the circles converge in 30-170 iterations in all (docs/log.md).
 IPOPT_FIXED = {
     "linear_solver": "mumps",
     "mumps_pivtol": 1e-3,
@@ -33,45 +33,10 @@ IPOPT_FIXED = {
 
 
 class Options(SolverOptions):
-    """Collocation settings.
-
-    scheme, degree, intervals: Legendre or Radau points of degree d on N uniform intervals.
-    dynamics: ``implicit`` collocates ``model.implicit`` (Kane's M(q) udot = f), ``explicit``
-    the explicit ``model.ode``; ``auto`` takes the model's ``dynamics_form``, the faster measured
-    form (implicit on the full model, explicit on the planar ones; see the README). build: how IPOPT's derivatives are made
-    (``transcription.collocation.BUILDS``): ``local`` assembles them from each interval's and
-    point's own SX derivatives (measured fastest build + solve from a cold cache), ``codegen``
-    compiles those to C (gcc, cached on disk: slow the first time, then the fastest), ``auto``
-    (the default) takes ``codegen`` when its library is already cached and ``local`` otherwise,
-    and then, once the solves of the NLP have spent 0.5 s evaluating the local derivatives (one
-    solve of a full-model circle, tens of planar re-solves), compiles them in a background
-    process, which later solves, in this process or a new one, load
-    (``dynamics.background``; ``SPHERE_OPT_BACKGROUND_COMPILE=0`` turns that off), ``expand`` differentiates the whole NLP expanded to SX, ``mx`` the mapped MX graph (measured
-    in ``benchmarks/nlp_builds.py``).
-    tol, acceptable_tol, max_iter, mu_strategy, ipopt: IPOPT settings (``ipopt`` adds raw
-    options). scale_floor: smallest state scale. regularization: weight of the mean square of
-    the scaled control (torque / bound, or rate / slew limit) added to the NLP objective, and
-    reported apart from it (``stats.regularization_term``). xi_guard: on the full model, keep
-    |xi| <= xi_guard [rad] at every point (None: off). At xi = +-90 deg the point-mass pendulum
-    lies along motor 1's axis, lam has no inertia and M(q) is singular; unguarded, IPOPT parks
-    the pendulum there and spins lam at tens of rad/s, a motion no open-loop replay reproduces.
-    check_points: path constraints (power, angles, path tolerance, peak epigraphs) are also
-    enforced at this many points per interval between the collocation points, on the
-    collocation polynomial, so that a peak cannot bulge between them.
-    warm_up: stages solved first, coarse to fine, each a set of these options that differ (for
-    example ``{intervals: 50}``); each stage starts from the previous one's NLP motion and the
-    last warm-starts this solve (mesh sequencing). A stage's result is not replayed or checked;
-    its status, iterations and times are kept in ``stats.warm_up``.
-    tau_bounds: torque bounds (lo, hi) [N m] in place of the problem's, for a warm-up stage only:
-    a continuation in the bounds (e.g. ``warm_up: [{tau_bounds: [-6, 6]}]`` before the paper's
-    0 <= tau <= 6, a start IPOPT need not find from the path guess); the result is always solved,
-    replayed and judged under the problem's own bounds.
-    replay_method: the replay's CVODES method, ``bdf`` or ``adams``; ``auto`` (the default) takes the
-    model's ``replay_method`` (Adams on the planar models, where it is as accurate at the same
-    tolerances and half the cost; BDF on the full model). replay_*: CVODES tolerances of the replay and
-    the agreement tolerances (:mod:`sphere_opt.solvers.collocation`): replay_boundary_tol and replay_path_tol [m] are
-    absolute, the objective's is replay_objective_atol + replay_objective_rtol * |objective|. output_dt: replay output step [s].
-    """
+    """The collocation solver's options, the problem file's ``collocation:`` section: the mesh,
+    the dynamics' form, how IPOPT's derivatives are built, IPOPT's settings, the guards, warm-up
+    stages and the replay's tolerances. Each option is described in its field (``sphere-opt
+    schema``, or the docs' problem-file reference)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     scheme: Literal["radau", "legendre"] = Field("radau", description="collocation points: Radau IIA or Legendre")
@@ -79,13 +44,17 @@ class Options(SolverOptions):
     intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(60, description="uniform mesh intervals "
                                                                                          "N [-]")
     dynamics: Literal["auto", "implicit", "explicit"] = Field(
-        "auto", description="implicit: Kane's M(q) udot = f; explicit: the model's ode; auto: the model's "
-                            "dynamics_form, implicit on the full model, explicit on planar ones")
+        "auto", description="implicit: collocate the model's implicit form (Kane's M(q) udot = f, no symbolic solve); "
+                            "explicit: the model's ode; auto: the model's dynamics_form, the faster measured form "
+                            "(implicit on the full model, explicit on planar ones)")
     build: Literal["auto", "local", "codegen", "expand", "mx"] = Field(
         "auto", description="how IPOPT's derivatives are made: local (assembled from each interval's and point's "
-                            "own), codegen (the same compiled with gcc, cached on disk), auto (codegen when cached, "
-                            "else local, compiled in the background once its solves have spent 0.5 s "
-                            "evaluating them), expand (AD of the whole NLP in SX), mx (AD of the MX graph)")
+                            "own SX derivatives; the fastest build + solve from a cold cache), codegen (the same "
+                            "compiled with gcc and cached on disk: slow the first time, then the fastest), auto "
+                            "(codegen when its library is cached, else local, compiled in a background process "
+                            "once the NLP's solves have spent 0.5 s evaluating them, for later solves in this "
+                            "process or a new one; SPHERE_OPT_BACKGROUND_COMPILE=0 turns that off), expand (AD of "
+                            "the whole NLP in SX), mx (AD of the mapped MX graph)")
     tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="IPOPT tol [scaled NLP units]")
     acceptable_tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-6, description="IPOPT acceptable_tol [scaled NLP "
                                                                                   "units]")
@@ -98,22 +67,25 @@ class Options(SolverOptions):
         0.0, description="weight of the mean square of the scaled control (torque / bound, or rate / slew limit) "
                          "added to the NLP objective [objective units]; reported as stats.regularization_term")
     xi_guard: Annotated[float, Field(gt=0, lt=1.5707963)] | None = Field(
-        1.3, description="full model: keep |xi| <= xi_guard at every point [rad] (M(q) is singular at 90 deg); "
-                         "null: off")
+        1.3, description="full model: keep |xi| <= xi_guard at every point [rad]; null: off. At xi = +-90 deg the "
+                         "pendulum lies along motor 1's axis and M(q) is singular: unguarded, IPOPT parks it there "
+                         "and spins lam, a motion no open-loop replay reproduces")
     check_points: Annotated[int, Field(ge=0, le=20, strict=True)] = Field(
-        0, description="points per interval between the collocation points where path constraints are also "
-                       "enforced [-]")
+        0, description="points per interval between the collocation points where the path constraints (power, "
+                       "angles, path tolerance, peak epigraphs) are also enforced, on the collocation polynomial, "
+                       "so that a peak cannot bulge between them [-]")
     replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9, description="CVODES relative tolerance of the "
                                                                                "replay [-]")
     replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-11, description="CVODES absolute tolerance of the "
                                                                                 "replay [state units]")
     replay_method: Literal["auto", "bdf", "adams"] = Field(
         "auto", description="CVODES method of the replay: bdf, adams, or auto (the model's replay_method: adams on "
-                            "the planar models, bdf on the full model)")
+                            "the planar models, as accurate there at half the cost; bdf on the full model)")
     replay_boundary_tol: Annotated[float, Field(gt=0)] = Field(
         1e-3, description="largest replayed boundary-condition error accepted [each condition's unit]")
     replay_objective_rtol: Annotated[float, Field(gt=0)] = Field(
-        0.02, description="largest relative difference of the replayed objective from the NLP's [-]")
+        0.02, description="largest relative difference of the replayed objective from the NLP's: the replay "
+                          "agrees when |difference| <= replay_objective_atol + this x |objective| [-]")
     replay_objective_atol: Annotated[float, Field(ge=0)] = Field(
         1e-3, description="absolute floor of that difference, so that an objective near zero is judged by it "
                           "[the objective's unit]")
@@ -122,10 +94,12 @@ class Options(SolverOptions):
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
     tau_bounds: tuple[float, float] | None = Field(
         None, description="warm-up stages only: torque bounds (lo, hi) replacing the problem's [N m] (a continuation "
-                          "in the bounds); null: the problem's")
+                          "in the bounds, e.g. warm_up: [{tau_bounds: [-6, 6]}] before 0 <= tau <= 6); null: the "
+                          "problem's. The result is always solved, replayed and judged under the problem's bounds")
     warm_up: tuple[dict[str, Any], ...] = Field(
         (), description="mesh sequencing: stages solved first, coarse to fine, each a set of changes to these "
-                        "options (e.g. {intervals: 50}); each warm-starts the next")
+                        "options (e.g. {intervals: 50}); each warm-starts the next, the last this solve. A stage's "
+                        "result is not replayed; its status, iterations and times are in stats.warm_up")
 
     @field_validator("tau_bounds")
     @classmethod

@@ -46,38 +46,10 @@ Eta = Annotated[float, Field(gt=0)]
 
 
 class Options(SolverOptions):
-    """GA settings. Budget: pop_size x n_gen per run, n_runs runs (best kept), seeds from run_seeds(seed).
-
-    Operators: SBX (crossover_prob per mating, crossover_prob_var per variable, crossover_eta)
-    and polynomial mutation (mutation_prob per individual, mutation_prob_var per variable,
-    default 1/n_var, mutation_eta); initial sampling ``random`` or ``lhs`` over the gene box, or
-    ``reference`` about the spline fitted to the model's reference motion (``sampling_radius``;
-    :mod:`sphere_opt.search.sampling`).
-    Encoding: profile (``auto``: the model's ``torque_profile``, three_piece on the 3-D model,
-    cubic_spline on the planar ones),
-    n_knots (cubic spline), knot_encoding, min_knot_gap [s], tau_bounds [N m] (default the
-    problem's), knot_time_bounds [s] (``sorted`` encoding; default [0, T]),
-    pin_torque_conditions, keep_in_bounds (see :mod:`sphere_opt.search.encoding`).
-    Objectives: None minimises the problem's objective; a list of two or more metric names runs
-    NSGA-II on them (the chosen point is then the least problem objective among the feasible).
-    two_stage: stage 1 minimises the path error, stage 2 runs NSGA-II on ``stage2_objectives``
-    for ``stage2_n_gen`` generations (default n_gen), seeded with stage 1's final population.
-    Constraints: eq_tol (boundary conditions, in each quantity's unit), bc_tol (per quantity),
-    sweep_tol [rad]. repair: ``terminal`` corrects every new candidate onto the terminal
-    conditions by ``repair_iters`` Gauss-Newton steps first, with a Jacobian per candidate
-    (``repair_jacobian: each``) or one per batch (``shared``) (:mod:`sphere_opt.search.repair`).
-    Rollouts: dt [s] (RK4 step), compiled, n_threads; max_rate [rad/s] and
-    max_position [m] bound the states of a valid rollout. Replay: CVODES replay_rtol,
-    replay_atol, output_dt [s]; replay_slack: tolerated normalised constraint value on the replay.
-    algorithm: ``ga`` (pymoo's GA, one objective) or ``cmaes`` (pymoo's CMAES over ``cma``, one
-    objective, feasibility-first scalar, the same budget pop_size x n_gen evaluations per run;
-    :mod:`sphere_opt.search.cmaes`), with sigma (initial step, genes normalised to [0, 1]),
-    restarts (IPOP, or BIPOP with ``bipop``). constraint_handling (one objective): pymoo's
-    feasibility first, or ``penalty``, objective + penalty_weight x violation
-    (:mod:`sphere_opt.search.scalar`). polish: ``shooting`` runs the shooting solver from
-    the best genes (memetic GA + gradient), with ``polish_options`` (shooting Options; the
-    family is the GA's; by default the GA's best is its only start).
-    """
+    """The GA solver's options, the problem file's ``ga:`` section: budget and seeds, operators
+    and sampling, the torque encoding, objectives and stages, constraints and repair, rollouts,
+    the algorithm (GA or CMA-ES), polish and replay. Each option is described in its field
+    (``sphere-opt schema``, or the docs' problem-file reference)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     pop_size: Annotated[int, Field(ge=4, strict=True)] = Field(20, description="population size [-]")

@@ -47,8 +47,8 @@ def _straight(problem: Problem) -> bool:
 
 
 class Options(SolverOptions):
-    """inversion: ``quasi_static`` (the paper's, stable) or ``forward`` (integrates the unstable
-    internal dynamics: a demonstration). n_samples: torque samples over [0, T]."""
+    """The polynomial baseline's options, the problem file's ``polynomial:`` section; each is
+    described in its field."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     inversion: Literal["quasi_static", "forward"] = Field(

@@ -63,17 +63,10 @@ EVAL_KINDS = ("n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_j
 
 
 class Options(SolverOptions):
-    """Shooting settings.
-
-    Family (default: the file's ``ga`` section, see :func:`defaults_from`): profile (``auto``:
-    three_piece on the 3-D model, cubic_spline on planar ones), n_knots, min_knot_gap [s],
-    tau_bounds [N m], pin_torque_conditions. Integration: integrator, dt [s] (grid step),
-    segments (M), rtol/atol (CVODES inside the NLP), xi_guard [rad] (|xi| bound on the full
-    model, as collocation's); eq_tol, sweep_tol: boundary conditions and the swept angle within
-    these (0: exact equalities; the GA's own are 0.01 and 0.05). Multi-start: n_starts, seed, start_radius, reference_start. IPOPT: hessian (``limited-memory``
-    or ``exact``), tol, max_iter, ipopt (raw options). Replay: replay_rtol, replay_atol,
-    replay_slack, replay_boundary_tol, replay_objective_rtol, replay_path_tol [m], output_dt [s].
-    """
+    """The shooting solver's options, the problem file's ``shooting:`` section: the torque
+    family (by default the file's ``ga`` section's, see :func:`defaults_from`), integration,
+    multi-start, the method and IPOPT's settings, and the replay. Each option is described in its
+    field (``sphere-opt schema``, or the docs' problem-file reference)."""
 
     profile: Literal["auto", "three_piece", "cubic_spline"] = Field("auto",
         description="torque profile per motor (auto: three_piece on the 3-D model, cubic_spline on planar ones; default: the ga section's)")

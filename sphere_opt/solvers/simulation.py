@@ -23,7 +23,8 @@ def applies(problem: Problem) -> bool:
 
 
 class Options(SolverOptions):
-    """Integrator settings: method, CVODES tolerances, RK4 step [s], output step [s]."""
+    """The simulation's options, the problem file's ``integrator:`` section; each is described in
+    its field."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     method: Literal["cvodes", "rk4"] = Field("cvodes", description="integrator: CVODES (adaptive BDF/Adams) or "
