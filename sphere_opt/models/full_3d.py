@@ -124,7 +124,9 @@ def kinematics(p: RobotParams, q: ca.SX, u: ca.SX) -> dict[str, ca.SX]:
 
 
 def full_3d(params: RobotParams | None = None) -> Model:
-    """Build the full 3-D model; see the module docstring for conventions and state layout."""
+    """The full 3-D model by Kane's method: the shell rolling without slip on the plane, the pendulum
+    on two motor joints (lam about the shell's y axis, xi about the link's x axis), the attitude
+    integrated as a unit quaternion; see the module docstring for conventions and state layout."""
     p = params or RobotParams()
     q = ca.SX.sym("q", 8)
     u = ca.SX.sym("u", 5)
