@@ -2,7 +2,7 @@
 
 On ``circle_3p5`` (full 3-D model, 30 s rollouts, the file's GA and RK4 step) at the paper's
 budget (4,000 rollouts: 20 x 100 x 2 runs, or the same rollouts over the file's own runs,
-``sphere_opt.studies.compare.ga_budget``; the file's GA is one CMA-ES run of 20 x 200):
+``sphere_opt.solvers.ga.ga_budget``; the file's GA is one CMA-ES run of 20 x 200):
 
 * per 20-candidate batch, CPU and wall time of: the compiled rollout alone
   (``RK4Rollout``, guarded model), the rollout plus the report outputs the metrics read
@@ -44,7 +44,7 @@ from sphere_opt.core.metrics import compute_metrics
 from sphere_opt.core.motion import Motion
 from sphere_opt.dynamics.simulate import RK4Rollout
 from sphere_opt.solvers import ga
-from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
+from sphere_opt.solvers.ga import PAPER_BUDGET, ga_budget
 
 
 def search_metrics(fit, rep, t):

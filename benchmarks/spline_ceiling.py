@@ -3,7 +3,7 @@
 For each problem, side by side in one run:
 
 * ``ga_paper``: the file's GA at the paper's budget (4,000 rollouts: 20 x 100 x 2 runs, or the
-  same rollouts over the file's own runs, ``sphere_opt.studies.compare.ga_budget``; the file's own
+  same rollouts over the file's own runs, ``sphere_opt.solvers.ga.ga_budget``; the file's own
   algorithm, operators and repair);
 * GA variants on the same budget of evaluations and the same seeds (``--variants``): CMA-ES
   (pymoo's CMAES over ``cma``, feasibility-first scalar), CMA-ES with IPOP restarts, and the
@@ -50,7 +50,7 @@ from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.core.jsondata import jsonable
 from sphere_opt.core.provenance import versions
 from sphere_opt.solvers import solve
-from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
+from sphere_opt.solvers.ga import PAPER_BUDGET, ga_budget
 
 from meta import RESULTS, ROOT, commit as tree_commit
 

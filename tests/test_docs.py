@@ -63,14 +63,13 @@ def test_problem_files_named_in_the_docs_exist():
 
 def test_every_report_quantity_and_metric_has_a_unit():
     from sphere_opt import load_problem, solve
-    from sphere_opt.io.result import CSV_COLUMNS
     from sphere_opt.models import MODELS, build_model
 
     q = _hooks("quantities")
     for name in MODELS:
         missing = [r for r in build_model(name).report_names if r not in q.REPORT]
         assert not missing, f"docs/hooks/quantities.py: no unit for {name}'s {missing}"
-    assert set(CSV_COLUMNS) <= set(q.REPORT)
+    assert "t" in q.REPORT  # trajectory.csv's first column; the others are the models' report quantities
     for f, sets in (("straight_power", ["collocation.intervals=20"]), ("circle_3p5", [])):
         problem, _ = load_problem(ROOT / "problems" / f"{f}.yaml", sets)
         if f == "circle_3p5":  # a path problem's metrics without solving: the robot standing still

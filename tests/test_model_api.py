@@ -7,16 +7,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphere_opt.models import MODELS, build_model
+import toy_model
 from sphere_opt.core.paths import Circle
 from sphere_opt.core.problem import PathSpec
+from sphere_opt.models import MODELS, build_model
 
-NAMES = sorted(MODELS)
+NAMES = sorted(MODELS) + [toy_model.NAME]  # the registered models, and a three-motor one of the tests'
 
 
 @pytest.fixture(scope="module", params=NAMES)
 def model(request):
-    return build_model(request.param)
+    with toy_model.registered():
+        yield build_model(request.param)
 
 
 def test_names_the_model_declares_exist(model):
@@ -83,7 +85,10 @@ def test_to_full_3d_keeps_position_and_maps_the_motor(model):
     x = model.state_from({"x": 0.4})
     u = np.full((model.nu, 1), 0.5)
     rep = model.evaluate_report(x[:, None], u)
-    full = model.to_full_3d(rep)
+    try:
+        full = model.to_full_3d(rep)
+    except NotImplementedError:  # an optional part of the API: a model need not embed in the full one
+        pytest.skip(f"{model.name} has no embedding into the full 3-D model")
     assert full["x"][0] == pytest.approx(0.4, abs=1e-15)
     assert abs(full["tau1"][0]) == pytest.approx(0.5)
     assert set(full) >= {"x", "y", "theta", "lam", "xi", "wy", "tau1", "tau2"}
@@ -92,7 +97,8 @@ def test_to_full_3d_keeps_position_and_maps_the_motor(model):
 def test_steady_arrival_conditions_hold_when_rolling_on_idle():
     """At rest, pendulum down, motors idle, the steady conditions are met (they vanish)."""
     for name in NAMES:
-        m = build_model(name)
+        with toy_model.registered():
+            m = build_model(name)
         x = m.state_from({})
         rep = m.evaluate_report(x[:, None], np.zeros((m.nu, 1)))
         assert all(abs(rep[k][0] - v) < 1e-12 for k, v in m.steady.items()), name

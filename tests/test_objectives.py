@@ -45,7 +45,7 @@ def test_every_registered_term_has_a_weight_a_metric_and_a_config_field():
 
 
 def test_energy_is_the_work_without_recovery_on_a_hand_made_motion():
-    pr = _problem()
+    pr = _problem("circle_3p5")  # two motors (the planar models have one)
     t = np.array([0.0, 1.0, 2.0, 3.0])
     # motor 1 drives (+2 W) then brakes (-2 W): net work 0 J, energy |P1| integrated = 6 J;
     # motor 2 a triangle 0, 1, 1, 0 W: 2 J

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from sphere_opt.studies.compare import PAPER_BUDGET, ga_budget
+from sphere_opt.solvers.ga import PAPER_BUDGET, ga_budget
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import solve
 

@@ -178,10 +178,11 @@ def metrics() -> str:
 
 
 def csv_columns() -> str:
-    from sphere_opt.io.result import CSV_COLUMNS
+    from sphere_opt.models import build_model
 
     rows = ["| column | unit | meaning |", "|---|---|---|"]
-    rows += [f"| `{c}` | {quantities.REPORT[c][0]} | {quantities.REPORT[c][1]} |" for c in CSV_COLUMNS]
+    rows += [f"| `{c}` | {quantities.REPORT[c][0]} | {quantities.REPORT[c][1]} |"
+             for c in ("t", *build_model("full_3d").report_names)]
     return "\n".join(rows)
 
 

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from ..core.errors import ConfigError, RunFailed
+from ..core.metrics import peak_power_names
 
 
 def _default_out(problem_path: str, solver: str) -> Path:
@@ -69,7 +70,7 @@ def cmd_solve(args) -> int:
         if not args.quiet:
             print("\n".join(lines))
     m = result.replay_metrics or result.metrics
-    keys = [k for k in ("objective", "final_time", "final_position", "distance", "peak_power1", "peak_power2",
+    keys = [k for k in ("objective", "final_time", "final_position", "distance", *peak_power_names(problem.model),
                         "peak_power_sum", "boundary_error", "max_path_error", "max_path_error_pct",
                         "energy_work_residual") if k in m]
     if not args.quiet:

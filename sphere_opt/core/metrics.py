@@ -64,12 +64,18 @@ def contact_metrics(rep: dict) -> dict[str, np.ndarray]:
     return dict(zip(CONTACT_METRICS, (N.min(axis=-1), N.max(axis=-1), F.max(axis=-1), ratio.max(axis=-1))))
 
 
+def peak_power_names(model) -> tuple[str, ...]:
+    """The metric names of the motors' peak powers, ``peak_<power>`` per motor of ``model`` in
+    its order (``peak_power1``, ``peak_power2`` on the full model)."""
+    return tuple(f"peak_{m.power}" for m in model.motors)
+
+
 def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion | None = None,
                     names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
     """All metrics of a motion (or a batch of them) against ``problem``.
 
     Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)):
-    final_time, final_position, distance, peak_power1, peak_power2, peak_power_sum, every
+    final_time, final_position, distance, peak_<power> of each motor (peak_power1, ...), peak_power_sum, every
     objective term's value (``sphere_opt.core.objectives``: peak_power, effort, energy, and with a
     path path_error), boundary_error, constraint_violation, worst_constraint, objective, and
     with a path max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time and
@@ -106,9 +112,9 @@ def _metric_table(problem: Problem, rep: dict, t: np.ndarray, mo: Motion) -> dic
         "final_time": lambda get: np.asarray(t[..., -1], dtype=float),
         "final_position": lambda get: np.stack([x[..., -1], y[..., -1]], axis=-1),
         "distance": lambda get: np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
-        "peak_power1": lambda get: mo.motor_peaks[0],
-        "peak_power2": lambda get: mo.motor_peaks[1],
-        "peak_power_sum": lambda get: mo.motor_peaks[2],
+        **{name: (lambda get, k=m.power: mo.motor_peaks[0][k])
+           for name, m in zip(peak_power_names(problem.model), problem.model.motors)},
+        "peak_power_sum": lambda get: mo.motor_peaks[1],
     }
     if spec is not None:
         tol = spec.tolerance if spec.tolerance is not None else 0.05

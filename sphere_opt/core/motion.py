@@ -43,16 +43,26 @@ class Motion:
         err = self.path_error
         return None if err is None else np.sqrt(self.integral(err**2) / self.t[..., -1])
 
+    def motor_sum(self, quantity: str, f=lambda v: v) -> np.ndarray:
+        """f(motor's ``quantity``) summed over the model's motors, in their order, at every
+        sample: e.g. ``motor_sum("power", np.abs)`` is |P1| + |P2| + ... [W]."""
+        total = None
+        for m in self.problem.model.motors:
+            v = f(np.asarray(self.rep[getattr(m, quantity)], dtype=float))
+            total = v if total is None else total + v
+        return total
+
     @cached_property
-    def motor_peaks(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(max |P1|, max |P2|, max |P1| + |P2|) over t [W]."""
-        p1, p2 = np.abs(self.rep["power1"]), np.abs(self.rep["power2"])
-        return p1.max(axis=-1), p2.max(axis=-1), (p1 + p2).max(axis=-1)
+    def motor_peaks(self) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """({motor's power name: max over t of |P|}, max over t of the sum of |P| over the
+        motors) [W]."""
+        each = {m.power: np.abs(self.rep[m.power]).max(axis=-1) for m in self.problem.model.motors}
+        return each, self.motor_sum("power", np.abs).max(axis=-1)
 
     def peak_power(self, mode: str) -> np.ndarray:
-        """max over t of |P1| + |P2| (``sum``) or of max(|P1|, |P2|) (``each``) [W]."""
-        p1, p2, psum = self.motor_peaks
-        return psum if mode == "sum" else np.maximum(p1, p2)
+        """max over t of the summed |P_i| (``sum``) or of max over motors of |P_i| (``each``) [W]."""
+        each, total = self.motor_peaks
+        return total if mode == "sum" else np.maximum.reduce(list(each.values()))
 
     @cached_property
     def swept_angle(self) -> np.ndarray | None:

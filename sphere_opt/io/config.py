@@ -246,11 +246,11 @@ def section_options(cfg: ProblemCfg, spec):
 
 def solver_options(cfg: ProblemCfg, solver: str | None = None):
     """(solver name, validated Options) for a config: the solver named, else the file's
-    ``solver``, else ``simulate``/``collocation`` by kind (:func:`section_options`)."""
+    ``solver``, else the registry's default for its kind (:func:`section_options`)."""
     from ..solvers import registry
 
-    name = solver or cfg.solver or ("simulate" if cfg.kind == "simulate" else "collocation")
-    if (name == "simulate") != (cfg.kind == "simulate"):
+    name = solver or cfg.solver or registry.default_name(cfg.kind)
+    if (name == registry.default_name("simulate")) != (cfg.kind == "simulate"):
         raise ConfigError(f"solver {name!r} does not apply to a problem of kind {cfg.kind!r}")
     try:
         spec = registry.get(name)

@@ -16,9 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..core.errors import RunRefused
-
-BYTES_PER_VALUE = 32  # a float64 held ~2x (arrays, report dict) plus its CSV text (~14 chars)
-GA_BYTES_PER_VALUE = 24  # a rollout batch: states, torques, work and report arrays, each float64, ~3 copies
+from ..solvers import registry
+from ..solvers.registry import Cost, final_time_bound, values_per_sample
 
 
 @dataclass(frozen=True)
@@ -40,47 +39,18 @@ class Estimate:
     work_what: str
 
 
-def _values_per_sample(model) -> int:
-    return model.nx + model.nu + len(model.report_names) + 2  # + t and work
-
-
-def _horizon(problem) -> float:
-    h = problem.horizon
-    return float(h.T_max if h.free else h.T)
-
-
 def estimate(problem, solver: str, options) -> Estimate:
-    """Memory and work of running ``solver`` with ``options`` on ``problem``, from their sizes."""
-    model, T = problem.model, _horizon(problem)
-    per = _values_per_sample(model)
+    """Memory and work of running ``solver`` with ``options`` on ``problem``, from their sizes:
+    the output grid's, and the solver's own (its ``costs`` hook, :mod:`sphere_opt.solvers.registry`)."""
+    model, T = problem.model, final_time_bound(problem)
+    per = values_per_sample(model)
     n_out = T / options.output_dt + 1
-    parts = [(n_out * per * BYTES_PER_VALUE, f"{n_out:.3g} output samples (T = {T:g} s / output_dt = "
-                                              f"{options.output_dt:g} s) x {per} values")]
-    works = [(n_out, f"{n_out:.3g} output samples")]
-    if solver == "simulate" and options.method == "rk4":
-        steps = T / options.dt
-        parts.append((steps * per * BYTES_PER_VALUE, f"{steps:.3g} RK4 steps (dt = {options.dt:g} s) x {per} values"))
-        works.append((steps, f"{steps:.3g} RK4 steps"))
-    elif solver == "ga":
-        steps = max(1.0, T / options.dt)
-        pop = float(options.pop_size)
-        parts.append((pop * (steps + 1) * per * GA_BYTES_PER_VALUE,
-                      f"population {pop:.3g} x {steps:.3g} RK4 steps (T = {T:g} s / dt = {options.dt:g} s) "
-                      f"x {per} values"))
-        gens = options.n_gen + (options.stage2_n_gen or options.n_gen if options.two_stage else 0)
-        rollouts = pop * (gens + 1) * options.n_runs
-        works.append((rollouts * steps, f"{pop:.3g} x {gens + 1:.3g} generations x {options.n_runs} runs "
-                                        f"x {steps:.3g} RK4 steps"))
-    elif solver == "collocation":
-        nz = model.nx + model.nu
-        for o in (options, *(options.stage(k) for k in range(len(options.warm_up)))):
-            pts = o.intervals * (o.degree + 1 + o.check_points)
-            parts.append((pts * nz * 4000.0, f"an NLP of {o.intervals} intervals x {o.degree + 1 + o.check_points} "
-                                             f"points x {nz} states (about 4 kB each built)"))
-    elif solver == "polynomial":
-        parts.append((options.n_samples * per * BYTES_PER_VALUE, f"{options.n_samples} torque samples"))
-    mem, mem_what = max(parts)
-    work, work_what = max(works)
+    costs = [Cost(f"{n_out:.3g} output samples (T = {T:g} s / output_dt = {options.output_dt:g} s) x {per} values",
+                  values=n_out * per),
+             Cost(f"{n_out:.3g} output samples", steps=n_out),
+             *registry.get(solver).costs(problem, options)]
+    mem, mem_what = max((c.values * c.bytes_per_value, c.what) for c in costs if c.values)
+    work, work_what = max((c.steps, c.what) for c in costs if c.steps)
     return Estimate(mem, mem_what, work, work_what)
 
 

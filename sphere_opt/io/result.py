@@ -29,9 +29,6 @@ from ..core.jsondata import strict_json
 from ..core.result import Result
 from ..core.trajectory import Trajectory
 
-CSV_COLUMNS = ("t", "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi_dot",
-               "tau1", "tau2", "power1", "power2")
-
 
 def save_result(result: Result, out_dir: str | Path, figures: bool = True, replace: bool = True,
                 formats: tuple[str, ...] = ("png",)) -> Path:
@@ -75,10 +72,10 @@ def raw_columns(traj: Trajectory) -> dict[str, np.ndarray]:
 
 
 def trajectory_csv(traj: Trajectory) -> str:
-    """The trajectory as CSV text: the standard columns, then the model's other report outputs
-    (10 significant digits), then :func:`raw_columns` (17, so that a reload is exact)."""
+    """The trajectory as CSV text: ``t`` and the model's report outputs in its order (10
+    significant digits), then :func:`raw_columns` (17, so that a reload is exact)."""
     rep = traj.report
-    cols = list(CSV_COLUMNS) + [k for k in rep if k not in CSV_COLUMNS]
+    cols = list(rep)
     raw = raw_columns(traj)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")

@@ -217,8 +217,9 @@ class _ProblemFields(Strict):
                                                                           "quantities of the model")
     output_dt: Positive = Field(0.02, description="output step of trajectories [s]")
     # simulate
-    torques: dict[Literal["tau1", "tau2"], TorqueCfg] | None = Field(
-        None, description="simulate: a torque profile per motor, by type")
+    torques: dict[str, TorqueCfg] | None = Field(
+        None, description="simulate: a torque profile per motor, by the model's torque names (tau1, tau2 on the "
+                          "full model), by type")
     final_time: Positive | None = Field(None, description="simulate: the simulated time [s]")
     # optimize
     horizon: HorizonCfg | None = Field(None, description="optimize: the horizon, fixed or free")

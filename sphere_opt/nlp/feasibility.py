@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..core import interrupts
-from ..core.stats import IPOPT_CONVERGED
 from ..core.constraints import AngleBound
+from ..core.stats import IPOPT_CONVERGED
 
 ITERATIONS = 600
 INFEASIBLE = ("Infeasible_Problem_Detected", "Restoration_Failed")

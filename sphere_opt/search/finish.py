@@ -16,7 +16,7 @@ import numpy as np
 
 from ..core import interrupts
 from ..core.jsondata import jsonable
-from ..core.metrics import compute_metrics
+from ..core.metrics import compute_metrics, peak_power_names
 from ..core.problem import Problem
 from ..core.result import Result
 from ..core.stats import Status
@@ -95,8 +95,8 @@ def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, *
     }
     settings = {**opts.model_dump(), "algorithm": algorithm,
                 "encoding": fitness.encoding.describe(), "constraints": fitness.constraints.describe()}
-    keys = ("objective", "final_time", "path_error", "peak_power1", "peak_power2", "peak_power_sum", "boundary_error",
-            "constraint_violation", "max_path_error")
+    keys = ("objective", "final_time", "path_error", *peak_power_names(problem.model), "peak_power_sum",
+            "boundary_error", "constraint_violation", "max_path_error")
     ex = {"rk4": {"metrics": scalar_metrics(problem, traj, keys) if traj.finite else None,
                   "constraints": constraint_dict(fitness, G_rk4)},
           "replay_constraints": None if G_rep is None else constraint_dict(fitness, G_rep),

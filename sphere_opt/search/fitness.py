@@ -88,7 +88,7 @@ def guarded_model(model: Model, max_rate: float, max_position: float) -> Model:
 
 def needed_report(problem: Problem) -> tuple[str, ...]:
     """Report quantities the metrics and constraints of ``problem`` read, in report order."""
-    need = {"x", "y", "tau1", "tau2", "power1", "power2"}
+    need = {"x", "y", *(q for m in problem.model.motors for q in (m.torque, m.power))}
     need |= set(problem.initial) | set(problem.terminal_conditions()) | set(problem.bounds.angles)
     need |= {"contact_N", "contact_Fx", "contact_Fy"} if problem.bounds.friction is not None else set()
     return tuple(n for n in problem.model.report_names if n in need)

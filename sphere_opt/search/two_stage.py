@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from ..core import interrupts
-from ..core.metrics import compute_metrics
+from ..core.metrics import compute_metrics, peak_power_names
 from ..core.seeds import run_seeds
 from .finish import build_result, replay
 from .fitness import BatchFitness
@@ -91,7 +91,7 @@ def table4(problem, opts, fitness, z_before, z_after) -> dict:
             ours[label] = None
             continue
         m = compute_metrics(problem, tr.report, tr.t)
-        ours[label] = {k: float(m[k]) for k in ("peak_power1", "peak_power2", "peak_power_sum", "max_path_error",
+        ours[label] = {k: float(m[k]) for k in (*peak_power_names(problem.model), "peak_power_sum", "max_path_error",
                                                 "max_path_error_after_join", "rms_path_error")}
         G = fitness.replay_constraints(tr)
         ours[label]["feasible"] = bool(np.all(G <= opts.replay_slack))

@@ -48,7 +48,7 @@ def options_for(problem, name: str, options=None):
 def default_solver(problem) -> str:
     """The solver :func:`solve` uses when none is named: the problem file's ``solver``, else
     ``simulate`` for prescribed torques, else ``collocation``."""
-    return problem.solver or ("simulate" if problem.law is not None else "collocation")
+    return problem.solver or registry.default_name("simulate" if problem.law is not None else "optimize")
 
 
 def applicable_solver(problem, solver: str | None = None) -> str:

@@ -42,6 +42,7 @@ from ..nlp.solution import Solution, agreement, collocation_trajectory, replay, 
 from ..nlp.structure import effective_angles, structure_of
 from .collocation_options import Options
 from .ipopt_interface import iterations
+from .registry import Cost
 
 STOPPED = ("interrupted", "User_Requested_Stop")  # a signal (interrupts.call_ipopt), or solve()'s callback
 
@@ -295,3 +296,24 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     if status in IPOPT_CONVERGED and not interrupted:  # a re-solve of the same NLP from this result starts at its point
         start.keep(res, r.point)
     return res
+
+
+def costs(problem: Problem, options: Options) -> list[Cost]:
+    """The NLP of each stage (the warm-up stages' and the final one), about 4 kB per point and
+    state held while it is built."""
+    nz = problem.model.nx + problem.model.nu
+    out = []
+    for o in (options, *(options.stage(k) for k in range(len(options.warm_up)))):
+        pts = o.intervals * (o.degree + 1 + o.check_points)
+        out.append(Cost(f"an NLP of {o.intervals} intervals x {o.degree + 1 + o.check_points} points x {nz} states "
+                        f"(about 4 kB each built)", values=pts * nz, bytes_per_value=4000.0))
+    return out
+
+
+def phase_times(res: Result) -> dict:
+    """build_s (the NLP builds, warm-up stages included), solve_s (IPOPT, every stage) and
+    replay_s (the final CVODES replay) [s]."""
+    st = res.stats
+    stages = st.get("warm_up") or []
+    return {"build_s": st.get("build_time_s", 0.0) + sum(s.get("build_time_s", 0.0) for s in stages),
+            "solve_s": st.get("solve_time_total_s", st.get("solve_time_s")), "replay_s": st.get("replay_time_s")}

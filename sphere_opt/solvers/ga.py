@@ -20,11 +20,12 @@ constraint stays within replay_slack = 0.05.
 """
 from __future__ import annotations
 
+import re
 import time
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field, model_validator
+from pydantic import AfterValidator, ConfigDict, Field, model_validator
 
 from ..core import executors, interrupts
 from ..core.encoding import Encoding, EncodingSettings
@@ -36,11 +37,23 @@ from ..nlp.iterations import ga_callback
 from ..search.finish import build_result
 from ..search.fitness import BatchFitness, FitnessSettings
 from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
-from .registry import SolverOptions
+from .registry import Cost, SolverOptions, final_time_bound, values_per_sample
 
-Metric = Literal["objective", "final_time", "distance", "peak_power1", "peak_power2", "peak_power_sum", "peak_power",
-                 "effort", "path_error", "max_path_error", "max_path_error_pct", "rms_path_error",
-                 "max_path_error_after_join", "boundary_error", "constraint_violation"]
+METRICS = ("objective", "final_time", "distance", "peak_power_sum", "peak_power", "effort", "path_error",
+           "max_path_error", "max_path_error_pct", "rms_path_error", "max_path_error_after_join", "boundary_error",
+           "constraint_violation")
+
+
+def _metric(name: str) -> str:
+    # A motor's peak power is peak_<its power's name> (peak_power1, ...): which motors, and which
+    # path metrics, the problem has is checked by the GA's fitness at solve.
+    if name in METRICS or re.fullmatch(r"peak_[a-z][a-z0-9_]*", name):
+        return name
+    raise ValueError(f"{name!r} is not a metric: choose from {', '.join(METRICS)} or peak_<motor power>, "
+                     f"e.g. peak_power1")
+
+
+Metric = Annotated[str, AfterValidator(_metric)]
 Prob = Annotated[float, Field(ge=0, le=1)]
 Eta = Annotated[float, Field(gt=0)]
 
@@ -152,6 +165,49 @@ class Options(SolverOptions):
         if self.constraint_handling == "penalty" and multi:
             raise ValueError("constraint_handling penalty takes one objective: drop objectives/two_stage")
         return self
+
+
+PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
+LARGE_BUDGET = {"pop_size": 40, "n_gen": 150, "n_runs": 2}  # 3x the paper's evaluations
+
+
+def ga_budget(budget: dict, n_runs: int) -> dict:
+    """The GA options that spend ``budget`` (pop_size x n_gen x n_runs rollouts: the paper's 20 x
+    100 x 2) at its population size over a problem file's own ``n_runs`` independent runs: the
+    generations are the budget's rollouts shared among the file's runs (rounded down, at least 1),
+    so a file that runs once (e.g. one CMA-ES run of 200 generations) gets the same 4,000 rollouts
+    as the paper's two runs of 100; a file with the budget's runs gets the budget unchanged."""
+    total = budget["pop_size"] * budget["n_gen"] * budget["n_runs"]
+    return {"pop_size": budget["pop_size"], "n_runs": n_runs, "n_gen": max(1, total // (budget["pop_size"] * n_runs))}
+
+
+def compare_runs(problem: Problem, large: dict | None = None) -> list[tuple[str, dict]]:
+    """``compare``'s two GA runs: the paper's budget and a larger one (:func:`ga_budget`)."""
+    from . import options_for
+
+    runs = options_for(problem, "ga", None).n_runs
+    return [("ga_paper", ga_budget(PAPER_BUDGET, runs)), ("ga_large", ga_budget(large or LARGE_BUDGET, runs))]
+
+
+def costs(problem: Problem, options: Options) -> list[Cost]:
+    """A population's RK4 grids, held at once, and the RK4 steps of every generation and run."""
+    T, per = final_time_bound(problem), values_per_sample(problem.model)
+    steps, pop = max(1.0, T / options.dt), float(options.pop_size)
+    gens = options.n_gen + (options.stage2_n_gen or options.n_gen if options.two_stage else 0)
+    rollouts = pop * (gens + 1) * options.n_runs
+    # a rollout batch holds states, torques, work and report arrays, each float64, ~3 copies
+    return [Cost(f"population {pop:.3g} x {steps:.3g} RK4 steps (T = {T:g} s / dt = {options.dt:g} s) x {per} values",
+                 values=pop * (steps + 1) * per, bytes_per_value=24.0),
+            Cost(f"{pop:.3g} x {gens + 1:.3g} generations x {options.n_runs} runs x {steps:.3g} RK4 steps",
+                 steps=rollouts * steps)]
+
+
+def phase_times(res: Result) -> dict:
+    """build_s (the rollout's compile, or its load from the disk cache, and the fitness set-up),
+    solve_s (the search) and replay_s (the final CVODES replay) [s]."""
+    st = res.stats
+    return {"build_s": st.get("compile_and_setup_time_s"), "solve_s": st.get("ga_time_s"),
+            "replay_s": st.get("replay_time_s")}
 
 
 def encoding_for(problem: Problem, opts: Options) -> Encoding:

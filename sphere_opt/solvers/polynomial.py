@@ -33,7 +33,7 @@ from ..core.trajectory import Trajectory
 from ..dynamics.simulate import simulate_cvodes
 from ..models import full_3d, planar_exact
 from ..models.planar import quasi_static_lean, quasi_static_torque, rolling_inertia, shell_angle
-from .registry import SolverOptions
+from .registry import Cost, SolverOptions, values_per_sample
 
 WARM_START = False  # a closed-form construction: nothing to warm-start
 
@@ -59,6 +59,12 @@ class Options(SolverOptions):
     rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9, description="CVODES relative tolerance of the "
                                                                          "replays [-]")
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
+
+
+def costs(problem: Problem, options: Options) -> list[Cost]:
+    """The inverted torque's samples."""
+    per = values_per_sample(problem.model)
+    return [Cost(f"{options.n_samples} torque samples", values=options.n_samples * per)]
 
 
 def quintic(T: float, start: tuple[float, float, float], end: tuple[float, float, float]) -> np.ndarray:
@@ -179,6 +185,6 @@ def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options
         v_des = np.interp(tr.t, t, inv["V"])
         out[name] = {"final_x": float(rep["x"][-1]), "final_v": float(rep["v"][-1]), "desired_v": float(desired_v),
                      "max_velocity_gap": float(np.max(np.abs(rep["v"] - v_des))),
-                     "peak_power1": float(np.max(np.abs(rep["power1"]))),
+                     "peak_power1": float(np.max(np.abs(rep[model.motors[0].power]))),
                      "t": tr.t[::10].tolist(), "v": rep["v"][::10].tolist(), "v_desired": v_des[::10].tolist()}
     return out

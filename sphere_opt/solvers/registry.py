@@ -11,11 +11,19 @@ A solver is one module in ``sphere_opt/solvers/`` that defines
 * ``solve(problem, options, guess=None, progress=False[, callback=None]) -> Result``;
 
 and may define ``NAME`` (default: the module's name), ``SECTION`` (its problem-file key,
-default ``NAME``), ``WARM_START = False`` when a ``guess`` means nothing to it, and
-``applies(problem) -> bool`` (default: the problem chooses its own torques) for ``compare``, and
+default ``NAME``), ``WARM_START = False`` when a ``guess`` means nothing to it,
+``applies(problem) -> bool`` (default: the problem chooses its own torques) for ``compare``,
 ``defaults_from(cfg) -> dict``: defaults its section inherits from other parts of the file (the
-shooting solver takes the ``ga`` section's torque family).
+shooting solver takes the ``ga`` section's torque family), and the hooks the studies and the size
+guard call: ``costs(problem, options) -> list[Cost]`` (what a run holds and computes, beyond its
+output grid), ``phase_times(result) -> dict`` (build_s, solve_s, replay_s) and
+``compare_runs(problem, large) -> list[(label, options changes)]`` (the runs ``compare`` makes of
+it; default one run as configured).
 To add a solver, write the module and add its module name to :data:`MODULES`: one line.
+
+This module is the one place that names solvers: besides :data:`MODULES`, :data:`DEFAULTS` (the
+solver of a problem that names none), :data:`HYBRID` and :data:`GAP` (the runs ``compare`` sets
+against each other).
 """
 from __future__ import annotations
 
@@ -35,6 +43,36 @@ MODULES = (
     "shooting",
     "collocation",
 )
+
+# The solver of a problem that names none, by the problem's kind.
+DEFAULTS = {"simulate": "simulate", "optimize": "collocation"}
+# compare's hybrid run: (label, solver, the solver whose best result warm-starts it).
+HYBRID = ("hybrid", "collocation", "ga")
+# compare's gap: the rows of the first solver measured against the optimum of the second.
+GAP = ("ga", "collocation")
+
+
+@dataclass(frozen=True)
+class Cost:
+    """One part of a run's size (:func:`sphere_opt.io.guard.estimate`): ``values`` numbers held at
+    once, ``bytes_per_value`` bytes each (copies and text included), and ``steps`` model steps of
+    work; ``what`` says what, in a phrase."""
+
+    what: str
+    values: float = 0.0
+    bytes_per_value: float = 32.0  # a float64 held ~2x (arrays, report dict) plus its CSV text (~14 chars)
+    steps: float = 0.0
+
+
+def values_per_sample(model) -> int:
+    """Numbers one sample of a trajectory holds: state, torques, report, time and work."""
+    return model.nx + model.nu + len(model.report_names) + 2
+
+
+def final_time_bound(problem) -> float:
+    """The longest horizon the problem allows [s]: T, or T_max when the horizon is free."""
+    h = problem.horizon
+    return float(h.T_max if h.free else h.T)
 
 
 class SolverOptions(BaseModel):
@@ -65,6 +103,14 @@ class SolverSpec:
     warm_start: bool
     callback: bool
     applies: object
+    costs: object
+    phase_times: object
+    compare_runs: object
+
+    @property
+    def seeded(self) -> bool:
+        """Whether the solver takes a random seed (its Options have ``seed``)."""
+        return "seed" in self.Options.model_fields
 
 
 def _spec(module_name: str) -> SolverSpec:
@@ -73,12 +119,22 @@ def _spec(module_name: str) -> SolverSpec:
     return SolverSpec(name=name, section=getattr(mod, "SECTION", name), Options=mod.Options, solve=mod.solve,
                       module=mod, warm_start=getattr(mod, "WARM_START", True),
                       callback="callback" in inspect.signature(mod.solve).parameters,
-                      applies=getattr(mod, "applies", _optimizes))
+                      applies=getattr(mod, "applies", _optimizes), costs=getattr(mod, "costs", _no_costs),
+                      phase_times=getattr(mod, "phase_times", _no_phases),
+                      compare_runs=getattr(mod, "compare_runs", lambda problem, large=None: [(name, {})]))
 
 
 def _optimizes(problem) -> bool:
     """The default ``applies``: the problem leaves its torques to the solver."""
     return problem.law is None
+
+
+def _no_costs(problem, options) -> list[Cost]:
+    return []
+
+
+def _no_phases(result) -> dict:
+    return {}
 
 
 @cache
@@ -90,6 +146,11 @@ def specs() -> tuple[SolverSpec, ...]:
 def names() -> tuple[str, ...]:
     """The solver names, in registry order."""
     return tuple(s.name for s in specs())
+
+
+def default_name(kind: str) -> str:
+    """The solver of a problem of ``kind`` (``simulate``, ``optimize``) that names none."""
+    return DEFAULTS[kind]
 
 
 def get(name: str) -> SolverSpec:

@@ -10,7 +10,7 @@ from ..core.problem import Problem
 from ..core.result import Result
 from ..core.stats import Stats, Status
 from ..dynamics.simulate import RK4Rollout, simulate_cvodes
-from .registry import SolverOptions
+from .registry import Cost, SolverOptions, final_time_bound, values_per_sample
 
 NAME = "simulate"
 SECTION = "integrator"
@@ -35,6 +35,15 @@ class Options(SolverOptions):
     compiled: bool = Field(True, description="RK4: compile the rollout with the system C compiler")
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="output sampling step [s] (default: the "
                                                                         "file's output_dt)")
+
+
+def costs(problem: Problem, options: Options) -> list[Cost]:
+    """RK4's grid, held whole (CVODES holds only the output grid)."""
+    if options.method != "rk4":
+        return []
+    steps, per = final_time_bound(problem) / options.dt, values_per_sample(problem.model)
+    what = f"{steps:.3g} RK4 steps (dt = {options.dt:g} s) x {per} values"
+    return [Cost(what, values=steps * per), Cost(f"{steps:.3g} RK4 steps", steps=steps)]
 
 
 def solve(problem: Problem, options: Options, guess=None, progress: bool = False) -> Result:

@@ -19,21 +19,7 @@ from ..core.stats import IPOPT_CONVERGED
 from ..io.config import load_problem
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write, save_result
-from ..solvers import options_for, registry, solve
-
-PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
-LARGE_BUDGET = {"pop_size": 40, "n_gen": 150, "n_runs": 2}  # 3x the paper's evaluations
-
-
-def ga_budget(budget: dict, n_runs: int) -> dict:
-    """The GA options that spend ``budget`` (pop_size x n_gen x n_runs rollouts: the paper's 20 x
-    100 x 2) at its population size over a problem file's own ``n_runs`` independent runs: the
-    generations are the budget's rollouts shared among the file's runs (rounded down, at least 1),
-    so a file that runs once (e.g. one CMA-ES run of 200 generations) gets the same 4,000 rollouts
-    as the paper's two runs of 100; a file with the budget's runs gets the budget unchanged."""
-    total = budget["pop_size"] * budget["n_gen"] * budget["n_runs"]
-    return {"pop_size": budget["pop_size"], "n_runs": n_runs, "n_gen": max(1, total // (budget["pop_size"] * n_runs))}
-
+from ..solvers import registry, solve
 
 COLUMNS = ("solver", "status", "objective", "objective_replayed", "boundary_error", "constraint_violation",
            "build_s", "solve_s", "replay_s", "wall_time_s", "evaluations", "message")
@@ -59,19 +45,10 @@ def paper_figures(paper: dict) -> list[tuple[str, str, float]]:
 
 
 def phase_times(res) -> dict:
-    """The run's time by phase [s], like for like across solvers: ``build_s`` (collocation: the
-    NLP builds, warm-up stages included; GA: the rollout's compile, or its load from the disk
-    cache, and the fitness set-up), ``solve_s`` (IPOPT, every stage; GA: the search) and
-    ``replay_s`` (the final CVODES replay)."""
-    st = res.stats
-    if res.solver == "collocation":
-        stages = st.get("warm_up") or []
-        return {"build_s": st.get("build_time_s", 0.0) + sum(s.get("build_time_s", 0.0) for s in stages),
-                "solve_s": st.get("solve_time_total_s", st.get("solve_time_s")), "replay_s": st.get("replay_time_s")}
-    if res.solver == "ga":
-        return {"build_s": st.get("compile_and_setup_time_s"), "solve_s": st.get("ga_time_s"),
-                "replay_s": st.get("replay_time_s")}
-    return {}
+    """The run's time by phase [s], like for like across solvers: ``build_s`` (the NLP builds, or
+    the rollout's compile and set-up), ``solve_s`` (IPOPT, or the search) and ``replay_s`` (the
+    final CVODES replay), as the solver's ``phase_times`` hook reports them ({} without one)."""
+    return registry.get(res.solver).phase_times(res)
 
 
 def _row(label: str, res, cfg, error: str | None, status: str = "not run") -> dict:
@@ -92,21 +69,16 @@ def _row(label: str, res, cfg, error: str | None, status: str = "not run") -> di
 
 
 def solver_plan(problem, large: dict | None = None) -> list[tuple[str, str, dict]]:
-    """(label, solver, options changes) of every registered solver that applies to ``problem``:
-    the GA twice (the paper's budget and a larger one), then the hybrid, collocation
-    warm-started from the best GA result."""
+    """(label, solver, options changes) of every registered solver that applies to ``problem``,
+    each as its ``compare_runs`` hook asks (the GA twice: the paper's budget and ``large``), then
+    the hybrid (:data:`~sphere_opt.solvers.registry.HYBRID`) where both its solvers apply."""
     plan: list[tuple[str, str, dict]] = []
     for spec in registry.specs():
-        if not spec.applies(problem):
-            continue
-        if spec.name == "ga":
-            runs = options_for(problem, "ga", None).n_runs
-            plan += [("ga_paper", "ga", ga_budget(PAPER_BUDGET, runs)),
-                     ("ga_large", "ga", ga_budget(large or LARGE_BUDGET, runs))]
-        else:
-            plan.append((spec.name, spec.name, {}))
-    if any(n == "ga" for _, n, _ in plan) and any(n == "collocation" for _, n, _ in plan):
-        plan.append(("hybrid", "collocation", {}))
+        if spec.applies(problem):
+            plan += [(label, spec.name, changes) for label, changes in spec.compare_runs(problem, large)]
+    label, solver, source = registry.HYBRID
+    if any(n == solver for _, n, _ in plan) and any(n == source for _, n, _ in plan):
+        plan.append((label, solver, {}))
     return plan
 
 
@@ -119,7 +91,7 @@ def select(plan: list[tuple[str, str, dict]], solvers) -> list[tuple[str, str, d
     bad = [s for s in solvers if s not in known]
     if bad:
         raise ConfigError(f"--solvers: unknown solver {bad[0]!r}; choose from {', '.join(known)}")
-    return [p for p in plan if p[0] in solvers or (p[1] in solvers and p[0] != "hybrid")]
+    return [p for p in plan if p[0] in solvers or (p[1] in solvers and p[0] != registry.HYBRID[0])]
 
 
 def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[str, ...] | None = None,
@@ -137,21 +109,22 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     entries: list[Entry] = []
-    best_ga, stopped = None, False
+    hybrid, _, source = registry.HYBRID
+    best_source, stopped = None, False
     t0 = time.perf_counter()
     for k, (label, name, overrides) in enumerate(plan):
         if stopped:
             entries.append(Entry(label, None, "not run: the comparison was interrupted"))
             continue
-        changes = {**overrides, **({"seed": seed} if seed is not None and name == "ga" else {})}
+        changes = {**overrides, **({"seed": seed} if seed is not None and registry.get(name).seeded else {})}
         guess = None
-        if label == "hybrid":
-            if best_ga is None:
-                entries.append(Entry(label, None, "no GA result to warm-start from"))
-                say(f"[{k + 1}/{len(plan)}] {label}: skipped, no GA result to warm-start from")
+        if label == hybrid:
+            if best_source is None:
+                entries.append(Entry(label, None, f"no {source} result to warm-start from"))
+                say(f"[{k + 1}/{len(plan)}] {label}: skipped, no {source} result to warm-start from")
                 continue
-            guess = best_ga
-        say(f"[{k + 1}/{len(plan)}] {label}: solving with {name}{' from the best GA result' if guess else ''} ...")
+            guess = best_source
+        say(f"[{k + 1}/{len(plan)}] {label}: solving with {name}{f' from the best {source} result' if guess else ''} ...")
         try:
             res = solve(problem, name, changes or None, guess=guess, progress=progress)
         except (ValueError, RuntimeError) as exc:
@@ -163,12 +136,12 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
         entries.append(Entry(label, res))
         say(f"[{k + 1}/{len(plan)}] {label}: {'ok' if res.success else res.status.value}, objective "
             f"{format_cell((res.replay_metrics or res.metrics).get('objective'))}, {res.stats.wall_time_s:.1f} s")
-        if name == "ga":
+        if name == source:
             score = (res.replay_metrics or res.metrics)
-            if best_ga is None or _better(score, best_ga.replay_metrics or best_ga.metrics):
-                best_ga = res
+            if best_source is None or _better(score, best_source.replay_metrics or best_source.metrics):
+                best_source = res
     rows = [_row(e.label, e.result, cfg, e.error, e.status) for e in entries]
-    _ga_against_collocation(rows, entries)
+    _gaps(rows, entries)
     comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
             "rows": rows, "interrupted": stopped, "wall_time_s": time.perf_counter() - t0}
     from ..core.provenance import provenance
@@ -205,11 +178,13 @@ def evaluations_to_within(history: dict | None, target: float, frac: float) -> i
     return None
 
 
-def _ga_against_collocation(rows: list[dict], entries: list[Entry]) -> None:
-    """Add gap_pct, the time ratios GA / collocation (``time_ratio`` of the wall times, and
-    ``build_ratio``, ``solve_ratio``, ``replay_ratio`` phase by phase, :func:`phase_times`) and
-    the evaluations to within 1 % / 5 % of collocation to the rows of feasible GA results."""
-    col = next((r for r in rows if r["solver"] == "collocation" and r.get("success")), None)
+def _gaps(rows: list[dict], entries: list[Entry]) -> None:
+    """Add gap_pct, the time ratios (``time_ratio`` of the wall times, and ``build_ratio``,
+    ``solve_ratio``, ``replay_ratio`` phase by phase, :func:`phase_times`) and the evaluations to
+    within 1 % / 5 % of the reference's optimum to the rows of the feasible results of the
+    solver compared (:data:`~sphere_opt.solvers.registry.GAP`: the GA against collocation)."""
+    compared, reference = registry.GAP
+    col = next((r for r in rows if r["solver"] == reference and r.get("success")), None)
     if col is None or col.get("objective_replayed") is None:
         return
     J = col["objective_replayed"]
@@ -218,8 +193,8 @@ def _ga_against_collocation(rows: list[dict], entries: list[Entry]) -> None:
         return a / b if a is not None and b else None
 
     for r, e in zip(rows, entries):
-        if e.result is None or e.result.solver != "ga" or not r.get("success") or r.get("objective_replayed") is None:
-            continue  # an infeasible GA result has no gap to speak of
+        if e.result is None or e.result.solver != compared or not r.get("success") or r.get("objective_replayed") is None:
+            continue  # an infeasible result has no gap to speak of
         r["gap_pct"] = 100 * (r["objective_replayed"] - J) / abs(J) if J else None
         r["time_ratio"] = ratio(r["wall_time_s"], col["wall_time_s"])
         for phase in ("build", "solve", "replay"):

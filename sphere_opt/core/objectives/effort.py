@@ -1,4 +1,4 @@
-"""effort [N^2 m^2 s]: int (tau1^2 + tau2^2) dt."""
+"""effort [N^2 m^2 s]: int of the motor torques squared, summed over the motors, dt."""
 from __future__ import annotations
 
 import casadi as ca
@@ -8,7 +8,7 @@ from .base import ObjectiveTerm
 
 class Effort(ObjectiveTerm):
     def metric(self, motion, objective):
-        return motion.integral(motion.rep["tau1"] ** 2 + motion.rep["tau2"] ** 2)
+        return motion.integral(motion.motor_sum("torque", lambda tau: tau**2))
 
     def form(self, objective) -> str:
         return "integral"
@@ -17,5 +17,5 @@ class Effort(ObjectiveTerm):
         return ca.sumsqr(q.u)
 
 
-TERM = Effort("effort", "N^2 m^2 s", "int (tau1^2 + tau2^2) dt, the torques squared",
+TERM = Effort("effort", "N^2 m^2 s", "int (tau1^2 + tau2^2 + ...) dt, the motor torques squared",
               quadrature="integral")

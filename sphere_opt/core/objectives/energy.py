@@ -14,7 +14,7 @@ from .base import ObjectiveTerm
 
 class Energy(ObjectiveTerm):
     def metric(self, motion, objective):
-        return motion.integral(np.abs(motion.rep["power1"]) + np.abs(motion.rep["power2"]))
+        return motion.integral(motion.motor_sum("power", np.abs))
 
     def form(self, objective) -> str:
         return "abs_integral"
