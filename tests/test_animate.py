@@ -71,7 +71,13 @@ def test_cli_animate(full_folder, tmp_path, capsys):
     out = tmp_path / "cli.gif"
     assert main(["animate", str(full_folder), "--out", str(out), "--fps", "3", "--duration", "1"]) == 0
     assert iio.imread(out, index=None).shape[0] == 3
-    assert main(["animate", str(tmp_path), "--out", str(tmp_path / "x.gif")]) == 1
+    # bad input, as plot's: exit 2
+    assert main(["animate", str(tmp_path), "--out", str(tmp_path / "x.gif")]) == 2
     assert "not a result folder" in capsys.readouterr().err
-    assert main(["animate", str(full_folder), "--out", str(tmp_path / "x.avi")]) == 1
+    assert main(["animate", str(full_folder), "--out", str(tmp_path / "x.avi")]) == 2
     assert ".gif or .mp4" in capsys.readouterr().err
+    assert main(["animate", str(full_folder), "--fps", "1e9"]) == 2
+    assert "at most" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # argparse: exit 2
+        main(["animate", str(full_folder), "--fps", "0"])
+    assert exc.value.code == 2

@@ -194,3 +194,27 @@ def test_schema_describes_every_solver_option(capsys):
         for name, p in props.items():
             assert p.get("description"), f"{spec.section}.{name} has no description"
     assert "[s]" in schema["$defs"][ref]["properties"]["output_dt"]["description"]
+
+
+@pytest.mark.parametrize("argv", [
+    ["--seed", "-1"], ["--jobs", "0"], ["--jobs", "2", "--dask", "tcp://127.0.0.1:1"], ["--max-memory", "nan"],
+    ["--max-work", "inf"], ["--max-memory", "-1"],
+])
+def test_a_bad_command_line_exits_2_before_solving(argv, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["solve", str(PROBLEMS / "straight_power.yaml"), "--out", str(tmp_path / "o"), *argv])
+    assert exc.value.code == 2
+    assert not (tmp_path / "o").exists()
+
+
+def test_guess_of_another_model_or_for_a_solver_without_guesses_exits_2(tmp_path, capsys):
+    folder = tmp_path / "full"
+    assert main(["solve", str(PROBLEMS / "paper_fig4_forward.yaml"), "--out", str(folder), "--quiet", "--no-figures",
+                 "--set", "final_time=0.5"]) == 0
+    assert main(["solve", str(PROBLEMS / "straight_power.yaml"), "--out", str(tmp_path / "a"), "--quiet",
+                 "--guess", str(folder)]) == 2
+    assert "a result of model full_3d" in capsys.readouterr().err
+    assert main(["solve", str(PROBLEMS / "paper_fig4_forward.yaml"), "--out", str(tmp_path / "b"), "--quiet",
+                 "--guess", str(folder)]) == 2
+    assert "takes no guess" in capsys.readouterr().err
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

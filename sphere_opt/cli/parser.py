@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from ..solvers import registry
 from . import solve, studies
@@ -25,20 +26,41 @@ def _add_set(p) -> None:
 
 
 def add_executor_arguments(parser) -> None:
-    """The ``--jobs N`` / ``--dask ADDRESS`` options of a command."""
-    parser.add_argument("--jobs", type=int, help="run independent starts/runs on N local processes")
-    parser.add_argument("--dask", metavar="ADDRESS", help="run them on a Dask cluster (scheduler address)")
+    """The ``--jobs N`` / ``--dask ADDRESS`` options of a command, one or the other."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--jobs", type=positive_int, help="run independent starts/runs on N local processes")
+    where.add_argument("--dask", metavar="ADDRESS", help="run them on a Dask cluster (scheduler address)")
 
 
 def positive(text: str) -> float:
-    """A positive number, for argparse."""
+    """A positive, finite number, for argparse."""
     try:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text}")
     return v
+
+
+def _integer(text: str, least: int) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if v < least:
+        raise argparse.ArgumentTypeError(f"must be at least {least}, got {text}")
+    return v
+
+
+def positive_int(text: str) -> int:
+    """A whole number >= 1, for argparse."""
+    return _integer(text, 1)
+
+
+def seed(text: str) -> int:
+    """A random seed: a whole number >= 0 (numpy's generators take no negative seed)."""
+    return _integer(text, 0)
 
 
 def _formats(text: str) -> tuple[str, ...]:
@@ -56,7 +78,7 @@ def add_solve_command(sub) -> None:
     s.add_argument("--out", help="result folder (default out/<problem>_<solver>)")
     s.add_argument("--solver", choices=registry.names(), help="override the file's solver")
     _add_set(s)
-    s.add_argument("--seed", type=int, help="random seed of the solver (GA), instead of the file's")
+    s.add_argument("--seed", type=seed, help="random seed of the solver (GA), instead of the file's")
     s.add_argument("--guess", metavar="FOLDER", help="warm-start from the result saved in FOLDER")
     talk = s.add_mutually_exclusive_group()
     talk.add_argument("--verbose", action="store_true",
@@ -67,9 +89,9 @@ def add_solve_command(sub) -> None:
                    help="figure formats, from png,pdf,svg (default png; the PNGs are always written)")
     s.add_argument("--crosscheck", action="store_true", help="also replay the result in MuJoCo (sphere_opt[mujoco])")
     s.add_argument("--force", action="store_true", help="replace an existing result folder whole")
-    s.add_argument("--max-memory", type=float, default=4.0, metavar="GB",
+    s.add_argument("--max-memory", type=positive, default=4.0, metavar="GB",
                    help="refuse a run estimated to hold more than this (default 4 GB)")
-    s.add_argument("--max-work", type=float, default=2e10, metavar="STEPS",
+    s.add_argument("--max-work", type=positive, default=2e10, metavar="STEPS",
                    help="refuse a run estimated to take more model steps than this (default 2e10)")
     add_executor_arguments(s)
     s.set_defaults(func=solve.cmd_solve)
@@ -101,7 +123,7 @@ def add_compare_command(sub) -> None:
     c.add_argument("--out", help="folder (default out/<problem>_compare)")
     c.add_argument("--solvers", help="comma-separated subset: labels (ga_paper, ga_large, hybrid) or solver "
                                      f"names ({', '.join(registry.names())})")
-    c.add_argument("--seed", type=int, help="GA seed override")
+    c.add_argument("--seed", type=seed, help="GA seed override")
     c.add_argument("--quiet", action="store_true", help="no progress lines")
     c.add_argument("--crosscheck", action="store_true", help="also replay every result in MuJoCo")
     add_executor_arguments(c)
@@ -121,8 +143,8 @@ def add_animate_command(sub) -> None:
     c = sub.add_parser("animate", help="animate a saved result folder (top and side views) as GIF or MP4")
     c.add_argument("folder", help="a result folder (trajectory.csv and result.json)")
     c.add_argument("--out", help="output file, .gif or .mp4 (default FOLDER/animation.gif)")
-    c.add_argument("--fps", type=float, default=15.0, help="frames per second (default 15)")
-    c.add_argument("--duration", type=float, help="length of the film [s] (default the motion's, within 2-20 s)")
+    c.add_argument("--fps", type=positive, default=15.0, help="frames per second (default 15)")
+    c.add_argument("--duration", type=positive, help="length of the film [s] (default the motion's, within 2-20 s)")
     c.add_argument("--problem", help="the problem file, to draw its desired path")
     c.set_defaults(func=studies.cmd_animate)
 

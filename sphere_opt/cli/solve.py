@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 from ..core.errors import ConfigError, RunFailed
@@ -13,16 +15,39 @@ def _default_out(problem_path: str, solver: str) -> Path:
     return Path("out") / f"{Path(problem_path).stem}_{solver}"
 
 
-def load_guess(folder: str | None):
-    """The saved Result in ``folder`` (``--guess``), or None."""
+def load_guess(folder: str | None, problem=None, solver: str | None = None):
+    """The saved Result in ``folder`` (``--guess``), or None; a ConfigError when it cannot be read,
+    or, given the ``problem`` and the ``solver`` it is to warm-start, when the solver takes no guess
+    or the result is of another model."""
     if folder is None:
         return None
     from ..io.result import load_result
+    from ..solvers import registry
 
+    if solver is not None and not registry.get(solver).warm_start:
+        raise ConfigError(f"--guess: solver {solver!r} takes no guess")
     try:
-        return load_result(folder)
+        guess = load_result(folder)
     except (ValueError, OSError) as exc:
         raise ConfigError(f"--guess {folder}: {str(exc).splitlines()[0]}") from None
+    if problem is not None and guess.problem.model.name != problem.model.name:
+        raise ConfigError(f"--guess {folder}: a result of model {guess.problem.model.name}, but {problem.name} "
+                          f"is on model {problem.model.name}")
+    return guess
+
+
+@contextmanager
+def executor_of(args) -> Iterator[None]:
+    """The executor ``--jobs`` / ``--dask`` ask for, current in the block; one that cannot be
+    had (no Dask scheduler at the address, no ``distributed``) is bad input."""
+    from ..core import executors
+
+    with ExitStack() as stack:
+        try:
+            stack.enter_context(executors.for_command(args))
+        except ValueError as exc:
+            raise ConfigError(str(exc).splitlines()[0]) from None
+        yield
 
 
 def seed_option(name: str, seed: int | None) -> dict | None:
@@ -57,11 +82,9 @@ def cmd_solve(args) -> int:
     out = Path(args.out) if args.out else _default_out(args.problem, name)
     options = options_for(problem, name, seed_option(name, args.seed))
     out = _prepare_run(args, problem, name, options, out)
-    from ..core import executors
-
-    with interrupts.phase("solve"), executors.for_command(args):
-        result = solve(problem, name, options, guess=load_guess(args.guess), progress=not args.quiet,
-                       verbose=args.verbose)
+    guess = load_guess(args.guess, problem, name)
+    with interrupts.phase("solve"), executor_of(args):
+        result = solve(problem, name, options, guess=guess, progress=not args.quiet, verbose=args.verbose)
     out = _save(args, result, out)
     if args.crosscheck and result.status != "interrupted":
         from ..studies.crosscheck.command import crosscheck_folder, summary_lines

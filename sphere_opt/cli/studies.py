@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..core.errors import RunFailed
+from ..core.errors import ConfigError, RunFailed
 
 
 def cmd_compare(args) -> int:
@@ -11,10 +11,10 @@ def cmd_compare(args) -> int:
     out = Path(args.out) if args.out else Path("out") / f"{Path(args.problem).stem}_compare"
     solvers = tuple(s.strip() for s in args.solvers.split(",")) if args.solvers else None
     say = None if args.quiet else (lambda line: print(line, flush=True))
-    from ..core import executors
     from ..studies.compare import comparison_markdown, run_compare
+    from .solve import executor_of
 
-    with executors.for_command(args):
+    with executor_of(args):
         comp = run_compare(args.problem, out, solvers, args.seed, say=say, crosscheck=args.crosscheck)
     print(comparison_markdown(comp))
     print(f"written to {out}/")
@@ -45,6 +45,9 @@ def cmd_crosscheck(args) -> int:
 def cmd_animate(args) -> int:
     from ..io.animate import animate
 
-    path = animate(args.folder, args.out, fps=args.fps, duration=args.duration, problem=args.problem)
+    try:
+        path = animate(args.folder, args.out, fps=args.fps, duration=args.duration, problem=args.problem)
+    except ValueError as exc:  # a damaged folder, a film too long: bad input, as plot's
+        raise ConfigError(str(exc).splitlines()[0]) from None
     print(f"written {path}")
     return 0

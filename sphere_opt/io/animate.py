@@ -46,6 +46,8 @@ class Motion:
     desired: np.ndarray | None = None
 
 
+MAX_FRAMES = 3000  # a film of 2 minutes at 25 fps; more is a mistake, and minutes of drawing
+
 def _rot(axis: int, a: np.ndarray) -> np.ndarray:
     """Elementary rotations about body axis 0, 1 or 2 by angles a (n,): (n, 3, 3)."""
     c, s = np.cos(a), np.sin(a)
@@ -147,9 +149,11 @@ def animate(folder: str | Path, out: str | Path | None = None, fps: float = 15.0
         raise ValueError(f"fps must be positive, got {fps}")
     T = float(m.t[-1] - m.t[0])
     duration = float(np.clip(T, 2.0, 20.0)) if duration is None else float(duration)
-    n = int(round(duration * fps))
+    n = int(round(duration * fps)) if np.isfinite(duration) else 0
     if n < 1:
         raise ValueError(f"duration * fps gives no frame ({duration} s at {fps} fps)")
+    if n > MAX_FRAMES:
+        raise ValueError(f"duration * fps gives {n} frames ({duration:g} s at {fps:g} fps); at most {MAX_FRAMES}")
     if fmt == ".mp4" and not _ffmpeg_available(plt):
         raise ValueError("MP4 needs ffmpeg (pip install 'sphere_opt[animation]', which brings imageio-ffmpeg's, "
                          "or one on the PATH); write a .gif instead")
