@@ -24,7 +24,9 @@ quantity, end or kind reads the object's fields.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol, TypeAlias
 
 import casadi as ca
 import numpy as np
@@ -32,6 +34,12 @@ import numpy as np
 from .objectives.base import sum_combinations
 from .paths import Circle
 from .problem import Problem
+
+if TYPE_CHECKING:
+    from .motion import Motion
+
+Rows: TypeAlias = Callable[[Any, Any], Any]  # rows(q, model): CasADi rows from a point's quantities and the model
+Interval: TypeAlias = tuple[Any, Any]  # (lo, hi) of a row block: floats, or arrays (one entry per point)
 
 INF = np.inf
 JOIN_EPS = 1e-12  # a point at the join time counts as joined [s]
@@ -47,22 +55,36 @@ class BoundsContext:
     signed: bool
 
 
+class GaTolerances(Protocol):
+    """The GA settings that :meth:`Constraint.ga_scale` reads."""
+
+    @property
+    def eq_tol(self) -> float: ...
+    @property
+    def bc_tol(self) -> Mapping[str, float] | None: ...
+    @property
+    def sweep_tol(self) -> float: ...
+
+
 @dataclass(frozen=True)
 class Constraint:
     """Base of the constraints (module docstring)."""
 
     kind = ""
-    where = ""
     rank = 0
+
+    @property
+    def where(self) -> str:
+        return ""
 
     @property
     def name(self) -> str:
         raise NotImplementedError
 
-    def violation(self, motion) -> np.ndarray:
+    def violation(self, motion: Motion) -> np.ndarray:
         raise NotImplementedError
 
-    def ga_scale(self, settings) -> tuple[float, float]:
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return 1.0, 0.0
 
     def shape(self) -> Constraint:
@@ -70,18 +92,21 @@ class Constraint:
         return dataclasses.replace(self, **{f.name: None for f in dataclasses.fields(self) if f.metadata.get("number")})
 
     @property
-    def parts(self) -> tuple[tuple[str, object], ...]:
+    def parts(self) -> tuple[tuple[str, Rows], ...]:
         return ()
 
-    def nlp_bounds(self, ctx: BoundsContext) -> tuple:
+    def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         raise NotImplementedError
 
 
-def _number(default=None):
-    return dataclasses.field(default=default, metadata={"number": True})
+def _number() -> Any:
+    """A number field of a constraint. Typed as the number it holds in a problem's constraints;
+    it is None only in the copies without numbers (:meth:`Constraint.shape`, the NLP's
+    structure), of which nothing reads the numbers."""
+    return dataclasses.field(default=None, metadata={"number": True})
 
 
-def _torques(motion) -> list[np.ndarray]:
+def _torques(motion: Motion) -> list[np.ndarray]:
     """The torques of the model's motors, from the report."""
     return [motion.rep[m.torque] for m in motion.problem.model.motors]
 
@@ -92,17 +117,19 @@ def contact_weight(problem: Problem) -> float:
     return (p.Ms + p.Mp) * p.g
 
 
-def friction_violation(problem: Problem, rep: dict, mu: float) -> np.ndarray:
+def friction_violation(problem: Problem, rep: Mapping[str, np.ndarray], mu: float) -> np.ndarray:
     """max over t of (|F_t| - mu N) / ((Ms + Mp) g), clipped at 0: zero when the contact force
     stays in the friction cone at every sample, positive when it leaves it, and positive
     whatever mu when N < 0 (the shell would have to be pulled down onto the ground)."""
     F = np.hypot(rep["contact_Fx"], rep["contact_Fy"])
-    return (np.max(F - mu * rep["contact_N"], axis=-1) / contact_weight(problem)).clip(0)
+    out: np.ndarray = (np.max(F - mu * rep["contact_N"], axis=-1) / contact_weight(problem)).clip(0)
+    return out
 
 
 def _excess(a: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """max over t of how far samples ``a`` leave [lo, hi], clipped at 0."""
-    return np.max(np.maximum(a - hi, lo - a), axis=-1).clip(0)
+    out: np.ndarray = np.max(np.maximum(a - hi, lo - a), axis=-1).clip(0)
+    return out
 
 
 @dataclass(frozen=True)
@@ -111,7 +138,7 @@ class BoundaryCondition(Constraint):
 
     quantity: str
     at: str
-    value: float | None = _number()
+    value: float = _number()
     kind = "boundary"
 
     @property
@@ -122,13 +149,13 @@ class BoundaryCondition(Constraint):
     def name(self) -> str:
         return f"bc:{self.quantity}@{self.at}"
 
-    def violation(self, motion):
+    def violation(self, motion: Motion) -> np.ndarray:
         return np.abs(motion.rep[self.quantity][..., 0 if self.at == "0" else -1] - self.value)
 
-    def ga_scale(self, settings):
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return float((settings.bc_tol or {}).get(self.quantity, settings.eq_tol)), 1.0
 
-    def nlp_bounds(self, ctx, tol: float = 0.0):
+    def nlp_bounds(self, ctx: BoundsContext | None, tol: float = 0.0) -> tuple[Interval, ...]:
         return (self.value - tol, self.value + tol),
 
 
@@ -136,14 +163,15 @@ class BoundaryCondition(Constraint):
 class TorqueBound(Constraint):
     """lo <= tau_i <= hi on every motor [N m] (a variable bound of the NLPs)."""
 
-    lo: float | None = _number()
-    hi: float | None = _number()
+    lo: float = _number()
+    hi: float = _number()
     kind, where, name = "bound", "every point", "tau"
 
-    def violation(self, motion):
-        return np.max([_excess(tk, self.lo, self.hi) for tk in _torques(motion)], axis=0)
+    def violation(self, motion: Motion) -> np.ndarray:
+        out: np.ndarray = np.max([_excess(tk, self.lo, self.hi) for tk in _torques(motion)], axis=0)
+        return out
 
-    def ga_scale(self, settings):
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return max(abs(self.lo), abs(self.hi)) or 1.0, 0.0
 
 
@@ -151,16 +179,17 @@ class TorqueBound(Constraint):
 class SlewBound(Constraint):
     """|dtau_i/dt| <= rate [N m/s] (the NLPs' torque-rate bound)."""
 
-    rate: float | None = _number()
+    rate: float = _number()
     kind, where, name = "bound", "every point", "tau_rate"
 
-    def violation(self, motion):
+    def violation(self, motion: Motion) -> np.ndarray:
         t = motion.t
         rates = [np.max(np.abs(np.diff(tk, axis=-1) / np.diff(t, axis=-1)), axis=-1)
                  for tk in _torques(motion)]
-        return (np.max(rates, axis=0) - self.rate).clip(0)
+        out: np.ndarray = (np.max(rates, axis=0) - self.rate).clip(0)
+        return out
 
-    def ga_scale(self, settings):
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return self.rate or 1.0, 0.0
 
 
@@ -169,22 +198,22 @@ class AngleBound(Constraint):
     """lo <= angle <= hi [rad] for report quantity ``quantity``; the GA scales it by 1 rad."""
 
     quantity: str
-    lo: float | None = _number()
-    hi: float | None = _number()
+    lo: float = _number()
+    hi: float = _number()
     kind, where, rank = "path", "every point", 10
 
     @property
     def name(self) -> str:
         return f"angle:{self.quantity}"
 
-    def violation(self, motion):
+    def violation(self, motion: Motion) -> np.ndarray:
         return _excess(motion.rep[self.quantity], self.lo, self.hi)
 
     @property
-    def parts(self):
+    def parts(self) -> tuple[tuple[str, Rows], ...]:
         return (self.name, lambda q, model: q.angles[self.quantity]),
 
-    def nlp_bounds(self, ctx):
+    def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (self.lo, self.hi),
 
 
@@ -192,20 +221,20 @@ class AngleBound(Constraint):
 class PowerCap(Constraint):
     """|P_i| <= cap [W] on each motor."""
 
-    cap: float | None = _number()
+    cap: float = _number()
     kind, where, name, rank = "path", "every point", "power", 20
 
-    def violation(self, motion):
+    def violation(self, motion: Motion) -> np.ndarray:
         return (motion.peak_power("each") - self.cap).clip(0)
 
-    def ga_scale(self, settings):
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return self.cap or 1.0, 0.0
 
     @property
-    def parts(self):
+    def parts(self) -> tuple[tuple[str, Rows], ...]:
         return (self.name, lambda q, model: q.power),
 
-    def nlp_bounds(self, ctx):
+    def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (-self.cap, self.cap),
 
 
@@ -215,22 +244,22 @@ class FrictionCone(Constraint):
     (|F_t| - mu N) / ((Ms + Mp) g), a fraction of the robot's weight. In the NLPs: N >= 0 and
     |F_t|^2 / N^2 <= mu^2, two row blocks."""
 
-    mu: float | None = _number()
+    mu: float = _number()
     kind, where, name, rank = "path", "every point", "friction", 30
 
-    def violation(self, motion):
+    def violation(self, motion: Motion) -> np.ndarray:
         return friction_violation(motion.problem, motion.rep, self.mu)
 
     @property
-    def parts(self):
+    def parts(self) -> tuple[tuple[str, Rows], ...]:
         return (("contact_normal", lambda q, model: q.contact(model)[0]),
                 ("friction", lambda q, model: _friction_ratio(*q.contact(model))))
 
-    def nlp_bounds(self, ctx):
+    def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (0.0, INF), (-INF, self.mu**2)
 
 
-def _friction_ratio(N, F):
+def _friction_ratio(N: Any, F: Any) -> Any:
     return ca.sumsqr(F) / N**2
 
 
@@ -238,20 +267,20 @@ def _friction_ratio(N, F):
 class PowerSumCap(Constraint):
     """|P1| + |P2| <= cap [W], as the smooth rows +-P1 +-P2 <= cap."""
 
-    cap: float | None = _number()
+    cap: float = _number()
     kind, where, name, rank = "path", "every point", "power_sum", 40
 
-    def violation(self, motion):
+    def violation(self, motion: Motion) -> np.ndarray:
         return (motion.peak_power("sum") - self.cap).clip(0)
 
-    def ga_scale(self, settings):
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return self.cap or 1.0, 0.0
 
     @property
-    def parts(self):
+    def parts(self) -> tuple[tuple[str, Rows], ...]:
         return (self.name, lambda q, model: sum_combinations(q.power)),
 
-    def nlp_bounds(self, ctx):
+    def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (-INF, self.cap),
 
 
@@ -260,23 +289,25 @@ class PathTolerance(Constraint):
     """path error <= tol [m] for t >= join_time [s] (|e| <= tol on the signed error when it has
     one, else e^2 <= tol^2)."""
 
-    tol: float | None = _number()
-    join_time: float | None = _number()
+    tol: float = _number()
+    join_time: float = _number()
     kind, where, name, rank = "path", "t >= join_time", "path_tolerance", 60
 
-    def violation(self, motion):
+    def violation(self, motion: Motion) -> np.ndarray:
         err, t = motion.path_error, motion.t
+        assert err is not None  # a problem with a path tolerance has a path
         late = np.broadcast_to(t >= self.join_time - JOIN_EPS, err.shape)
-        return (np.max(np.where(late, err, 0.0), axis=-1) - self.tol).clip(0)
+        out: np.ndarray = (np.max(np.where(late, err, 0.0), axis=-1) - self.tol).clip(0)
+        return out
 
-    def ga_scale(self, settings):
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return self.tol or 1.0, 0.0
 
     @property
-    def parts(self):
+    def parts(self) -> tuple[tuple[str, Rows], ...]:
         return (self.name, lambda q, model: q.errs if q.signed else q.err2),
 
-    def nlp_bounds(self, ctx):
+    def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         tol, late = self.tol, ctx.t_points >= self.join_time - JOIN_EPS
         return (np.where(late, -tol if ctx.signed else -INF, -INF), np.where(late, tol if ctx.signed else tol**2, INF)),
 
@@ -285,16 +316,18 @@ class PathTolerance(Constraint):
 class Sweep(Constraint):
     """The polar angle swept about the circle's centre equals ``turns`` = 2 pi laps [rad]."""
 
-    turns: float | None = _number()
+    turns: float = _number()
     kind, where, name = "terminal", "whole motion", "sweep"
 
-    def violation(self, motion):
-        return np.abs(motion.swept_angle - self.turns)
+    def violation(self, motion: Motion) -> np.ndarray:
+        swept = motion.swept_angle
+        assert swept is not None  # a problem with a sweep has a circle
+        return np.abs(swept - self.turns)
 
-    def ga_scale(self, settings):
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return settings.sweep_tol, 1.0
 
-    def nlp_bounds(self, ctx, tol: float = 0.0):
+    def nlp_bounds(self, ctx: BoundsContext | None, tol: float = 0.0) -> tuple[Interval, ...]:
         return (self.turns - tol, self.turns + tol),
 
 
@@ -327,15 +360,16 @@ def problem_constraints(problem: Problem, angles: dict[str, tuple[float, float]]
         out.append(FrictionCone(b.friction))
     if spec is not None and spec.tolerance is not None:
         out.append(PathTolerance(spec.tolerance, spec.join_time))
-    if sweeps(problem):
+    if spec is not None and sweeps(problem):
+        assert isinstance(spec.path, Circle)  # sweeps() said so
         out.append(Sweep(2 * np.pi * spec.path.laps))
     return tuple(out)
 
 
-def path_constraints(constraints) -> tuple[Constraint, ...]:
+def path_constraints(constraints: Iterable[Constraint]) -> tuple[Constraint, ...]:
     """The ``path`` constraints among ``constraints``, in NLP row order (rank, then name)."""
     return tuple(sorted((c for c in constraints if c.kind == "path"), key=lambda c: (c.rank, c.name)))
 
 
-def by_name(constraints) -> dict[str, Constraint]:
+def by_name(constraints: Iterable[Constraint]) -> dict[str, Constraint]:
     return {c.name: c for c in constraints}

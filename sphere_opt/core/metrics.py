@@ -6,17 +6,22 @@ once and collocation and replays use the very same definitions.
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, TypeAlias
 
 import numpy as np
 
 from . import objectives
 from .constraints import contact_weight, friction_violation, problem_constraints  # noqa: F401 (the metrics API)
 from .motion import Motion
+from .paths import Circle
 from .problem import Problem
 
+Report: TypeAlias = Mapping[str, np.ndarray]  # report quantity -> samples (n,) or (B, n)
+Getter: TypeAlias = Callable[[str], Any]  # compute_metrics' memoised lookup of a table entry
 
-def path_errors(problem: Problem, rep: dict, t: np.ndarray) -> np.ndarray | None:
+
+def path_errors(problem: Problem, rep: Report, t: np.ndarray) -> np.ndarray | None:
     """Path error at every sample [m], shape like rep['x'], or None without a path."""
     return Motion(problem, rep, t).path_error
 
@@ -42,7 +47,7 @@ def join_time(err: np.ndarray, t: np.ndarray, tol: float) -> tuple[np.ndarray, n
     return np.where(joined, t_join, np.inf), np.where(joined, worst_after, np.inf)
 
 
-def constraint_violations(problem: Problem, rep: dict, t: np.ndarray, motion: Motion | None = None) -> dict[str, np.ndarray]:
+def constraint_violations(problem: Problem, rep: Report, t: np.ndarray, motion: Motion | None = None) -> dict[str, np.ndarray]:
     """Named constraint violations, each >= 0 (0 when satisfied), in the constraint's own units:
     one per constraint of :func:`sphere_opt.core.constraints.problem_constraints`, under its name
     (``bc:<name>@0`` / ``bc:<name>@T``, ``tau``, ``tau_rate``, ``angle:<name>``, ``power``,
@@ -54,7 +59,7 @@ def constraint_violations(problem: Problem, rep: dict, t: np.ndarray, motion: Mo
 CONTACT_METRICS = ("normal_force_min", "normal_force_max", "tangential_force_max", "friction_required")
 
 
-def contact_metrics(rep: dict) -> dict[str, np.ndarray]:
+def contact_metrics(rep: Report) -> dict[str, np.ndarray]:
     """normal_force_min, normal_force_max, tangential_force_max [N] and friction_required,
     mu_req = max over t of |F_t| / N (inf when N <= 0 at some sample: no mu will do)."""
     N = rep["contact_N"]
@@ -64,7 +69,7 @@ def contact_metrics(rep: dict) -> dict[str, np.ndarray]:
     return dict(zip(CONTACT_METRICS, (N.min(axis=-1), N.max(axis=-1), F.max(axis=-1), ratio.max(axis=-1))))
 
 
-def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion | None = None,
+def compute_metrics(problem: Problem, rep: Report, t: np.ndarray, motion: Motion | None = None,
                     names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
     """All metrics of a motion (or a batch of them) against ``problem``.
 
@@ -83,26 +88,26 @@ def compute_metrics(problem: Problem, rep: dict, t: np.ndarray, motion: Motion |
     table = _metric_table(problem, rep, t, mo)
     memo: dict[str, np.ndarray | None] = {}
 
-    def get(k: str):
+    def get(k: str) -> Any:
         if k not in memo:
             memo[k] = table[k](get)
         return memo[k]
 
     want = table if names is None else set(names)
-    m = {}
+    m: dict[str, np.ndarray] = {}
     for k in table:  # the table's order, whichever names are asked for
         if k in want and not k.startswith("_") and (v := get(k)) is not None:
             m[k] = v
     return m
 
 
-def _metric_table(problem: Problem, rep: dict, t: np.ndarray, mo: Motion) -> dict[str, Callable]:
+def _metric_table(problem: Problem, rep: Report, t: np.ndarray, mo: Motion) -> dict[str, Callable[[Getter], Any]]:
     """Metric name -> function of ``get`` (the memoised lookup of another entry) computing it, in
     the order :func:`compute_metrics` reports them; entries named ``_...`` are shared parts, not
     metrics; a function may return None (no such metric)."""
     x, y = rep["x"], rep["y"]
     spec = problem.path
-    f: dict[str, Callable] = {
+    f: dict[str, Callable[[Getter], Any]] = {
         "final_time": lambda get: np.asarray(t[..., -1], dtype=float),
         "final_position": lambda get: np.stack([x[..., -1], y[..., -1]], axis=-1),
         "distance": lambda get: np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
@@ -112,26 +117,40 @@ def _metric_table(problem: Problem, rep: dict, t: np.ndarray, mo: Motion) -> dic
     }
     if spec is not None:
         tol = spec.tolerance if spec.tolerance is not None else 0.05
-        f["max_path_error"] = lambda get: mo.path_error.max(axis=-1)
+
+        def err() -> np.ndarray:
+            e = mo.path_error
+            assert e is not None  # the problem has a path
+            return e
+
+        f["max_path_error"] = lambda get: err().max(axis=-1)
         f["max_path_error_pct"] = lambda get: 100 * get("max_path_error") / spec.path.scale
         f["rms_path_error"] = lambda get: mo.rms_path_error
         f["swept_angle"] = lambda get: mo.swept_angle
-        f["_joined"] = lambda get: join_time(mo.path_error, t, tol)
+        f["_joined"] = lambda get: join_time(err(), t, tol)
         f["join_time"] = lambda get: get("_joined")[0]
         f["max_path_error_after_join"] = lambda get: get("_joined")[1]
+
+    def term_metric(term: objectives.ObjectiveTerm) -> Callable[[Getter], Any]:
+        return lambda get: term.metric(mo, problem.objective)
+
+    def contact_metric(k: str) -> Callable[[Getter], Any]:
+        return lambda get: get("_contact")[k]
+
     for term in objectives.TERMS:
         if spec is not None or not term.needs_path:
-            f[term.name] = lambda get, term=term: term.metric(mo, problem.objective)
+            f[term.name] = term_metric(term)
     if "contact_N" in rep:
         f["_contact"] = lambda get: contact_metrics(rep)
         for k in CONTACT_METRICS:
-            f[k] = lambda get, k=k: get("_contact")[k]
+            f[k] = contact_metric(k)
 
-    def boundary_error(get):
+    def boundary_error(get: Getter) -> np.ndarray:
         bcs = [mo.violations[c.name] for c in mo.constraints if c.kind == "boundary"]
-        return np.max(bcs, axis=0) if bcs else np.zeros_like(get("final_time"))
+        out: np.ndarray = np.max(bcs, axis=0) if bcs else np.zeros_like(get("final_time"))
+        return out
 
-    def worst_constraint(get):
+    def worst_constraint(get: Getter) -> np.ndarray | None:
         if not mo.violations:
             return None
         names = np.array(list(mo.violations) + ["none"])
@@ -147,7 +166,7 @@ def _metric_table(problem: Problem, rep: dict, t: np.ndarray, mo: Motion) -> dic
     return f
 
 
-def objective_value(problem: Problem, m: dict) -> np.ndarray:
+def objective_value(problem: Problem, m: Mapping[str, Any]) -> np.ndarray:
     """The weighted objective from metrics ``m`` (as computed by :func:`compute_metrics`)."""
     total = np.zeros_like(np.asarray(m["final_time"], dtype=float))
     for term, w in problem.objective.terms().items():
@@ -172,7 +191,7 @@ def steady_accelerations(problem: Problem, n_dirs: int = 144) -> np.ndarray:
     beta = np.linspace(0.0, 2 * np.pi, n_dirs, endpoint=False)
     ode = m.ode.map(n_dirs)
 
-    def at(tilt):
+    def at(tilt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X = np.tile(np.asarray(problem.x0, dtype=float)[:, None], (1, n_dirs))
         X[ix["lam"]], X[ix["xi"]] = tilt * np.cos(beta), tilt * np.sin(beta)
         f0, f1, f2 = (np.asarray(ode(X, np.tile(np.array(u, dtype=float)[:, None], (1, n_dirs))))
@@ -196,7 +215,7 @@ def steady_accelerations(problem: Problem, n_dirs: int = 144) -> np.ndarray:
     return at(good)[1]
 
 
-def timed_lag_floor(problem: Problem) -> dict:
+def timed_lag_floor(problem: Problem) -> dict[str, float]:
     """A floor under the largest distance to a timed reference point on a circle, for a robot
     starting at rest where the reference starts. Along the unit vector e(t) from the start to
     the reference point, the robot has come at most a_e t^2 / 2, a_e the largest steady
@@ -207,7 +226,7 @@ def timed_lag_floor(problem: Problem) -> dict:
     {accel_limit (the largest steady acceleration) [m/s^2], reference_speed [m/s], lag [m],
     lag_pct [% of the radius], at_time [s]}."""
     spec = problem.path
-    if spec is None or spec.error != "reference" or not hasattr(spec.path, "radius"):
+    if spec is None or spec.error != "reference" or not isinstance(spec.path, Circle):
         raise ValueError("timed_lag_floor needs a circle with a timed reference point")
     acc = steady_accelerations(problem)
     r, T = spec.path.radius, problem.horizon.T

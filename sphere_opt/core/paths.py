@@ -16,14 +16,18 @@ sample counts for curvature radii of a metre or more).
 from __future__ import annotations
 
 import csv
+import os
 from dataclasses import dataclass
 from functools import cached_property
+from types import ModuleType
 
 import casadi as ca
 import numpy as np
 
+from .types import Num
 
-def _ops(a):
+
+def _ops(a: Num) -> ModuleType:
     return ca if isinstance(a, (ca.SX, ca.MX, ca.DM)) else np
 
 
@@ -39,31 +43,31 @@ class Circle:
     start_angle: float = 0.0
     laps: float = 1.0
 
-    def distance(self, x, y):
+    def distance(self, x: Num, y: Num) -> Num:
         """Radial error | |p - c| - r | [m]."""
         m = _ops(x)
         dx, dy = x - self.center[0], y - self.center[1]
         return m.fabs(m.sqrt(dx**2 + dy**2) - self.radius) if m is ca else np.abs(np.hypot(dx, dy) - self.radius)
 
-    def signed_radial(self, x, y):
+    def signed_radial(self, x: Num, y: Num) -> Num:
         """|p - c| - r [m] (positive outside)."""
         m = _ops(x)
         return m.sqrt((x - self.center[0]) ** 2 + (y - self.center[1]) ** 2) - self.radius
 
-    def _angle(self, t, T):
+    def _angle(self, t: Num, T: Num) -> Num:
         return self.start_angle + self.direction * 2 * np.pi * self.laps * t / T
 
-    def reference(self, t, T):
+    def reference(self, t: Num, T: Num) -> tuple[Num, Num]:
         """Reference point (xr, yr) [m] at times t [s] for horizon T [s]."""
         m, ang = _ops(t), self._angle(t, T)
         return self.center[0] + self.radius * m.cos(ang), self.center[1] + self.radius * m.sin(ang)
 
-    def tangent(self, t, T):
+    def tangent(self, t: Num, T: Num) -> tuple[Num, Num]:
         """Unit tangent (tx, ty) of the reference's motion at times t."""
         m, ang = _ops(t), self._angle(t, T)
         return -self.direction * m.sin(ang), self.direction * m.cos(ang)
 
-    def swept_angle(self, x, y):
+    def swept_angle(self, x: Num, y: Num) -> Num:
         """Polar angle swept about the centre [rad], signed by ``direction`` (positive when the
         robot goes the intended way), as the sum of atan2 increments between samples."""
         rx, ry = x - self.center[0], y - self.center[1]
@@ -72,7 +76,7 @@ class Circle:
             dt = rx[..., :-1] * rx[..., 1:] + ry[..., :-1] * ry[..., 1:]
             return self.direction * np.sum(np.arctan2(cr, dt), axis=-1)
         n = x.numel()
-        total = 0
+        total: Num = 0
         for k in range(n - 1):
             cr = rx[k] * ry[k + 1] - ry[k] * rx[k + 1]
             dt = rx[k] * rx[k + 1] + ry[k] * ry[k + 1]
@@ -85,7 +89,7 @@ class Circle:
         return self.radius
 
 
-def _segment_distance_np(x, y, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+def _segment_distance_np(x: Num, y: Num, A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Distance [m] from points (x, y) of any shape to the nearest of the segments A[k] -> B[k]
     (each (S, 2)); vectorised over segments in chunks of points."""
     x = np.asarray(x, dtype=float)
@@ -110,7 +114,7 @@ class Polyline:
     points: tuple[tuple[float, float], ...]
     laps: float = 1.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if len(self.points) < 2:
             raise ValueError("a polyline needs at least two points")
         if self.laps != 1.0 and not self.closed:
@@ -134,18 +138,19 @@ class Polyline:
             d = np.vstack([d, d[:1]])
         else:
             d = np.gradient(P, axis=0)
-        return d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+        out: np.ndarray = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-300)
+        return out
 
     @property
     def closed(self) -> bool:
         return len(self.points) > 2 and np.allclose(self.points[0], self.points[-1])
 
-    def distance(self, x, y):
+    def distance(self, x: Num, y: Num) -> Num:
         """Distance to the nearest segment [m]."""
         A, B = self._P[:-1], self._P[1:]
         if not isinstance(x, (ca.SX, ca.MX, ca.DM)):
             return _segment_distance_np(x, y, A, B)
-        best = None
+        best: Num = None
         for a, b in zip(A, B):
             d = b - a
             s = ca.fmin(ca.fmax(((x - a[0]) * d[0] + (y - a[1]) * d[1]) / max(float(d @ d), 1e-300), 0), 1)
@@ -153,7 +158,7 @@ class Polyline:
             best = e if best is None else ca.fmin(best, e)
         return best
 
-    def _arc(self, t, T):
+    def _arc(self, t: Num, T: Num) -> Num:
         """Arc length [m] of the reference point at times t."""
         m, L = _ops(t), float(self._cum[-1])
         s = m.fmin(m.fmax(t / T, 0), 1) * self.laps * L
@@ -161,24 +166,24 @@ class Polyline:
             return s
         return s - L * m.floor(s / L)  # closed: once round is the arc length modulo L
 
-    def _interp(self, s, values: np.ndarray):
+    def _interp(self, s: Num, values: np.ndarray) -> Num:
         if isinstance(s, (ca.SX, ca.MX, ca.DM)):
-            return ca.pw_lin(s, ca.DM(self._cum), ca.DM(values))
+            return ca.pw_lin(s, ca.DM(self._cum), ca.DM(values))  # type: ignore[arg-type]  # stubs: no MX
         return np.interp(s, self._cum, values)
 
-    def reference(self, t, T):
+    def reference(self, t: Num, T: Num) -> tuple[Num, Num]:
         """Reference point (xr, yr) [m] at times t [s], moving at uniform speed, for horizon T."""
         s = self._arc(t, T)
         return self._interp(s, self._P[:, 0]), self._interp(s, self._P[:, 1])
 
-    def tangent(self, t, T):
+    def tangent(self, t: Num, T: Num) -> tuple[Num, Num]:
         """Unit tangent (tx, ty) at the reference point (the points' tangents, interpolated)."""
         s = self._arc(t, T)
         tx, ty = self._interp(s, self._tangents[:, 0]), self._interp(s, self._tangents[:, 1])
         n = _ops(tx).sqrt(tx**2 + ty**2)
         return tx / n, ty / n
 
-    def swept_angle(self, x, y):
+    def swept_angle(self, x: Num, y: Num) -> None:
         return None
 
     @property
@@ -199,21 +204,23 @@ class Sampled:
     distance, reference point and tangent are the polyline's. No polar angle is swept (a
     figure-eight sweeps none about its crossing; an open curve has no centre)."""
 
-    polyline: Polyline
+    @property
+    def polyline(self) -> Polyline:
+        raise NotImplementedError
 
-    def distance(self, x, y):
+    def distance(self, x: Num, y: Num) -> Num:
         """Distance to the curve [m]."""
         return self.polyline.distance(x, y)
 
-    def reference(self, t, T):
+    def reference(self, t: Num, T: Num) -> tuple[Num, Num]:
         """Reference point (xr, yr) [m] at times t [s], moving at uniform speed, for horizon T."""
         return self.polyline.reference(t, T)
 
-    def tangent(self, t, T):
+    def tangent(self, t: Num, T: Num) -> tuple[Num, Num]:
         """Unit tangent (tx, ty) at the reference point."""
         return self.polyline.tangent(t, T)
 
-    def swept_angle(self, x, y):
+    def swept_angle(self, x: Num, y: Num) -> None:
         return None
 
 
@@ -262,7 +269,7 @@ class Spline(Sampled):
     waypoints: tuple[tuple[float, float], ...]
     samples: int = 241
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if len(self.waypoints) < 4:
             raise ValueError(f"a spline needs at least 4 waypoints, got {len(self.waypoints)}")
         if np.any(np.linalg.norm(np.diff(np.asarray(self.waypoints, dtype=float), axis=0), axis=1) <= 0):
@@ -284,7 +291,7 @@ class Spline(Sampled):
         return self.polyline.scale
 
 
-def read_points_csv(path) -> tuple[tuple[float, float], ...]:
+def read_points_csv(path: str | os.PathLike[str]) -> tuple[tuple[float, float], ...]:
     """Points (x, y) [m] from a CSV file with a header naming columns ``x`` and ``y`` (other
     columns are ignored). Raises ValueError with a one-line message on a bad file."""
     try:

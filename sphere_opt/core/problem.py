@@ -70,13 +70,13 @@ class PathSpec:
     sweep: bool = True
 
 
-def _objective_type():
+def _objective_type() -> type:
     """The Objective dataclass, from the objective-term registry (``sphere_opt.core.objectives``): a
     weight per term (0 switches it off), then the terms' own options."""
-    fields = [(t.name, float, field(default=0.0)) for t in objectives.TERMS]
+    fields: list[tuple[str, type, Any]] = [(t.name, float, field(default=0.0)) for t in objectives.TERMS]
     fields += [(name, str, field(default=default)) for name, _, default in objectives.options()]
 
-    def terms(self) -> dict[str, float]:
+    def terms(self: Any) -> dict[str, float]:
         """The active terms: name -> weight (nonzero), in registry order."""
         return {t.name: getattr(self, t.name) for t in objectives.TERMS if getattr(self, t.name)}
 
@@ -86,7 +86,17 @@ def _objective_type():
                                                                        "__module__": __name__})
 
 
-Objective = _objective_type()
+if TYPE_CHECKING:
+    @dataclass(frozen=True)
+    class Objective:
+        """What the type checker knows of the Objective dataclass, whose fields (a weight per term,
+        the terms' options) come from the registry at run time."""
+
+        def __init__(self, **fields: Any) -> None: ...
+        def __getattr__(self, name: str) -> Any: ...
+        def terms(self) -> dict[str, float]: ...
+else:
+    Objective = _objective_type()
 
 
 @dataclass(frozen=True)

@@ -12,8 +12,10 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import os_error_message
+from .types import Num, Sym
 
 
 class TorqueProfile:
@@ -26,7 +28,7 @@ class TorqueProfile:
     def n_params(self) -> int:
         return len(self.param_names)
 
-    def expr(self, t, p, T):
+    def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         """Torque [N m] at time t [s] for parameters p (n_params,) and horizon T [s]."""
         raise NotImplementedError
 
@@ -36,7 +38,7 @@ class TorqueProfile:
         p = ca.SX.sym("p", self.n_params)
         return ca.Function(f"torque_{self.kind}", [t, p, T], [self.expr(t, p, T)], ["t", "p", "T"], ["tau"])
 
-    def __call__(self, t, p, T: float) -> np.ndarray:
+    def __call__(self, t: ArrayLike, p: ArrayLike, T: float) -> np.ndarray:
         """Numeric evaluation on an array of times; returns shape like t."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         F = self.function().map(t.size)
@@ -49,7 +51,7 @@ class Constant(TorqueProfile):
     kind = "constant"
     param_names = ("value",)
 
-    def expr(self, t, p, T):
+    def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         return p[0] + 0 * t
 
 
@@ -59,7 +61,7 @@ class Sine(TorqueProfile):
     kind = "sine"
     param_names = ("amplitude", "omega", "phase", "offset")
 
-    def expr(self, t, p, T):
+    def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         return p[0] * ca.sin(p[1] * t + p[2]) + p[3]
 
 
@@ -82,7 +84,7 @@ class ThreePieceSpline(TorqueProfile):
             raise ValueError(f"a three-piece spline needs 0 < t1 < t2 < T; got t1 = {t1:g}, t2 = {t2:g}, T = {T:g}")
 
     @staticmethod
-    def coefficients(p, T):
+    def coefficients(p: Num, T: Num) -> tuple[Num, Num, Num, Num, Num, Num, Num]:
         """(a, c1, c2, c3, c4, b1, b2): f1 = M0 + a t^2; f2 = M1 + sum c_k s^k, s = t - t1;
         f3 = M2 + b1 r + b2 r^2, r = t - t2."""
         M0, t1, M1, t2, M2, Mf = (p[i] for i in range(6))
@@ -101,7 +103,7 @@ class ThreePieceSpline(TorqueProfile):
         b2 = c2 + 3 * c3 * h + 6 * c4 * h**2
         return a, c1, c2, c3, c4, b1, b2
 
-    def expr(self, t, p, T):
+    def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         M0, t1, M1, t2, M2 = (p[i] for i in range(5))
         a, c1, c2, c3, c4, b1, b2 = self.coefficients(p, T)
         s, r = t - t1, t - t2
@@ -117,7 +119,7 @@ class CubicSpline(TorqueProfile):
 
     kind = "cubic_spline"
 
-    def __init__(self, n_knots: int):
+    def __init__(self, n_knots: int) -> None:
         if n_knots < 2:
             raise ValueError("a cubic spline needs at least 2 knots")
         self.n_knots = n_knots
@@ -133,12 +135,12 @@ class CubicSpline(TorqueProfile):
             S[1:-1] = np.linalg.solve(A, D)
         self._S = ca.DM(S)
 
-    def expr(self, t, p, T):
+    def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         K = self.n_knots
         h = T / (K - 1)
         m = (6 / h**2) * (self._S @ p)
         tt = ca.fmin(ca.fmax(t, 0), T)
-        out = 0
+        out: Sym = 0
         for i in range(K - 1):
             ta = i * h
             A = (ta + h - tt) / h
@@ -158,7 +160,7 @@ class Samples(TorqueProfile):
 
     kind = "samples"
 
-    def __init__(self, times, hold: str = "linear"):
+    def __init__(self, times: ArrayLike, hold: str = "linear") -> None:
         self.times = np.asarray(times, dtype=float).ravel()
         if self.times.size < 2 or np.any(np.diff(self.times) <= 0):
             raise ValueError("sample times must be strictly increasing, at least two of them")
@@ -167,7 +169,7 @@ class Samples(TorqueProfile):
         self.hold = hold
         self.param_names = tuple(f"tau_{i}" for i in range(self.times.size))
 
-    def expr(self, t, p, T):
+    def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         # A call to CasADi's linear interpolant with parametric values: O(log n) per evaluation,
         # where a chain of if_else would cost O(n). Zero-order hold interpolates linearly on a
         # grid with each value repeated just before the next time (a 1e-9-wide ramp).
@@ -189,7 +191,7 @@ class Samples(TorqueProfile):
     @staticmethod
     def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         """Read a two-column CSV (t, tau), header optional. Returns (times, values)."""
-        rows = []
+        rows: list[tuple[float, float]] = []
         try:
             with open(path, newline="") as fh:
                 for row in csv.reader(fh):
@@ -226,14 +228,14 @@ class ControlLaw:
     def param_names(self) -> tuple[str, ...]:
         return tuple(f"u{k}.{n}" for k, pr in enumerate(self.profiles) for n in pr.param_names)
 
-    def split(self, p):
+    def split(self, p: Num) -> list[Num]:
         out, i = [], 0
         for pr in self.profiles:
             out.append(p[i:i + pr.n_params])
             i += pr.n_params
         return out
 
-    def expr(self, t, p, T):
+    def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         """Torques (n_motors,) at time t."""
         return ca.vertcat(*[pr.expr(t, pk, T) for pr, pk in zip(self.profiles, self.split(p))])
 
@@ -243,7 +245,7 @@ class ControlLaw:
         p = ca.SX.sym("p", self.n_params)
         return ca.Function("control_law", [t, p, T], [self.expr(t, p, T)], ["t", "p", "T"], ["tau"])
 
-    def evaluate(self, t, p, T: float) -> np.ndarray:
+    def evaluate(self, t: ArrayLike, p: ArrayLike, T: float) -> np.ndarray:
         """Torques on a time grid: shape (n_motors, len(t))."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         F = self.function().map(t.size)
