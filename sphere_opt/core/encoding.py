@@ -38,13 +38,15 @@ pinned values never move; a motor with no anchor within the bounds is left as de
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .guess import along_path
 from .problem import Problem
 from .torque_range import shrink_into_bounds, value_slots
-from .torques import ControlLaw, CubicSpline, ThreePieceSpline
+from .torques import ControlLaw, CubicSpline, ThreePieceSpline, TorqueProfile
 from .trajectory import Trajectory
 
 
@@ -76,6 +78,7 @@ class Encoding:
         self.problem, self.settings = problem, s
         motors = tuple(m.torque for m in problem.model.motors)
         self.motors = motors
+        profiles: tuple[TorqueProfile, ...]
         if s.profile == "three_piece":
             profiles = tuple(ThreePieceSpline() for _ in motors)
         elif s.profile == "cubic_spline":
@@ -154,7 +157,7 @@ class Encoding:
     def n_var(self) -> int:
         return len(self.gene_names)
 
-    def decode(self, Z) -> tuple[np.ndarray, np.ndarray]:
+    def decode(self, Z: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Genes (B, n_var) -> parameters (B, n_params), horizons (B,)."""
         Z = np.atleast_2d(np.asarray(Z, dtype=float))
         B = Z.shape[0]
@@ -192,7 +195,7 @@ class Encoding:
         out = shrink_into_bounds(self.law.profiles[0], rows, np.tile(T, nm), lo, hi, mask)
         P[:] = out.reshape(nm, -1, n).transpose(1, 0, 2).reshape(P.shape)
 
-    def encode(self, P, T=None) -> np.ndarray:
+    def encode(self, P: ArrayLike, T: ArrayLike | None = None) -> np.ndarray:
         """Parameters (B, n_params) [and horizons (B,)] -> genes (B, n_var), clipped to bounds.
 
         The inverse of :meth:`decode` on valid parameters (pinned values are dropped)."""
@@ -210,9 +213,10 @@ class Encoding:
         Z = P[:, self._param_of_gene]
         if self.free_T:
             Z = np.column_stack([Z, T])
-        return np.clip(Z, self.lower, self.upper)
+        out: np.ndarray = np.clip(Z, self.lower, self.upper)
+        return out
 
-    def describe(self) -> dict:
+    def describe(self) -> dict[str, Any]:
         """JSON-able description for Result.settings."""
         s = self.settings
         return {
@@ -242,16 +246,17 @@ def fit_torques(enc: Encoding, t: np.ndarray, u: np.ndarray) -> np.ndarray:
 
     T = float(t[-1])
 
-    def resid(z):
+    def resid(z: np.ndarray) -> np.ndarray:
         P, Tz = enc.decode(z[None, :] if not enc.free_T else np.append(z[:-1], T)[None, :])
-        return (enc.law.evaluate(t, P[0], float(Tz[0])) - u).ravel()
+        r: np.ndarray = (enc.law.evaluate(t, P[0], float(Tz[0])) - u).ravel()
+        return r
 
     lo, hi = enc.lower.copy(), enc.upper.copy()
     z0 = 0.5 * (lo + hi)
     if enc.free_T:
         z0[-1] = np.clip(T, lo[-1], hi[-1])
     fit = least_squares(resid, z0, bounds=(lo, hi + 1e-12), max_nfev=200)
-    z = fit.x
+    z: np.ndarray = fit.x
     if enc.free_T:
         z[-1] = np.clip(T, lo[-1], hi[-1])
     return z

@@ -6,6 +6,8 @@
 """
 from __future__ import annotations
 
+import os
+
 
 class ConfigError(ValueError):
     """A problem file or a command-line value is invalid; the message is one line."""
@@ -19,7 +21,7 @@ class RunFailed(Exception):
     """A run that did not give the result asked for (a solver failed, a check disagreed); one line."""
 
 
-def os_error_message(path, exc: OSError) -> str:
+def os_error_message(path: str | os.PathLike[str], exc: OSError) -> str:
     """One line saying why the file ``path`` could not be read."""
     if isinstance(exc, FileNotFoundError):
         return f"{path}: no such file"

@@ -18,10 +18,16 @@ signatures stay as they are::
 """
 from __future__ import annotations
 
+import argparse
 import contextvars
 import multiprocessing
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager
+from typing import Any, ParamSpec, TypeVar
+
+P = ParamSpec("P")
+T = TypeVar("T")
 
 _CURRENT: contextvars.ContextVar[Executor | None] = contextvars.ContextVar("sphere_opt_executor", default=None)
 
@@ -30,8 +36,8 @@ class SerialExecutor(Executor):
     """Runs every task at ``submit`` in the calling process; a task's exception is kept in its
     future (raised by ``result()``), a KeyboardInterrupt propagates at once."""
 
-    def submit(self, fn, /, *args, **kwargs) -> Future:
-        fut: Future = Future()
+    def submit(self, fn: Callable[P, T], /, *args: P.args, **kwargs: P.kwargs) -> Future[T]:
+        fut: Future[T] = Future()
         try:
             fut.set_result(fn(*args, **kwargs))
         except Exception as exc:  # noqa: BLE001 - handed to the caller through the future
@@ -45,7 +51,7 @@ def current() -> Executor:
 
 
 @contextmanager
-def using(executor: Executor | None):
+def using(executor: Executor | None) -> Iterator[Executor | None]:
     """Make ``executor`` the :func:`current` one inside the ``with`` block (None: serial)."""
     token = _CURRENT.set(executor)
     try:
@@ -55,7 +61,7 @@ def using(executor: Executor | None):
 
 
 @contextmanager
-def from_args(jobs: int | None = None, dask: str | None = None):
+def from_args(jobs: int | None = None, dask: str | None = None) -> Iterator[Executor]:
     """The executor for ``--jobs N`` / ``--dask ADDRESS`` (neither, or jobs <= 1: serial), shut
     down on leaving the block. Raises ValueError with a one-line message on bad arguments."""
     if dask is not None and jobs not in (None, 1):
@@ -83,18 +89,18 @@ def from_args(jobs: int | None = None, dask: str | None = None):
         yield ex
 
 
-def for_command(args):
+def for_command(args: argparse.Namespace) -> AbstractContextManager[Executor]:
     """The executor context of a parsed command line (see :func:`add_arguments`), made current."""
     return _current_from(getattr(args, "jobs", None), getattr(args, "dask", None))
 
 
 @contextmanager
-def _current_from(jobs, dask):
+def _current_from(jobs: int | None, dask: str | None) -> Iterator[Executor]:
     with from_args(jobs, dask) as ex, using(ex):
         yield ex
 
 
-def run_all(fn, tasks: list[tuple], executor: Executor | None = None) -> list:
+def run_all(fn: Callable[..., T], tasks: Sequence[tuple[Any, ...]], executor: Executor | None = None) -> list[T]:
     """``[fn(*t) for t in tasks]`` through ``executor`` (default :func:`current`), in task order."""
     ex = executor or current()
     futures = [ex.submit(fn, *t) for t in tasks]

@@ -41,7 +41,9 @@ import os
 import signal
 import sys
 import threading
-from typing import TYPE_CHECKING
+from collections.abc import Iterator
+from types import FrameType
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     import casadi as ca
@@ -86,7 +88,7 @@ CHECKED = ("replay", "save", "least_squares", "figures")  # flag only, then a Ke
 FLAG_ONLY = ("ipopt", "defer", "build", *CHECKED)  # phases in which the handler only records the signal
 
 
-def _handler(signum, frame):
+def _handler(signum: int, frame: FrameType | None) -> None:
     if STATE.signum is None:
         STATE.signum = signum
     STATE.pending = True
@@ -108,12 +110,12 @@ def _watchdog(fd: int) -> None:
             os._exit(EXIT_INTERRUPTED)
 
 
-def install() -> dict | None:
+def install() -> dict[Any, Any] | None:
     """Handle SIGINT and SIGTERM as described in the module docstring (main thread only).
     Returns the handlers replaced, for :func:`uninstall` (None if nothing was installed)."""
     if STATE.installed or threading.current_thread() is not threading.main_thread():
         return None
-    prev = {s: signal.signal(s, _handler) for s in SIGNALS}
+    prev: dict[Any, Any] = {s: signal.signal(s, _handler) for s in SIGNALS}  # and "wakeup_fd"
     if STATE.wakeup_fd is None:
         rd, wr = os.pipe()
         os.set_blocking(wr, False)
@@ -126,7 +128,7 @@ def install() -> dict | None:
     return prev
 
 
-def uninstall(prev: dict | None) -> None:
+def uninstall(prev: dict[Any, Any] | None) -> None:
     """Put back what :func:`install` replaced."""
     if prev is None:
         return
@@ -142,7 +144,7 @@ def only_note_signals() -> None:
 
 
 @contextlib.contextmanager
-def phase(name: str):
+def phase(name: str) -> Iterator[None]:
     """Run the block in phase ``name``: ``ipopt``, ``build``, ``defer``, or any other name (``solve``,
     ``replay``, ``save``, ...), which behaves as ``raise``."""
     old = STATE.phase
@@ -184,7 +186,7 @@ def ipopt_should_stop() -> bool:
 
 
 @contextlib.contextmanager
-def handled():
+def handled() -> Iterator[None]:
     """Run the block with this module's SIGINT handler. Under :func:`install` (the command line)
     it is already so; for library use it is installed for the outermost such block alone (main
     thread), and a signal received in that block is forgotten at its end (it was this call's,
@@ -202,7 +204,7 @@ def handled():
             reset()
 
 
-def call_ipopt(solver: ca.Function, max_iterations: int | None = None, **args) -> tuple[dict, bool]:
+def call_ipopt(solver: ca.Function, max_iterations: int | None = None, **args: Any) -> tuple[dict[str, Any], bool]:
     """``solver(**args)`` in the ``ipopt`` phase (under :func:`handled`); returns (its outputs,
     interrupted?). On an interrupt IPOPT has stopped at its last iterate (``User_Requested_Stop``),
     as it does after ``max_iterations`` iterations (a budget that needs no new solver)."""

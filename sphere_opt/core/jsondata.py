@@ -3,13 +3,15 @@ numpy scalars become lists and numbers, non-finite floats become null (strict JS
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from enum import Enum
 from pathlib import PurePath
+from typing import Any
 
 import numpy as np
 
 
-def jsonable(o):
+def jsonable(o: Any) -> Any:
     """``o`` as plain JSON data: numpy arrays and scalars converted, non-finite floats None."""
     if isinstance(o, dict):
         return {str(k): jsonable(v) for k, v in o.items()}
@@ -30,16 +32,16 @@ def jsonable(o):
     return o
 
 
-def metrics_jsonable(m: dict) -> dict:
+def metrics_jsonable(m: Mapping[str, Any]) -> dict[str, Any]:
     """Metrics of one motion as JSON data: numbers as floats (an int or bool metric too, so that a
     metric's type does not depend on its value), text as text, non-finite as None."""
-    out = {}
+    out: dict[str, Any] = {}
     for k, v in m.items():
         a = np.asarray(v)
         out[k] = jsonable(a if a.dtype.kind in "US" else a.astype(float).ravel() if a.ndim else a.astype(float))
     return out
 
 
-def strict_json(o, indent: int | None = None) -> str:
+def strict_json(o: Any, indent: int | None = None) -> str:
     """Strict JSON text (no NaN or Infinity tokens: those become null), newline-terminated."""
     return json.dumps(jsonable(o), indent=indent, allow_nan=False) + "\n"

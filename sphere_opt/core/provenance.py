@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,7 +23,7 @@ def git_commit(where: str | Path | None = None, exclude: tuple[str, ...] = ()) -
     return head + ("+dirty" if dirty else "")
 
 
-def provenance() -> dict:
+def provenance() -> dict[str, Any]:
     """What a results file records about how it was made: ``commit`` and ``versions``."""
     return {"commit": git_commit(), "versions": versions()}
 
@@ -35,8 +36,8 @@ def versions() -> dict[str, str]:
 
     from .. import __version__
 
-    out = {"sphere_opt": __version__, "casadi": casadi.__version__, "numpy": np.__version__,
-           "python": platform.python_version()}
+    out = {"sphere_opt": __version__, "casadi": casadi.__version__,  # type: ignore[attr-defined]  # not in its stubs
+           "numpy": np.__version__, "python": platform.python_version()}
     try:
         import pymoo
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .jsondata import metrics_jsonable
 from .metrics import compute_metrics
@@ -20,7 +21,7 @@ from .stats import Stats, Status
 from .trajectory import Trajectory, interpolate
 
 
-def trajectory_metrics(problem: Problem, traj: Trajectory) -> dict:
+def trajectory_metrics(problem: Problem, traj: Trajectory) -> dict[str, Any]:
     """JSON-ready metrics of one trajectory, including the energy-work residual."""
     m = metrics_jsonable(compute_metrics(problem, traj.report, traj.t))
     m["energy_work_residual"] = traj.energy_work_residual()
@@ -57,10 +58,10 @@ class Result:
     replay: Trajectory | None = None
     control_params: np.ndarray | None = None
     stats: Stats = field(default_factory=Stats)
-    settings: dict = field(default_factory=dict)
-    history: dict | None = None
-    extra: dict = field(default_factory=dict)
-    metrics_override: dict = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict)
+    history: dict[str, Any] | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+    metrics_override: dict[str, Any] = field(default_factory=dict)
     solver_status: str = ""
 
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
@@ -87,14 +88,14 @@ class Result:
         return self.status is Status.SUCCESS
 
     @property
-    def metrics(self) -> dict:
+    def metrics(self) -> dict[str, Any]:
         """Metrics on ``trajectory``, with any solver-reported values (e.g. the NLP objective)."""
         if "metrics" not in self._cache:
             self._cache["metrics"] = {**trajectory_metrics(self.problem, self.trajectory), **self.metrics_override}
         return dict(self._cache["metrics"])
 
     @property
-    def replay_metrics(self) -> dict | None:
+    def replay_metrics(self) -> dict[str, Any] | None:
         """Metrics on ``replay`` (the CVODES replay), or None without one."""
         if self.replay is None:
             return None
@@ -107,7 +108,7 @@ class Result:
         """The trajectory to trust: the replay when there is one."""
         return self.replay if self.replay is not None else self.trajectory
 
-    def at(self, t) -> Trajectory:
+    def at(self, t: ArrayLike) -> Trajectory:
         """Dense output: the trusted trajectory (:attr:`best`) at times ``t`` [s] (a scalar or an
         array within [0, T]), as a Trajectory (``.x`` states, ``.u`` torques, ``.report`` every
         named quantity). States: cubic Hermite between samples, with the model's xdot at each;
@@ -137,7 +138,7 @@ class Result:
 
     __str__ = __repr__
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         d = {
             "problem": self.problem.name,
             "model": self.problem.model.name,
@@ -167,5 +168,5 @@ class Result:
         return d
 
 
-def _num(v) -> str:
+def _num(v: object) -> str:
     return "—" if v is None else f"{v:.6g}" if isinstance(v, float) else str(v)

@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, KeysView, Mapping
 from dataclasses import dataclass, field, fields
 from enum import Enum
+from typing import Any
 
 # IPOPT's return statuses of a converged solve: the one list every solver and check uses.
 IPOPT_CONVERGED = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
@@ -38,7 +40,7 @@ class Status(str, Enum):
                 "Diverging_Iterates": cls.DIVERGED}.get(return_status, cls.FAILED)
 
     @classmethod
-    def coerce(cls, value) -> Status:
+    def coerce(cls, value: object) -> Status:
         """``value`` as a Status: itself, its value, else an IPOPT return status (:meth:`of_ipopt`)."""
         if isinstance(value, cls):
             return value
@@ -69,14 +71,14 @@ class Stats:
     solve_time_s: float | None = None
     replay_time_s: float | None = None
     seed: int | None = None
-    solver: dict = field(default_factory=dict)
+    solver: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def typed_keys(cls) -> tuple[str, ...]:
         return tuple(f.name for f in fields(cls) if f.name != "solver")
 
     @classmethod
-    def from_dict(cls, d: dict) -> Stats:
+    def from_dict(cls, d: Mapping[str, Any]) -> Stats:
         """Stats from a flat mapping (result.json's ``stats``): known keys to fields, the rest to
         ``solver``."""
         typed = cls.typed_keys()
@@ -86,14 +88,14 @@ class Stats:
             out.wall_time_s = math.nan
         return out
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The flat mapping written as result.json's ``stats``: every field, then ``solver``'s."""
         return {**{k: getattr(self, k) for k in self.typed_keys()}, **self.solver}
 
-    def __getitem__(self, key: str):
+    def __getitem__(self, key: str) -> Any:
         return getattr(self, key) if key in self.typed_keys() else self.solver[key]
 
-    def __setitem__(self, key: str, value) -> None:
+    def __setitem__(self, key: str, value: Any) -> None:
         if key in self.typed_keys():
             setattr(self, key, value)
         else:
@@ -102,12 +104,12 @@ class Stats:
     def __contains__(self, key: str) -> bool:
         return key in self.typed_keys() or key in self.solver
 
-    def get(self, key: str, default=None):
+    def get(self, key: str, default: Any = None) -> Any:
         return self[key] if key in self else default
 
-    def update(self, other=(), **kw) -> None:
+    def update(self, other: Mapping[str, Any] | Iterable[tuple[str, Any]] = (), **kw: Any) -> None:
         for k, v in {**dict(other), **kw}.items():
             self[k] = v
 
-    def keys(self):
+    def keys(self) -> KeysView[str]:
         return self.to_dict().keys()

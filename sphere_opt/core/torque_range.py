@@ -30,6 +30,8 @@ whose anchors all overshoot) is left unshrunk.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from .torques import CubicSpline, ThreePieceSpline, TorqueProfile
@@ -73,13 +75,13 @@ def _polyval(coef: np.ndarray, u: np.ndarray) -> np.ndarray:
     """Horner: coef (n, d + 1) ascending, u (n, k) -> (n, k)."""
     if coef.shape[1] == 1:
         return np.broadcast_to(coef, u.shape)
-    out = coef[:, -1:] * u + coef[:, -2:-1]
+    out: np.ndarray = coef[:, -1:] * u + coef[:, -2:-1]
     for j in range(coef.shape[1] - 3, -1, -1):
         out = out * u + coef[:, j:j + 1]
     return out
 
 
-def _quadratic_roots(a, b, c) -> np.ndarray:
+def _quadratic_roots(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Real parts of the roots of a u^2 + b u + c (n,) each, as (n, 2); NaN where undefined."""
     disc = b * b - 4 * a * c
     sq = np.sqrt(np.maximum(disc, 0.0))
@@ -127,10 +129,12 @@ def _stationary_points(coef: np.ndarray) -> np.ndarray:
     return np.concatenate([ends, u, polished], axis=1)
 
 
-def candidate_values(pieces_A, pieces_M, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def candidate_values(pieces_A: Sequence[np.ndarray], pieces_M: Sequence[np.ndarray],
+                     s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """f_A and f_M (n, k) at the candidate extremum points of f_A + s (f_M - f_A), s (n,),
     over all pieces (lists from :func:`piece_polynomials`; pieces of one degree in one call)."""
-    vA, vM = [], []
+    vA: list[np.ndarray] = []
+    vM: list[np.ndarray] = []
     for deg in sorted({c.shape[1] for c in pieces_A}):
         group = [i for i, c in enumerate(pieces_A) if c.shape[1] == deg]
         cA = np.concatenate([pieces_A[i] for i in group])
@@ -144,11 +148,12 @@ def candidate_values(pieces_A, pieces_M, s: np.ndarray) -> tuple[np.ndarray, np.
 
 def excess(v: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """Largest excess over [lo, hi] of values v (n, k) [N m], (n,); <= 0 when within."""
-    return np.maximum(np.max(v, axis=1) - hi, lo - np.min(v, axis=1))
+    out: np.ndarray = np.maximum(np.max(v, axis=1) - hi, lo - np.min(v, axis=1))
+    return out
 
 
 def shrink_into_bounds(profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo: float, hi: float,
-                       pinned=None) -> np.ndarray:
+                       pinned: np.ndarray | None = None) -> np.ndarray:
     """Knot vectors P (n, n_params) of profiles of one kind, horizons T (n,), torque bounds [lo, hi]
     [N m] and a mask of the pinned parameters ((n_params,) or (n, n_params) bool, None: none)
     -> P with every profile within [lo, hi] on [0, T] (module docstring); rows unchanged where
@@ -187,7 +192,8 @@ def shrink_into_bounds(profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo:
     return P
 
 
-def _anchor(profile, P, T, lo, hi, pinned):
+def _anchor(profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo: float, hi: float,
+            pinned: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Anchors (n, n_params) for the rows P and whether each is within [lo, hi]: P's knot times
     and pinned values (mask (n, n_value_slots)), and in the free value slots c = (lo + hi) / 2;
     with pins (mean v_bar), the first of v_bar + lam (c - v_bar), lam in ANCHOR_LAMBDAS, that

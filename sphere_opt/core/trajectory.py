@@ -6,6 +6,7 @@ from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
     from ..models.base import Model
@@ -55,10 +56,11 @@ def _hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, tq: np.ndarray) -> np
     h = t[i + 1] - t[i]
     s = (tq - t[i]) / h
     h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    return h00 * y[:, i] + h10 * h * dy[:, i] + h01 * y[:, i + 1] + h11 * h * dy[:, i + 1]
+    out: np.ndarray = h00 * y[:, i] + h10 * h * dy[:, i] + h01 * y[:, i + 1] + h11 * h * dy[:, i + 1]
+    return out
 
 
-def interpolate(traj: Trajectory, t) -> Trajectory:
+def interpolate(traj: Trajectory, t: ArrayLike) -> Trajectory:
     """``traj`` at times ``t`` [s] (scalar or array, within [t0, T]).
 
     States and work: cubic Hermite between samples, with the slopes the model gives at each
