@@ -19,15 +19,20 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ..core.params import RobotParams
-from .base import Model, Motor, PlotGroup, StateField, check_state_keys, contact_forces, contact_report, model_functions
+from .base import (Model, Motor, PlotGroup, StateField, TimeFunction, check_state_keys, contact_forces, contact_report,
+                   model_functions)
 from .kane import KaneSystem, solve_ldlt
 from .rolling import ground_reference, rolling_states
 from .rotations import euler_xyz_to_quat, matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y
+
+if TYPE_CHECKING:
+    from ..core.problem import PathSpec
 
 STATE_NAMES = ("x", "y", "qw", "qx", "qy", "qz", "lam", "xi", "wx", "wy", "wz", "lam_dot", "xi_dot")
 STATE_UNITS = ("m", "m", "-", "-", "-", "-", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad/s", "rad/s")
@@ -63,7 +68,9 @@ class Full3DModel(Model):
         world-axes shell angular velocity [rad/s]; lam_dot, xi_dot [rad/s]; velocity (vx, vy)
         [m/s], which must satisfy rolling: vx = Rs wy, vy = -Rs wx (scalars only)."""
         check_state_keys(self, spec)
-        g = lambda k: float(spec.get(k, 0.0))  # noqa: E731
+
+        def g(k: str) -> float:
+            return float(spec.get(k, 0.0))  # type: ignore[arg-type]  # a number, else float() raises
         Rs = self.params.Rs
         omega = np.asarray(spec.get("omega", (0.0, 0.0, 0.0)), dtype=float)
         if "velocity" in spec:
@@ -75,7 +82,8 @@ class Full3DModel(Model):
         q = euler_xyz_to_quat(g("phi"), g("theta"), g("psi"))
         return np.concatenate([[g("x"), g("y")], q, [g("lam"), g("xi")], omega, [g("lam_dot"), g("xi_dot")]])
 
-    def reference_motion(self, x0, T, terminal, path):
+    def reference_motion(self, x0: np.ndarray, T: float, terminal: Mapping[str, float],
+                         path: PathSpec | None) -> tuple[TimeFunction, TimeFunction]:
         """Rolling without slip from x0's position and attitude onto ``path`` (staying put
         without one; :mod:`.rolling`), sampled every 5 ms (at least 3001 samples) and
         interpolated; the pendulum hangs straight down, offset to x0's lam and xi; zero torques.
@@ -89,12 +97,12 @@ class Full3DModel(Model):
             X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
             return X
 
-        def x_of(t):
+        def x_of(t: np.ndarray) -> np.ndarray:
             return self.normalize_state(np.vstack([np.interp(t, tf, row) for row in states()]))
 
         return x_of, lambda t: np.zeros((self.nu, np.size(t)))
 
-    def to_full_3d(self, columns):
+    def to_full_3d(self, columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The columns themselves (those of :data:`FULL_3D_KEYS` given)."""
         return {k: np.asarray(columns[k], dtype=float) for k in FULL_3D_KEYS if k in columns}
 

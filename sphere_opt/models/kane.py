@@ -13,8 +13,11 @@ hand.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import casadi as ca
+
+from ..core.types import Sym
 
 
 @dataclass
@@ -39,14 +42,14 @@ class KaneSystem:
     u: ca.SX
     qdot: ca.SX
     _bodies: list[_Body] = field(default_factory=list)
-    _forces: list[tuple[ca.SX, ca.SX]] = field(default_factory=list)
+    _forces: list[tuple[ca.SX | ca.DM, ca.SX]] = field(default_factory=list)
     _torques: list[tuple[ca.SX, ca.SX]] = field(default_factory=list)
 
     def add_body(self, mass: float, v: ca.SX, omega: ca.SX | None = None, inertia: ca.SX | None = None) -> None:
         """A rigid body (or a point mass when ``omega``/``inertia`` are None)."""
         self._bodies.append(_Body(mass, inertia, v, omega))
 
-    def add_force(self, force: ca.SX, v_point: ca.SX) -> None:
+    def add_force(self, force: ca.SX | ca.DM, v_point: ca.SX) -> None:
         """A force (3x1, world) acting at a point whose velocity is ``v_point``."""
         self._forces.append((force, v_point))
 
@@ -86,12 +89,12 @@ class KaneSystem:
 
     def kinetic_energy(self) -> ca.SX:
         """Total kinetic energy [J]."""
-        T = 0
+        T: Sym = 0
         for b in self._bodies:
             T += 0.5 * b.mass * ca.dot(b.v, b.v)
             if b.omega is not None and b.inertia is not None:
                 T += 0.5 * ca.dot(b.omega, b.inertia @ b.omega)
-        return T
+        return cast(ca.SX, T)  # an SX once a body is added
 
 
 def solve_ldlt(M: ca.SX, b: ca.SX) -> ca.SX:
@@ -103,18 +106,18 @@ def solve_ldlt(M: ca.SX, b: ca.SX) -> ca.SX:
     ``ca.solve`` (QR), with one division per row (by D_j, as a reciprocal).
     """
     n = M.shape[0]
-    L = [[None] * n for _ in range(n)]
-    inv_d = [None] * n
-    d = [None] * n
+    L: list[list[Sym]] = [[None] * n for _ in range(n)]
+    inv_d: list[Sym] = [None] * n
+    d: list[Sym] = [None] * n
     for j in range(n):
         d[j] = M[j, j] - sum((L[j][k] * L[j][k] * d[k] for k in range(j)), ca.SX(0))
         inv_d[j] = 1 / d[j]
         for i in range(j + 1, n):
             L[i][j] = (M[i, j] - sum((L[i][k] * L[j][k] * d[k] for k in range(j)), ca.SX(0))) * inv_d[j]
-    y = [None] * n
+    y: list[Sym] = [None] * n
     for i in range(n):
         y[i] = b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))
-    x = [None] * n
+    x: list[Sym] = [None] * n
     for i in reversed(range(n)):
         x[i] = y[i] * inv_d[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))
-    return ca.vertcat(*x)
+    return cast(ca.SX, ca.vertcat(*x))  # SX rows (the stubs pick an overload for Any)

@@ -21,13 +21,19 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ..core.params import RobotParams
-from .base import Model, Motor, PlotGroup, StateField, check_state_keys, contact_forces, contact_report, model_functions
+from ..core.types import Num
+from .base import (Model, Motor, PlotGroup, StateField, TimeFunction, check_state_keys, contact_forces, contact_report,
+                   model_functions)
 from .kane import KaneSystem
+
+if TYPE_CHECKING:
+    from ..core.problem import PathSpec
 
 STATE_NAMES = ("phi", "alpha", "phi_dot", "alpha_dot")
 STATE_UNITS = ("rad", "rad", "rad/s", "rad/s")
@@ -49,25 +55,25 @@ def rolling_inertia(p: RobotParams) -> float:
     return p.Mp * p.Rs**2 + p.Ms * p.Rs**2 + p.Is
 
 
-def line_position(p: RobotParams, phi):
+def line_position(p: RobotParams, phi: Num) -> Num:
     """The centre's position x = -Rs phi [m] along the line from the shell angle phi [rad]
     (also speed from rate, and acceleration from angular acceleration); NumPy or CasADi."""
     return -p.Rs * phi
 
 
-def shell_angle(p: RobotParams, x):
+def shell_angle(p: RobotParams, x: Num) -> Num:
     """The inverse of :func:`line_position`: phi = -x / Rs [rad] from x [m] (or rate from speed)."""
     return -x / p.Rs
 
 
-def quasi_static_lean(p: RobotParams, phi_ddot):
+def quasi_static_lean(p: RobotParams, phi_ddot: Num) -> Num:
     """The pendulum lean alpha [rad] that drives the shell at phi_ddot [rad/s^2] with the
     pendulum quasi-static (eqs 37-38 with alpha_ddot and the alpha_dot^2 term dropped):
     alpha = (c - J) phi_ddot / (Mp g l), c = Mp Rs l. Linear: a phi_dddot gives alpha_dot."""
     return (p.Mp * p.Rs * p.l - rolling_inertia(p)) * phi_ddot / (p.Mp * p.g * p.l)
 
 
-def quasi_static_torque(p: RobotParams, phi_ddot):
+def quasi_static_torque(p: RobotParams, phi_ddot: Num) -> Num:
     """The motor torque M = -J phi_ddot [N m] of the same quasi-static motion (eq 37)."""
     return -rolling_inertia(p) * phi_ddot
 
@@ -86,7 +92,8 @@ class PlanarModel(Model):
         p = self.params
         return np.array([shell_angle(p, g["x"]), g["alpha"], shell_angle(p, g["v"]), g["alpha_dot"]])
 
-    def reference_motion(self, x0, T, terminal, path):
+    def reference_motion(self, x0: np.ndarray, T: float, terminal: Mapping[str, float],
+                         path: PathSpec | None) -> tuple[TimeFunction, TimeFunction]:
         """Quintic X(t) from (x0, v0, 0) to the terminal (x, v, 0) (accelerations zero at both
         ends; missing targets: the uniform motion), the pendulum quasi-static; ``path`` unused."""
         p = self.params
@@ -96,7 +103,7 @@ class PlanarModel(Model):
         A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
         c3, c4, c5 = np.linalg.solve(A, [XT - X0 - V0 * T, VT - V0, 0.0])
 
-        def kin(t):
+        def kin(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             t = np.asarray(t, dtype=float)
             X = X0 + V0 * t + c3 * t**3 + c4 * t**4 + c5 * t**5
             V = V0 + 3 * c3 * t**2 + 4 * c4 * t**3 + 5 * c5 * t**4
@@ -104,18 +111,18 @@ class PlanarModel(Model):
             Jrk = 6 * c3 + 24 * c4 * t + 60 * c5 * t**2
             return X, V, Acc, Jrk
 
-        def x_of(t):
+        def x_of(t: np.ndarray) -> np.ndarray:
             X, V, Acc, Jrk = kin(t)
             phdd, phddd = shell_angle(p, Acc), shell_angle(p, Jrk)
             return self.state_from({"x": X, "v": V, "alpha": quasi_static_lean(p, phdd),
                                     "alpha_dot": quasi_static_lean(p, phddd)})  # alpha_ddot ~ 0
 
-        def u_of(t):
+        def u_of(t: np.ndarray) -> np.ndarray:
             return np.atleast_2d(quasi_static_torque(p, shell_angle(p, kin(t)[2])))
 
         return x_of, u_of
 
-    def to_full_3d(self, columns):
+    def to_full_3d(self, columns: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The motion in the full model's x-z plane: x = x, theta = -phi, lam = -lam
         (= -(alpha - phi)), lam_dot = -lam_dot, wy = v / Rs, tau1 = -M, each when its column is
         given; y, phi, psi, xi, wx, wz, xi_dot and tau2 are zero."""

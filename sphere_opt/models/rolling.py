@@ -16,9 +16,10 @@ if TYPE_CHECKING:
     from .base import Model
 
 
-def _smoothstep(s):
+def _smoothstep(s: np.ndarray) -> np.ndarray:
     s = np.clip(s, 0.0, 1.0)
-    return s * s * (3 - 2 * s)
+    out: np.ndarray = s * s * (3 - 2 * s)
+    return out
 
 
 def ground_reference(p0: np.ndarray, path: PathSpec | None, T: float, t: np.ndarray) -> np.ndarray:
@@ -37,7 +38,8 @@ def ground_reference(p0: np.ndarray, path: PathSpec | None, T: float, t: np.ndar
     off = p0 - ref[:, 0]
     t_j = path.join_time if path.join_time > 0 else T / 4
     decay = 1.0 - _smoothstep(t / t_j)
-    return ref + off[:, None] * decay[None, :]
+    out: np.ndarray = ref + off[:, None] * decay[None, :]
+    return out
 
 
 def heading_rate(t: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -7,23 +7,25 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..core.types import Sym
 
-def rot_x(a):
+
+def rot_x(a: Sym) -> Sym:
     c, s = ca.cos(a), ca.sin(a)
     return ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, c, -s), ca.horzcat(0, s, c))
 
 
-def rot_y(a):
+def rot_y(a: Sym) -> Sym:
     c, s = ca.cos(a), ca.sin(a)
     return ca.vertcat(ca.horzcat(c, 0, s), ca.horzcat(0, 1, 0), ca.horzcat(-s, 0, c))
 
 
-def rot_z(a):
+def rot_z(a: Sym) -> Sym:
     c, s = ca.cos(a), ca.sin(a)
     return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
 
 
-def quat_to_matrix(q):
+def quat_to_matrix(q: Sym) -> Sym:
     """Rotation matrix of a quaternion q = (w, x, y, z), exact for any non-zero norm.
 
     Dividing by |q|^2 makes R orthogonal even when integration lets |q| drift.
@@ -38,7 +40,7 @@ def quat_to_matrix(q):
     return R / n
 
 
-def quat_rate_world(q, omega, gain: float = 1.0):
+def quat_rate_world(q: Sym, omega: Sym, gain: float = 1.0) -> Sym:
     """dq/dt for an angular velocity given in world axes, with norm stabilisation.
 
     The term ``gain * (1 - |q|^2) q / 2`` pulls |q| back to one; it changes only the norm, which
@@ -49,7 +51,7 @@ def quat_rate_world(q, omega, gain: float = 1.0):
     return dq + 0.5 * gain * (1 - ca.dot(q, q)) * q
 
 
-def matrix_to_euler_xyz(R):
+def matrix_to_euler_xyz(R: Sym) -> tuple[Sym, Sym, Sym]:
     """Intrinsic X-Y-Z Euler angles (phi, theta, psi) with R = Rx(phi) Ry(theta) Rz(psi).
 
     theta is in [-pi/2, pi/2]; phi and psi are wrapped to (-pi, pi]. Singular at theta = +-pi/2:
