@@ -8,6 +8,7 @@ number anywhere); the schema it is validated against is :mod:`sphere_opt.io.sche
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from pydantic import ValidationError
@@ -135,25 +136,35 @@ def _checked_profile(spec, base_dir: Path, T: float, where: str) -> tuple:
 
 
 def _path(cfg: PathCfg, x0_xy: tuple[float, float], base_dir: Path = Path(".")) -> PathSpec:
+    # The keys each path type needs are there: PathCfg's validator checked them (the asserts say so to mypy).
     sense = 1 if cfg.direction == "ccw" else -1
+    path: Circle | Polyline | Spline
     if cfg.type == "figure8":
-        center = tuple(cfg.center) if cfg.center is not None else x0_xy
+        assert cfg.a is not None
+        center = cfg.center if cfg.center is not None else x0_xy
         return PathSpec(Lemniscate(center, cfg.a, sense, cfg.rotation, cfg.laps), cfg.error, cfg.tolerance,
                         cfg.join_time, cfg.sweep)
     if cfg.type in ("spline", "csv"):
         try:
-            pts = tuple(tuple(p) for p in cfg.points) if cfg.type == "spline" else read_points_csv(base_dir / cfg.csv)
+            if cfg.type == "spline":
+                assert cfg.points is not None
+                pts = tuple(cfg.points)
+            else:
+                assert cfg.csv is not None
+                pts = read_points_csv(base_dir / cfg.csv)
             path = Spline(pts) if cfg.type == "spline" or cfg.smooth else Polyline(pts)
         except ValueError as exc:
             raise ConfigError(f"path: {exc}") from None
         return PathSpec(path, cfg.error, cfg.tolerance, cfg.join_time, cfg.sweep)
     if cfg.type == "circle":
+        assert cfg.center is not None and cfg.radius is not None
         start = cfg.start_angle
         if start is None:  # the reference starts at the point of the circle nearest the robot
             start = float(np.arctan2(x0_xy[1] - cfg.center[1], x0_xy[0] - cfg.center[0]))
-        path = Circle(tuple(cfg.center), cfg.radius, 1 if cfg.direction == "ccw" else -1, start, cfg.laps)
+        path = Circle(cfg.center, cfg.radius, 1 if cfg.direction == "ccw" else -1, start, cfg.laps)
     else:
-        path = Polyline(tuple(tuple(p) for p in cfg.points))
+        assert cfg.points is not None
+        path = Polyline(tuple(cfg.points))
     return PathSpec(path, cfg.error, cfg.tolerance, cfg.join_time, cfg.sweep)
 
 
@@ -182,20 +193,25 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
             raise ConfigError(f"bounds.angles: {name!r} does not exist in model {model.name}")
     law, law_params = None, None
     if cfg.kind == "simulate":
+        assert cfg.torques is not None and cfg.final_time is not None  # checked by the schema (as the horizon)
         names = tuple(m.torque for m in model.motors)
         extra = sorted(set(cfg.torques) - set(names))
         missing = [n for n in names if n not in cfg.torques]
         if extra or missing:
             raise ConfigError(f"torques: model {model.name} needs exactly {list(names)}")
-        profs = [_checked_profile(cfg.torques[n], Path(base_dir), cfg.final_time, f"torques.{n}") for n in names]
+        torques: dict[str, Any] = {k: v for k, v in cfg.torques.items()}  # keyed by str, as the motors' names
+        profs = [_checked_profile(torques[n], Path(base_dir), cfg.final_time, f"torques.{n}") for n in names]
         law = ControlLaw(tuple(p for p, _ in profs))
         law_params = np.concatenate([np.asarray(v, dtype=float) for _, v in profs])
         horizon = Horizon(cfg.final_time)
     else:
         h = cfg.horizon
+        assert h is not None
         if h.free:
+            assert h.T_min is not None and h.T_max is not None
             horizon = Horizon(h.guess or 0.5 * (h.T_min + h.T_max), True, h.T_min, h.T_max)
         else:
+            assert h.T is not None
             horizon = Horizon(h.T)
     if cfg.path is not None and len(model.ground) == 1 and cfg.path.type not in ("line", "polyline"):
         raise ConfigError(f"path: {model.name} rolls along a line (a planar model cannot follow a {cfg.path.type})")
@@ -208,7 +224,7 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
         initial=dict(cfg.initial),
         terminal=dict(cfg.terminal),
         steady_arrival=cfg.steady_arrival,
-        bounds=Bounds(tuple(b.tau), b.tau_rate, {k: tuple(v) for k, v in b.angles.items()}, b.power, b.power_sum,
+        bounds=Bounds(b.tau, b.tau_rate, {k: v for k, v in b.angles.items()}, b.power, b.power_sum,
                       b.friction),
         path=None if cfg.path is None else _path(cfg.path, _ground_position(model, x0), Path(base_dir)),
         objective=Objective(**cfg.objective.model_dump()),
