@@ -24,8 +24,18 @@ point (or a row of points). ``options``: the term's own settings, fields of the 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, cast
 
 import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from ..types import Sym
+
+if TYPE_CHECKING:
+    from ...models.base import Model
+    from ..motion import Motion
+    from ..problem import Objective
 
 FORMS = ("time", "peak", "integral", "rms", "abs_integral")
 
@@ -37,23 +47,23 @@ class PointQuantities:
     path error [m] (0 unless ``signed``), signed: whether errs is the error's smooth signed form;
     x (nx, .) the state and angles (report name -> (1, .)) [rad] where the NLP provides them."""
 
-    power: object
-    u: object
-    err2: object
-    errs: object
+    power: Sym
+    u: Sym
+    err2: Sym
+    errs: Sym
     signed: bool
-    x: object = None
-    angles: dict | None = None
-    _contact: tuple | None = None
+    x: Sym = None
+    angles: dict[str, Sym] | None = None
+    _contact: tuple[Sym, Sym] | None = None
 
-    def contact(self, model) -> tuple:
+    def contact(self, model: Model) -> tuple[Sym, Sym]:
         """(N, F_t) of ``model.contact`` at the point, computed once per point."""
         if self._contact is None:
-            self._contact = model.contact(self.x, self.u)
+            self._contact = cast("tuple[Sym, Sym]", model.contact(self.x, self.u))  # two outputs
         return self._contact
 
 
-def sum_combinations(power):
+def sum_combinations(power: Sym) -> Sym:
     """Rows whose max over the rows is |P1| + |P2|: the four +-P1 +-P2 (shape (4, n) from power
     (2, n)); for one motor +-P1. Smooth, so that a cap or an epigraph on |P1| + |P2| is smooth."""
     if power.shape[0] == 1:
@@ -80,39 +90,39 @@ class ObjectiveTerm:
     quadrature: str | None = None
     rank: int = 0
 
-    def metric(self, motion, objective):
+    def metric(self, motion: Motion, objective: Objective) -> np.ndarray:
         """Value of the term on a motion (shape () or (B,)), in ``unit``."""
         raise NotImplementedError
 
-    def form(self, objective) -> str:
+    def form(self, objective: Objective) -> str:
         """How an NLP carries the term (one of :data:`FORMS`)."""
         raise NotImplementedError
 
-    def epigraph_start(self, objective, power) -> float:
+    def epigraph_start(self, objective: Objective, power: NDArray[np.float64]) -> float:
         """``peak`` form: the epigraph variable's starting value, from the motor powers (nu, n) [W]
         of the initial guess at the NLP's columns (default 1, above any small peak)."""
         return 1.0
 
-    def epigraph_level(self, objective, signed: bool, excess: float) -> float:
+    def epigraph_level(self, objective: Objective, signed: bool, excess: float) -> float:
         """``peak`` form: the epigraph variable at which its rows just hold, from ``excess``, the
         rows' largest excess over their bounds with e = 0 (default: the excess itself, rows
         linear in e); ``signed``: whether the path error has its signed form."""
         return excess
 
-    def slack_start(self, objective, power):
+    def slack_start(self, objective: Objective, power: NDArray[np.float64]) -> NDArray[np.float64]:
         """``abs_integral`` form: the slacks' starting values (n_abs, n) from the motor powers
         (nu, n) of the initial guess at the collocation points (default |a| there)."""
         raise NotImplementedError
 
-    def peak_rows(self, objective, q: PointQuantities, e):
+    def peak_rows(self, objective: Objective, q: PointQuantities, e: Sym) -> tuple[Sym, Any, Any]:
         """``peak`` form: (rows, lo, hi) at a point with epigraph variable e; lo <= rows <= hi
         holds exactly when the peaked quantity at the point is at most e."""
         raise NotImplementedError
 
-    def integrand(self, objective, q: PointQuantities):
+    def integrand(self, objective: Objective, q: PointQuantities) -> Sym:
         """``integral`` and ``rms`` forms: the integrand at a point."""
         raise NotImplementedError
 
-    def abs_rows(self, objective, q: PointQuantities):
+    def abs_rows(self, objective: Objective, q: PointQuantities) -> Sym:
         """``abs_integral`` form: the quantities a whose |a_i| summed is the integrand."""
         raise NotImplementedError

@@ -1,19 +1,27 @@
 """effort [N^2 m^2 s]: int (tau1^2 + tau2^2) dt."""
 from __future__ import annotations
 
-import casadi as ca
+from typing import TYPE_CHECKING
 
-from .base import ObjectiveTerm
+import casadi as ca
+import numpy as np
+
+from ..types import Sym
+from .base import ObjectiveTerm, PointQuantities
+
+if TYPE_CHECKING:
+    from ..motion import Motion
+    from ..problem import Objective
 
 
 class Effort(ObjectiveTerm):
-    def metric(self, motion, objective):
+    def metric(self, motion: Motion, objective: Objective) -> np.ndarray:
         return motion.integral(motion.rep["tau1"] ** 2 + motion.rep["tau2"] ** 2)
 
-    def form(self, objective) -> str:
+    def form(self, objective: Objective) -> str:
         return "integral"
 
-    def integrand(self, objective, q):
+    def integrand(self, objective: Objective, q: PointQuantities) -> Sym:
         return ca.sumsqr(q.u)
 
 

@@ -7,22 +7,30 @@ sigma_1 + sigma_2; no smoothing of |P| changes its meaning.
 """
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
 
-from .base import ObjectiveTerm
+import numpy as np
+from numpy.typing import NDArray
+
+from ..types import Sym
+from .base import ObjectiveTerm, PointQuantities
+
+if TYPE_CHECKING:
+    from ..motion import Motion
+    from ..problem import Objective
 
 
 class Energy(ObjectiveTerm):
-    def metric(self, motion, objective):
+    def metric(self, motion: Motion, objective: Objective) -> np.ndarray:
         return motion.integral(np.abs(motion.rep["power1"]) + np.abs(motion.rep["power2"]))
 
-    def form(self, objective) -> str:
+    def form(self, objective: Objective) -> str:
         return "abs_integral"
 
-    def abs_rows(self, objective, q):
+    def abs_rows(self, objective: Objective, q: PointQuantities) -> Sym:
         return q.power
 
-    def slack_start(self, objective, power):
+    def slack_start(self, objective: Objective, power: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.abs(power)
 
 
