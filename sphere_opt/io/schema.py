@@ -9,7 +9,7 @@ prints the JSON Schema.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
 
@@ -55,7 +55,11 @@ def initial_state_cfg(models: Mapping[str, ModelEntry]) -> type[Strict]:
         "defaults to rest with the pendulum down."), **fields)
 
 
-InitialStateCfg = initial_state_cfg(MODELS)
+if TYPE_CHECKING:  # the models built with create_model, as the type checker sees them (fields known at run time)
+    class InitialStateCfg(Strict):
+        def __getattr__(self, name: str) -> Any: ...
+else:
+    InitialStateCfg = initial_state_cfg(MODELS)
 
 
 class ConstantCfg(Strict):
@@ -192,13 +196,17 @@ class PathCfg(Strict):
         return self
 
 
-ObjectiveCfg = create_model(
-    "ObjectiveCfg", __base__=Strict, __doc__="The objective: a weight per term (objective-term registry), and the "
-                                             "terms' options.",
-    **{t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
-       for t in objectives.TERMS},
-    **{name: (Literal[choices], Field(default, description=f"option of the {t.name} term: {t.description}"))
-       for t in objectives.TERMS for name, choices, default in t.options})
+if TYPE_CHECKING:
+    class ObjectiveCfg(Strict):
+        def __getattr__(self, name: str) -> Any: ...
+else:
+    ObjectiveCfg = create_model(
+        "ObjectiveCfg", __base__=Strict, __doc__="The objective: a weight per term (objective-term registry), and the "
+                                                 "terms' options.",
+        **{t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
+           for t in objectives.TERMS},
+        **{name: (Literal[choices], Field(default, description=f"option of the {t.name} term: {t.description}"))
+           for t in objectives.TERMS for name, choices, default in t.options})
 
 
 class _ProblemFields(Strict):
@@ -261,4 +269,10 @@ def problem_cfg_model() -> type[BaseModel]:
     return create_model("ProblemCfg", __base__=_ProblemFields, __doc__=_ProblemFields.__doc__, **fields)
 
 
-ProblemCfg = problem_cfg_model()
+if TYPE_CHECKING:
+    class ProblemCfg(_ProblemFields):
+        solver: str | None
+
+        def __getattr__(self, name: str) -> Any: ...  # a solver's section
+else:
+    ProblemCfg = problem_cfg_model()
