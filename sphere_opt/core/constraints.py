@@ -150,7 +150,8 @@ class BoundaryCondition(Constraint):
         return f"bc:{self.quantity}@{self.at}"
 
     def violation(self, motion: Motion) -> np.ndarray:
-        return np.abs(motion.rep[self.quantity][..., 0 if self.at == "0" else -1] - self.value)
+        out: np.ndarray = np.abs(motion.rep[self.quantity][..., 0 if self.at == "0" else -1] - self.value)
+        return out
 
     def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return float((settings.bc_tol or {}).get(self.quantity, settings.eq_tol)), 1.0
@@ -225,7 +226,8 @@ class PowerCap(Constraint):
     kind, where, name, rank = "path", "every point", "power", 20
 
     def violation(self, motion: Motion) -> np.ndarray:
-        return (motion.peak_power("each") - self.cap).clip(0)
+        out: np.ndarray = (motion.peak_power("each") - self.cap).clip(0)
+        return out
 
     def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return self.cap or 1.0, 0.0
@@ -271,7 +273,8 @@ class PowerSumCap(Constraint):
     kind, where, name, rank = "path", "every point", "power_sum", 40
 
     def violation(self, motion: Motion) -> np.ndarray:
-        return (motion.peak_power("sum") - self.cap).clip(0)
+        out: np.ndarray = (motion.peak_power("sum") - self.cap).clip(0)
+        return out
 
     def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return self.cap or 1.0, 0.0
@@ -322,7 +325,8 @@ class Sweep(Constraint):
     def violation(self, motion: Motion) -> np.ndarray:
         swept = motion.swept_angle
         assert swept is not None  # a problem with a sweep has a circle
-        return np.abs(swept - self.turns)
+        out: np.ndarray = np.abs(swept - self.turns)
+        return out
 
     def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return settings.sweep_tol, 1.0
