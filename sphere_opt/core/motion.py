@@ -8,22 +8,24 @@ fitness of one batch share them.
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from functools import cached_property
 
 import numpy as np
 
-from .constraints import problem_constraints
+from .constraints import Constraint, problem_constraints
 from .problem import Problem
 
 
 class Motion:
-    def __init__(self, problem: Problem, rep: dict, t: np.ndarray):
+    def __init__(self, problem: Problem, rep: Mapping[str, np.ndarray], t: np.ndarray) -> None:
         self.problem, self.rep, self.t = problem, rep, t
 
     def integral(self, y: np.ndarray) -> np.ndarray:
         """Trapezoid integral of samples ``y`` over t (last axis)."""
         t = self.t
-        return np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t, axis=-1), axis=-1)
+        out: np.ndarray = np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t, axis=-1), axis=-1)
+        return out
 
     @cached_property
     def path_error(self) -> np.ndarray | None:
@@ -34,8 +36,10 @@ class Motion:
         x, y = self.rep["x"], self.rep["y"]
         if spec.error == "reference":
             xr, yr = spec.path.reference(self.t, self.t[..., -1:])
-            return np.hypot(x - xr, y - yr)
-        return spec.path.distance(x, y)
+            err: np.ndarray = np.hypot(x - xr, y - yr)
+            return err
+        dist: np.ndarray = spec.path.distance(x, y)
+        return dist
 
     @cached_property
     def rms_path_error(self) -> np.ndarray | None:
@@ -61,7 +65,7 @@ class Motion:
         return None if spec is None else spec.path.swept_angle(self.rep["x"], self.rep["y"])
 
     @cached_property
-    def constraints(self) -> list:
+    def constraints(self) -> tuple[Constraint, ...]:
         """The problem's constraints (:func:`sphere_opt.core.constraints.problem_constraints`)."""
         return problem_constraints(self.problem)
 
