@@ -14,12 +14,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import casadi as ca
 import numpy as np
 
 from ..core.params import RobotParams
+from ..core.types import Sym
 
 if TYPE_CHECKING:
     from ..core.problem import PathSpec
@@ -243,8 +244,8 @@ def contact_report(N: ca.SX, F_t: ca.SX) -> dict[str, ca.SX]:
     return {"contact_N": N, "contact_Fx": F_t[0], "contact_Fy": F_t[1]}
 
 
-def model_functions(x, u, xdot, ode, implicit, energy, power, report: dict,
-                    contact: tuple[ca.SX, ca.SX]) -> dict[str, ca.Function]:
+def model_functions(x: Sym, u: Sym, xdot: Sym, ode: Sym, implicit: Sym, energy: Sym, power: Sym, report: dict[str, Sym],
+                    contact: tuple[ca.SX, ca.SX]) -> dict[str, Any]:
     """The six named Functions of a :class:`Model` from its symbolic expressions."""
     return {
         "contact": named_function("contact", {"x": x, "u": u}, {"N": contact[0], "F_t": contact[1]}),
