@@ -20,8 +20,12 @@ import dataclasses
 import time
 from concurrent.futures import Executor, ThreadPoolExecutor
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ..core.result import Result
 
 
 def _with_cap(problem, cap: float | None):
@@ -69,7 +73,7 @@ def _chain(problem_path: str, caps: list[float], options: dict | None, guess) ->
     return out
 
 
-def least_power_point(problem_path: str | Path, options: dict | None = None) -> tuple[dict, object]:
+def least_power_point(problem_path: str | Path, options: dict | None = None) -> tuple[dict, Result]:
     """The front's low-power end: least peak power over the horizons the problem allows.
     Returns (its record, with ``cap`` = its peak power; the collocation Result)."""
     from ..solvers import solve

@@ -4,14 +4,18 @@ widest first so that lines that coincide stay visible."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import style
 from .style import label
 
+if TYPE_CHECKING:
+    from ...core.result import Result
 
-def _pairs(entries) -> list[tuple[str, object]]:
+
+def _pairs(entries) -> list[tuple[str, Result]]:
     """(label, result) pairs from (label, result) tuples or objects with .label and .result."""
     out = []
     for e in entries:
