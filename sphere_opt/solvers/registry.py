@@ -21,11 +21,17 @@ from __future__ import annotations
 
 import importlib
 import inspect
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict
+
+if TYPE_CHECKING:
+    from ..core.problem import Problem
+    from ..core.result import Result
 
 # The registered solver modules, in the order ``compare`` runs them and the CLI lists them.
 MODULES = (
@@ -59,12 +65,12 @@ class SolverSpec:
 
     name: str
     section: str
-    Options: type
-    solve: object
+    Options: type[BaseModel]
+    solve: Callable[..., Result]
     module: ModuleType
     warm_start: bool
     callback: bool
-    applies: object
+    applies: Callable[[Problem], bool]
 
 
 def _spec(module_name: str) -> SolverSpec:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from ..io.config import load_problem
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write, save_result
 from ..solvers import options_for, registry, solve
+
+if TYPE_CHECKING:
+    from ..core.result import Result
 
 PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
 LARGE_BUDGET = {"pop_size": 40, "n_gen": 150, "n_runs": 2}  # 3x the paper's evaluations
@@ -47,7 +51,7 @@ PAPER_FIGURES = {"peak_power_ga": ("peak_power", "W"), "final_time_ga": ("final_
 @dataclass
 class Entry:
     label: str
-    result: object | None
+    result: Result | None
     error: str | None = None
     status: str = "not run"  # of a row without a result: "not run", or "error" (the solver raised)
 
@@ -169,7 +173,7 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
                 best_ga = res
     rows = [_row(e.label, e.result, cfg, e.error, e.status) for e in entries]
     _ga_against_collocation(rows, entries)
-    comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
+    comp: dict[str, Any] = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
             "rows": rows, "interrupted": stopped, "wall_time_s": time.perf_counter() - t0}
     from ..core.provenance import provenance
 
