@@ -69,7 +69,7 @@ def compile_function(F: ca.Function, flags: tuple[str, ...] = ("-O3", "-march=na
 
 
 def _tag(cc: str, flags: tuple[str, ...]) -> bytes:
-    return " ".join(flags).encode() + cc.encode() + ca.__version__.encode()
+    return " ".join(flags).encode() + cc.encode() + ca.__version__.encode()  # type: ignore[attr-defined]  # not in the stubs
 
 
 def cached_library(name: str, key: bytes, flags: tuple[str, ...]) -> Path | None:

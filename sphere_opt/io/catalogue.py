@@ -21,6 +21,7 @@ def differences(path: Path) -> list[str]:
     """What a variant file changes of its base (resolved, key by dotted key; its choices and
     description aside): ``key: base value -> variant value``."""
     base = variant_base(path)
+    assert base is not None  # called on variant files only
     b, v = _flat(problem_data(base)), _flat(problem_data(path))
     skip = {"choices", "description", "name", "extends"}
     return [f"`{k}`: {b.get(k, '(unset)')} -> {v.get(k, '(unset)')}" for k in sorted(set(b) | set(v))

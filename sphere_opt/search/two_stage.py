@@ -83,7 +83,7 @@ def table4(problem, opts, fitness, z_before, z_after) -> dict:
     next to the paper's Table 4."""
     paper = {"motor1": {"before": 5.3260, "after": 5.2535, "reduction_pct": 1.36},
              "motor2": {"before": 1.4507, "after": 1.3502, "reduction_pct": 6.93}}
-    ours = {}
+    ours: dict = {}  # label -> its metrics, or None
     for label, z in (("before", z_before), ("after", z_after)):
         P, T = fitness.encoding.decode(np.asarray(z)[None, :])
         tr, _ = replay(problem, fitness, P[0], T[0], opts)
@@ -96,7 +96,7 @@ def table4(problem, opts, fitness, z_before, z_after) -> dict:
         G = fitness.replay_constraints(tr)
         ours[label]["feasible"] = bool(np.all(G <= opts.replay_slack))
         ours[label]["worst_constraint"] = fitness.constraints.keys[int(np.argmax(G))]
-    out = {"paper": paper, "ours_replayed": ours,
+    out: dict = {"paper": paper, "ours_replayed": ours,
            "note": "before = stage 1's best (least path error), after = the chosen stage-2 point; a reduction "
                    "means something only when both are feasible"}
     if ours.get("before") and ours.get("after"):

@@ -258,7 +258,7 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
         bar.close()
     t_ga = time.perf_counter() - t_ga
     interrupted = any(r.interrupted for r in runs)
-    extra = {}
+    extra: dict = {}
     if not multi:
         best = pick_best(runs)
         z = runs[best].X[0]

@@ -112,7 +112,7 @@ def mujoco_replay(params: RobotParams, x0: np.ndarray, tau: Callable[[float], np
     n_out = int(round(T / dt_out))
     dof = [addr["lam"][1], addr["xi"][1]]
     h = s.timestep
-    cols = {k_: [] for k_ in ("x", "tau", "N", "F", "slip", "E", "W")}
+    cols: dict[str, list] = {k_: [] for k_ in ("x", "tau", "N", "F", "slip", "E", "W")}
 
     def record(tnow: float, W: float) -> None:
         data.ctrl[:] = tau(tnow)  # the contact force at this instant, under this torque
