@@ -25,8 +25,17 @@ import casadi as ca
 import numpy as np
 
 from ..core.params import RobotParams
-from .base import (Model, Motor, PlotGroup, StateField, TimeFunction, check_state_keys, contact_forces, contact_report,
-                   model_functions)
+from .base import (
+    Model,
+    Motor,
+    PlotGroup,
+    StateField,
+    TimeFunction,
+    check_state_keys,
+    contact_forces,
+    contact_report,
+    model_functions,
+)
 from .kane import KaneSystem, solve_ldlt
 from .rolling import ground_reference, rolling_states
 from .rotations import euler_xyz_to_quat, matrix_to_euler_xyz, quat_rate_world, quat_to_matrix, rot_x, rot_y

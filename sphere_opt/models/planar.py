@@ -28,8 +28,17 @@ import numpy as np
 
 from ..core.params import RobotParams
 from ..core.types import Num
-from .base import (Model, Motor, PlotGroup, StateField, TimeFunction, check_state_keys, contact_forces, contact_report,
-                   model_functions)
+from .base import (
+    Model,
+    Motor,
+    PlotGroup,
+    StateField,
+    TimeFunction,
+    check_state_keys,
+    contact_forces,
+    contact_report,
+    model_functions,
+)
 from .kane import KaneSystem
 
 if TYPE_CHECKING:

@@ -76,8 +76,10 @@ class _Recorder(Callback):
         super().__init__()
         self.fitness, self.bar, self.label, self.user_callback, self.t0 = fitness, bar, label, user_callback, t0
         self.ev0 = fitness.n_evals
-        self.hist: dict[str, list] = {k: [] for k in ("best", "mean", "best_cv", "feasible_fraction", "n_evals", "wall_time_s")}
-        self.best_feasible: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # scalarised search: (X (1, n_var), F, G) of its best feasible candidate
+        self.hist: dict[str, list] = {k: [] for k in ("best", "mean", "best_cv", "feasible_fraction", "n_evals",
+                                                      "wall_time_s")}
+        # scalarised search: (X (1, n_var), F, G) of its best feasible candidate
+        self.best_feasible: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def _keep_best_feasible(self, X: np.ndarray) -> None:
         """Keep the least-objective row of the feasible genes X if it beats the one kept (a
