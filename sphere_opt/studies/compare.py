@@ -173,8 +173,9 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
                 best_ga = res
     rows = [_row(e.label, e.result, cfg, e.error, e.status) for e in entries]
     _ga_against_collocation(rows, entries)
-    comp: dict[str, Any] = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
-            "rows": rows, "interrupted": stopped, "wall_time_s": time.perf_counter() - t0}
+    comp: dict[str, Any] = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper,
+                            "choices": list(cfg.choices), "rows": rows, "interrupted": stopped,
+                            "wall_time_s": time.perf_counter() - t0}
     from ..core.provenance import provenance
 
     comp.update(provenance())  # commit and versions
