@@ -8,22 +8,24 @@ fitness of one batch share them.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from functools import cached_property
 
 import numpy as np
 
-from .constraints import problem_constraints
+from .constraints import Constraint, problem_constraints
 from .problem import Problem
 
 
 class Motion:
-    def __init__(self, problem: Problem, rep: dict, t: np.ndarray):
+    def __init__(self, problem: Problem, rep: Mapping[str, np.ndarray], t: np.ndarray) -> None:
         self.problem, self.rep, self.t = problem, rep, t
 
     def integral(self, y: np.ndarray) -> np.ndarray:
         """Trapezoid integral of samples ``y`` over t (last axis)."""
         t = self.t
-        return np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t, axis=-1), axis=-1)
+        out: np.ndarray = np.sum(0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t, axis=-1), axis=-1)
+        return out
 
     @cached_property
     def path_error(self) -> np.ndarray | None:
@@ -34,8 +36,10 @@ class Motion:
         x, y = self.rep["x"], self.rep["y"]
         if spec.error == "reference":
             xr, yr = spec.path.reference(self.t, self.t[..., -1:])
-            return np.hypot(x - xr, y - yr)
-        return spec.path.distance(x, y)
+            err: np.ndarray = np.hypot(x - xr, y - yr)
+            return err
+        dist: np.ndarray = spec.path.distance(x, y)
+        return dist
 
     @cached_property
     def rms_path_error(self) -> np.ndarray | None:
@@ -43,13 +47,14 @@ class Motion:
         err = self.path_error
         return None if err is None else np.sqrt(self.integral(err**2) / self.t[..., -1])
 
-    def motor_sum(self, quantity: str, f=lambda v: v) -> np.ndarray:
-        """f(motor's ``quantity``) summed over the model's motors, in their order, at every
-        sample: e.g. ``motor_sum("power", np.abs)`` is |P1| + |P2| + ... [W]."""
-        total = None
-        for m in self.problem.model.motors:
+    def motor_sum(self, quantity: str, f: Callable[[np.ndarray], np.ndarray] = np.asarray) -> np.ndarray:
+        """f(motor's ``quantity``: ``torque``, ``power`` or ``rate``) summed over the model's
+        motors, in their order, at every sample: e.g. ``motor_sum("power", np.abs)`` is
+        |P1| + |P2| + ... [W]."""
+        total = np.zeros_like(np.asarray(self.rep["x"], dtype=float))
+        for k, m in enumerate(self.problem.model.motors):
             v = f(np.asarray(self.rep[getattr(m, quantity)], dtype=float))
-            total = v if total is None else total + v
+            total = v if k == 0 else total + v  # the first as it is: a sum of one motor is its value, bit for bit
         return total
 
     @cached_property
@@ -71,7 +76,7 @@ class Motion:
         return None if spec is None else spec.path.swept_angle(self.rep["x"], self.rep["y"])
 
     @cached_property
-    def constraints(self) -> list:
+    def constraints(self) -> tuple[Constraint, ...]:
         """The problem's constraints (:func:`sphere_opt.core.constraints.problem_constraints`)."""
         return problem_constraints(self.problem)
 

@@ -6,6 +6,7 @@ horizon ``T`` [s], and return a :class:`Trajectory` sampled on a uniform output 
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -55,7 +56,7 @@ def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: floa
     x, t, ps, Ts, u, xdot, power = _ode_with_law(model, law)
     tgrid = _grid(T, dt_out)
     dae = {"x": x, "p": ca.vertcat(ps, Ts), "t": t, "ode": xdot, "quad": power}
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps, **CVODES_METHODS[method]}
+    opts: dict[str, Any] = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps, **CVODES_METHODS[method]}
     F = ca.integrator("cvodes_sim", "cvodes", dae, 0.0, tgrid[1:], opts)
     pv = np.concatenate([np.asarray(p, dtype=float).ravel(), [T]])
     x0 = model.normalize_state(np.asarray(x0, dtype=float).ravel())
@@ -129,8 +130,10 @@ class RK4Rollout:
         self._pool = ThreadPoolExecutor(max_workers=n_threads) if self.native is not None and n_threads > 1 else None
 
     def _native_run(self, X0: np.ndarray, P: np.ndarray, Tv: np.ndarray, b: slice, X, U, W) -> None:
+        native = self.native
+        assert native is not None  # called only when the compiled library loaded
         for j in range(b.start, b.stop):
-            self.native([X0[j], P[j], Tv[j]], [X[j], U[j], W[j]])
+            native([X0[j], P[j], Tv[j]], [X[j], U[j], W[j]])
 
     def _run(self, X0: np.ndarray, P: np.ndarray, Tv: np.ndarray):
         """Rollouts for row-stacked inputs X0 (B, nx), P (B, np), Tv (B, 1) -> X (B, nx, N+1),

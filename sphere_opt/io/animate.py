@@ -167,7 +167,8 @@ def animate(folder: str | Path, out: str | Path | None = None, fps: float = 15.0
         return []
 
     anim = animation.FuncAnimation(fig, frame, frames=n, interval=1000.0 / fps, blit=False, repeat=False)
-    writer = animation.PillowWriter(fps=fps) if fmt == ".gif" else animation.FFMpegWriter(fps=fps)
+    # matplotlib takes any positive fps; its stubs say int
+    writer = animation.PillowWriter(fps=fps) if fmt == ".gif" else animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]
     tmp = out.with_name(f".{out.stem}.tmp{fmt}")
     anim.save(tmp, writer=writer, dpi=dpi)
     tmp.replace(out)

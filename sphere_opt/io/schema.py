@@ -9,7 +9,7 @@ prints the JSON Schema.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
 
@@ -26,7 +26,9 @@ class Strict(BaseModel):
 
 
 class ModelCfg(Strict):
-    name: Literal[tuple(MODELS)] = Field(description="the model (the model registry is the one list of names)")
+    # the registry's names, known only at import: a Literal mypy cannot read
+    name: Literal[tuple(MODELS)] = Field(  # type: ignore[valid-type]
+        description="the model (the model registry is the one list of names)")
     params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = Field(
         {}, description="robot parameters replacing Table 1's: masses Ms, Mp [kg], inertia Is [kg m^2], shell radius "
                         "Rs and pendulum length l [m], gravity g [m/s^2] (units per key)")
@@ -47,15 +49,19 @@ def initial_state_cfg(models: Mapping[str, ModelEntry]) -> type[Strict]:
             uses.setdefault(f.description, []).append(name)
     fields = {}
     for key, (f, uses) in merged.items():
-        kind = Finite if f.size == 1 else tuple[(Finite,) * f.size]
+        kind = Finite if f.size == 1 else tuple[(Finite,) * f.size]  # type: ignore[misc]  # n floats, n at import
         text = "; ".join(f"{d} ({', '.join(names)})" for d, names in uses.items())
         fields[key] = (kind | None, Field(None, description=f"[{f.unit}] {text}"))
-    return create_model("InitialStateCfg", __base__=Strict, __doc__=(
+    return create_model("InitialStateCfg", __base__=Strict, __doc__=(  # type: ignore[call-overload]
         "Initial state: the quantities of the chosen model (see each field). Everything missing "
         "defaults to rest with the pendulum down."), **fields)
 
 
-InitialStateCfg = initial_state_cfg(MODELS)
+if TYPE_CHECKING:  # the models built with create_model, as the type checker sees them (fields known at run time)
+    class InitialStateCfg(Strict):
+        def __getattr__(self, name: str) -> Any: ...
+else:
+    InitialStateCfg = initial_state_cfg(MODELS)
 
 
 class ConstantCfg(Strict):
@@ -192,13 +198,17 @@ class PathCfg(Strict):
         return self
 
 
-ObjectiveCfg = create_model(
-    "ObjectiveCfg", __base__=Strict, __doc__="The objective: a weight per term (objective-term registry), and the "
-                                             "terms' options.",
-    **{t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
-       for t in objectives.TERMS},
-    **{name: (Literal[choices], Field(default, description=f"option of the {t.name} term: {t.description}"))
-       for t in objectives.TERMS for name, choices, default in t.options})
+if TYPE_CHECKING:
+    class ObjectiveCfg(Strict):
+        def __getattr__(self, name: str) -> Any: ...
+else:
+    ObjectiveCfg = create_model(
+        "ObjectiveCfg", __base__=Strict, __doc__="The objective: a weight per term (objective-term registry), and the "
+                                                 "terms' options.",
+        **{t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
+           for t in objectives.TERMS},
+        **{name: (Literal[choices], Field(default, description=f"option of the {t.name} term: {t.description}"))
+           for t in objectives.TERMS for name, choices, default in t.options})
 
 
 class _ProblemFields(Strict):
@@ -258,8 +268,17 @@ def problem_cfg_model() -> type[BaseModel]:
                          Field(None, description="the solver used when none is named (default: simulate for "
                                                  "kind simulate, collocation for kind optimize)"))}
     for spec in registry.specs():
-        fields[spec.section] = (spec.Options | None, Field(None, description=f"options of the {spec.name} solver"))
-    return create_model("ProblemCfg", __base__=_ProblemFields, __doc__=_ProblemFields.__doc__, **fields)
+        # pydantic takes a Literal and a class alike as a field's type; mypy's inferred dict type does not
+        fields[spec.section] = (  # type: ignore[assignment]
+            spec.Options | None, Field(None, description=f"options of the {spec.name} solver"))
+    return create_model(  # type: ignore[call-overload]
+        "ProblemCfg", __base__=_ProblemFields, __doc__=_ProblemFields.__doc__, **fields)
 
 
-ProblemCfg = problem_cfg_model()
+if TYPE_CHECKING:
+    class ProblemCfg(_ProblemFields):
+        solver: str | None
+
+        def __getattr__(self, name: str) -> Any: ...  # a solver's section
+else:
+    ProblemCfg = problem_cfg_model()

@@ -70,7 +70,7 @@ def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, *
         status, msg = Status.INTERRUPTED, f"interrupted after {generations} generations: best found so far"
     elif not feasible:
         status, msg = Status.INFEASIBLE, f"no feasible candidate found (worst constraint on RK4: {worst})"
-    elif rep is None:
+    elif rep is None or G_rep is None:  # no replay, or a non-finite one
         status, msg = Status.REPLAY_FAILED, f"the CVODES replay failed: {why or 'non-finite state'}"
     elif not rep_ok:
         bad = fitness.constraints.keys[int(np.argmax(G_rep))]

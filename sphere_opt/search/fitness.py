@@ -133,10 +133,11 @@ class BatchRollout:
             nx, npar, n, nr = self.problem.model.nx, self.law.n_params, self.n_steps + 1, len(self.names)
             arrs = {"x0": np.tile(self.x0, B), "p": np.zeros(npar * B), "T": np.zeros(B),
                     "R": np.zeros(n * nr * B), "amax": np.zeros(nx * B)}
+            # CasADi's stubs want set_arg(i, buffer, size); it takes the buffer alone, as its examples do
             for i, k in enumerate(("x0", "p", "T")):
-                fb.set_arg(i, memoryview(arrs[k]))
+                fb.set_arg(i, memoryview(arrs[k]))  # type: ignore[call-arg, arg-type]
             for i, k in enumerate(("R", "amax")):
-                fb.set_res(i, memoryview(arrs[k]))
+                fb.set_res(i, memoryview(arrs[k]))  # type: ignore[call-arg, arg-type]
             self._buffers[B] = (fb, call, arrs)
         return self._buffers[B]
 

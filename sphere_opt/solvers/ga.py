@@ -232,7 +232,7 @@ def guess_genes(guess, enc: Encoding) -> np.ndarray | None:
     traj = guess.best if isinstance(guess, Result) else guess
     T = float(traj.t[-1]) if enc.free_T else None
     if p is None or np.size(p) != enc.law.n_params:
-        p = sampled_params(enc, traj, T if T is not None else enc.T_fixed)
+        p = sampled_params(enc, traj, T if T is not None else float(enc.problem.horizon.T))
     return enc.encode(np.asarray(p, dtype=float)[None, :], None if T is None else [T])
 
 
@@ -314,7 +314,7 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
         bar.close()
     t_ga = time.perf_counter() - t_ga
     interrupted = any(r.interrupted for r in runs)
-    extra = {}
+    extra: dict = {}
     if not multi:
         best = pick_best(runs)
         z = runs[best].X[0]

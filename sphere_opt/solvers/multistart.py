@@ -50,8 +50,8 @@ def starting_genes(enc: Encoding, opts, guess=None) -> tuple[np.ndarray, int]:
     rows = []
     g = getattr(guess, "control_params", None)
     motion = motion_of(guess)
-    if g is not None and np.size(g) == enc.law.n_params:
-        T = motion.t[-1] if enc.free_T else None
+    if g is not None and np.size(g) == enc.law.n_params and (motion is not None or not enc.free_T):
+        T = motion.t[-1] if enc.free_T and motion is not None else None
         rows.append(enc.encode(np.asarray(g, dtype=float)[None, :], None if T is None else [T])[0])
     elif motion is not None:
         rows.append(fit_genes(enc, motion))

@@ -8,6 +8,8 @@ rollouts of both counted in ``stats.rollouts_by_kind``.
 """
 from __future__ import annotations
 
+import numpy as np
+
 from ..core.problem import Problem
 from ..core.result import Result
 from . import shooting
@@ -31,7 +33,7 @@ def polish_with_shooting(problem: Problem, opts, ga_res: Result) -> Result:
         "wall_time_s": (ga_stats.get("wall_time_s") or 0.0) + res.stats["wall_time_s"],
     })
     res.settings = {**ga_res.settings, "polish": {"solver": "shooting", **res.settings}}
-    res.extra["ga"] = {"status": ga_res.status, "message": ga_res.message, "params": list(map(float, ga_res.control_params)),
+    res.extra["ga"] = {"status": ga_res.status, "message": ga_res.message, "params": [float(v) for v in np.ravel(np.asarray(ga_res.control_params, dtype=float))],
                        "metrics_replayed": ga_res.replay_metrics, "stats": ga_stats.to_dict()}
     res.history = ga_res.history
     res.solver = "ga"

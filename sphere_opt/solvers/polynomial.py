@@ -27,7 +27,7 @@ from pydantic import ConfigDict, Field
 
 from ..core.problem import Problem
 from ..core.result import Result
-from ..core.stats import Status
+from ..core.stats import Stats, Status
 from ..core.torques import Constant, ControlLaw, Samples
 from ..core.trajectory import Trajectory
 from ..dynamics.simulate import simulate_cvodes
@@ -166,7 +166,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     stats["peak_torque"] = peak
     return Result(problem=problem, solver="polynomial", message=msg,
                   status=Status.SUCCESS if status == "ok" else Status(status), trajectory=planned, replay=replay,
-                  stats=stats, settings=options.model_dump(), extra=extra)
+                  stats=Stats.from_dict(stats), settings=options.model_dump(), extra=extra)
 
 
 def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options: Options) -> dict:

@@ -29,11 +29,17 @@ from __future__ import annotations
 
 import importlib
 import inspect
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict
+
+if TYPE_CHECKING:
+    from ..core.problem import Problem
+    from ..core.result import Result
 
 # The registered solver modules, in the order ``compare`` runs them and the CLI lists them.
 MODULES = (
@@ -97,15 +103,15 @@ class SolverSpec:
 
     name: str
     section: str
-    Options: type
-    solve: object
+    Options: type[BaseModel]
+    solve: Callable[..., Result]
     module: ModuleType
     warm_start: bool
     callback: bool
-    applies: object
-    costs: object
-    phase_times: object
-    compare_runs: object
+    applies: Callable[[Problem], bool]
+    costs: Callable[[Problem, Any], list[Cost]]
+    phase_times: Callable[[Result], dict[str, Any]]
+    compare_runs: Callable[[Problem, dict[str, int] | None], list[tuple[str, dict[str, Any]]]]
 
     @property
     def seeded(self) -> bool:
@@ -121,7 +127,7 @@ def _spec(module_name: str) -> SolverSpec:
                       callback="callback" in inspect.signature(mod.solve).parameters,
                       applies=getattr(mod, "applies", _optimizes), costs=getattr(mod, "costs", _no_costs),
                       phase_times=getattr(mod, "phase_times", _no_phases),
-                      compare_runs=getattr(mod, "compare_runs", lambda problem, large=None: [(name, {})]))
+                      compare_runs=getattr(mod, "compare_runs", _one_run(name)))
 
 
 def _optimizes(problem) -> bool:
@@ -129,12 +135,19 @@ def _optimizes(problem) -> bool:
     return problem.law is None
 
 
-def _no_costs(problem, options) -> list[Cost]:
+def _no_costs(problem: Problem, options: Any) -> list[Cost]:
     return []
 
 
-def _no_phases(result) -> dict:
+def _no_phases(result: Result) -> dict[str, Any]:
     return {}
+
+
+def _one_run(name: str) -> Callable[[Problem, dict[str, int] | None], list[tuple[str, dict[str, Any]]]]:
+    """The default ``compare_runs``: one run, as the problem file configures it."""
+    def runs(problem: Problem, large: dict[str, int] | None = None) -> list[tuple[str, dict[str, Any]]]:
+        return [(name, {})]
+    return runs
 
 
 @cache

@@ -38,7 +38,7 @@ from __future__ import annotations
 import hashlib
 import pickle
 import time
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field
@@ -48,7 +48,7 @@ from ..core.encoding import Encoding, EncodingSettings
 from ..core.metrics import constraint_violations
 from ..core.problem import Problem
 from ..core.result import Result, trajectory_metrics
-from ..core.stats import Status
+from ..core.stats import Stats, Status
 from ..core.trajectory import Trajectory
 from ..dynamics.simulate import simulate_cvodes
 from ..nlp.least_squares import PenalisedLeastSquares
@@ -267,8 +267,8 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
     """Replay the best start's parameters with CVODES, check agreement, make the Result."""
     nlp, _, _ = nlp_for(problem, opts)
     w = best["w"]
-    p, T = (np.asarray(v).ravel() for v in nlp.param_fn(w[:nlp.n_z]))
-    T = float(T[0])
+    p, T_row = (np.asarray(v).ravel() for v in nlp.param_fn(w[:nlp.n_z]))
+    T = float(T_row[0])
     traj = grid_trajectory(nlp, w)
     t0 = time.perf_counter()
     try:
@@ -282,7 +282,8 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
     bt = opts.replay_boundary_tol + opts.eq_tol
     cons = Constraints(problem, FitnessSettings(eq_tol=bt, sweep_tol=0.05 + opts.sweep_tol))
     nlp_m = {**trajectory_metrics(problem, traj), "objective": best["objective"]}
-    details, G_rep = {}, None
+    details: dict[str, Any] = {}
+    G_rep = None
     converged = best["status"] in SUCCESS
     if rep is not None and rep.finite:
         G_rep = cons.normalised(constraint_violations(problem, rep.report, rep.t))
@@ -298,7 +299,7 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         status, msg = "not_converged", f"{who}: {best['status']} on every start (best start {best['start']})"
     elif rep is None or not rep.finite:
         status, msg = "replay_failed", f"the CVODES replay failed: {why or 'non-finite state'}"
-    elif not np.all(G_rep <= opts.replay_slack):
+    elif G_rep is not None and not np.all(G_rep <= opts.replay_slack):  # G_rep is set with a finite replay
         bad = cons.keys[int(np.argmax(G_rep))]
         status, msg = "replay_infeasible", f"IPOPT converged but the CVODES replay violates {bad}"
     elif not agree:
@@ -326,5 +327,6 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
                "replay_infeasible": Status.REPLAY_DISAGREES, "replay_disagrees": Status.REPLAY_DISAGREES}[status]
     return Result(problem=problem, solver="shooting", message=msg, status=verdict,
                   solver_status=str(best["status"]),
-                  trajectory=traj, replay=rep, control_params=p, stats=stats, settings=settings, extra=extra,
+                  trajectory=traj, replay=rep, control_params=p, stats=Stats.from_dict(stats), settings=settings,
+                  extra=extra,
                   metrics_override={"objective": best["objective"]})

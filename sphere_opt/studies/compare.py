@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +21,10 @@ from ..io.config import load_problem
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write, save_result
 from ..solvers import registry, solve
+
+if TYPE_CHECKING:
+    from ..core.result import Result
+
 
 COLUMNS = ("solver", "status", "objective", "objective_replayed", "boundary_error", "constraint_violation",
            "build_s", "solve_s", "replay_s", "wall_time_s", "evaluations", "message")
@@ -33,7 +38,7 @@ PAPER_FIGURES = {"peak_power_ga": ("peak_power", "W"), "final_time_ga": ("final_
 @dataclass
 class Entry:
     label: str
-    result: object | None
+    result: Result | None
     error: str | None = None
     status: str = "not run"  # of a row without a result: "not run", or "error" (the solver raised)
 
@@ -142,8 +147,9 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
                 best_source = res
     rows = [_row(e.label, e.result, cfg, e.error, e.status) for e in entries]
     _gaps(rows, entries)
-    comp = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper, "choices": list(cfg.choices),
-            "rows": rows, "interrupted": stopped, "wall_time_s": time.perf_counter() - t0}
+    comp: dict[str, Any] = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper,
+                            "choices": list(cfg.choices), "rows": rows, "interrupted": stopped,
+                            "wall_time_s": time.perf_counter() - t0}
     from ..core.provenance import provenance
 
     comp.update(provenance())  # commit and versions
