@@ -85,7 +85,7 @@ def test_replay_method_option_overrides_the_model():
 
 def test_full_model_replays_with_bdf_by_default():
     assert build_model("full_3d").replay_method == "bdf"
-    assert colloc.Options(replay_method="auto").replay_scheme(load_problem(PROBLEMS / "circle_3p5.yaml")[0]) == "bdf"
+    assert colloc.Options(replay_method="auto").replay_cvodes_method(load_problem(PROBLEMS / "circle_3p5.yaml")[0]) == "bdf"
 
 
 def test_unknown_cvodes_method_is_refused():

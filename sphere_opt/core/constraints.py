@@ -310,6 +310,17 @@ def sweeps(problem: Problem) -> bool:
     return spec is not None and spec.sweep and isinstance(spec.path, Circle)
 
 
+def effective_angles(problem: Problem, xi_guard: float | None) -> dict[str, tuple[float, float]]:
+    """The problem's angle bounds [rad], plus |angle| <= xi_guard on the model's ``guard_angle``
+    (xi on the full model: the NLPs' guard against its singularity at xi = +-90 deg)."""
+    out = dict(problem.bounds.angles)
+    g = problem.model.guard_angle
+    if xi_guard is not None and g is not None:
+        lo, hi = out.get(g, (-np.inf, np.inf))
+        out[g] = (max(lo, -xi_guard), min(hi, xi_guard))
+    return out
+
+
 def problem_constraints(problem: Problem, angles: dict[str, tuple[float, float]] | None = None) -> tuple[Constraint, ...]:
     """The constraints of ``problem``, in the order of its violation keys: boundary conditions,
     tau, tau_rate, angles, power, power_sum, friction, path_tolerance, sweep. ``angles``: the

@@ -87,28 +87,38 @@ def compile_to_library(F: ca.Function | list[ca.Function], flags: tuple[str, ...
     The cache is keyed by the generated C source, or, when given, by ``key`` (bytes that
     determine the Functions, e.g. their serialisation): then a cached library is found without
     generating any code. ``progress``: announce a compile longer than a second on stderr."""
-    cc = find_compiler()
-    if cc is None:
-        warnings.warn("no C compiler found: running in CasADi's virtual machine (slower)", RuntimeWarning, stacklevel=2)
-        return None
     fns = F if isinstance(F, list) else [F]
     name = name or fns[0].name()
+
+    def generate(folder: str) -> None:
+        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+        for f in fns:
+            cg.add(f)
+        cg.generate(folder + os.sep)
+
+    return compile_generated(generate, name, flags, key, progress)
+
+
+def compile_generated(generate, name: str, flags: tuple[str, ...] = ("-O3", "-march=native"),
+                      key: bytes | None = None, progress: bool = False) -> Path | None:
+    """Compile the C that ``generate(folder)`` writes as ``folder/<name>.c`` to a cached shared
+    object (keyed as in :func:`compile_to_library`); its path, or None (with a warning)."""
+    cc = find_compiler()
+    if cc is None:
+        warnings.warn("no C compiler found: running in CasADi's virtual machine (slower)", RuntimeWarning, stacklevel=3)
+        return None
     tag = _tag(cc, flags)
     so = None if key is None else cached_library(name, key, flags)
     if so is not None and so.exists():
         return so
     with tempfile.TemporaryDirectory() as tmp, announce(f"C code of {name} ({cc} {' '.join(flags)})", progress):
-        cname = f"{name}.c"
-        cg = ca.CodeGenerator(cname, {"with_header": False})
-        for f in fns:
-            cg.add(f)
-        cg.generate(tmp + os.sep)
+        src = Path(tmp, f"{name}.c")
+        generate(tmp)
         if so is None:
-            src = Path(tmp, cname).read_bytes()
-            so = cache_dir() / f"{name}_{hashlib.sha256(src + tag).hexdigest()[:20]}.so"
+            so = cache_dir() / f"{name}_{hashlib.sha256(src.read_bytes() + tag).hexdigest()[:20]}.so"
         if not so.exists():
             part = so.with_suffix(f".{os.getpid()}.tmp")
-            cmd = [cc, *flags, "-shared", "-fPIC", "-o", str(part), str(Path(tmp, cname)), "-lm"]
+            cmd = [cc, *flags, "-shared", "-fPIC", "-o", str(part), str(src), "-lm"]
             try:
                 proc = subprocess.run(cmd, capture_output=True, text=True)
                 if proc.returncode != 0 and "-march=native" in flags:
@@ -116,7 +126,7 @@ def compile_to_library(F: ca.Function | list[ca.Function], flags: tuple[str, ...
                     proc = subprocess.run(cmd, capture_output=True, text=True)
                 if proc.returncode != 0:
                     warnings.warn(f"C compilation failed, using CasADi's virtual machine: {proc.stderr.strip()[:200]}",
-                                  RuntimeWarning, stacklevel=2)
+                                  RuntimeWarning, stacklevel=3)
                     return None
                 os.replace(part, so)  # atomic: concurrent builders never see a half-written file
             finally:  # a failed or stopped (Ctrl-C) compile leaves no partial library

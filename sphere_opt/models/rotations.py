@@ -18,11 +18,6 @@ def rot_y(a):
     return ca.vertcat(ca.horzcat(c, 0, s), ca.horzcat(0, 1, 0), ca.horzcat(-s, 0, c))
 
 
-def rot_z(a):
-    c, s = ca.cos(a), ca.sin(a)
-    return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
-
-
 def quat_to_matrix(q):
     """Rotation matrix of a quaternion q = (w, x, y, z), exact for any non-zero norm.
 

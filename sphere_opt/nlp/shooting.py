@@ -27,10 +27,7 @@ on the grid (``rms``: the root of its mean); an ``abs_integral`` term, and the f
 """
 from __future__ import annotations
 
-import hashlib
 import os
-import subprocess
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -38,14 +35,20 @@ import casadi as ca
 import numpy as np
 
 from ..core import objectives
-from ..core.constraints import BoundsContext, FrictionCone, by_name, path_constraints, problem_constraints
+from ..core.constraints import (
+    BoundsContext,
+    FrictionCone,
+    by_name,
+    effective_angles,
+    path_constraints,
+    problem_constraints,
+)
 from ..core.encoding import Encoding
 from ..core.objectives import PointQuantities
 from ..core.problem import Problem
-from ..dynamics.compile import cache_dir, find_compiler
+from ..dynamics.compile import compile_generated, compile_to_library
 from ..dynamics.simulate import rk4_step
 from .points import point_function, report_function, signed_error, sweep_function
-from .structure import effective_angles
 
 
 @dataclass(frozen=True)
@@ -75,45 +78,22 @@ def compiled_dependencies(solver: ca.Function, flags: tuple[str, ...] = ("-O1",)
     A full-model NLP's Jacobian runs ~10x faster compiled than in CasADi's virtual machine
     (0.23 s against 2.7 s at N = 1500, measured), but its C is 50-60 MB: gcc -O1 took 80 s for
     single shooting and over 12 minutes for 10 segments on a loaded machine."""
-    return _compiled(solver.generate_dependencies, flags)
+    def generate(folder: str) -> None:  # generate_dependencies writes into the current folder
+        cwd = os.getcwd()
+        try:
+            os.chdir(folder)
+            solver.generate_dependencies("shooting_nlp.c")
+        finally:
+            os.chdir(cwd)
+
+    return compile_generated(generate, "shooting_nlp", flags)
 
 
 def compiled_functions(fns: list[ca.Function], flags: tuple[str, ...] = ("-O1",)) -> list[ca.Function] | None:
     """The Functions ``fns`` as native code (one shared object, cached as in
     :func:`compiled_dependencies`), loaded under their own names; None when compiling fails."""
-    def generate(name: str) -> None:
-        cg = ca.CodeGenerator(name)
-        for fn in fns:
-            cg.add(fn)
-        cg.generate()
-
-    so = _compiled(generate, flags)
+    so = compile_to_library(fns, flags, "shooting_nlp")
     return None if so is None else [ca.external(fn.name(), str(so)) for fn in fns]
-
-
-def _compiled(generate, flags: tuple[str, ...]) -> Path | None:
-    """``generate(filename)`` writes C into the current directory; compiled and cached by hash."""
-    cc = find_compiler()
-    if cc is None:
-        return None
-    with tempfile.TemporaryDirectory() as tmp:
-        src = Path(tmp, "shooting_nlp.c")
-        cwd = os.getcwd()
-        try:
-            os.chdir(tmp)
-            generate(src.name)
-        finally:
-            os.chdir(cwd)
-        key = hashlib.sha256(src.read_bytes() + " ".join(flags).encode()).hexdigest()[:20]
-        so = cache_dir() / f"shooting_nlp_{key}.so"
-        if not so.exists():
-            part = so.with_suffix(f".{os.getpid()}.tmp")
-            proc = subprocess.run([cc, *flags, "-shared", "-fPIC", "-o", str(part), str(src), "-lm"],
-                                  capture_output=True, text=True)
-            if proc.returncode != 0:
-                return None
-            os.replace(part, so)
-    return so
 
 
 def decode_sym(enc: Encoding, z):

@@ -246,7 +246,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
         if not interrupted:  # an interrupted iterate is no solution: not replayed
             with interrupts.phase("replay"):
                 rep_traj = replay(problem, sol, options.output_dt, options.replay_rtol, options.replay_atol,
-                                  options.replay_scheme(problem))
+                                  options.replay_cvodes_method(problem))
     except RuntimeError as exc:
         rep_msg = f"replay failed: {exc}"
     except KeyboardInterrupt:  # IPOPT's answer stands, not replayed
@@ -285,7 +285,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
                 "dynamics_form": tr.st.dynamics, "nlp_build": tr.build, "controls": "torque rate (torque as state)" if tr.st.continuous
                 else "torque, piecewise constant", "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol,
                                                                        "atol": options.replay_atol,
-                                                                       "scheme": options.replay_scheme(problem)}}
+                                                                       "scheme": options.replay_cvodes_method(problem)}}
     extra = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
     if not problem.horizon.free:
         extra["horizon"] = "fixed"

@@ -125,7 +125,7 @@ class Options(SolverOptions):
         return {**IPOPT_FIXED, "tol": self.tol, "acceptable_tol": self.acceptable_tol,
                 "max_iter": self.max_iter, "mu_strategy": self.mu_strategy, **self.ipopt}
 
-    def replay_scheme(self, problem: Problem) -> str:
+    def replay_cvodes_method(self, problem: Problem) -> str:
         """The replay's CVODES method (``replay_method``, ``auto`` resolved by the model)."""
         return problem.model.replay_method if self.replay_method == "auto" else self.replay_method
 
