@@ -46,11 +46,11 @@ def run(path: Path, **override) -> dict:
     problem, cfg = load_problem(path)
     _, opts = solver_options(cfg, "collocation")
     opts = opts.model_copy(update=override)
-    colloc._CACHE.clear()  # measure the build
+    colloc.CACHE.clear()  # measure the build
     w, c = time.perf_counter(), time.process_time()
     r = solve(problem, "collocation", opts)
     w, c = time.perf_counter() - w, time.process_time() - c
-    ist = list(colloc._CACHE.values())[-1].solver.stats()  # the last stage's IPOPT
+    ist = colloc.CACHE.solvers()[-1].solver.stats()  # the last stage's IPOPT
     evals = {k[len("t_proc_nlp_"):]: v for k, v in ist.items() if k.startswith("t_proc_nlp_") and k != "t_proc_nlp_grad"}
     m, rm = r.metrics, r.replay_metrics or {}
     stages = r.stats.get("warm_up", [])

@@ -99,7 +99,7 @@ def circle(name: str, problem, opts, build: str, ordering: str = "file") -> dict
     from sphere_opt.solvers import collocation as colloc
     from sphere_opt.studies.compare import phase_times
 
-    colloc._CACHE.clear()
+    colloc.CACHE.clear()
     extra = {"mumps_pivot_order": 7} if ordering == "automatic" else None
     r, ipopt = timed_solve(problem, with_timing(opts, build, extra))
     names = [f"warm-up {k + 1} (N = {s.get('intervals', opts.intervals)})" for k, s in enumerate(opts.warm_up)]

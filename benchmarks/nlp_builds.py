@@ -1,7 +1,7 @@
 """How to build the full-model collocation NLP: build time, IPOPT time per iteration, totals.
 
 For each circle problem at its file's N (with its warm-up stages), every ``build`` of the
-collocation solver (``transcription.collocation.BUILDS``):
+collocation solver (``sphere_opt.nlp.collocation.BUILDS``):
 
 * ``expand``: the whole NLP expanded to SX, CasADi's AD of that (the former default);
 * ``mx``: the mapped MX graph, CasADi's AD of it, no expansion;
@@ -61,8 +61,8 @@ def one(name: str, build: str) -> dict:
     r = colloc.solve(problem, opts)
     s = r.stats
     stages = s.get("warm_up", [])
-    tr, _, _ = colloc.cached_transcription(problem, opts)
-    ist = tr.solver.stats()
+    ip, _, _ = colloc.CACHE.get_or_build(problem, opts)
+    ist = ip.solver.stats()
     iters = s.get("iterations_total", s["iterations"])
     times = phase_times(r)  # summed over the warm-up stages
     solve_s = times["solve_s"]
@@ -90,7 +90,7 @@ def build_only(name: str, build: str) -> dict:
 
     w, c = time.perf_counter(), cpu()
     for o in [opts.stage(k) for k in range(len(opts.warm_up))] + [opts]:
-        colloc.cached_transcription(problem, o)
+        colloc.CACHE.get_or_build(problem, o)
     return {"problem": name, "build": build, "build_wall_s": time.perf_counter() - w, "build_cpu_s": cpu() - c}
 
 

@@ -92,14 +92,14 @@ def phase(r, wall: float, cpu: float) -> dict:
 
 def compile_nlp(problem, opts) -> None:
     """Put the NLP's compiled derivatives in the disk cache (untimed; a no-op when there)."""
-    colloc.cached_transcription(problem, opts.model_copy(update={"build": "codegen"}))
-    colloc._CACHE.clear()
+    colloc.CACHE.get_or_build(problem, opts.model_copy(update={"build": "codegen"}))
+    colloc.CACHE.clear()
 
 
 def run_sphere_opt(problem, opts, name) -> dict:
-    colloc._CACHE.clear()
+    colloc.CACHE.clear()
     r0, w0, c0 = timed(lambda: colloc.solve(problem, opts.model_copy(update={"build": "local"})))
-    colloc._CACHE.clear()
+    colloc.CACHE.clear()
     r1, w1, c1 = timed(lambda: colloc.solve(problem, opts))
     p2 = changed(problem, name)
     r2, w2, c2 = timed(lambda: colloc.solve(p2, opts))

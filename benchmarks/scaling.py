@@ -31,7 +31,7 @@ def point(problem, opts, N: int, expand: bool, repeats: int) -> dict:
     o = opts.model_copy(update={"intervals": N, "warm_up": (), "build": "local"})
     row = {"N": N}
     for _ in range(repeats):
-        colloc._CACHE.clear()
+        colloc.CACHE.clear()
         r = colloc.solve(problem, o)
         s = r.stats
         if "build_s" not in row or s["build_time_s"] + s["solve_time_s"] < row["build_s"] + row["solve_s"]:
@@ -40,9 +40,9 @@ def point(problem, opts, N: int, expand: bool, repeats: int) -> dict:
                        n_constraints=s["n_constraints"], objective=r.metrics["objective"], ok=r.success,
                        nlp_build=r.settings["nlp_build"])
         if expand:
-            colloc._CACHE.clear()
+            colloc.CACHE.clear()
             t0 = time.perf_counter()
-            colloc.cached_transcription(problem, o.model_copy(update={"build": "expand"}))
+            colloc.CACHE.get_or_build(problem, o.model_copy(update={"build": "expand"}))
             row["build_expand_s"] = min(row.get("build_expand_s", 1e9), time.perf_counter() - t0)
     return row
 

@@ -139,19 +139,19 @@ def test_auto_says_why_it_does_not_compile_after_a_failure(cache, monkeypatch, c
     from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
 
-    monkeypatch.setattr(colloc, "_CACHE", {})
+    monkeypatch.setattr(colloc, "CACHE", colloc.TranscriptionCache())
     monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", float("inf"))
     problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
     _, opts = solver_options(cfg, "collocation")
     opts = opts.model_copy(update={"intervals": 50})
     colloc.solve(problem, opts)
-    tr = next(iter(colloc._CACHE.values()))
-    background.failure_marker(tr.auto_library).write_text("C compilation failed: error: no")
+    ip = colloc.CACHE.solvers()[0]
+    background.failure_marker(ip.auto_library).write_text("C compilation failed: error: no")
     monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 0.0)
     capsys.readouterr()
     r = colloc.solve(problem, opts, progress=True)
     said = capsys.readouterr().out
-    assert r.success and not r.stats["nlp_background_compile"] and not background.pending(tr.auto_library)
+    assert r.success and not r.stats["nlp_background_compile"] and not background.pending(ip.auto_library)
     assert "the last attempt failed (C compilation failed: error: no)" in said
     colloc.solve(problem, opts, progress=True)
     assert "not compiling" not in capsys.readouterr().out  # said once
@@ -165,22 +165,22 @@ def test_auto_compiles_after_a_costly_local_solve_and_the_next_solve_loads_it(ca
     from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
 
-    monkeypatch.setattr(colloc, "_CACHE", {})
+    monkeypatch.setattr(colloc, "CACHE", colloc.TranscriptionCache())
     monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 0.0)
     problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
     _, opts = solver_options(cfg, "collocation")
     opts = opts.model_copy(update={"intervals": 50})
     r1 = colloc.solve(problem, opts)
-    tr = next(iter(colloc._CACHE.values()))
+    ip = colloc.CACHE.solvers()[0]
     assert r1.success and r1.settings["nlp_build"] == "local" and r1.stats["nlp_background_compile"]
     assert r1.stats["function_evaluations_time_s"] > 0
-    so = tr.auto_library
-    assert not tr.compile_in_background()  # once per NLP
+    so = ip.auto_library
+    assert not ip.compile_in_background()  # once per NLP
     _wait_for(so)
-    assert so.exists() and tr.compiled_since()
+    assert so.exists() and ip.compiled_since()
     r2 = colloc.solve(problem, opts)
     assert r2.settings["nlp_build"] == "codegen" and not r2.stats["nlp_built"] and r2.stats["build_time_s"] > 0
-    assert not r2.stats["nlp_background_compile"] and not tr.compiled_since()
+    assert not r2.stats["nlp_background_compile"] and not ip.compiled_since()
     # VM and compiled C round alike on x86-64 (-O1, no FMA) but need not elsewhere: to 1e-9, as test_local_nlp
     assert abs(r2.metrics["objective"] - r1.metrics["objective"]) <= 1e-9 * max(1.0, abs(r1.metrics["objective"]))
     assert r2.stats["iterations"] == r1.stats["iterations"]
@@ -194,19 +194,19 @@ def test_auto_counts_the_evaluations_of_every_solve_of_the_nlp(cache, monkeypatc
     from sphere_opt.io.config import load_problem, solver_options
     from sphere_opt.solvers import collocation as colloc
 
-    monkeypatch.setattr(colloc, "_CACHE", {})
+    monkeypatch.setattr(colloc, "CACHE", colloc.TranscriptionCache())
     problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
     _, opts = solver_options(cfg, "collocation")
     opts = opts.model_copy(update={"intervals": 50})
     monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", float("inf"))
     r1 = colloc.solve(problem, opts)
-    tr = next(iter(colloc._CACHE.values()))
+    ip = colloc.CACHE.solvers()[0]
     t1 = r1.stats["function_evaluations_time_s"]
-    assert t1 > 0 and tr.eval_time == t1 and not r1.stats["nlp_background_compile"]
+    assert t1 > 0 and ip.eval_time == t1 and not r1.stats["nlp_background_compile"]
     monkeypatch.setattr(colloc, "BACKGROUND_MIN_EVAL_S", 1.2 * t1)  # more than one solve, less than two
     r2 = colloc.solve(problem, opts)
-    assert tr.eval_time == t1 + r2.stats["function_evaluations_time_s"] and r2.stats["nlp_background_compile"]
-    _wait_for(tr.auto_library)
+    assert ip.eval_time == t1 + r2.stats["function_evaluations_time_s"] and r2.stats["nlp_background_compile"]
+    _wait_for(ip.auto_library)
     assert colloc.solve(problem, opts).settings["nlp_build"] == "codegen"
 
 

@@ -26,7 +26,7 @@ from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
 from sphere_opt.models.rolling import rolling_states
 from sphere_opt.core.guess import along_path
-from sphere_opt.nlp.scheme import make_scheme
+from sphere_opt.nlp.structure import structure_of
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -55,7 +55,8 @@ def solve_file(name, **override):
 @pytest.mark.parametrize("d", [1, 2, 3, 4])
 def test_scheme_integrates_polynomials(name, d):
     """C differentiates and B integrates the interpolating polynomial exactly (to 1e-12)."""
-    s = make_scheme(name, d)
+    problem, _ = load("straight_time")
+    s = structure_of(problem, name, d, 4, "explicit", "local", {})
     nodes = np.concatenate([[0.0], s.tau])
     y = nodes**d  # a degree-d polynomial, represented exactly
     assert np.allclose(y @ s.C, d * s.tau ** (d - 1), atol=1e-12)
@@ -282,10 +283,10 @@ def test_second_solve_with_other_numbers_reuses_the_nlp():
     problem, cfg = load("straight_time")
     _, opts = solver_options(cfg, "collocation")
     r1 = solve(problem, "collocation", opts)
-    n_built = colloc.BUILD_COUNT["n"]
+    n_built = colloc.CACHE.builds
     looser = dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, power=8.0))
     r2 = solve(looser, "collocation", opts)
-    assert colloc.BUILD_COUNT["n"] == n_built
+    assert colloc.CACHE.builds == n_built
     assert r2.stats["nlp_built"] is False and r2.stats["build_time_s"] == 0.0
     assert r1.success and r2.success
     assert r2.metrics["final_time"] < r1.metrics["final_time"] - 0.05

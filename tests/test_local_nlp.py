@@ -1,4 +1,4 @@
-"""The NLP assembled from local pieces (``transcription.local``, ``transcription.terms``).
+"""The NLP assembled from local pieces (``nlp.assembly``, ``nlp.terms``).
 
 Its gradient, constraint Jacobian and Lagrangian Hessian, assembled from each term's own
 derivatives, must equal CasADi's AD of the whole assembled NLP (same values, and no structural
@@ -20,7 +20,7 @@ from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.core.problem import Objective
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
-from sphere_opt.nlp.collocation import Transcription
+from sphere_opt.nlp.collocation import transcribe
 from sphere_opt.nlp.structure import structure_of
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -29,7 +29,7 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 def transcription(problem, opts, N):
     st = structure_of(problem, opts.scheme, opts.degree, N, opts.dynamics_form(problem), "local",
                       opts.ipopt_options(), opts.xi_guard, opts.check_points)
-    return Transcription(st, problem.model, problem.path)
+    return transcribe(st, problem.model, problem.path)
 
 
 def multi_term(problem):
@@ -77,7 +77,7 @@ def test_local_f_g_are_sums_of_terms():
     rng = np.random.default_rng(2)
     v, p = rng.normal(size=tr.nv), np.abs(rng.normal(size=tr.np)) + 0.5
     g, f = np.zeros(tr.ng), 0.0
-    for t in tr.local.terms:
+    for t in tr.assembled.terms:
         for k in range(t.M):
             r, fk, _ = t.fn(v[t.idx[k]], p, t.data[k])
             np.add.at(g, t.rows[k], np.asarray(r).ravel())
@@ -99,7 +99,7 @@ def test_builds_reach_the_same_optimum(straight):
     problem, opts = straight
     objs = {}
     for b in ("local", "expand", "mx"):
-        colloc._CACHE.clear()
+        colloc.CACHE.clear()
         r = solve(problem, "collocation", opts.model_copy(update={"build": b}))
         assert r.solver_status == "Solve_Succeeded"  # N = 30: the replay may disagree
         objs[b] = r.metrics["objective"]
@@ -114,7 +114,7 @@ def test_codegen_cached_equals_fresh(straight, tmp_path, monkeypatch):
     monkeypatch.setenv("SPHERE_OPT_CACHE", str(tmp_path))
     runs = []
     for b in ("auto", "codegen", "codegen", "auto", "local"):
-        colloc._CACHE.clear()
+        colloc.CACHE.clear()
         r = solve(problem, "collocation", opts.model_copy(update={"build": b}))
         runs.append((r.trajectory.x, r.stats["iterations"], r.settings["nlp_build"]))
     assert [x[2] for x in runs] == ["local", "codegen", "codegen", "codegen", "local"]  # auto: the cache decides
@@ -150,7 +150,7 @@ def test_iteration_monitor_counts_ipopt_iterations(straight, capsys):
 
     EVERY = LiveIterations.EVERY
     problem, opts = straight
-    colloc._CACHE.clear()
+    colloc.CACHE.clear()
     r = colloc.solve(problem, opts, progress=True)
     lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("IPOPT iteration")]
     assert len(lines) == (r.stats["iterations"] + 1) // EVERY
@@ -166,5 +166,5 @@ def test_fingerprint_is_the_structure():
     _, opts = solver_options(cfg, "collocation")
     a, b, c = (transcription(problem, opts, 5), transcription(problem, opts, 5), transcription(problem, opts, 6))
     d = transcription(multi_term(load_problem(PROBLEMS / "circle_3p5.yaml")[0]), opts, 5)
-    keys = [t.local.fingerprint() for t in (a, b, c, d)]
+    keys = [t.assembled.fingerprint() for t in (a, b, c, d)]
     assert keys[0] == keys[1] and len(set(keys)) == 3

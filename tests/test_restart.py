@@ -1,17 +1,18 @@
-"""Exact restarts (``sphere_opt.nlp.start``): a re-solve of the same NLP passed an earlier
-collocation result starts IPOPT from that result's primal-dual point. Checked: it is used only
-for the same structure, it reaches the optimum a start from the motion reaches (1e-6 relative:
-both are IPOPT solutions at tol 1e-8), in fewer iterations, and the kept points are released."""
+"""Exact restarts (``sphere_opt.nlp.scaled``): a re-solve of the same NLP passed an earlier
+collocation result starts IPOPT from that result's primal-dual point (``Result.nlp_point``).
+Checked: it is used only for the same structure, it reaches the optimum a start from the motion
+reaches (1e-6 relative: both are IPOPT solutions at tol 1e-8), in fewer iterations, and the
+point lives and dies with its result, never written to result.json."""
 from __future__ import annotations
 
 import dataclasses
-import gc
+import json
 from pathlib import Path
 
 import pytest
 
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.nlp import start as restart
+from sphere_opt.io.result import save_result
 from sphere_opt.solvers import collocation as colloc
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -53,17 +54,13 @@ def test_another_structure_or_build_starts_from_the_motion():
     assert colloc.solve(problem, expand, guess=first_expand).stats["guess"] == "trajectory"
 
 
-def test_kept_points_are_bounded_and_released():
+def test_the_point_is_the_results_own_and_not_saved(tmp_path):
     problem, opts = _setup("straight_power")
     res = colloc.solve(problem, opts)
-    st = colloc.cached_transcription(problem, opts)[0].st
-    assert restart.point_of(res, st) is not None
-    assert restart.point_of(res.trajectory, st) is None
-    key = id(res)
-    assert key in restart._KEPT
-    del res
-    gc.collect()
-    assert key not in restart._KEPT
-    kept = [colloc.solve(problem, opts) for _ in range(restart.MAX_KEPT + 2)]
-    assert len(restart._KEPT) == restart.MAX_KEPT
-    assert restart.point_of(kept[0], st) is None and restart.point_of(kept[-1], st) is not None
+    st = colloc.CACHE.get_or_build(problem, opts)[0].tr.st
+    assert res.nlp_point is not None and res.nlp_point.st == st
+    assert res.nlp_point.v.shape == (st.nv,)
+    assert dataclasses.replace(res).nlp_point is res.nlp_point  # a copy of the result keeps it
+    save_result(res, tmp_path / "r", figures=False)
+    assert "nlp_point" not in (tmp_path / "r" / "result.json").read_text()
+    assert "lam_x" not in json.dumps(json.loads((tmp_path / "r" / "result.json").read_text()))

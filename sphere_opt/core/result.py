@@ -27,6 +27,35 @@ def trajectory_metrics(problem: Problem, traj: Trajectory) -> dict:
     return m
 
 
+def agreement(nlp: dict, rep: dict, boundary_tol: float, objective_rtol: float, path_tol: float,
+              objective_atol: float = 0.0) -> tuple[bool, str, dict]:
+    """Compare NLP metrics with replay metrics. Returns (ok, message, details).
+
+    The replayed boundary error must be within ``boundary_tol`` (absolute, each quantity's own
+    unit); the objectives must agree within ``objective_atol + objective_rtol * |J_nlp|`` (an
+    absolute floor, so an objective near zero, such as a path error of 0.1 mm, is not judged by
+    a relative tolerance alone); the largest path errors within ``path_tol`` [m] (absolute)."""
+    checks = {}
+
+    def diff(key):
+        a, b = nlp.get(key), rep.get(key)
+        return None if a is None or b is None else abs(float(a) - float(b))
+
+    checks["boundary_error"] = (float(rep.get("boundary_error") or 0.0), boundary_tol)
+    d_obj = diff("objective")
+    if d_obj is not None:
+        checks["objective"] = (d_obj, objective_atol + objective_rtol * abs(float(nlp["objective"])))
+    d_path = diff("max_path_error")
+    if d_path is not None:
+        checks["max_path_error"] = (d_path, path_tol)
+    bad = [f"{k} {'off by' if k != 'boundary_error' else '='} {v:.3g} (tolerance {tol:.3g})"
+           for k, (v, tol) in checks.items() if not v <= tol]
+    details = {k: {"value": v, "tolerance": tol, "ok": bool(v <= tol)} for k, (v, tol) in checks.items()}
+    if bad:
+        return False, "the CVODES replay disagrees with the NLP: " + "; ".join(bad), details
+    return True, "replay agrees", details
+
+
 @dataclass(repr=False)
 class Result:
     """What a solver returns.
@@ -47,6 +76,8 @@ class Result:
         history: per-iteration or per-generation records (GA convergence), or None.
         extra: solver-specific JSON-able data (Pareto set, ...).
         solver_status: the solver's own status code (IPOPT's return status), default ``status``.
+        nlp_point: the solved NLP's primal-dual point (collocation), from which a re-solve of the
+            same NLP in this process starts; None otherwise, and in a Result read back from disk.
     """
 
     problem: Problem
@@ -62,6 +93,9 @@ class Result:
     extra: dict = field(default_factory=dict)
     metrics_override: dict = field(default_factory=dict)
     solver_status: str = ""
+    # the NLP's primal-dual point, for an exact restart of the same NLP in this process
+    # (collocation's ``nlp.scaled.NlpPoint``); not written to result.json
+    nlp_point: Any = field(default=None, repr=False, compare=False)
 
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 

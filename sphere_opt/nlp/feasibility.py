@@ -17,22 +17,25 @@ from __future__ import annotations
 import numpy as np
 
 from ..core import interrupts
-from ..core.stats import IPOPT_CONVERGED
 from ..core.constraints import AngleBound
+from ..core.problem import Problem
+from ..core.stats import IPOPT_CONVERGED
+from .collocation import Bounds, Transcription
 
 ITERATIONS = 600
 INFEASIBLE = ("Infeasible_Problem_Detected", "Restoration_Failed")
 
 
-def groups(tr, problem) -> list[tuple[str, np.ndarray, np.ndarray]]:
+def groups(tr: Transcription, problem: Problem) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """(label, variable indices, constraint rows) of each group of the problem's constraints
     present in the transcription ``tr``."""
-    idx = {k: np.asarray(v, dtype=int) for k, v in tr.unpack(np.arange(tr.nv, dtype=float)).items()}
+    st = tr.st
+    idx = {k: np.asarray(v, dtype=int) for k, v in st.unpack(np.arange(st.nv, dtype=float)).items()}
     none = np.zeros(0, dtype=int)
-    b, nx = problem.bounds, tr.nx
+    b, nx = problem.bounds, st.nx
 
     def rows(pred):
-        sel = [np.arange(blk.start, blk.start + blk.n) for blk in tr.blocks if blk.owner is not None and pred(blk.owner)]
+        sel = [np.arange(b.start, b.start + b.n) for b in tr.blocks if b.owner is not None and pred(b.owner)]
         return np.concatenate(sel) if sel else none
 
     def conditions(at):
@@ -44,7 +47,7 @@ def groups(tr, problem) -> list[tuple[str, np.ndarray, np.ndarray]]:
     out = [(f"the terminal conditions ({quantities('T')})", none, rows(conditions("T"))),
            (f"the initial conditions ({quantities('0')})", none, rows(conditions("0")))]
     tau = f"the torque bound [{b.tau[0]:g}, {b.tau[1]:g}] N m"
-    if tr.st.continuous:
+    if st.continuous:
         torque = np.concatenate([idx["Zk"][nx:].ravel(), idx["Zc"][nx:].ravel()])
         out += [(tau, torque, none), (f"the torque slew limit {b.tau_rate:g} N m/s", idx["W"].ravel(), none)]
     else:
@@ -59,32 +62,25 @@ def groups(tr, problem) -> list[tuple[str, np.ndarray, np.ndarray]]:
     return [(label, xi, gi) for label, xi, gi in out if xi.size or gi.size]
 
 
-def rest_point(tr, problem, sz) -> np.ndarray:
-    """The scaled NLP point of the robot resting at its initial state, torques zero."""
-    z0 = np.concatenate([problem.model.normalize_state(np.asarray(problem.x0, dtype=float)),
-                         np.zeros(tr.nz - tr.nx)]) / sz
-    return tr.pack(Zk=z0[:, None], Zc=z0[:, None], T=1.0)
-
-
-def diagnose(tr, problem, starts, p_feas, lbx, ubx, lbg, ubg) -> str:
+def diagnose(solver, tr: Transcription, problem: Problem, starts, p_feas, bounds: Bounds) -> str:
     """One line naming the constraint groups whose removal alone makes the NLP feasible.
 
     Args:
-        tr: the built transcription (its ``solver`` is reused). starts: starting points, tried
-            in turn. p_feas: NLP parameters with every objective weight zero. lbx, ubx, lbg,
-            ubg: the solve's bounds.
+        solver: IPOPT on ``tr`` (reused). tr: the built transcription. starts: starting points
+            (nv,), tried in turn. p_feas: NLP parameters with every objective weight zero.
+            bounds: the solve's bounds.
     """
     culprits, checked = [], 0
     for label, xi, gi in groups(tr, problem):
-        lx, ux, lg, ug = lbx.copy(), ubx.copy(), lbg.copy(), ubg.copy()
+        lx, ux, lg, ug = bounds.lbx.copy(), bounds.ubx.copy(), bounds.lbg.copy(), bounds.ubg.copy()
         lx[xi], ux[xi], lg[gi], ug[gi] = -np.inf, np.inf, -np.inf, np.inf
         checked += 1
         for v0 in starts:
-            _, interrupted = interrupts.call_ipopt(tr.solver, ITERATIONS, x0=np.clip(v0, lx, ux), p=p_feas,
+            _, interrupted = interrupts.call_ipopt(solver, ITERATIONS, x0=np.clip(v0, lx, ux), p=p_feas,
                                                    lbx=lx, ubx=ux, lbg=lg, ubg=ug)
             if interrupted:
                 return "the feasibility checks were interrupted"
-            if str(tr.solver.stats().get("return_status")) in IPOPT_CONVERGED:
+            if str(solver.stats().get("return_status")) in IPOPT_CONVERGED:
                 culprits.append(label)
                 break
     if not culprits:

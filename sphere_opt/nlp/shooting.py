@@ -48,7 +48,7 @@ from ..core.objectives import PointQuantities
 from ..core.problem import Problem
 from ..dynamics.compile import compile_generated, compile_to_library
 from ..dynamics.simulate import rk4_step
-from .points import point_function, report_function, signed_error, sweep_function
+from .point_functions import point_function, report_function, signed_error, sweep_function
 
 
 @dataclass(frozen=True)

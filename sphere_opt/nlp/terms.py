@@ -1,4 +1,5 @@
-"""The local pieces (:class:`~.local.Term`) of a collocation NLP, and its constraint blocks.
+"""The local pieces (:class:`~.assembly.Term`) of a collocation NLP, and its constraint blocks,
+made from its :class:`~.structure.Structure` alone.
 
 One term per kind of place, each a small SX Function mapped over its instances:
 
@@ -17,11 +18,13 @@ One term per kind of place, each a small SX Function mapped over its instances:
   accumulators), and the slack rows of the abs-integral terms;
 * ``objective`` (1): the terms read off one variable (a peak's epigraph variable, the final time T).
 
-The rows keep the block order of :attr:`Transcription.blocks`; a block names its constraint (or
-carries fixed bounds), which the bounds (``bounds``) and the diagnostics read. Parameters
-p = [a weight per registered objective term, sz, sw, sT, pT, reg].
+The rows keep the order of the :class:`Block` list returned with the terms; a block names its
+constraint (or carries fixed bounds), which the bounds and the diagnostics read. Parameters
+p = [a weight per registered objective term, sz, sw, sT, pT, reg] (:func:`n_parameters`).
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -29,8 +32,10 @@ import numpy as np
 from ..core import objectives
 from ..core.constraints import BoundaryCondition, Sweep
 from ..core.objectives import PointQuantities
-from .local import Term, make_term
-from .points import point_function, report_function, signed_error
+from ..models.base import Model
+from .assembly import Term, make_term
+from .point_functions import point_function, report_function, signed_error
+from .structure import Structure
 
 RMS_EPS = 1e-12  # sqrt(MS + eps) when an RMS path error is one of several objective terms
 INF = np.inf
@@ -39,6 +44,29 @@ INF = np.inf
 def accumulators() -> tuple[str, ...]:
     """Names of the accumulated sums: each registered term with a quadrature, then ``regsq``."""
     return tuple(t.name for t in objectives.TERMS if t.quadrature) + ("regsq",)
+
+
+def n_parameters(st: Structure) -> int:
+    """Length of the parameter vector p (module docstring)."""
+    return len(objectives.TERMS) + st.nz + st.nw + 3
+
+
+@dataclass(frozen=True)
+class Block:
+    """A block of constraint rows: ``name`` (e.g. ``dynamics``, ``bc:x@T``, ``power``), its
+    offset and length in g, and for point blocks the number of rows per point. ``owner``: the
+    constraint (its shape, ``sphere_opt.core.constraints``) whose part ``part`` the rows are, its
+    bounds the problem's numbers; or None, and then the rows' bounds are the fixed ``lo``, ``hi``
+    (the dynamics, the chains, an objective term's epigraph or slack rows)."""
+
+    name: str
+    start: int
+    n: int
+    per_point: int = 0
+    owner: object = None
+    part: int = 0
+    lo: object = None
+    hi: object = None
 
 
 class _Vars:
@@ -61,28 +89,49 @@ class _Vars:
         return np.hstack(self.idx) if self.idx else np.zeros((self.M, 0), dtype=int)
 
 
-def _point_sources(tr):
-    """The sources of a path point's rows, in row order: (rank, constraint or term)."""
-    src = [(c.rank, c) for c in tr.st.path_constraints] + [(t.rank, t) for t in tr.peak_terms]
-    return [s for _, s in sorted(src, key=lambda z: z[0])]
+def interval_residuals(st: Structure, model: Model, zk, zc, zn, w, T, sz, sw):
+    """Collocation and continuity residuals of one interval (SX), scaled by the state scales:
+    zk, zn (nz) the scaled mesh states at its ends, zc (nz, d) at its collocation points,
+    w (nw) its scaled control, T the horizon [s]."""
+    nx, d, C, D = st.nx, st.degree, st.C, st.D
+    h = T / st.N
+    Z = ca.horzcat(zk, zc)
+    res = []
+    for j in range(d):
+        dz = sum(C[r, j] * Z[:, r] for r in range(d + 1))  # h xdot / s
+        xj = sz * zc[:, j]
+        x, u = xj[:nx], (xj[nx:] if st.continuous else sw * w)
+        if st.dynamics == "implicit":
+            r = model.implicit(x, u, sz[:nx] * dz[:nx] / h) * h / sz[:nx]
+        else:
+            r = dz[:nx] - h * model.ode(x, u) / sz[:nx]
+        if st.continuous:
+            r = ca.vertcat(r, dz[nx:] - h * sw * w / sz[nx:])
+        res.append(r)
+    cont = sum(D[r] * Z[:, r] for r in range(d + 1)) - zn
+    return ca.vertcat(*res, cont)
 
 
-def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
-    """(terms, outer) of Transcription ``tr``; registers ``tr.blocks`` in row order. ``outer``
-    (a, p) -> f is the objective part that is not a sum (an RMS term among other terms)."""
-    st, model, spec, lay = tr.st, tr.model, tr.spec, tr.layout
-    N, d, nx, nz, nw = st.N, st.degree, tr.nx, tr.nz, tr.nw
+def collocation_terms(st: Structure, model: Model, spec) -> tuple[list[Term], ca.Function | None, list[Block]]:
+    """(terms, outer, blocks) of the NLP of structure ``st`` (``model`` the model it names,
+    ``spec`` the problem's PathSpec, of which only the structural parts are used). ``outer``
+    (a, p) -> f is the objective part that is not a sum (an RMS term among other terms);
+    ``blocks`` the constraint rows, in order."""
+    N, d, nx, nz, nw = st.N, st.degree, st.nx, st.nz, st.nw
     obj = st.objective
-    off = tr._offset
+    off = st.offset
     signed = signed_error(spec) if st.path is not None else False
-    M, Mc = lay.point_t.size, lay.con_cols.size
+    M, Mc = st.point_t.size, st.con_cols.size
     pt_path = point_function(model, spec if st.path is not None else None, st.angle_names)
     pt_quad = point_function(model, spec if st.path is not None else None, ())
-    sources = _point_sources(tr)
-    start = {}
+    # the sources of a path point's rows, in row order: the path constraints and the peak terms
+    ranked = [(c.rank, c) for c in st.path_constraints] + [(t.rank, t) for t in st.peak_terms]
+    sources = [z for _, z in sorted(ranked, key=lambda z: z[0])]
+    blocks, start = [], {}
 
     def block(name, n, per_point=0, owner=None, part=0, lo=None, hi=None):
-        start[name] = tr.add_block(name, n, per_point, owner, part, lo, hi)
+        start[name] = sum(b.n for b in blocks)
+        blocks.append(Block(name, start[name], n, per_point, owner, part, lo, hi))
 
     def quantities(x, u, t, T, pt=pt_path, angle_names=st.angle_names):
         power, angles, _, err2, errs = pt(x, u, t, T)
@@ -109,7 +158,7 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
     for at in ("0", "T"):
         for c in bcs[at]:
             block(c.name, 1, owner=c)
-    probe = rows_at(quantities(ca.SX.sym("x", nx), ca.SX.sym("u", tr.nu), ca.SX.sym("t"), ca.SX.sym("T")),
+    probe = rows_at(quantities(ca.SX.sym("x", nx), ca.SX.sym("u", st.nu), ca.SX.sym("t"), ca.SX.sym("T")),
                     lambda t: ca.SX.sym("e"))
     for name, r, owner, part, lo, hi in probe:
         n = r.numel()
@@ -120,19 +169,19 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
             block(f"chain:{name}", N - 1, lo=0.0, hi=0.0)
     if st.sweep:
         block("sweep", 1, owner=Sweep())
-    n_abs = {t.name: tr.var_size(tr.slack_part(t)) // (N * d) for t in tr.slack_terms}
-    for t in tr.slack_terms:  # sigma - a >= 0 and sigma + a >= 0 at every collocation point
+    n_abs = {t.name: n for t, n in zip(st.slack_terms, st.slack_rows)}
+    for t in st.slack_terms:  # sigma - a >= 0 and sigma + a >= 0 at every collocation point
         block(t.name, N * d * 2 * n_abs[t.name], 2 * n_abs[t.name], lo=0.0, hi=INF)
 
-    p = ca.SX.sym("p", tr.np)
+    p = ca.SX.sym("p", n_parameters(st))
     n_terms = len(objectives.TERMS)
     w_of = {t.name: p[i] for i, t in enumerate(objectives.TERMS)}
     sz, sw = p[n_terms:n_terms + nz], p[n_terms + nz:n_terms + nz + nw]
     sT, pT, reg = p[-3], p[-2], p[-1]
     na = len(accumulators())
-    col = np.array([tr.column_index(c) for c in range(lay.n_cols)])  # (n_cols, nz)
+    col = np.array([st.column_index(c) for c in range(st.n_cols)])  # (n_cols, nz)
     wi = off["W"] + np.arange(N * nw).reshape(N, nw)
-    one = {k: off[k] + np.arange(tr.var_size(k)) for k in ["T"] + [tr.peak_part(t) for t in tr.peak_terms]}
+    one = {k: st.index(k) for k in ["T"] + [st.peak_part(t) for t in st.peak_terms]}
     none = ca.SX(0, 1)
     terms = []
 
@@ -150,7 +199,7 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
     zn = loc.add("zn", col[ks + 1])
     w = loc.add("w", wi[ks])
     T = horizon(loc, ks)
-    res = tr.interval_residuals(zk, ca.reshape(zc, nz, d), zn, w, T, sz, sw)
+    res = interval_residuals(st, model, zk, ca.reshape(zc, nz, d), zn, w, T, sz, sw)
     rows = np.hstack([start["dynamics"] + ks[:, None] * nz * d + np.arange(nz * d),
                       start["continuity"] + ks[:, None] * nz + np.arange(nz)])
     regsq = ca.sumsqr(w) / (N * nw)
@@ -158,8 +207,8 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
                            loc.index(), rows, np.zeros((N, 0))))
 
     # --- chains of the per-interval copies ------------------------------------------------------
-    for k, chain in [("T", "chain:T")] + [(tr.peak_part(t), f"chain:{t.name}") for t in tr.peak_terms]:
-        if tr.var_size(k) and chain in start:
+    for k, chain in [("T", "chain:T")] + [(st.peak_part(t), f"chain:{t.name}") for t in st.peak_terms]:
+        if st.size(k) and chain in start:
             loc = _Vars(N - 1)
             a = loc.add("a", one[k][:-1])
             b = loc.add("b", one[k][1:])
@@ -177,18 +226,18 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
 
     # --- path points (constraint points, then check points) -------------------------------------
     i_pts = np.arange(M)
-    cols_c = lay.con_cols[:, None]
+    cols_c = st.con_cols[:, None]
     n_extra = M - Mc
     if n_extra:
-        kk = lay.point_ctrl[Mc:]
+        kk = st.point_ctrl[Mc:]
         cols_e = np.hstack([kk[:, None], N + 1 + kk[:, None] * d + np.arange(d)])
-        wts_e = lay.selection[cols_e, Mc + np.arange(n_extra)[:, None]]
+        wts_e = st.selection[cols_e, Mc + np.arange(n_extra)[:, None]]
     for name, sel, cols, weights in (("point", slice(0, Mc), cols_c, np.ones((Mc, 1))),
                                      ("check", slice(Mc, M), cols_e if n_extra else None, wts_e if n_extra else None)):
         ii = i_pts[sel]
         if ii.size == 0:
             continue
-        ctrl = lay.point_ctrl[sel]
+        ctrl = st.point_ctrl[sel]
         loc = _Vars(ii.size)
         Zs = ca.reshape(loc.add("z", col[cols].reshape(ii.size, -1)), nz, cols.shape[1])
         c = ca.SX.sym("c", 1 + cols.shape[1])  # [t / T, interpolation weights]
@@ -196,22 +245,22 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         u = control(loc, xs, ctrl)
         T = horizon(loc, ctrl)
         at_point = rows_at(quantities(xs[:nx], u, c[0] * T, T),
-                           lambda t, loc=loc, ctrl=ctrl: loc.add(tr.peak_part(t), one[tr.peak_part(t)][ctrl]))
+                           lambda t, loc=loc, ctrl=ctrl: loc.add(st.peak_part(t), one[st.peak_part(t)][ctrl]))
         r = [rk for _, rk, *_ in at_point]
         rr = [start[b] + ii[:, None] * rk.numel() + np.arange(rk.numel()) for b, rk, *_ in at_point]
         if r:
-            data = np.hstack([lay.point_t[sel][:, None], weights])
+            data = np.hstack([st.point_t[sel][:, None], weights])
             terms.append(make_term(name, loc.v(), p, c, ca.vertcat(*r), 0, ca.SX.zeros(na), loc.index(),
                                    np.hstack(rr), data))
 
     # --- swept angle: one atan2 increment per pair of consecutive trajectory points -------------
     if st.sweep:
-        Mt = lay.traj_cols.size
+        Mt = st.traj_cols.size
         loc = _Vars(Mt - 1)
         xy = []
         for side, sl in (("a", slice(0, Mt - 1)), ("b", slice(1, Mt))):
-            xs = sz * loc.add("z" + side, col[lay.traj_cols[sl]])
-            _, _, q, _, _ = pt_quad(xs[:nx], control(loc, xs, lay.traj_ctrl[sl]), 0, 1)
+            xs = sz * loc.add("z" + side, col[st.traj_cols[sl]])
+            _, _, q, _, _ = pt_quad(xs[:nx], control(loc, xs, st.traj_ctrl[sl]), 0, 1)
             xy.append(q)
         r = spec.path.swept_angle(ca.vertcat(xy[0][0], xy[1][0]), ca.vertcat(xy[0][1], xy[1][1]))
         terms.append(make_term("sweep", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
@@ -219,7 +268,7 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
 
     # --- quadrature over the collocation points: the integral terms, and the slack rows ---------
     q_idx = np.arange(N * d)
-    ctrl = lay.coll_ctrl
+    ctrl = st.coll_ctrl
     loc = _Vars(q_idx.size)
     xs = sz * loc.add("z", col[N + 1 + q_idx])
     u = control(loc, xs, ctrl)
@@ -236,9 +285,9 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         if t.name in st.terms and (t.form(obj) == "integral" or (t.form(obj) == "rms" and not several)):
             f = f + w_of[t.name] * a  # a single rms term: minimising the mean square minimises the RMS
     r_slack, rr_slack = [], []
-    for t in tr.slack_terms:
+    for t in st.slack_terms:
         a = t.abs_rows(obj, q)
-        sigma = loc.add(tr.slack_part(t), tr.slack_index(t))
+        sigma = loc.add(st.slack_part(t), st.slack_index(t))
         f = f + w_of[t.name] * c[1] * T * ca.sum1(sigma) / N
         r_slack.append(ca.vertcat(sigma - a, sigma + a))
         n = 2 * n_abs[t.name]
@@ -246,7 +295,7 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
     terms.append(make_term("quad", loc.v(), p, c, ca.vertcat(*r_slack) if r_slack else none, f,
                            ca.vertcat(*acc, 0), loc.index(),
                            np.hstack(rr_slack) if rr_slack else np.zeros((q_idx.size, 0)),
-                           np.column_stack([lay.t_coll, np.tile(tr.scheme.B, N)])))
+                           np.column_stack([st.t_coll, np.tile(st.B, N)])))
 
     # --- terms read off one variable ------------------------------------------------------------
     loc = _Vars(1)
@@ -255,7 +304,7 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         if t.name not in st.terms:
             continue
         if t.form(obj) == "peak":
-            f = f + w_of[t.name] * loc.add(tr.peak_part(t), one[tr.peak_part(t)][:1])
+            f = f + w_of[t.name] * loc.add(st.peak_part(t), one[st.peak_part(t)][:1])
         elif t.form(obj) == "time":
             f = f + w_of[t.name] * horizon(loc, [0])
     terms.append(make_term("objective", loc.v(), p, none, none, f, ca.SX.zeros(na), loc.index(),
@@ -268,4 +317,4 @@ def collocation_terms(tr) -> tuple[list[Term], ca.Function | None]:
         names = accumulators()
         f = sum(w_of[t.name] * ca.sqrt(a[names.index(t.name)] + RMS_EPS) for t in rms)
         outer = ca.Function("outer", [a, p], [f], ["a", "p"], ["f"])
-    return terms, outer
+    return terms, outer, blocks

@@ -6,7 +6,7 @@ Trajectory: a simulation, a GA result for the hybrid GA -> collocation, an earli
 or from an interpolation along the path, solves, and replays the torques through CVODES. A
 re-solve of the same NLP (same structure: a changed bound, target or weight) from an earlier
 collocation result of this process starts IPOPT from that result's own primal-dual point
-(``nlp/start.py``; ``stats["guess"]`` is then ``solution``). Where the time goes, in ``stats``:
+(``Result.nlp_point``, ``nlp/scaled.py``; ``stats["guess"]`` is then ``solution``). Where the time goes, in ``stats``:
 ``build_time_s`` (the NLP, 0 when reused), ``setup_time_s`` (guess, scales, bounds, parameters),
 ``solve_time_s`` (IPOPT), ``replay_time_s`` (CVODES) and ``check_time_s`` (the metrics of both
 motions and their agreement), within ``wall_time_s``.
@@ -27,63 +27,78 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..core import interrupts
+from ..core.constraints import effective_angles
 from ..core.problem import Problem
-from ..core.result import Result, trajectory_metrics
+from ..core.result import Result, agreement, trajectory_metrics
 from ..core.stats import IPOPT_CONVERGED, Stats, Status
 from ..core.trajectory import Trajectory
 from ..dynamics.compile import announce
-from ..nlp import feasibility, start
-from ..nlp.bounds import constraint_bounds, variable_bounds
-from ..nlp.collocation import BACKGROUND_MIN_EVAL_S, Transcription
-from ..nlp.diagnostics import worst_message
-from ..nlp.iterations import IpoptIterations, LiveIterations, chained, ipopt_listener
-from ..nlp.points import report_function
-from ..nlp.solution import Solution, agreement, collocation_trajectory, replay, unscale
-from ..nlp.structure import effective_angles, structure_of
+from ..nlp import feasibility
+from ..nlp.collocation import Bounds, IpoptSolver, Transcription, transcribe
+from ..nlp.iterations import LiveIterations, chained, ipopt_listener
+from ..nlp.point_functions import report_function
+from ..nlp.scaled import NlpPoint, Solution, Start, rest_point, starting_point
+from ..nlp.structure import Structure, structure_of
 from .collocation_options import Options
 from .ipopt_interface import iterations
 
 STOPPED = ("interrupted", "User_Requested_Stop")  # a signal (interrupts.call_ipopt), or solve()'s callback
-
-
 EVALUATIONS = ("t_wall_nlp_f", "t_wall_nlp_g", "t_wall_nlp_grad_f", "t_wall_nlp_jac_g", "t_wall_nlp_hess_l")
-_CACHE: dict = {}
-_CACHE_MAX = 16
-BUILD_COUNT = {"n": 0}  # NLPs built in this process (tests check reuse)
+# ``auto`` running local derivatives compiles them in the background once the solves of the NLP
+# have spent this long [s] evaluating them in CasADi's virtual machine: after one solve of a full-
+# model circle (3-10 s each), after 10-50 re-solves of a planar problem (0.01-0.05 s each)
+BACKGROUND_MIN_EVAL_S = 0.5
 
 
-def cached_transcription(problem: Problem, options: Options, progress: bool = False) -> tuple[Transcription, bool, float]:
-    """(transcription, built now?, build time [s]) for ``problem``, from the cache if possible;
-    with ``progress``, a build longer than a second is announced on stderr."""
-    st = structure_of(problem, options.scheme, options.degree, options.intervals,
-                      options.dynamics_form(problem), options.build, options.ipopt_options(), options.xi_guard,
-                      options.check_points)
-    if st in _CACHE:
-        tr = _CACHE[st]
-        if not tr.compiled_since():
-            return tr, False, 0.0
-        t0 = time.perf_counter()  # a background compile has ended since: load its library
-        with interrupts.phase("build"):
-            tr.upgrade()
-        return tr, False, time.perf_counter() - t0
-    t0 = time.perf_counter()
-    with interrupts.phase("build"), announce(f"the collocation NLP ({problem.model.name}, N = {options.intervals}, "
-                                             f"{options.build})", progress):
-        tr = Transcription(st, problem.model, problem.path)
-        # one iteration callback per NLP: stops IPOPT on SIGINT/SIGTERM, routes iterates to solve()'s
-        # callback and to the live iteration count
-        tr.iterations = IpoptIterations(tr.nv, tr.ng, tr.np)
-        tr.make_solver(options.ipopt_options(), options.build, tr.iterations, progress)
-    BUILD_COUNT["n"] += 1
-    if len(_CACHE) >= _CACHE_MAX:
-        _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[st] = tr
-    return tr, True, time.perf_counter() - t0
+class TranscriptionCache:
+    """The NLPs built in this process, by structure, each with its IPOPT (:class:`IpoptSolver`):
+    a problem of the same structure as an earlier one reuses them. Holds the ``maxsize`` most
+    recently built; ``builds`` counts the NLPs it has built."""
+
+    def __init__(self, maxsize: int = 16):
+        self.maxsize, self.builds = maxsize, 0
+        self._entries: dict[Structure, IpoptSolver] = {}
+
+    def get_or_build(self, problem: Problem, options: Options,
+                     progress: bool = False) -> tuple[IpoptSolver, bool, float]:
+        """(IPOPT on the NLP, built now?, build time [s]) for ``problem``; with ``progress``, a
+        build longer than a second is announced on stderr."""
+        st = structure_of(problem, options.scheme, options.degree, options.intervals,
+                          options.dynamics_form(problem), options.build, options.ipopt_options(), options.xi_guard,
+                          options.check_points)
+        if st in self._entries:
+            ip = self._entries[st]
+            if not ip.compiled_since():
+                return ip, False, 0.0
+            t0 = time.perf_counter()  # a background compile has ended since: load its library
+            with interrupts.phase("build"):
+                ip.upgrade()
+            return ip, False, time.perf_counter() - t0
+        t0 = time.perf_counter()
+        with interrupts.phase("build"), announce(f"the collocation NLP ({problem.model.name}, "
+                                                 f"N = {options.intervals}, {options.build})", progress):
+            ip = IpoptSolver(transcribe(st, problem.model, problem.path), options.ipopt_options(), options.build,
+                             progress)
+        self.builds += 1
+        if len(self._entries) >= self.maxsize:
+            self._entries.pop(next(iter(self._entries)))
+        self._entries[st] = ip
+        return ip, True, time.perf_counter() - t0
+
+    def solvers(self) -> list[IpoptSolver]:
+        """The cached NLPs' solvers, oldest first."""
+        return list(self._entries.values())
+
+    def clear(self) -> None:
+        self._entries.clear()
 
 
-def _check_state_conditions(problem: Problem, tr: Transcription) -> None:
+CACHE = TranscriptionCache()  # this solver's: every solve() goes through it
+
+
+def _check_state_conditions(problem: Problem, st: Structure) -> None:
     """Initial conditions on quantities fixed by the initial state must already hold."""
-    names = tuple(n for n in problem.initial if n not in tr.st.bc0)
+    names = tuple(n for n in problem.initial if n not in st.bc0)
     if not names:
         return
     vals = np.asarray(report_function(problem.model, names)(problem.x0, np.zeros(problem.model.nu))).ravel()
@@ -129,69 +144,69 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     return res
 
 
-@dataclass
+@dataclass(frozen=True)
 class _Solve:
-    """One IPOPT solve: its transcription, solution and motion, status, constraint values and
-    bounds (for the failure message), and its figures."""
+    """One IPOPT solve: its transcription, start, bounds, IPOPT's stats, the solution and its
+    motion, status, constraint values (for the failure message), the NLP's objective and terms,
+    and its times [s]."""
 
     tr: Transcription
+    build: str  # the derivatives IPOPT ran (``IpoptSolver.build``)
+    start: Start
+    bounds: Bounds
+    ist: dict  # IPOPT's stats()
     sol: Solution
     traj: Trajectory
     status: str
     iters: int
     g: object
-    lbg: np.ndarray
-    ubg: np.ndarray
+    nlp_obj: float
+    term_vals: dict
+    reg: float
     built: bool
     t_build: float
     t_setup: float
     t_solve: float
-    nlp_obj: float
-    term_vals: dict
-    reg: float
-    guess: str
-    ipopt_t_wall_total: float
-    n_f: int = -1
+    t_eval: float  # IPOPT's time in the NLP's functions
     diagnosis: str = ""  # for an infeasible problem: the constraint groups to blame
-    point: start.NlpPoint | None = None  # the solution's NLP point, for an exact restart
-    t_eval: float = 0.0  # IPOPT's time in the NLP's functions [s]
+    point: NlpPoint | None = None  # the solution's NLP point, for an exact restart
     compiling: bool = False  # this solve started compiling the NLP's derivatives in the background
 
     def stats(self) -> dict:
         """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
         return {"build_time_s": self.t_build, "setup_time_s": self.t_setup, "solve_time_s": self.t_solve,
-                "iterations": self.iters,
-                "evaluations": self.n_f,
+                "iterations": self.iters, "evaluations": int(self.ist.get("n_call_nlp_f", -1)),
                 "nlp_built": self.built, "n_variables": self.tr.nv, "n_constraints": self.tr.ng,
-                "nlp_objective": self.nlp_obj, "regularization_term": self.reg, "guess": self.guess,
-                "ipopt_t_wall_total": self.ipopt_t_wall_total, "function_evaluations_time_s": self.t_eval,
-                "nlp_background_compile": self.compiling}
+                "nlp_objective": self.nlp_obj, "regularization_term": self.reg, "guess": self.start.source,
+                "ipopt_t_wall_total": float(self.ist.get("t_wall_total", np.nan)),
+                "function_evaluations_time_s": self.t_eval, "nlp_background_compile": self.compiling}
 
 
 def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
     """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
     if options.tau_bounds is not None:  # a warm-up stage's continuation in the torque bounds
         problem = replace(problem, bounds=replace(problem.bounds, tau=tuple(options.tau_bounds)))
-    tr, built, t_build = cached_transcription(problem, options, say is not _silent)
+    ip, built, t_build = CACHE.get_or_build(problem, options, say is not _silent)
+    tr = ip.tr
     t_setup = time.perf_counter()
     say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
         f"{f', {t_build:.2f} s' if built else ''})")
-    _check_state_conditions(problem, tr)
-    s0 = start.starting_point(tr, problem, guess, options.scale_floor)
-    solver, sz, sw, sT, duals = s0.solver, s0.sz, s0.sw, s0.sT, s0.duals
-    lbx, ubx = variable_bounds(tr, problem, sz, sw, sT)
-    v0 = np.clip(s0.v, lbx, ubx)
-    lbg, ubg = constraint_bounds(tr, problem, s0.T, effective_angles(problem, options.xi_guard))
+    _check_state_conditions(problem, tr.st)
+    s0 = starting_point(tr.st, problem, guess, options.scale_floor, warm=ip.can_warm_start)
+    solver = ip.warm_solver() if s0.warm else ip.solver
+    bounds = tr.bounds(problem, s0.scales, s0.T, effective_angles(problem, options.xi_guard))
+    v0 = np.clip(s0.v, bounds.lbx, bounds.ubx)
     weights = problem.objective.terms()
-    p = tr.nlp_parameters(weights, sz, sw, sT, problem.horizon.T, options.regularization)
+    p = tr.parameters(weights, s0.scales, problem.horizon.T, options.regularization)
 
     t0 = time.perf_counter()
     t_setup = t0 - t_setup
-    user = ipopt_listener(callback, lbg, ubg)
-    live = LiveIterations(lbg, ubg) if say is not _silent else None  # the iteration count, live on stderr
+    user = ipopt_listener(callback, bounds.lbg, bounds.ubg)
+    live = LiveIterations(bounds.lbg, bounds.ubg) if say is not _silent else None  # the iteration count, live
     try:
-        with tr.iterations.listening(chained(user, live)):
-            out, interrupted = interrupts.call_ipopt(solver, x0=v0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **duals)
+        with ip.iterations.listening(chained(user, live)):
+            out, interrupted = interrupts.call_ipopt(solver, x0=v0, p=p, lbx=bounds.lbx, ubx=bounds.ubx,
+                                                     lbg=bounds.lbg, ubg=bounds.ubg, **s0.duals)
     finally:
         if live is not None:
             live.close()
@@ -203,38 +218,37 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     iters = iterations(ist)
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
-    tr.eval_time += t_eval
-    started = (tr.eval_time >= BACKGROUND_MIN_EVAL_S and not interrupted and not interrupts.requested()
-               and tr.compile_in_background())
-    compiling = started is True
-    if compiling:
+    ip.eval_time += t_eval
+    started = (ip.eval_time >= BACKGROUND_MIN_EVAL_S and not interrupted and not interrupts.requested()
+               and ip.compile_in_background())
+    if started is True:
         say(f"collocation: compiling the NLP's derivatives in the background (its solves have spent "
-            f"{tr.eval_time:.1f} s evaluating them in CasADi's virtual machine); later solves of it load them")
+            f"{ip.eval_time:.1f} s evaluating them in CasADi's virtual machine); later solves of it load them")
     elif started:  # the reason a background compile of them failed, less than a day ago
         say(f"collocation: not compiling the NLP's derivatives in the background: the last attempt failed "
             f"({started[:160]}); build: codegen shows the compiler's output")
     diagnosis = ""
     if status in feasibility.INFEASIBLE:
         say("collocation: feasibility checks, one constraint group removed at a time")
-        diagnosis = feasibility.diagnose(tr, problem, (feasibility.rest_point(tr, problem, sz), v0),
-                                         tr.nlp_parameters({}, sz, sw, sT, problem.horizon.T, 0.0), lbx, ubx, lbg, ubg)
+        diagnosis = feasibility.diagnose(ip.solver, tr, problem, (rest_point(tr.st, problem, s0.scales), v0),
+                                         tr.parameters({}, s0.scales, problem.horizon.T, 0.0), bounds)
     v = np.asarray(out["x"]).ravel()
-    sol = unscale(tr, v, sz, sw, sT, problem.horizon.T)
+    sol = Solution.of(tr.st, v, s0.scales, problem.horizon.T)
     terms_v, reg_v = tr.terms_fn(v, p)
-    terms = np.asarray(terms_v).ravel()
-    term_vals = dict(zip(tr.term_names, terms.tolist()))
+    term_vals = dict(zip(tr.term_names, np.asarray(terms_v).ravel().tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
-    point = start.NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), sz, sw, sT)
-    return _Solve(tr, sol, collocation_trajectory(tr, sol), status, iters, out["g"], lbg, ubg, built, t_build, t_setup,
-                  t_solve, nlp_obj, term_vals, float(options.regularization * float(reg_v)), s0.source,
-                  float(ist.get("t_wall_total", np.nan)), int(ist.get("n_call_nlp_f", -1)), diagnosis, point, t_eval,
-                  compiling)
+    point = NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), s0.scales)
+    return _Solve(tr=tr, build=ip.build, start=s0, bounds=bounds, ist=ist, sol=sol,
+                  traj=sol.trajectory(tr.st, tr.model), status=status, iters=iters, g=out["g"], nlp_obj=nlp_obj,
+                  term_vals=term_vals, reg=float(options.regularization * float(reg_v)), built=built,
+                  t_build=t_build, t_setup=t_setup, t_solve=t_solve, t_eval=t_eval, diagnosis=diagnosis, point=point, compiling=started is True)
 
 
 def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, stage: str = "") -> Result:
     """Replay a solve's torques through CVODES, check agreement, and make the Result. ``stage``
     names the solve among warm-up stages in an interrupt's message (" of warm-up stage 1 of 1")."""
     tr, sol, traj, status, iters = r.tr, r.sol, r.traj, r.status, r.iters
+    cvodes = options.replay_cvodes_method(problem)
     interrupted = status in STOPPED
     # by a signal (call_ipopt says "interrupted"), or by solve()'s callback (IPOPT's own code)
     why = (interrupts.signal_name() or "SIGINT") if status == "interrupted" else "stopped by the callback"
@@ -245,8 +259,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     try:
         if not interrupted:  # an interrupted iterate is no solution: not replayed
             with interrupts.phase("replay"):
-                rep_traj = replay(problem, sol, options.output_dt, options.replay_rtol, options.replay_atol,
-                                  options.replay_cvodes_method(problem))
+                rep_traj = sol.replay(problem, options.output_dt, options.replay_rtol, options.replay_atol, cvodes)
     except RuntimeError as exc:
         rep_msg = f"replay failed: {exc}"
     except KeyboardInterrupt:  # IPOPT's answer stands, not replayed
@@ -259,12 +272,12 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     if interrupted:
         message = (f"interrupted ({why}): " + (
             rep_msg or f"the last iterate after {iters} IPOPT iterations{stage}, not replayed (it need not satisfy the "
-                       f"dynamics); " + worst_message(tr, r.g, r.lbg, r.ubg, sol.T)))
+                       f"dynamics); " + tr.worst_message(r.g, r.bounds, sol.T)))
     elif ok:
         message = f"IPOPT: {status} in {iters} iterations"
     else:
-        message = f"IPOPT: {status} after {iters} iterations; " + (r.diagnosis or worst_message(tr, r.g, r.lbg,
-                                                                                                  r.ubg, sol.T))
+        why_not = r.diagnosis or tr.worst_message(r.g, r.bounds, sol.T)
+        message = f"IPOPT: {status} after {iters} iterations; {why_not}"
     t_check = time.perf_counter()
     if rep_traj is not None:
         nlp_m = {**trajectory_metrics(problem, traj), "objective": r.nlp_obj}
@@ -281,17 +294,15 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
 
     stats = Stats.from_dict({"wall_time_s": time.perf_counter() - t_start, **r.stats(), "replay_time_s": t_replay,
                              "check_time_s": t_check})
-    settings = {**options.model_dump(), "ipopt_options": options.ipopt_options(),
-                "dynamics_form": tr.st.dynamics, "nlp_build": tr.build, "controls": "torque rate (torque as state)" if tr.st.continuous
-                else "torque, piecewise constant", "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol,
-                                                                       "atol": options.replay_atol,
-                                                                       "scheme": options.replay_cvodes_method(problem)}}
+    controls = "torque rate (torque as state)" if tr.st.continuous else "torque, piecewise constant"
+    settings = {**options.model_dump(), "ipopt_options": options.ipopt_options(), "dynamics_form": tr.st.dynamics,
+                "nlp_build": r.build, "controls": controls,
+                "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol, "atol": options.replay_atol,
+                                      "scheme": cvodes}}
     extra = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
-    res = Result(problem=problem, solver="collocation", message=message, status=verdict, solver_status=status,
-                 trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
-                 extra=extra, metrics_override={"objective": r.nlp_obj})
-    if status in IPOPT_CONVERGED and not interrupted:  # a re-solve of the same NLP from this result starts at its point
-        start.keep(res, r.point)
-    return res
+    converged = status in IPOPT_CONVERGED and not interrupted  # a re-solve of the same NLP starts at its point
+    return Result(problem=problem, solver="collocation", message=message, status=verdict, solver_status=status,
+                  trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
+                  extra=extra, metrics_override={"objective": r.nlp_obj}, nlp_point=r.point if converged else None)

@@ -47,13 +47,12 @@ from ..core import executors, interrupts
 from ..core.encoding import Encoding, EncodingSettings
 from ..core.metrics import constraint_violations
 from ..core.problem import Problem
-from ..core.result import Result, trajectory_metrics
+from ..core.result import Result, agreement, trajectory_metrics
 from ..core.stats import Status
 from ..core.trajectory import Trajectory
 from ..dynamics.simulate import simulate_cvodes
 from ..nlp.least_squares import PenalisedLeastSquares
 from ..nlp.shooting import NLPSettings, ShootingNLP
-from ..nlp.solution import agreement
 from ..search.fitness import Constraints, FitnessSettings
 from .ipopt_interface import IpoptOptions, iterations
 from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes

@@ -1,4 +1,5 @@
-"""Per-point CasADi Functions of a transcription: what is constrained or integrated at a point.
+"""Per-point CasADi Functions of both NLPs (collocation and shooting): what is constrained or
+integrated at a point.
 
 Each is a small SX Function, evaluated at many points at once through ``Function.map``, so the
 NLP graph (and its derivatives) is built from a handful of small pieces.
@@ -59,6 +60,7 @@ def depends_on_control(model: Model, name: str) -> bool:
     x = ca.SX.sym("x", model.nx)
     u = ca.SX.sym("u", model.nu)
     return bool(ca.depends_on(model.report(x=x, u=u)[name], u))
+
 
 def sweep_function(spec: PathSpec, n: int) -> ca.Function:
     """``(xy[2, n]) -> swept`` polar angle [rad], signed by the circle's direction, as the sum
