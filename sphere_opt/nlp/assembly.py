@@ -6,7 +6,7 @@ evaluated at M instances: instance k reads the variables ``V[idx[k]]``, the shar
 the objective and ``a`` to the accumulators (sums reported apart, e.g. the effort integral).
 
 The constraints, objective and accumulators are the sums of every instance's outputs
-(:meth:`LocalNLP.functions`). Their derivatives need no AD of the whole NLP: each term's
+(:meth:`SumOfTerms.functions`). Their derivatives need no AD of the whole NLP: each term's
 gradient, constraint Jacobian and Lagrangian Hessian are computed symbolically on its own few
 variables (an SX graph of one interval or one point), mapped over its instances, and their
 nonzeros are added into the global sparse matrices by constant index maps (a sparse 0/1 matrix
@@ -70,12 +70,14 @@ def _accumulate(shape: tuple[int, int], r: np.ndarray, c: np.ndarray, keep: np.n
     return sp, K
 
 
-class LocalNLP:
-    """The NLP of a list of terms: ``nv`` variables, ``np`` parameters, ``ng`` rows, ``na``
-    accumulators. :meth:`functions` gives the CasADi Functions IPOPT needs."""
+class SumOfTerms:
+    """The NLP of a list of terms: ``nv`` variables, ``n_p`` parameters, ``ng`` rows, and the
+    accumulators named ``acc_names`` (``na`` of them). :meth:`functions` gives the CasADi
+    Functions IPOPT needs."""
 
-    def __init__(self, nv: int, n_p: int, ng: int, na: int, terms: list[Term], outer: ca.Function | None = None):
-        self.nv, self.n_p, self.ng, self.na = nv, n_p, ng, na
+    def __init__(self, nv: int, n_p: int, ng: int, acc_names: tuple[str, ...], terms: list[Term],
+                 outer: ca.Function | None = None):
+        self.nv, self.n_p, self.ng, self.acc_names, self.na = nv, n_p, ng, tuple(acc_names), len(acc_names)
         self.terms = [t for t in terms if t.M > 0]
         self.outer = outer  # (a, p) -> f: an objective part that is a function of the sums
 

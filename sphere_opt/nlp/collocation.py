@@ -29,11 +29,11 @@ from ..core.problem import Problem
 from ..dynamics import background
 from ..dynamics.compile import NLP_FLAGS, cached_library, compile_functions
 from ..models.base import Model
-from .assembly import DERIVATIVE_NAMES, LocalNLP
+from .assembly import DERIVATIVE_NAMES, SumOfTerms
 from .iterations import IpoptIterations
 from .point_functions import signed_error
 from .structure import Structure
-from .terms import Block, accumulators, collocation_terms, n_parameters
+from .terms import Block, collocation_terms
 
 INF = np.inf
 BUILDS = ("auto", "local", "codegen", "expand", "mx")
@@ -65,7 +65,7 @@ class Transcription:
     model: Model
     blocks: tuple[Block, ...]
     nlp: dict
-    assembled: LocalNLP
+    assembled: SumOfTerms
     functions: dict
     term_names: tuple[str, ...]
     terms_fn: ca.Function
@@ -83,7 +83,7 @@ class Transcription:
         return self.assembled.n_p
 
     def derivatives(self) -> dict[str, ca.Function]:
-        """grad_f, jac_g, hess_lag assembled from the terms (``assembly.LocalNLP.derivatives``)."""
+        """grad_f, jac_g, hess_lag assembled from the terms (``assembly.SumOfTerms.derivatives``)."""
         return self.assembled.derivatives(self.nlp["x"], self.nlp["p"])
 
     # --- the numbers of one solve --------------------------------------------------------
@@ -179,13 +179,11 @@ class Transcription:
 def transcribe(st: Structure, model: Model, spec) -> Transcription:
     """The NLP of structure ``st``; ``model`` is the model it names, ``spec`` the problem's
     PathSpec (only its structural parts are used; its numbers come per solve)."""
-    local_terms, outer, blocks = collocation_terms(st, model, spec)
-    ng = sum(b.n for b in blocks)
-    V, P = ca.MX.sym("V", st.nv), ca.MX.sym("P", n_parameters(st))
-    assembled = LocalNLP(st.nv, n_parameters(st), ng, len(accumulators()), local_terms, outer)
+    assembled, blocks = collocation_terms(st, model, spec)
+    V, P = ca.MX.sym("V", assembled.nv), ca.MX.sym("P", assembled.n_p)
     functions = assembled.functions(V, P)
     f, g = functions["nlp"](V, P)
-    acc = dict(zip(accumulators(), ca.vertsplit(functions["acc"](V, P))))
+    acc = dict(zip(assembled.acc_names, ca.vertsplit(functions["acc"](V, P))))
     T = P[-3] * V[st.offset["T"]] if st.free_T else P[-2]  # sT times the first copy, or the fixed pT
     values = {t.name: _term_value(st, t, V, T, acc) for t in objectives.TERMS}
     term_names = tuple(k for k, v in values.items() if v is not None)

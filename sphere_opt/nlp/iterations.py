@@ -75,6 +75,21 @@ class IpoptIterations(ca.Callback):
         return [1 if stop else 0]
 
     @contextmanager
+    def reporting(self, callback, lbg, ubg, live: bool):
+        """For the duration of a solve with constraint bounds ``lbg``, ``ubg`` (ng,): iterates to
+        ``callback(Progress)`` (None: nobody) and, with ``live``, the iteration count on stderr
+        (:class:`LiveIterations`). Yields the callback's listener (``.error``: an exception the
+        callback raised, to re-raise) or None."""
+        user = ipopt_listener(callback, lbg, ubg)
+        shown = LiveIterations(lbg, ubg) if live else None
+        try:
+            with self.listening(chained(user, shown)):
+                yield user
+        finally:
+            if shown is not None:
+                shown.close()
+
+    @contextmanager
     def listening(self, listener):
         """Route iterates to ``listener(outputs)`` (None: nobody) for the duration of a solve."""
         old, self.listener = self.listener, listener

@@ -152,7 +152,9 @@ def rest_point(st: Structure, problem: Problem, scales: Scales) -> np.ndarray:
 @dataclass(frozen=True)
 class Solution:
     """The unscaled solution: T [s], states at every column X (nz, n_cols), controls W (nw, N),
-    and the torque law with its parameters (and their JSON description)."""
+    the torque law with its parameters (and their JSON description), and the motion as the NLP
+    saw it, ``traj``: at the trajectory points (mesh and inner collocation points), the work the
+    trapezoid integral of the motor powers."""
 
     T: float
     X: np.ndarray
@@ -160,9 +162,10 @@ class Solution:
     law: ControlLaw
     law_params: np.ndarray
     law_desc: dict
+    traj: Trajectory
 
     @classmethod
-    def of(cls, st: Structure, v, scales: Scales, T_fixed: float) -> Solution:
+    def of(cls, st: Structure, model: Model, v, scales: Scales, T_fixed: float) -> Solution:
         """The solution at the scaled point ``v`` (nv,); ``T_fixed`` [s] the horizon when it is not free."""
         parts = st.unpack(v)
         T = float(scales.T * parts["T"].ravel()[0]) if st.free_T else float(T_fixed)
@@ -175,18 +178,13 @@ class Solution:
             times, vals, hold = mesh[:-1], W, "previous"
         law = ControlLaw(tuple(Samples(times, hold) for _ in range(st.nu)))
         desc = {"type": "samples", "hold": hold, "times": times.tolist(), "values": vals.tolist()}
-        return cls(T, X, W, law, np.concatenate(list(vals)), desc)
-
-    def trajectory(self, st: Structure, model: Model) -> Trajectory:
-        """The motion as the NLP saw it, at the trajectory points (mesh and inner collocation
-        points); the work is the trapezoid integral of the motor powers."""
-        cols, nx = st.traj_cols, st.nx
-        x = model.normalize_state(self.X[:nx, cols])
-        u = self.X[nx:, cols] if st.continuous else self.W[:, st.traj_ctrl]
-        t = st.t_cols[cols] * self.T
+        cols = st.traj_cols
+        x = model.normalize_state(X[:st.nx, cols])
+        u = X[st.nx:, cols] if st.continuous else W[:, st.traj_ctrl]
+        t = st.t_cols[cols] * T
         P = np.asarray(model.power.map(t.size)(x, u)).sum(axis=0)
         work = np.concatenate([[0.0], np.cumsum(0.5 * (P[1:] + P[:-1]) * np.diff(t))])
-        return Trajectory(model, t, x, u, work)
+        return cls(T, X, W, law, np.concatenate(list(vals)), desc, Trajectory(model, t, x, u, work))
 
     def replay(self, problem: Problem, dt_out: float, rtol: float, atol: float, method: str = "bdf") -> Trajectory:
         """The torques through CVODES (``method``: ``bdf`` or ``adams``) from the problem's

@@ -33,7 +33,7 @@ from ..core import objectives
 from ..core.constraints import BoundaryCondition, Sweep
 from ..core.objectives import PointQuantities
 from ..models.base import Model
-from .assembly import Term, make_term
+from .assembly import SumOfTerms, make_term
 from .point_functions import point_function, report_function, signed_error
 from .structure import Structure
 
@@ -112,11 +112,11 @@ def interval_residuals(st: Structure, model: Model, zk, zc, zn, w, T, sz, sw):
     return ca.vertcat(*res, cont)
 
 
-def collocation_terms(st: Structure, model: Model, spec) -> tuple[list[Term], ca.Function | None, list[Block]]:
-    """(terms, outer, blocks) of the NLP of structure ``st`` (``model`` the model it names,
-    ``spec`` the problem's PathSpec, of which only the structural parts are used). ``outer``
-    (a, p) -> f is the objective part that is not a sum (an RMS term among other terms);
-    ``blocks`` the constraint rows, in order."""
+def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, list[Block]]:
+    """(the NLP as a sum of terms, its blocks of constraint rows in order) of structure ``st``;
+    ``model`` is the model it names, ``spec`` the problem's PathSpec, of which only the
+    structural parts are used. The NLP's ``outer`` (a, p) -> f is the objective part that is not
+    a sum (an RMS term among other terms)."""
     N, d, nx, nz, nw = st.N, st.degree, st.nx, st.nz, st.nw
     obj = st.objective
     off = st.offset
@@ -317,4 +317,4 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[list[Term], ca
         names = accumulators()
         f = sum(w_of[t.name] * ca.sqrt(a[names.index(t.name)] + RMS_EPS) for t in rms)
         outer = ca.Function("outer", [a, p], [f], ["a", "p"], ["f"])
-    return terms, outer, blocks
+    return SumOfTerms(st.nv, n_parameters(st), sum(b.n for b in blocks), accumulators(), terms, outer), blocks

@@ -31,11 +31,9 @@ from ..core.constraints import effective_angles
 from ..core.problem import Problem
 from ..core.result import Result, agreement, trajectory_metrics
 from ..core.stats import IPOPT_CONVERGED, Stats, Status
-from ..core.trajectory import Trajectory
 from ..dynamics.compile import announce
 from ..nlp import feasibility
 from ..nlp.collocation import Bounds, IpoptSolver, Transcription, transcribe
-from ..nlp.iterations import LiveIterations, chained, ipopt_listener
 from ..nlp.point_functions import report_function
 from ..nlp.scaled import NlpPoint, Solution, Start, rest_point, starting_point
 from ..nlp.structure import Structure, structure_of
@@ -128,7 +126,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         say(f"collocation: warm-up stage {k + 1}/{n_wu}: {options.warm_up[k]}")
         r = _solve_nlp(problem, sk, guess, say, callback)
         stages.append({"changes": dict(options.warm_up[k]), "status": r.status, **r.stats()})
-        guess = r.traj
+        guess = r.sol.traj
         if r.status in STOPPED:  # the stage's last iterate is what there is: reported as the solve
             stages.pop()
             stage = f" of warm-up stage {k + 1} of {n_wu}"
@@ -156,7 +154,6 @@ class _Solve:
     bounds: Bounds
     ist: dict  # IPOPT's stats()
     sol: Solution
-    traj: Trajectory
     status: str
     iters: int
     g: object
@@ -201,15 +198,9 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
 
     t0 = time.perf_counter()
     t_setup = t0 - t_setup
-    user = ipopt_listener(callback, bounds.lbg, bounds.ubg)
-    live = LiveIterations(bounds.lbg, bounds.ubg) if say is not _silent else None  # the iteration count, live
-    try:
-        with ip.iterations.listening(chained(user, live)):
-            out, interrupted = interrupts.call_ipopt(solver, x0=v0, p=p, lbx=bounds.lbx, ubx=bounds.ubx,
-                                                     lbg=bounds.lbg, ubg=bounds.ubg, **s0.duals)
-    finally:
-        if live is not None:
-            live.close()
+    with ip.iterations.reporting(callback, bounds.lbg, bounds.ubg, live=say is not _silent) as user:
+        out, interrupted = interrupts.call_ipopt(solver, x0=v0, p=p, lbx=bounds.lbx, ubx=bounds.ubx,
+                                                 lbg=bounds.lbg, ubg=bounds.ubg, **s0.duals)
     if user is not None and user.error is not None:
         raise user.error
     t_solve = time.perf_counter() - t0
@@ -233,21 +224,21 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
         diagnosis = feasibility.diagnose(ip.solver, tr, problem, (rest_point(tr.st, problem, s0.scales), v0),
                                          tr.parameters({}, s0.scales, problem.horizon.T, 0.0), bounds)
     v = np.asarray(out["x"]).ravel()
-    sol = Solution.of(tr.st, v, s0.scales, problem.horizon.T)
+    sol = Solution.of(tr.st, tr.model, v, s0.scales, problem.horizon.T)
     terms_v, reg_v = tr.terms_fn(v, p)
     term_vals = dict(zip(tr.term_names, np.asarray(terms_v).ravel().tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
     point = NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), s0.scales)
-    return _Solve(tr=tr, build=ip.build, start=s0, bounds=bounds, ist=ist, sol=sol,
-                  traj=sol.trajectory(tr.st, tr.model), status=status, iters=iters, g=out["g"], nlp_obj=nlp_obj,
-                  term_vals=term_vals, reg=float(options.regularization * float(reg_v)), built=built,
-                  t_build=t_build, t_setup=t_setup, t_solve=t_solve, t_eval=t_eval, diagnosis=diagnosis, point=point, compiling=started is True)
+    return _Solve(tr=tr, build=ip.build, start=s0, bounds=bounds, ist=ist, sol=sol, status=status, iters=iters,
+                  g=out["g"], nlp_obj=nlp_obj, term_vals=term_vals, reg=float(options.regularization * float(reg_v)),
+                  built=built, t_build=t_build, t_setup=t_setup, t_solve=t_solve, t_eval=t_eval, diagnosis=diagnosis,
+                  point=point, compiling=started is True)
 
 
 def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, stage: str = "") -> Result:
     """Replay a solve's torques through CVODES, check agreement, and make the Result. ``stage``
     names the solve among warm-up stages in an interrupt's message (" of warm-up stage 1 of 1")."""
-    tr, sol, traj, status, iters = r.tr, r.sol, r.traj, r.status, r.iters
+    tr, sol, traj, status, iters = r.tr, r.sol, r.sol.traj, r.status, r.iters
     cvodes = options.replay_cvodes_method(problem)
     interrupted = status in STOPPED
     # by a signal (call_ipopt says "interrupted"), or by solve()'s callback (IPOPT's own code)
