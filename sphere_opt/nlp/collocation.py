@@ -31,7 +31,6 @@ from ..dynamics.compile import NLP_FLAGS, cached_library, compile_functions
 from ..models.base import Model
 from .assembly import DERIVATIVE_NAMES, SumOfTerms
 from .iterations import IpoptIterations
-from .point_functions import signed_error
 from .structure import Structure
 from .terms import Block, collocation_terms
 
@@ -126,7 +125,7 @@ class Transcription:
             parts_l[part], parts_u[part] = 0.0, INF
 
         cons = by_name(problem_constraints(problem, angles))
-        ctx = BoundsContext(problem, st.point_t * T, signed_error(problem.path))
+        ctx = BoundsContext(problem, st.point_t * T, st.signed_error)
         lbg, ubg = np.zeros(self.ng), np.zeros(self.ng)
         for blk in self.blocks:
             s = slice(blk.start, blk.start + blk.n)
@@ -214,8 +213,9 @@ def _term_value(st: Structure, t, V, T, acc):
 
 
 class IpoptSolver:
-    """IPOPT on a :class:`Transcription` (made once per NLP and build, kept with it by
-    ``solvers.collocation``'s cache), and what its solves accumulate.
+    """IPOPT on the NLP of a structure (its :class:`Transcription` ``tr``, made here by
+    :func:`transcribe`; once per structure, kept by ``solvers.collocation``'s cache), and what its
+    solves accumulate.
 
     ``build`` (see ``BUILDS``): ``local`` gives IPOPT the derivatives assembled from the terms'
     own (``assembly``), ``codegen`` the same compiled to C (cached on disk under the NLP's
@@ -226,8 +226,8 @@ class IpoptSolver:
     (stops IPOPT on SIGINT/SIGTERM, routes iterates to a solve's listeners).
     """
 
-    def __init__(self, tr: Transcription, ipopt: dict, build: str, progress: bool = False):
-        self.tr = tr
+    def __init__(self, st: Structure, model: Model, spec, ipopt: dict, build: str, progress: bool = False):
+        self.tr = tr = transcribe(st, model, spec)
         self.iterations = IpoptIterations(tr.nv, tr.ng, tr.np)
         self._args = (ipopt, build, progress)
         self.eval_time = 0.0  # [s] IPOPT has spent in this NLP's functions, over its solves in this process

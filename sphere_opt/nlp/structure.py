@@ -46,7 +46,7 @@ from ..core import objectives
 from ..core.constraints import Constraint, effective_angles, path_constraints, problem_constraints, sweeps
 from ..core.objectives import PointQuantities
 from ..core.problem import Objective, Problem
-from .point_functions import depends_on_control
+from .point_functions import depends_on_control, signed_error
 
 SCHEMES = ("legendre", "radau")
 
@@ -74,6 +74,7 @@ class Structure:
     bcT: tuple[str, ...]
     path: object | None  # the Path object (geometry is structural)
     path_error: str | None
+    signed_error: bool  # the path error has a signed form: |e| <= c is -c <= e <= c (``point_functions``)
     sweep: bool
     terms: tuple[str, ...]  # active objective terms, in registry order (``sphere_opt.core.objectives``)
     objective: Objective  # the terms' options (weights zeroed: they are parameters)
@@ -329,6 +330,7 @@ def structure_of(problem: Problem, scheme: str, degree: int, N: int, dynamics: s
         bc0=tuple(n for n in problem.initial if depends_on_control(m, n)),
         bcT=tuple(problem.terminal_conditions()),
         path=None if spec is None else spec.path, path_error=None if spec is None else spec.error,
+        signed_error=spec is not None and signed_error(spec),
         sweep=sweeps(problem), terms=terms, slack_rows=slack_rows,
         objective=objective, ipopt=tuple(sorted(ipopt.items())),
     )

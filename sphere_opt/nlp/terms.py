@@ -34,7 +34,7 @@ from ..core.constraints import BoundaryCondition, Sweep
 from ..core.objectives import PointQuantities
 from ..models.base import Model
 from .assembly import SumOfTerms, make_term
-from .point_functions import point_function, report_function, signed_error
+from .point_functions import point_function, report_function
 from .structure import Structure
 
 RMS_EPS = 1e-12  # sqrt(MS + eps) when an RMS path error is one of several objective terms
@@ -120,7 +120,7 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     N, d, nx, nz, nw = st.N, st.degree, st.nx, st.nz, st.nw
     obj = st.objective
     off = st.offset
-    signed = signed_error(spec) if st.path is not None else False
+    signed = st.signed_error
     M, Mc = st.point_t.size, st.con_cols.size
     pt_path = point_function(model, spec if st.path is not None else None, st.angle_names)
     pt_quad = point_function(model, spec if st.path is not None else None, ())
@@ -208,7 +208,7 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
 
     # --- chains of the per-interval copies ------------------------------------------------------
     for k, chain in [("T", "chain:T")] + [(st.peak_part(t), f"chain:{t.name}") for t in st.peak_terms]:
-        if st.size(k) and chain in start:
+        if one[k].size and chain in start:
             loc = _Vars(N - 1)
             a = loc.add("a", one[k][:-1])
             b = loc.add("b", one[k][1:])

@@ -33,7 +33,7 @@ from ..core.result import Result, agreement, trajectory_metrics
 from ..core.stats import IPOPT_CONVERGED, Stats, Status
 from ..dynamics.compile import announce
 from ..nlp import feasibility
-from ..nlp.collocation import Bounds, IpoptSolver, Transcription, transcribe
+from ..nlp.collocation import Bounds, IpoptSolver, Transcription
 from ..nlp.point_functions import report_function
 from ..nlp.scaled import NlpPoint, Solution, Start, rest_point, starting_point
 from ..nlp.structure import Structure, structure_of
@@ -75,8 +75,7 @@ class TranscriptionCache:
         t0 = time.perf_counter()
         with interrupts.phase("build"), announce(f"the collocation NLP ({problem.model.name}, "
                                                  f"N = {options.intervals}, {options.build})", progress):
-            ip = IpoptSolver(transcribe(st, problem.model, problem.path), options.ipopt_options(), options.build,
-                             progress)
+            ip = IpoptSolver(st, problem.model, problem.path, options.ipopt_options(), options.build, progress)
         self.builds += 1
         if len(self._entries) >= self.maxsize:
             self._entries.pop(next(iter(self._entries)))
