@@ -28,17 +28,17 @@ def trajectory_metrics(problem: Problem, traj: Trajectory) -> dict[str, Any]:
     return m
 
 
-def agreement(nlp: dict, rep: dict, boundary_tol: float, objective_rtol: float, path_tol: float,
-              objective_atol: float = 0.0) -> tuple[bool, str, dict]:
+def agreement(nlp: dict[str, Any], rep: dict[str, Any], boundary_tol: float, objective_rtol: float,
+              path_tol: float, objective_atol: float = 0.0) -> tuple[bool, str, dict[str, dict[str, Any]]]:
     """Compare NLP metrics with replay metrics. Returns (ok, message, details).
 
     The replayed boundary error must be within ``boundary_tol`` (absolute, each quantity's own
     unit); the objectives must agree within ``objective_atol + objective_rtol * |J_nlp|`` (an
     absolute floor, so an objective near zero, such as a path error of 0.1 mm, is not judged by
     a relative tolerance alone); the largest path errors within ``path_tol`` [m] (absolute)."""
-    checks = {}
+    checks: dict[str, tuple[float, float]] = {}
 
-    def diff(key):
+    def diff(key: str) -> float | None:
         a, b = nlp.get(key), rep.get(key)
         return None if a is None or b is None else abs(float(a) - float(b))
 

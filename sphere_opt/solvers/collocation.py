@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -259,7 +260,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
 
     ok = status in IPOPT_CONVERGED and not interrupted
     verdict = Status.INTERRUPTED if interrupted else Status.of_ipopt(status)
-    details = {}
+    details: dict[str, dict[str, Any]] = {}
     if interrupted:
         message = (f"interrupted ({why}): " + (
             rep_msg or f"the last iterate after {iters} IPOPT iterations{stage}, not replayed (it need not satisfy the "
@@ -290,7 +291,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
                 "nlp_build": r.build, "controls": controls,
                 "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol, "atol": options.replay_atol,
                                       "scheme": cvodes}}
-    extra = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
+    extra: dict[str, Any] = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
     converged = status in IPOPT_CONVERGED and not interrupted  # a re-solve of the same NLP starts at its point
