@@ -144,29 +144,34 @@ class SumOfTerms:
             gl = ca.Function("grad_" + t.name, [v, p, c, la_sx], [ca.gradient(fa, v)])
             grad += ca.mtimes(_scatter(self.nv, t.idx.ravel()), ca.vec(self._local(t, V, P, gl, *outer_in)))
             if self.outer is not None:
-                Ja = ca.jacobian(ak, v)
-                ja_nz.append(ca.vec(self._local(t, V, P, ca.Function("jaca_" + t.name, [v, p, c], [ca.vertcat(*Ja.nonzeros())]))))
-                lr, lc = Ja.sparsity().get_triplet()
+                Jat = ca.jacobian(ak, v)
+                # CasADi's stubs: vertcat has no overload for the SXElem list nonzeros() gives
+                ja_nz.append(ca.vec(self._local(t, V, P, ca.Function(
+                    "jaca_" + t.name, [v, p, c], [ca.vertcat(*Jat.nonzeros())]))))  # type: ignore[call-overload]
+                lr, lc = Jat.sparsity().get_triplet()
                 ja_r.append(np.tile(np.asarray(lr, dtype=int), t.M))
                 ja_c.append(t.idx[:, lc].ravel())
-            J = ca.jacobian(r, v)
-            jl = ca.Function("jac_" + t.name, [v, p, c], [ca.vertcat(*J.nonzeros())])
+            Jt = ca.jacobian(r, v)
+            # (the same stub gap)
+            jl = ca.Function("jac_" + t.name, [v, p, c], [ca.vertcat(*Jt.nonzeros())])  # type: ignore[call-overload]
             jl_nz = self._local(t, V, P, jl)
-            lr, lc = J.sparsity().get_triplet()
+            lr, lc = Jt.sparsity().get_triplet()
             jr.append(t.rows[:, lr].ravel())
             jc.append(t.idx[:, lc].ravel())
             jnz.append(ca.vec(jl_nz))
             lf, lg = ca.SX.sym("lf"), ca.SX.sym("lg", r.numel())
-            H = ca.hessian(lf * fa + ca.dot(lg, r), v)[0]
-            hl = ca.Function("hess_" + t.name, [v, p, c, la_sx, lf, lg], [ca.vertcat(*H.nonzeros())])
+            Ht = ca.hessian(lf * fa + ca.dot(lg, r), v)[0]
+            # (the same stub gap)
+            hl = ca.Function("hess_" + t.name, [v, p, c, la_sx, lf, lg],
+                             [ca.vertcat(*Ht.nonzeros())])  # type: ignore[call-overload]
             lam_loc = ca.reshape(lam_g[t.rows.ravel().tolist()], r.numel(), t.M) if t.rows.size else ca.MX(0, t.M)
-            hr_, hc_ = H.sparsity().get_triplet()
+            hr_, hc_ = Ht.sparsity().get_triplet()
             hr.append(t.idx[:, hr_].ravel())
             hc.append(t.idx[:, hc_].ravel())
             hnz.append(ca.vec(self._local(t, V, P, hl, *outer_in, lam_f, lam_loc)))
-        jr, jc, hr, hc = (np.concatenate(z) if z else np.zeros(0, dtype=int) for z in (jr, jc, hr, hc))
-        sp_j, K_j = _accumulate((self.ng, self.nv), jr, jc, np.ones(jr.size, dtype=bool))
-        sp_h, K_h = _accumulate((self.nv, self.nv), hr, hc, hr <= hc)
+        rj, cj, rh, ch = (np.concatenate(z) if z else np.zeros(0, dtype=int) for z in (jr, jc, hr, hc))
+        sp_j, K_j = _accumulate((self.ng, self.nv), rj, cj, np.ones(rj.size, dtype=bool))
+        sp_h, K_h = _accumulate((self.nv, self.nv), rh, ch, rh <= ch)
         J = ca.MX(sp_j, ca.mtimes(K_j, ca.vertcat(*jnz))) if jnz else ca.MX(self.ng, self.nv)
         H = ca.MX(sp_h, ca.mtimes(K_h, ca.vertcat(*hnz))) if hnz else ca.MX(self.nv, self.nv)
         if self.outer is not None:  # + lam_f Ja^T phi'' Ja: dense where the sums reach
