@@ -25,12 +25,13 @@ p = [a weight per registered objective term, sz, sw, sT, pT, reg] (:func:`n_para
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, cast
 
 import casadi as ca
 import numpy as np
 
 from ..core import objectives
-from ..core.constraints import BoundaryCondition, Sweep
+from ..core.constraints import BoundaryCondition, Constraint, Sweep
 from ..core.objectives import PointQuantities
 from ..models.base import Model
 from .assembly import SumOfTerms, make_term
@@ -63,17 +64,19 @@ class Block:
     start: int
     n: int
     per_point: int = 0
-    owner: object = None
+    owner: Constraint | None = None
     part: int = 0
-    lo: object = None
-    hi: object = None
+    lo: Any = None  # a float, or an array (one entry per row), as a core.constraints.Interval's ends
+    hi: Any = None
 
 
 class _Vars:
     """Local variables of one term: SX symbols with their global indices per instance."""
 
     def __init__(self, M: int):
-        self.M, self.syms, self.idx = M, [], []
+        self.M = M
+        self.syms: list[ca.SX] = []
+        self.idx: list[np.ndarray] = []
 
     def add(self, name: str, idx) -> ca.SX:
         idx = np.asarray(idx, dtype=int).reshape(self.M, -1)
@@ -98,7 +101,7 @@ def interval_residuals(st: Structure, model: Model, zk, zc, zn, w, T, sz, sw):
     Z = ca.horzcat(zk, zc)
     res = []
     for j in range(d):
-        dz = sum(C[r, j] * Z[:, r] for r in range(d + 1))  # h xdot / s
+        dz = cast(ca.SX, sum(C[r, j] * Z[:, r] for r in range(d + 1)))  # h xdot / s (sum's start 0: not typed SX)
         xj = sz * zc[:, j]
         x, u = xj[:nx], (xj[nx:] if st.continuous else sw * w)
         if st.dynamics == "implicit":
@@ -127,7 +130,8 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     # the sources of a path point's rows, in row order: the path constraints and the peak terms
     ranked = [(c.rank, c) for c in st.path_constraints] + [(t.rank, t) for t in st.peak_terms]
     sources = [z for _, z in sorted(ranked, key=lambda z: z[0])]
-    blocks, start = [], {}
+    blocks: list[Block] = []
+    start: dict[str, int] = {}
 
     def block(name, n, per_point=0, owner=None, part=0, lo=None, hi=None):
         start[name] = sum(b.n for b in blocks)
@@ -156,8 +160,8 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
         block("chain:T", N - 1, lo=0.0, hi=0.0)
     bcs = {at: [BoundaryCondition(n, at) for n in names] for names, at in ((st.bc0, "0"), (st.bcT, "T"))}
     for at in ("0", "T"):
-        for c in bcs[at]:
-            block(c.name, 1, owner=c)
+        for bc in bcs[at]:
+            block(bc.name, 1, owner=bc)
     probe = rows_at(quantities(ca.SX.sym("x", nx), ca.SX.sym("u", st.nu), ca.SX.sym("t"), ca.SX.sym("T")),
                     lambda t: ca.SX.sym("e"))
     for name, r, owner, part, lo, hi in probe:
@@ -216,11 +220,11 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
                                    loc.index(), start[chain] + np.arange(N - 1), np.zeros((N - 1, 0))))
 
     # --- boundary conditions --------------------------------------------------------------------
-    for names, c, k, at in ((st.bc0, 0, 0, "0"), (st.bcT, N, N - 1, "T")):
+    for names, i_col, i_ctrl, at in ((st.bc0, 0, 0, "0"), (st.bcT, N, N - 1, "T")):
         if names:
             loc = _Vars(1)
-            xs = sz * loc.add("z", col[[c]])
-            r = report_function(model, names)(xs[:nx], control(loc, xs, [k]))
+            xs = sz * loc.add("z", col[[i_col]])
+            r = report_function(model, names)(xs[:nx], control(loc, xs, [i_ctrl]))
             terms.append(make_term(f"bc{at}", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
                                    [[start[b.name] for b in bcs[at]]], np.zeros((1, 0))))
 
@@ -237,6 +241,7 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
         ii = i_pts[sel]
         if ii.size == 0:
             continue
+        assert cols is not None and weights is not None  # check points are there only when n_extra
         ctrl = st.point_ctrl[sel]
         loc = _Vars(ii.size)
         Zs = ca.reshape(loc.add("z", col[cols].reshape(ii.size, -1)), nz, cols.shape[1])
@@ -276,7 +281,8 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     c = ca.SX.sym("c", 2)  # [t / T, quadrature weight B_j]
     q = quantities(xs[:nx], u, c[0] * T, T, pt_quad, ())
     several = len(st.terms) > 1
-    acc, f = [], 0
+    acc = []
+    f: ca.SX | int = 0
     for t in objectives.TERMS:
         if not t.quadrature:
             continue
