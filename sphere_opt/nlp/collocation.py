@@ -19,12 +19,15 @@ its solves accumulate (the time spent in its functions, a background compile of 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
+from numpy import ndarray
 
 from ..core import objectives
-from ..core.constraints import BoundsContext, by_name, problem_constraints
+from ..core.constraints import BoundsContext, SlewBound, TorqueBound, by_name, problem_constraints
 from ..core.problem import Problem
 from ..dynamics import background
 from ..dynamics.compile import NLP_FLAGS, cached_library, compile_functions
@@ -86,7 +89,8 @@ class Transcription:
         return self.assembled.derivatives(self.nlp["x"], self.nlp["p"])
 
     # --- the numbers of one solve --------------------------------------------------------
-    def parameters(self, weights: dict[str, float], scales, T_fixed: float, reg: float) -> np.ndarray:
+    # (ndarray: inside the class, ``np`` is the property above)
+    def parameters(self, weights: dict[str, float], scales, T_fixed: float, reg: float) -> ndarray:
         """The parameter vector p = [a weight per registered objective term (registry order),
         the scales (``scales.z``, ``scales.w``, ``scales.T``), the fixed horizon [s], reg]."""
         return np.concatenate([[weights.get(t.name, 0.0) for t in objectives.TERMS], scales.z, scales.w,
@@ -103,11 +107,15 @@ class Transcription:
         sz, sw = scales.z, scales.w
         cons = by_name(problem_constraints(problem))
         h = problem.horizon
-        lo, hi = cons["tau"].lo, cons["tau"].hi
+        tau = cons["tau"]
+        assert isinstance(tau, TorqueBound)
+        lo, hi = tau.lo, tau.hi
         zl = np.full((st.nz, 1), -INF)
         zu = np.full((st.nz, 1), INF)
         if st.continuous:
-            rate = cons["tau_rate"].rate
+            slew = cons["tau_rate"]
+            assert isinstance(slew, SlewBound)  # a structure with torque states has a slew limit
+            rate = slew.rate
             zl[nx:, 0], zu[nx:, 0] = lo / sz[nx:], hi / sz[nx:]
             wl, wu = -rate / sw, rate / sw
         else:
@@ -226,6 +234,13 @@ class IpoptSolver:
     (stops IPOPT on SIGINT/SIGTERM, routes iterates to a solve's listeners).
     """
 
+    solver: ca.Function
+    build: str
+    auto_library: Path | None
+    _restart: tuple[ca.Function, dict[str, Any]] | None  # (nlp, options) of the solver, for warm_solver
+    _warm: ca.Function | None
+    _job: tuple[str, bytes, dict[str, ca.Function]] | None
+
     def __init__(self, st: Structure, model: Model, spec, ipopt: dict, build: str, progress: bool = False):
         self.tr = tr = transcribe(st, model, spec)
         self.iterations = IpoptIterations(tr.nv, tr.ng, tr.np)
@@ -236,8 +251,8 @@ class IpoptSolver:
     def _make(self) -> None:
         ipopt, build, progress = self._args
         tr = self.tr
-        opts = {"ipopt": dict(ipopt), "print_time": False, "error_on_fail": False, "calc_lam_p": False,
-                "iteration_callback": self.iterations}
+        opts: dict[str, Any] = {"ipopt": dict(ipopt), "print_time": False, "error_on_fail": False,
+                                "calc_lam_p": False, "iteration_callback": self.iterations}
         self.build = build
         # under build: auto running local derivatives: where their compiled library is to appear,
         # and (name, key, derivatives) of the background compile not yet started
@@ -258,6 +273,7 @@ class IpoptSolver:
         elif build == "local":
             fns = tr.derivatives()
             if so is not None:  # auto without a cached library: compile_in_background may make it
+                assert key is not None  # so was looked up under auto, by the key
                 self.auto_library, self._job = so, (name, key, fns)
         else:
             raise ValueError(f"unknown NLP build {build!r}; choose one of {', '.join(BUILDS)}")
@@ -294,6 +310,7 @@ class IpoptSolver:
         if self._job is None or not background.enabled():
             return False
         (name, key, fns), self._job = self._job, None
+        assert self.auto_library is not None  # set with the job
         why = background.failure(self.auto_library)
         if why is not None:
             return why

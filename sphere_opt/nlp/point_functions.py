@@ -66,4 +66,5 @@ def sweep_function(spec: PathSpec, n: int) -> ca.Function:
     """``(xy[2, n]) -> swept`` polar angle [rad], signed by the circle's direction, as the sum
     of atan2 increments between consecutive points (``Circle.swept_angle``): smooth, no jump."""
     xy = ca.SX.sym("xy", 2, n)
+    assert isinstance(spec.path, Circle)  # a sweep is about a circle's centre
     return ca.Function("sweep", [xy], [spec.path.swept_angle(xy[0, :].T, xy[1, :].T)], ["xy"], ["swept"])

@@ -57,6 +57,7 @@ class Scales:
         if problem.model.quat_slice is not None:
             sx[problem.model.quat_slice] = 1.0
         if continuous:
+            assert b.tau_rate is not None  # torque states: there is a slew limit
             return cls(np.concatenate([sx, np.full(nu, s_tau)]), np.full(nu, float(b.tau_rate)), float(T))
         return cls(sx, np.full(nu, s_tau), float(T))
 
@@ -127,6 +128,7 @@ def _sampled(st: Structure, problem: Problem, g: guesses.Guess, floor: float) ->
     tau = np.clip(g.u(t_cols), *b.tau)
     s = Scales.of(problem, X, st.continuous, g.T, floor)
     if st.continuous:
+        assert b.tau_rate is not None  # torque states: there is a slew limit
         Z = np.vstack([X, tau]) / s.z[:, None]
         mesh_tau = tau[:, :N + 1]
         W = np.clip(np.diff(mesh_tau, axis=1) / (g.T / N), -b.tau_rate, b.tau_rate)

@@ -183,7 +183,8 @@ class _Solve:
 def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
     """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
     if options.tau_bounds is not None:  # a warm-up stage's continuation in the torque bounds
-        problem = replace(problem, bounds=replace(problem.bounds, tau=tuple(options.tau_bounds)))
+        lo, hi = options.tau_bounds
+        problem = replace(problem, bounds=replace(problem.bounds, tau=(lo, hi)))
     ip, built, t_build = CACHE.get_or_build(problem, options, say is not _silent)
     tr = ip.tr
     t_setup = time.perf_counter()
@@ -192,6 +193,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     _check_state_conditions(problem, tr.st)
     s0 = starting_point(tr.st, problem, guess, options.scale_floor, warm=ip.can_warm_start)
     solver = ip.warm_solver() if s0.warm else ip.solver
+    assert solver is not None  # s0 is warm only where the NLP can warm-start (ip.can_warm_start)
     bounds = tr.bounds(problem, s0.scales, s0.T, effective_angles(problem, options.xi_guard))
     v0 = np.clip(s0.v, bounds.lbx, bounds.ubx)
     weights = problem.objective.terms()
