@@ -30,14 +30,19 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ..core import objectives
 from ..core.constraints import (
+    BoundaryCondition,
     BoundsContext,
     FrictionCone,
+    SlewBound,
+    Sweep,
+    TorqueBound,
     by_name,
     effective_angles,
     path_constraints,
@@ -49,6 +54,9 @@ from ..core.problem import Problem
 from ..dynamics.compile import compile_generated, compile_to_library
 from ..dynamics.simulate import rk4_step
 from .point_functions import point_function, report_function, signed_error, sweep_function
+
+if TYPE_CHECKING:
+    from .least_squares import PenalisedLeastSquares
 
 
 @dataclass(frozen=True)
@@ -99,12 +107,14 @@ def compiled_functions(fns: list[ca.Function], flags: tuple[str, ...] = ("-O1",)
 def decode_sym(enc: Encoding, z):
     """The symbolic :meth:`Encoding.decode` (fractions coordinates): genes -> (p, T)."""
     s = enc.settings
-    T = z[-1] if enc.free_T else ca.MX(enc.T_fixed)
-    vals = [None] * enc.law.n_params
-    for gene, idx in enumerate(enc._param_of_gene):
-        vals[int(idx)] = z[gene]
-    for idx, v in enc.pins.items():
-        vals[idx] = ca.MX(v)
+    if enc.free_T:
+        T = z[-1]
+    else:
+        assert enc.T_fixed is not None  # a fixed horizon's encoding holds it
+        T = ca.MX(enc.T_fixed)
+    slots: dict[int, ca.MX] = {int(idx): z[gene] for gene, idx in enumerate(enc._param_of_gene)}
+    slots.update((idx, ca.MX(v)) for idx, v in enc.pins.items())  # a pin overrides a gene
+    vals = [slots[i] for i in range(enc.law.n_params)]
     if s.profile == "three_piece":
         g = s.min_knot_gap
         for k in range(len(enc.motors)):
@@ -141,7 +151,8 @@ class ShootingNLP:
         x0 = ca.DM(model.normalize_state(problem.x0))
         segment = self._segment_map(model, law, N, n_seg)
         starts = [x0] + [S[:, j] for j in range(M - 1)]
-        cols, cont = [x0], []
+        cols: list[ca.DM | ca.MX] = [x0]
+        cont = []
         for j in range(M):
             Xj = segment(starts[j], j * n_seg / N, p, T)
             cols.append(Xj)
@@ -163,8 +174,8 @@ class ShootingNLP:
             ubg.append(np.broadcast_to(hi, (n,)))
             names.extend([name] * n)
 
-        for j, c in enumerate(cont):
-            add(f"continuity{j + 1}", c, 0.0, 0.0)
+        for j, gap in enumerate(cont):
+            add(f"continuity{j + 1}", gap, 0.0, 0.0)
         self._bounds_and_conditions(add, X, U, tgrid, T, w)
         angles = effective_angles(problem, s.xi_guard)
         spec, signed = problem.path, signed_error(problem.path)
@@ -179,7 +190,8 @@ class ShootingNLP:
             for (name, rows), (lo, hi) in zip(c.parts, c.nlp_bounds(ctx)):
                 _add_grid(add, name, rows(q, model), lo, hi)
         sweep = by_name(cons).get("sweep")
-        if sweep is not None:
+        if isinstance(sweep, Sweep):
+            assert spec is not None  # a sweep is about a circle's centre
             (lo, hi), = sweep.nlp_bounds(ctx, s.sweep_tol)
             add(sweep.name, sweep_function(spec, N + 1)(xy), lo, hi)
         values = {}
@@ -214,9 +226,11 @@ class ShootingNLP:
         self.squares_fn = None if squares is None else ca.Function(
             "squares_and_constraints", [w], [ca.vec(squares), gx], ["w"], ["r", "g"])
         self.f_fn = ca.Function("objective", [w], [f], ["w"], ["f"])
-        self._nlp, self._ipopt, self._solver = {"x": w, "f": f, "g": gx}, ipopt, None
+        self._nlp, self._ipopt = {"x": w, "f": f, "g": gx}, ipopt
+        self._solver: ca.Function | None = None
         self.compiled = False
-        self.lsq = None  # the least-squares form (sphere_opt.nlp.least_squares), made on first use
+        # the least-squares form (sphere_opt.nlp.least_squares), made on first use
+        self.lsq: PenalisedLeastSquares | None = None
 
     @property
     def solver(self) -> ca.Function:
@@ -255,7 +269,7 @@ class ShootingNLP:
         problem = self.problem
         cons = problem_constraints(problem)
         for when, k in (("0", 0), ("T", -1)):
-            conds = {c.quantity: c for c in cons if c.kind == "boundary" and c.at == when}
+            conds = {c.quantity: c for c in cons if isinstance(c, BoundaryCondition) and c.at == when}
             names = tuple(n for n in problem.model.report_names if n in conds)
             if not names:
                 continue
@@ -265,9 +279,11 @@ class ShootingNLP:
                     (lo, hi), = conds[n].nlp_bounds(None, self.settings.eq_tol)
                     add(conds[n].name, vals[i], lo, hi)
         by = by_name(cons)
-        add("tau", U, by["tau"].lo, by["tau"].hi)
-        if "tau_rate" in by:
-            r = by["tau_rate"].rate
+        tau, slew = by["tau"], by.get("tau_rate")
+        assert isinstance(tau, TorqueBound)
+        add("tau", U, tau.lo, tau.hi)
+        if isinstance(slew, SlewBound):
+            r = slew.rate
             add("tau_rate", ca.diff(U, 1, 1) / ca.repmat(ca.diff(tgrid, 1, 1), U.shape[0], 1), -r, r)
 
     def _segment_map(self, model, law, N: int, n_seg: int) -> ca.Function:
