@@ -17,7 +17,7 @@ import functools
 import io
 import os
 from contextlib import contextmanager, redirect_stdout
-from typing import Annotated
+from typing import Annotated, Any
 
 import casadi as ca
 from pydantic import AfterValidator, BeforeValidator
@@ -46,7 +46,8 @@ def c_stdout(path: str):
 def _accepted(items: tuple) -> bool:
     """IPOPT makes a solver with these options and starts solving with them."""
     x = ca.SX.sym("x")
-    opts = {"ipopt": {"print_level": 0, "sb": "yes", **dict(items)}, "print_time": False, "error_on_fail": False}
+    opts: dict[str, Any] = {"ipopt": {"print_level": 0, "sb": "yes", **dict(items)}, "print_time": False,
+                            "error_on_fail": False}
     try:
         with c_stdout(os.devnull), redirect_stdout(io.StringIO()):  # CasADi writes IPOPT's text to Python's
             solver = ca.nlpsol("ipopt_check", "ipopt", {"x": x, "f": (x - 1) ** 2, "g": x}, opts)
