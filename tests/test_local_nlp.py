@@ -91,7 +91,8 @@ def test_local_f_g_are_sums_of_terms():
 def straight():
     problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
     _, opts = solver_options(cfg, "collocation")
-    return problem, opts.model_copy(update={"intervals": 30})
+    # a coarse mesh whose replay may disagree: no refinement round, which would build another NLP
+    return problem, opts.model_copy(update={"intervals": 30, "refine": 0})
 
 
 def test_builds_reach_the_same_optimum(straight):

@@ -78,6 +78,9 @@ def cmd_solve(args) -> int:
     from ..solvers import options_for, solve
 
     problem, cfg = load_problem(args.problem, args.set)
+    if not args.quiet:
+        for note in notes(problem, cfg):
+            print(f"note: {note}", file=sys.stderr)
     name = checked_solver(problem, args.solver)
     out = Path(args.out) if args.out else _default_out(args.problem, name)
     options = options_for(problem, name, seed_option(name, args.seed))
@@ -151,6 +154,19 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def notes(problem, cfg) -> list[str]:
+    """What the file says that the problem means otherwise than it reads: a norm held at zero
+    (the full model's ``v: 0``), which the problem writes on the norm's components."""
+    out = []
+    for where, conds in (("initial", cfg.initial), ("terminal", cfg.terminal)):
+        for q, v in conds.items():
+            parts = problem.model.norms.get(q)
+            if parts and v == 0:
+                out.append(f"{where} {q}: 0 is solved as {', '.join(f'{c}: 0' for c in parts)}: on model "
+                           f"{problem.model.name} {q} is the norm of ({', '.join(parts)}), singular at 0")
+    return out
+
+
 def cmd_validate(args) -> int:
     from ..io.config import load_problem
     from ..io.guard import check_size
@@ -160,6 +176,8 @@ def cmd_validate(args) -> int:
         problem, cfg = load_problem(p, args.set)
         name = checked_solver(problem)
         check_size(problem, name, options_for(problem, name))
+        for note in notes(problem, cfg):
+            print(f"{p}: note: {note}", file=sys.stderr)
         print(f"{p}: ok ({cfg.kind}, model {problem.model.name}, solver {name})")
     return 0
 

@@ -31,6 +31,17 @@ def _ops(a: Num) -> ModuleType:
     return ca if isinstance(a, (ca.SX, ca.MX, ca.DM)) else np
 
 
+def safe_sqrt(q: Num) -> Num:
+    """sqrt(q) of a sum of squares q >= 0, whose derivative is 0 instead of NaN at q = 0 (at rest,
+    on a path, at a circle's centre): CasADi's sqrt has an infinite slope there, and 0 x inf is
+    NaN in any product of derivatives. The value is sqrt's, bit for bit."""
+    if isinstance(q, (ca.SX, ca.MX)):
+        positive: Num = q > 0  # Num (Any): CasADi's stubs type if_else per class, not for SX | MX
+        root: Num = ca.sqrt(q)
+        return ca.if_else(positive, root, 0)
+    return np.sqrt(q)
+
+
 @dataclass(frozen=True)
 class Circle:
     """Circle of ``radius`` [m] about ``center`` [m]; ``direction`` +1 counter-clockwise, -1
@@ -47,12 +58,11 @@ class Circle:
         """Radial error | |p - c| - r | [m]."""
         m = _ops(x)
         dx, dy = x - self.center[0], y - self.center[1]
-        return m.fabs(m.sqrt(dx**2 + dy**2) - self.radius) if m is ca else np.abs(np.hypot(dx, dy) - self.radius)
+        return m.fabs(safe_sqrt(dx**2 + dy**2) - self.radius) if m is ca else np.abs(np.hypot(dx, dy) - self.radius)
 
     def signed_radial(self, x: Num, y: Num) -> Num:
         """|p - c| - r [m] (positive outside)."""
-        m = _ops(x)
-        return m.sqrt((x - self.center[0]) ** 2 + (y - self.center[1]) ** 2) - self.radius
+        return safe_sqrt((x - self.center[0]) ** 2 + (y - self.center[1]) ** 2) - self.radius
 
     def _angle(self, t: Num, T: Num) -> Num:
         return self.start_angle + self.direction * 2 * np.pi * self.laps * t / T
@@ -154,7 +164,7 @@ class Polyline:
         for a, b in zip(A, B):
             d = b - a
             s = ca.fmin(ca.fmax(((x - a[0]) * d[0] + (y - a[1]) * d[1]) / max(float(d @ d), 1e-300), 0), 1)
-            e = ca.sqrt((x - a[0] - s * d[0]) ** 2 + (y - a[1] - s * d[1]) ** 2)
+            e = safe_sqrt((x - a[0] - s * d[0]) ** 2 + (y - a[1] - s * d[1]) ** 2)
             best = e if best is None else ca.fmin(best, e)
         return best
 

@@ -99,6 +99,21 @@ else:
     Objective = _objective_type()
 
 
+def zero_norms_as_components(model: Model, conds: Mapping[str, float]) -> dict[str, float]:
+    """``conds`` with each condition "a norm = 0" (the full model's speed ``v``: ``model.norms``)
+    written as its components = 0 (``vx``, ``vy``): the same motions, but the norm's gradient is
+    singular at zero (IPOPT stops at its first iteration on a NaN, or crawls on a degenerate row),
+    its components' are not. Other conditions are kept, in their order."""
+    norms = getattr(model, "norms", {})
+    out: dict[str, float] = {}
+    for q, v in conds.items():
+        if q in norms and v == 0:
+            out.update({c: 0.0 for c in norms[q] if c not in conds})
+        else:
+            out[q] = v
+    return out
+
+
 @dataclass(frozen=True)
 class Problem:
     """An optimal-control problem on a robot model.
@@ -139,6 +154,13 @@ class Problem:
     solver: str | None = None
     solver_options: Mapping[str, Any] = field(default_factory=dict)
     source: Mapping[str, Any] | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("initial", "terminal"):
+            conds = getattr(self, name)
+            regular = zero_norms_as_components(self.model, conds)
+            if regular != conds:
+                object.__setattr__(self, name, regular)
 
     def terminal_conditions(self) -> dict[str, float]:
         """Terminal conditions including the steady-arrival ones."""

@@ -13,7 +13,7 @@ and a factory ``f(params) -> Model``, registered with its class in ``MODELS``
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import casadi as ca
@@ -119,6 +119,8 @@ class Model:
             ``dynamics.simulate.CVODES_METHODS``), the collocation replay's default: ``adams``
             where it was measured as accurate as BDF at the same tolerances and cheaper (the
             planar models), ``bdf`` otherwise.
+        norms: report quantities that are the Euclidean norm of others (``{"v": ("vx", "vy")}``):
+            a condition "norm = 0" is written on the components, whose gradients are regular there.
         state_fields: (class attribute) the quantities :meth:`state_from` accepts.
     """
 
@@ -148,6 +150,7 @@ class Model:
     plot_groups: tuple[PlotGroup, ...]
     quat_slice: slice | None = None
     replay_method: str = "bdf"
+    norms: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
     @property
     def nx(self) -> int:

@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 
 from ..core.params import RobotParams
+from ..core.paths import safe_sqrt
 from .base import (
     Model,
     Motor,
@@ -93,15 +94,16 @@ class Full3DModel(Model):
 
     def reference_motion(self, x0: np.ndarray, T: float, terminal: Mapping[str, float],
                          path: PathSpec | None) -> tuple[TimeFunction, TimeFunction]:
-        """Rolling without slip from x0's position and attitude onto ``path`` (staying put
-        without one; :mod:`.rolling`), sampled every 5 ms (at least 3001 samples) and
-        interpolated; the pendulum hangs straight down, offset to x0's lam and xi; zero torques.
-        ``terminal`` unused."""
+        """Rolling without slip from x0's position and attitude onto ``path``, or without one
+        towards the ``terminal`` position and velocity (:func:`.rolling.ground_reference`),
+        sampled every 5 ms (at least 3001 samples) and interpolated; the pendulum hangs straight
+        down, offset to x0's lam and xi; zero torques."""
         n = max(3001, int(T / 0.005) + 1)
         tf = np.linspace(0.0, T, n)
         @functools.cache  # the states, rolled on the first call of x_of (a caller that reads
         def states() -> np.ndarray:  # only the torques, e.g. the GA's reference start, does not pay)
-            pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf)
+            v0 = self.params.Rs * np.array([x0[9], -x0[8]])  # rolling: vx = Rs wy, vy = -Rs wx
+            pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf, v0, terminal)
             X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float))
             X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
             return X
@@ -171,7 +173,7 @@ def full_3d(params: RobotParams | None = None) -> Model:
     rep = dict(
         x=q[0], y=q[1], phi=phi, theta=theta, psi=psi, lam=q[6], xi=q[7], lam_dot=u[3], xi_dot=u[4],
         tau1=tau[0], tau2=tau[1], power1=power[0], power2=power[1], wx=u[0], wy=u[1], wz=u[2],
-        vx=k["v_O"][0], vy=k["v_O"][1], v=ca.norm_2(k["v_O"]), energy=energy,
+        vx=k["v_O"][0], vy=k["v_O"][1], v=safe_sqrt(ca.sumsqr(k["v_O"])), energy=energy,
         quat_norm=ca.norm_2(q[2:6]),
         pend_dx=k["r_OP"][0], pend_dy=k["r_OP"][1],  # mass offset from below the centre [m]
         pend_wx=k["omega_p"][0], pend_wy=k["omega_p"][1], pend_wz=k["omega_p"][2],
@@ -198,4 +200,5 @@ def full_3d(params: RobotParams | None = None) -> Model:
                      PlotGroup(("lam_dot", "xi_dot"), "joint rates"),
                      PlotGroup(("wx", "wy", "wz"), "shell angular velocity (world axes)")),
         quat_slice=slice(2, 6),
+        norms={"v": ("vx", "vy")},
     )

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping
+
     from ..core.problem import PathSpec
     from .base import Model
 
@@ -22,13 +24,25 @@ def _smoothstep(s: np.ndarray) -> np.ndarray:
     return out
 
 
-def ground_reference(p0: np.ndarray, path: PathSpec | None, T: float, t: np.ndarray) -> np.ndarray:
-    """Ground positions (2, n) [m] at times t (n,) of a smooth motion from rest at p0 (2,) onto
-    ``path`` over [0, T] [s] (staying at p0 without one): the speed ramps up smoothly over
-    min(3 s, T/5), then is uniform, and the offset from p0 decays over the join time (T/4 when
-    the path has none)."""
+def ground_reference(p0: np.ndarray, path: PathSpec | None, T: float, t: np.ndarray,
+                     v0: np.ndarray | None = None, terminal: Mapping[str, float] | None = None) -> np.ndarray:
+    """Ground positions (2, n) [m] at times t (n,) of a smooth motion from p0 (2,) over [0, T]
+    [s]: onto ``path`` from rest (the speed ramps up smoothly over min(3 s, T/5), then is
+    uniform, and the offset from p0 decays over the join time, T/4 when the path has none);
+    without a path, towards the ``terminal`` position (x, y) and velocity (vx, vy) from the
+    velocity v0 (2,) [m/s]: a quintic in time per axis, accelerations zero at both ends; a
+    missing target position is where the initial velocity leads, a missing target velocity zero
+    (the speed the initial one when no position is asked either)."""
     if path is None:
-        return np.tile(p0[:, None], (1, t.size))
+        term = terminal or {}
+        v0 = np.zeros(2) if v0 is None else np.asarray(v0, dtype=float)
+        rows = []
+        for k, (q, vq) in enumerate((("x", "vx"), ("y", "vy"))):
+            X0, V0 = float(p0[k]), float(v0[k])
+            XT = float(term.get(q, X0 + V0 * T))
+            VT = float(term.get(vq, 0.0 if q in term else V0))
+            rows.append(_quintic(X0, V0, XT, VT, T, t))
+        return np.vstack(rows)
     t_r = min(3.0, T / 5)
     ramp = np.where(t < t_r, _smoothstep(t / t_r), 1.0)
     s = np.concatenate([[0.0], np.cumsum(0.5 * (ramp[1:] + ramp[:-1]) * np.diff(t))])
@@ -39,6 +53,14 @@ def ground_reference(p0: np.ndarray, path: PathSpec | None, T: float, t: np.ndar
     t_j = path.join_time if path.join_time > 0 else T / 4
     decay = 1.0 - _smoothstep(t / t_j)
     out: np.ndarray = ref + off[:, None] * decay[None, :]
+    return out
+
+
+def _quintic(X0: float, V0: float, XT: float, VT: float, T: float, t: np.ndarray) -> np.ndarray:
+    """X(t) of the quintic with X, X' given and X'' = 0 at t = 0 and T."""
+    A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
+    c3, c4, c5 = np.linalg.solve(A, [XT - X0 - V0 * T, VT - V0, 0.0])
+    out: np.ndarray = X0 + V0 * t + c3 * t**3 + c4 * t**4 + c5 * t**5
     return out
 
 

@@ -136,10 +136,35 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         r = _solve_nlp(problem, options, guess, say, callback)
         stage = f" of the final stage, after {n_wu} warm-up stage{'s' if n_wu > 1 else ''}" if n_wu else ""
     res = _finish(problem, options, r, t_start, say, stage)
+    res = _refine(problem, options, res, t_start, say, callback)
+    rounds = stages + res.stats.get("refinements", [])
     if stages:
         res.stats["warm_up"] = stages
-        res.stats["solve_time_total_s"] = res.stats["solve_time_s"] + sum(s["solve_time_s"] for s in stages)
-        res.stats["iterations_total"] = res.stats["iterations"] + sum(s["iterations"] for s in stages)
+    if rounds:
+        res.stats["solve_time_total_s"] = res.stats["solve_time_s"] + sum(s["solve_time_s"] for s in rounds)
+        res.stats["iterations_total"] = res.stats["iterations"] + sum(s["iterations"] for s in rounds)
+    return res
+
+
+def _refine(problem: Problem, options: Options, res: Result, t_start: float, say, callback) -> Result:
+    """Uniform h-refinement: while IPOPT converged but the replay disagrees with the plan (the
+    mesh too coarse for the motion), solve on twice the intervals from the coarser solution, at
+    most ``options.refine`` times. Each round replaced is recorded in ``stats.refinements``."""
+    rounds: list[dict[str, Any]] = []
+    while (res.status is Status.REPLAY_DISAGREES and len(rounds) < options.refine and options.intervals < 5000
+           and not interrupts.requested()):
+        coarse, options = res, options.refined()
+        say(f"collocation: {coarse.message}; refining the mesh to N = {options.intervals}")
+        r = _solve_nlp(problem, options, coarse, say, callback)
+        where = f" of mesh refinement {len(rounds) + 1} (N = {options.intervals})"  # for an interrupt's message
+        res = _finish(problem, options, r, t_start, say, where)
+        rounds.append({"intervals": coarse.settings["intervals"], "status": coarse.status.value,
+                       "message": coarse.message, **{k: coarse.stats[k] for k in (
+                           "iterations", "build_time_s", "solve_time_s", "replay_time_s")}})
+    if rounds:
+        res.stats["refinements"] = rounds
+        res.message = (f"{res.message} (on N = {options.intervals}, after {len(rounds)} mesh refinement"
+                       f"{'s' if len(rounds) > 1 else ''} from N = {rounds[0]['intervals']})")
     return res
 
 
@@ -307,7 +332,10 @@ def costs(problem: Problem, options: Options) -> list[Cost]:
     state held while it is built."""
     nz = problem.model.nx + problem.model.nu
     out = []
-    for o in (options, *(options.stage(k) for k in range(len(options.warm_up)))):
+    finest = options
+    for _ in range(options.refine):  # a refinement round may double the intervals
+        finest = finest.refined()
+    for o in (finest, *(options.stage(k) for k in range(len(options.warm_up)))):
         pts = o.intervals * (o.degree + 1 + o.check_points)
         out.append(Cost(f"an NLP of {o.intervals} intervals x {o.degree + 1 + o.check_points} points x {nz} states "
                         f"(about 4 kB each built)", values=pts * nz, bytes_per_value=4000.0))
@@ -319,5 +347,6 @@ def phase_times(res: Result) -> dict:
     replay_s (the final CVODES replay) [s]."""
     st = res.stats
     stages = st.get("warm_up") or []
+    stages = [*stages, *(st.get("refinements") or [])]
     return {"build_s": st.get("build_time_s", 0.0) + sum(s.get("build_time_s", 0.0) for s in stages),
             "solve_s": st.get("solve_time_total_s", st.get("solve_time_s")), "replay_s": st.get("replay_time_s")}

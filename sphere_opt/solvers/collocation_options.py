@@ -100,6 +100,10 @@ class Options(SolverOptions):
         (), description="mesh sequencing: stages solved first, coarse to fine, each a set of changes to these "
                         "options (e.g. {intervals: 50}); each warm-starts the next, the last this solve. A stage's "
                         "result is not replayed; its status, iterations and times are in stats.warm_up")
+    refine: Annotated[int, Field(ge=0, le=4, strict=True)] = Field(
+        2, description="mesh refinement: when IPOPT converges but the replay disagrees with the plan, solve again "
+                       "on twice the intervals, warm-started from the coarser solution, at most this many times "
+                       "[-] (0: off); each round is in stats.refinements")
 
     @field_validator("tau_bounds")
     @classmethod
@@ -120,6 +124,10 @@ class Options(SolverOptions):
     def stage(self, k: int) -> Options:
         """The options of warm-up stage ``k``: these options with the stage's changes."""
         return Options(**{**self.model_dump(exclude={"warm_up"}), **self.warm_up[k]})
+
+    def refined(self) -> Options:
+        """These options on twice the intervals, without warm-up stages (a refinement round)."""
+        return Options(**{**self.model_dump(exclude={"warm_up"}), "intervals": min(5000, 2 * self.intervals)})
 
     def ipopt_options(self) -> dict:
         return {**IPOPT_FIXED, "tol": self.tol, "acceptable_tol": self.acceptable_tol,
