@@ -32,6 +32,13 @@ class TorqueProfile:
         """Torque [N m] at time t [s] for parameters p (n_params,) and horizon T [s]."""
         raise NotImplementedError
 
+    def breakpoints(self, p: ArrayLike, T: float) -> np.ndarray:
+        """The times [s] at which the torque for parameters ``p`` and horizon ``T`` is not smooth
+        (its knots; both sides of a jump), sorted; none for a smooth profile. A motion measured
+        at these times as well as on a fine grid misses no kink of its torque
+        (:func:`sphere_opt.dynamics.simulate.simulate_cvodes`)."""
+        return np.zeros(0)
+
     def function(self) -> ca.Function:
         """``(t, p, T) -> (tau)`` as a named CasADi Function."""
         t, T = ca.SX.sym("t"), ca.SX.sym("T")
@@ -103,6 +110,11 @@ class ThreePieceSpline(TorqueProfile):
         b2 = c2 + 3 * c3 * h + 6 * c4 * h**2
         return a, c1, c2, c3, c4, b1, b2
 
+    def breakpoints(self, p: ArrayLike, T: float) -> np.ndarray:
+        """The joins t1 and t2 (C2 there: the torque's third derivative jumps)."""
+        pv = np.asarray(p, dtype=float).ravel()
+        return np.array(sorted((float(pv[1]), float(pv[3]))))
+
     def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         M0, t1, M1, t2, M2 = (p[i] for i in range(5))
         a, c1, c2, c3, c4, b1, b2 = self.coefficients(p, T)
@@ -134,6 +146,10 @@ class CubicSpline(TorqueProfile):
                 D[i, i:i + 3] = [1.0, -2.0, 1.0]
             S[1:-1] = np.linalg.solve(A, D)
         self._S = ca.DM(S)
+
+    def breakpoints(self, p: ArrayLike, T: float) -> np.ndarray:
+        """The knots i T / (K - 1), i = 0, ..., K - 1."""
+        return np.linspace(0.0, float(T), self.n_knots)
 
     def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         K = self.n_knots
@@ -169,6 +185,24 @@ class Samples(TorqueProfile):
         self.hold = hold
         self.param_names = tuple(f"tau_{i}" for i in range(self.times.size))
 
+    def _grid(self) -> tuple[np.ndarray, np.ndarray]:
+        """(the interpolant's grid, which sample each grid point takes): the sample times for
+        ``linear``; for ``previous`` each time and a point eps = 1e-9 of the smallest step before
+        the next one, where the value still is the previous sample's."""
+        tk = self.times
+        if self.hold == "linear":
+            return tk, np.arange(tk.size)
+        eps = 1e-9 * np.min(np.diff(tk))
+        grid = np.empty(2 * tk.size - 1)
+        grid[0::2] = tk
+        grid[1::2] = tk[1:] - eps
+        return grid, np.repeat(np.arange(tk.size), 2)[:-1]
+
+    def breakpoints(self, p: ArrayLike, T: float) -> np.ndarray:
+        """The interpolant's grid: the sample times, and for ``previous`` also the ends of the
+        holds just before each jump."""
+        return self._grid()[0]
+
     def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
         # A call to CasADi's linear interpolant with parametric values: O(log n) per evaluation,
         # where a chain of if_else would cost O(n). Zero-order hold interpolates linearly on a
@@ -177,11 +211,7 @@ class Samples(TorqueProfile):
         tc = ca.fmin(ca.fmax(t, tk[0]), tk[-1])
         if self.hold == "linear":
             return self._interp(tk)(tc, p)
-        eps = 1e-9 * np.min(np.diff(tk))
-        grid = np.empty(2 * tk.size - 1)
-        grid[0::2] = tk
-        grid[1::2] = tk[1:] - eps
-        idx = np.repeat(np.arange(tk.size), 2)[:-1]
+        grid, idx = self._grid()
         return self._interp(grid)(tc, ca.vertcat(*[p[int(i)] for i in idx]))
 
     @staticmethod
@@ -233,6 +263,13 @@ class ControlLaw:
         for pr in self.profiles:
             out.append(p[i:i + pr.n_params])
             i += pr.n_params
+        return out
+
+    def breakpoints(self, p: ArrayLike, T: float) -> np.ndarray:
+        """Every profile's :meth:`TorqueProfile.breakpoints` within [0, T] [s], sorted, once each."""
+        parts = [pr.breakpoints(pk, T) for pr, pk in zip(self.profiles, self.split(np.asarray(p, dtype=float).ravel()))]
+        b = np.unique(np.concatenate([np.zeros(0), *parts]))
+        out: np.ndarray = b[(b >= 0) & (b <= T)]
         return out
 
     def expr(self, t: Sym, p: Sym, T: Sym) -> Sym:
