@@ -168,7 +168,7 @@ def test_force_replaces_the_folder_whole(tmp_path, capsys):
     assert "not a result folder" in capsys.readouterr().err  # --force deletes only result folders
     (out / "result.json").write_text("{}")
     assert main(["solve", prob, "--out", str(out), "--quiet", "--no-figures", "--force"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["result.json", "trajectory.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["result.json", "trajectory.csv", "trajectory_dense.npz"]
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary folder left
     mode = (out / "result.json").stat().st_mode & 0o777
     umask = os.umask(0)

@@ -22,8 +22,11 @@ from .trajectory import Trajectory, interpolate
 
 
 def trajectory_metrics(problem: Problem, traj: Trajectory) -> dict[str, Any]:
-    """JSON-ready metrics of one trajectory, including the energy-work residual."""
-    m = metrics_jsonable(compute_metrics(problem, traj.report, traj.t))
+    """JSON-ready metrics of one trajectory, including the energy-work residual, measured on its
+    :attr:`~sphere_opt.core.trajectory.Trajectory.measured` samples (a CVODES motion's dense copy:
+    its peaks are the motion's, not its output grid's)."""
+    mt = traj.measured
+    m = metrics_jsonable(compute_metrics(problem, mt.report, mt.t))
     m["energy_work_residual"] = traj.energy_work_residual()
     return m
 
@@ -111,9 +114,10 @@ class Result:
     def at(self, t: ArrayLike) -> Trajectory:
         """Dense output: the trusted trajectory (:attr:`best`) at times ``t`` [s] (a scalar or an
         array within [0, T]), as a Trajectory (``.x`` states, ``.u`` torques, ``.report`` every
-        named quantity). States: cubic Hermite between samples, with the model's xdot at each;
-        torques: linear between samples (:func:`sphere_opt.core.trajectory.interpolate`)."""
-        return interpolate(self.best, t)
+        named quantity). States: cubic Hermite between samples (its measured samples: a CVODES
+        motion's dense copy), with the model's xdot at each; torques: linear between samples
+        (:func:`sphere_opt.core.trajectory.interpolate`)."""
+        return interpolate(self.best.measured, t)
 
     def __repr__(self) -> str:
         """A short summary, like scipy's OptimizeResult."""

@@ -23,6 +23,11 @@ class Trajectory:
         u: torques [N m], shape (nu, n).
         work: cumulative motor work int(sum of powers) dt [J], shape (n,), integrated with the
             motion (a quadrature in CVODES, an extra state in RK4).
+        dense: the same motion sampled densely (a Trajectory on a fine grid that holds ``t``,
+            the torque law's breakpoints and a step of at most 1 ms), or None: what the metrics
+            are measured on (:attr:`measured`), so that a peak between the samples ``t`` is not
+            missed. A CVODES simulation keeps one (:func:`sphere_opt.dynamics.simulate.simulate_cvodes`);
+            a plan (collocation's points, an RK4 grid) has none: its samples are the motion.
     """
 
     model: Model
@@ -30,6 +35,12 @@ class Trajectory:
     x: np.ndarray
     u: np.ndarray
     work: np.ndarray
+    dense: Trajectory | None = None
+
+    @property
+    def measured(self) -> Trajectory:
+        """The samples the metrics are measured on: :attr:`dense` when there is one, else itself."""
+        return self if self.dense is None else self.dense
 
     @cached_property
     def report(self) -> dict[str, np.ndarray]:
@@ -40,9 +51,11 @@ class Trajectory:
         return {"t": self.t, **rep}
 
     def energy_work_residual(self) -> float:
-        """max over t of |E(t) - E(0) - W(t)| [J]: zero for exact dynamics."""
-        E = self.report["energy"]
-        return float(np.max(np.abs(E - E[0] - self.work)))
+        """max over t of |E(t) - E(0) - W(t)| [J], on the :attr:`measured` samples: zero for exact
+        dynamics."""
+        m = self.measured
+        E = m.report["energy"]
+        return float(np.max(np.abs(E - E[0] - m.work)))
 
     @property
     def finite(self) -> bool:

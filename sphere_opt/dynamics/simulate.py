@@ -1,7 +1,9 @@
 """Forward simulation: CVODES (accurate, adaptive) and fixed-step RK4 (fast, compiled, batched).
 
 Both take a model, a :class:`~sphere_opt.core.torques.ControlLaw`, its parameter vector ``p`` and a
-horizon ``T`` [s], and return a :class:`Trajectory` sampled on a uniform output grid.
+horizon ``T`` [s], and return a :class:`Trajectory` sampled on a uniform output grid. A CVODES
+trajectory also keeps the motion measured densely (``Trajectory.dense``, :func:`measuring_grid`),
+on which its metrics are computed: a peak between output samples is then not missed.
 """
 from __future__ import annotations
 
@@ -22,6 +24,30 @@ def _grid(T: float, dt: float) -> np.ndarray:
     return np.linspace(0.0, T, n + 1)
 
 
+# The step [s] of the grid a CVODES motion is measured on (with the torque law's breakpoints and
+# the output grid): 1 ms, at which a smooth peak is within ~P'' h^2 / 8 of the sampled one, far
+# below 0.1 % on these motions (their powers vary on 0.1 s scales); the kinks of a torque law are
+# measured exactly, at its breakpoints.
+MEASURE_DT = 1e-3
+
+
+def measuring_grid(T: float, dt_out: float, breakpoints: np.ndarray, step: float = MEASURE_DT) -> np.ndarray:
+    """The times [s] a motion over [0, T] is measured on: the output grid (step ``dt_out``), a
+    uniform grid of step at most ``step`` (and at most ``dt_out``) and the ``breakpoints`` within
+    [0, T], sorted, once each (times within 1e-12 T of an earlier one dropped, the output grid's
+    kept)."""
+    out = _grid(T, dt_out)
+    b = np.asarray(breakpoints, dtype=float).ravel()
+    extra = np.concatenate([_grid(T, min(step, dt_out)), b[(b > 0) & (b < T)]])
+    tol = 1e-12 * max(T, 1.0)
+    j = np.searchsorted(out, extra)
+    below, above = out[np.clip(j - 1, 0, out.size - 1)], out[np.clip(j, 0, out.size - 1)]
+    gap = np.minimum(np.abs(extra - below), np.abs(extra - above))
+    t = np.unique(np.concatenate([out, extra[gap > tol]]))
+    keep = np.concatenate([[True], np.diff(t) > tol])
+    return t[keep]
+
+
 def _ode_with_law(model: Model, law: ControlLaw):
     x = ca.SX.sym("x", model.nx)
     t, T = ca.SX.sym("t"), ca.SX.sym("T")
@@ -39,14 +65,21 @@ CVODES_METHODS = {"bdf": {"linear_multistep_method": "bdf", "nonlinear_solver_it
 
 def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: float = 0.02,
                     rtol: float = 1e-8, atol: float = 1e-10, max_num_steps: int = 100000,
-                    method: str = "bdf") -> Trajectory:
+                    method: str = "bdf", measure_dt: float | None = MEASURE_DT) -> Trajectory:
     """Integrate with CVODES (variable order, adaptive step) to time T.
+
+    One integration gives the output grid (step ``dt_out``) and, with ``measure_dt``, the
+    trajectory's ``dense`` copy on :func:`measuring_grid` (which holds the output grid, the law's
+    breakpoints and a step of at most ``measure_dt``): CVODES's own interpolant between its
+    steps, so the two agree at the output times bit for bit.
 
     Args:
         p: control-law parameters (law.n_params,). x0: initial state (nx,).
         dt_out: output sampling step [s]; rtol, atol: CVODES tolerances.
         method: ``bdf`` or ``adams`` (``CVODES_METHODS``): both meet rtol/atol; Adams is the
             cheaper on non-stiff motions.
+        measure_dt: the dense copy's largest step [s]; None: no dense copy (the metrics are
+            then taken on the output grid).
     Raises:
         ValueError: an unknown method.
         RuntimeError: when CVODES fails (the message names the time reached where possible).
@@ -54,7 +87,8 @@ def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: floa
     if method not in CVODES_METHODS:
         raise ValueError(f"CVODES method must be one of {sorted(CVODES_METHODS)}, not {method!r}")
     x, t, ps, Ts, u, xdot, power = _ode_with_law(model, law)
-    tgrid = _grid(T, dt_out)
+    tout = _grid(T, dt_out)
+    tgrid = tout if measure_dt is None else measuring_grid(T, dt_out, law.breakpoints(p, T), measure_dt)
     dae = {"x": x, "p": ca.vertcat(ps, Ts), "t": t, "ode": xdot, "quad": power}
     opts: dict[str, Any] = {"abstol": atol, "reltol": rtol, "max_num_steps": max_num_steps, **CVODES_METHODS[method]}
     F = ca.integrator("cvodes_sim", "cvodes", dae, 0.0, tgrid[1:], opts)
@@ -66,7 +100,12 @@ def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: floa
         raise RuntimeError(f"CVODES failed: {str(exc).splitlines()[-1]}") from None
     X = np.column_stack([x0, np.asarray(out["xf"])])
     W = np.concatenate([[0.0], np.asarray(out["qf"]).ravel()])
-    return Trajectory(model, tgrid, X, law.evaluate(tgrid, p, T), W)
+    U = law.evaluate(tgrid, p, T)
+    if measure_dt is None:
+        return Trajectory(model, tgrid, X, U, W)
+    dense = Trajectory(model, tgrid, X, U, W)
+    i = np.searchsorted(tgrid, tout)  # the output times are grid points (measuring_grid keeps them)
+    return Trajectory(model, tout, X[:, i], U[:, i], W[i], dense=dense)
 
 
 def rk4_step(f, x, t, p, T, h):

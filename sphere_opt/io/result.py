@@ -4,7 +4,10 @@ The folder holds result.json (status, stats, settings, metrics, and the problem'
 ``problem_source``), trajectory.csv (the trusted trajectory: the replay when there is one),
 trajectory_solver.csv (the solver's own motion, when there is a replay), history.json and the
 figures. The CSVs' ``raw.*`` columns hold time, state, torques and work at full precision, so the
-reloaded trajectories, and every metric computed from them, equal the saved ones. A folder is
+reloaded trajectories, and every metric computed from them, equal the saved ones. A trajectory
+measured densely (a CVODES motion's ``dense`` copy, on which its metrics are taken) has its dense
+samples beside its CSV, at full precision in NumPy's format: trajectory_dense.npz (and
+trajectory_solver_dense.npz). A folder is
 written whole into a temporary folder beside it, then renamed into place (:func:`write_folder`),
 so an interrupted run never leaves a half-written result; JSON is strict (non-finite numbers are
 written as null).
@@ -19,6 +22,7 @@ import math
 import os
 import shutil
 import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -46,8 +50,10 @@ def save_result(result: Result, out_dir: str | Path, figures: bool = True, repla
         (tmp / "result.json").write_text(strict_json(result.to_dict(), indent=2))
         checkpoint()
         (tmp / "trajectory.csv").write_text(trajectory_csv(result.best))
+        write_dense(tmp / "trajectory.csv", result.best)
         if result.replay is not None:
             (tmp / "trajectory_solver.csv").write_text(trajectory_csv(result.trajectory))
+            write_dense(tmp / "trajectory_solver.csv", result.trajectory)
         if result.history is not None:
             (tmp / "history.json").write_text(strict_json(result.history, indent=1))
         checkpoint()
@@ -85,6 +91,38 @@ def trajectory_csv(traj: Trajectory) -> str:
     for row, row_raw in zip(data, exact):
         w.writerow([f"{v:.10g}" for v in row] + [f"{v:.17g}" for v in row_raw])
     return buf.getvalue()
+
+
+def dense_path(csv_path: Path) -> Path:
+    """Where the dense samples of the trajectory written to ``csv_path`` go: ``<stem>_dense.npz``."""
+    return csv_path.with_name(f"{csv_path.stem}_dense.npz")
+
+
+def write_dense(csv_path: Path, traj: Trajectory) -> None:
+    """Write ``traj.dense`` (if it has one) beside ``csv_path``: t, x, u and work at full
+    precision, with the model's state and control names."""
+    d = traj.dense
+    if d is None:
+        return
+    m = d.model
+    with open(dense_path(csv_path), "wb") as fh:
+        np.savez(fh, t=d.t, x=d.x, u=d.u, work=d.work, state_names=np.array(m.state_names, dtype=str),
+                 control_names=np.array(m.control_names, dtype=str))
+
+
+def read_dense(csv_path: Path, model) -> Trajectory | None:
+    """The dense samples written by :func:`write_dense` beside ``csv_path``, or None (no file)."""
+    path = dense_path(csv_path)
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            names = (tuple(str(n) for n in z["state_names"]), tuple(str(n) for n in z["control_names"]))
+            if names != (tuple(model.state_names), tuple(model.control_names)):
+                raise ValueError(f"{path}: the states and controls of another model than {model.name}")
+            return Trajectory(model, z["t"], z["x"], z["u"], z["work"])
+    except (OSError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path}: not a dense trajectory file ({exc})") from None
 
 
 def _umask() -> int:
@@ -235,8 +273,11 @@ def load_result(folder: str | Path, problem=None) -> Result:
                              f"pass the problem: load_result(folder, problem)")
         problem = problem_from_source(d["problem_source"])
     best = trajectory_from_csv(folder / "trajectory.csv", problem.model)
+    best.dense = read_dense(folder / "trajectory.csv", problem.model)
     solver_csv = folder / "trajectory_solver.csv"
     trajectory, replay = (trajectory_from_csv(solver_csv, problem.model), best) if solver_csv.exists() else (best, None)
+    if replay is not None:
+        trajectory.dense = read_dense(solver_csv, problem.model)
     hist = folder / "history.json"
     control_params = d.get("control_params")
     res = Result(problem=problem, solver=d["solver"], message=d["message"],

@@ -42,7 +42,7 @@ def constraint_dict(fitness: BatchFitness, G: np.ndarray) -> dict:
 
 
 def scalar_metrics(problem: Problem, traj: Trajectory, names) -> dict:
-    m = compute_metrics(problem, traj.report, traj.t)
+    m = compute_metrics(problem, traj.measured.report, traj.measured.t)
     return {k: float(m[k]) for k in names if k in m}
 
 

@@ -280,6 +280,8 @@ class BatchFitness:
         return self.n_failed / self.n_evals if self.n_evals else 0.0
 
     def replay_constraints(self, traj: Trajectory) -> np.ndarray:
-        """Normalised constraints (n_g,) of one trajectory (e.g. a CVODES replay)."""
-        viol = constraint_violations(self.problem, traj.report, traj.t)
+        """Normalised constraints (n_g,) of one trajectory (e.g. a CVODES replay), on its measured
+        samples (a replay's dense copy)."""
+        mt = traj.measured
+        viol = constraint_violations(self.problem, mt.report, mt.t)
         return self.constraints.normalised(viol)

@@ -90,7 +90,7 @@ def table4(problem, opts, fitness, z_before, z_after) -> dict:
         if tr is None:
             ours[label] = None
             continue
-        m = compute_metrics(problem, tr.report, tr.t)
+        m = compute_metrics(problem, tr.measured.report, tr.measured.t)
         ours[label] = {k: float(m[k]) for k in (*peak_power_names(problem.model), "peak_power_sum", "max_path_error",
                                                 "max_path_error_after_join", "rms_path_error")}
         G = fitness.replay_constraints(tr)

@@ -286,7 +286,7 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
     G_rep = None
     converged = best["status"] in SUCCESS
     if rep is not None and rep.finite:
-        G_rep = cons.normalised(constraint_violations(problem, rep.report, rep.t))
+        G_rep = cons.normalised(constraint_violations(problem, rep.measured.report, rep.measured.t))
         agree, amsg, details = agreement(nlp_m, trajectory_metrics(problem, rep), bt,
                                          opts.replay_objective_rtol, opts.replay_path_tol)
     stopped = [s["start"] for s in starts if s["status"] == "interrupted"]
