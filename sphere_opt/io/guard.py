@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..core.errors import RunRefused
+from ..dynamics.simulate import MEASURE_DT
 from ..solvers import registry
 from ..solvers.registry import Cost, final_time_bound, values_per_sample
 
@@ -41,13 +42,18 @@ class Estimate:
 
 def estimate(problem, solver: str, options) -> Estimate:
     """Memory and work of running ``solver`` with ``options`` on ``problem``, from their sizes:
-    the output grid's, and the solver's own (its ``costs`` hook, :mod:`sphere_opt.solvers.registry`)."""
+    the output grid's, the CVODES motion's measuring samples (its dense copy, every
+    ``MEASURE_DT`` or output step, breakpoints not counted; held as floats, not CSV text), and the
+    solver's own (its ``costs`` hook, :mod:`sphere_opt.solvers.registry`)."""
     model, T = problem.model, final_time_bound(problem)
     per = values_per_sample(model)
     n_out = T / options.output_dt + 1
+    n_dense = T / min(MEASURE_DT, options.output_dt) + 1
     costs = [Cost(f"{n_out:.3g} output samples (T = {T:g} s / output_dt = {options.output_dt:g} s) x {per} values",
                   values=n_out * per),
              Cost(f"{n_out:.3g} output samples", steps=n_out),
+             Cost(f"{n_dense:.3g} measuring samples of the CVODES motion x {per} values", values=n_dense * per,
+                  bytes_per_value=16.0),
              *registry.get(solver).costs(problem, options)]
     mem, mem_what = max((c.values * c.bytes_per_value, c.what) for c in costs if c.values)
     work, work_what = max((c.steps, c.what) for c in costs if c.steps)
