@@ -4,6 +4,7 @@
     python benchmarks/paper_tables.py --catalogue-only   # no solves: rewrite the pages from benchmarks/results/*.json
     python benchmarks/paper_tables.py --only paper_fig4_forward   # the directly run figures only
     python benchmarks/paper_tables.py --readme /tmp/README.md --docs /tmp/docs   # write the sections elsewhere
+    python benchmarks/paper_tables.py --check    # re-run the fast rows; exit 1 if they differ from the file
 
 Each paper experiment is run through ``sphere_opt.studies.compare.run_compare`` (polynomial, GA at the
 paper's budget and a larger one, collocation, hybrid) into ``out/paper_tables/<problem>/``;
@@ -15,12 +16,17 @@ the ``<!-- name:start -->`` markers are rewritten: ``results`` in the README and
 ``docs/benchmarks.md`` (:data:`DOCS_PAGES`).
 In the tables every number of a flagged run (infeasible, or a replay that disagrees with the
 solver) carries a dagger and a footnote with the reason: it is not a result.
+
+``--check`` re-runs the fast rows (:data:`CHECK_PROBLEMS` with :data:`CHECK_SOLVERS`, and the
+directly run figures) and compares them with the results file (:func:`check_results`): it
+rewrites nothing, and exits 1 naming every row and number that differs beyond its tolerance.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import re
+import sys
 import time
 from pathlib import Path
 
@@ -375,6 +381,121 @@ def merge_results(new: dict, old: dict | None, seed: int, only: list[str] | None
     return data
 
 
+# --check: the rows that re-run in well under a minute on the 2-core machine: the planar straight-line
+# problems with the deterministic solvers (the quintic polynomial, collocation), and the directly run
+# figures (Fig. 4 forward, the polynomial's replays). Not the GA (minutes per row, and a seeded
+# evolutionary search amplifies rounding between machines: GOLDEN_RTOL), nor shooting, the hybrid (it
+# starts from the GA) or the circles (minutes each).
+CHECK_PROBLEMS = ("straight_power", "straight_power_exact", "straight_time", "straight_time_exact")
+CHECK_SOLVERS = ("polynomial", "collocation")
+# |now - file| <= atol + rtol |file|. The solver's own numbers ("plan": the NLP objective, the
+# polynomial's plan, a forward simulation at rtol 1e-10) are those of a converged deterministic solve:
+# IPOPT stops at tol 1e-8, and a machine's BLAS, SIMD kernels or derivative build may move the last
+# iterates within that (seen: 1e-15 relative between commits and machines, and between the local,
+# codegen and expand builds); 1e-6 is far above that and far below any real change (a change of the
+# problem or the method moves them by 1e-4 or more). The replayed numbers ("replay": an open-loop
+# CVODES run of torques optimal to IPOPT's tolerance) move more where the optimum is flat in the torques
+# (seen: 6e-8 relative between derivative builds): 1e-5. Constraint violations and boundary errors
+# are near zero and noisy relatively (1 % between builds): absolute, 1e-6 in their units (m, rad, W).
+CHECK_TOL = {"plan": (1e-6, 1e-9), "replay": (1e-5, 1e-9), "violation": (0.0, 1e-6)}
+
+
+def _check_values(row: dict, keys: tuple[str, ...]) -> dict[str, tuple[str, object]]:
+    """The checked numbers of a comparison row or direct record: {name: (tolerance kind, value)}."""
+    rep = row.get("metrics_replayed") or {}
+    out: dict[str, tuple[str, object]] = {"success": ("equal", row.get("success"))}
+    if "status" in row:
+        out["status"] = ("equal", row["status"])
+    for k in ("objective", "objective_replayed", "constraint_violation"):
+        if k in row:
+            out[k] = ("violation" if k == "constraint_violation" else "plan" if k == "objective" else "replay", row[k])
+    for k in keys:
+        if k in (row.get("metrics") or {}):
+            out[f"metrics.{k}"] = ("plan", row["metrics"][k])
+        if k in rep:
+            out[f"metrics_replayed.{k}"] = ("replay", rep[k])
+    return out
+
+
+def _differs(kind: str, now, then) -> str | None:
+    """Why ``now`` differs from ``then`` beyond the tolerance of ``kind``, or None."""
+    if kind == "equal" or now is None or then is None or isinstance(now, (str, bool)):
+        return None if now == then else f"{now!r} now, {then!r} in the file"
+    if isinstance(now, (list, tuple)):
+        if not isinstance(then, (list, tuple)) or len(now) != len(then):
+            return f"{now!r} now, {then!r} in the file"
+        why = [_differs(kind, a, b) for a, b in zip(now, then)]
+        return None if not any(why) else f"{now!r} now, {then!r} in the file"
+    rtol, atol = CHECK_TOL[kind]
+    d = abs(float(now) - float(then))
+    if d <= atol + rtol * abs(float(then)):
+        return None
+    rel = d / abs(float(then)) if then else float("inf")
+    return f"{float(now):.10g} now, {float(then):.10g} in the file (difference {d:.3g}, relative {rel:.3g}; " \
+           f"tolerance {atol:g} + {rtol:g} x |file|)"
+
+
+def check_results(stored: dict, new_runs: dict, new_direct: dict) -> list[str]:
+    """The differences of the re-run fast rows (``new_runs``: problem -> comparison, and the
+    direct records ``new_direct``) from the results file ``stored``, one line each (none: they agree)."""
+    keys = {name: tuple(dict.fromkeys(r[2] for r in ROWS if r[1] == name)) for name in CHECK_PROBLEMS}
+    bad = []
+    for name, comp in new_runs.items():
+        old_rows = {r["solver"]: r for r in (stored.get("runs", {}).get(name) or {}).get("rows", [])}
+        for row in comp["rows"]:
+            old = old_rows.get(row["solver"])
+            if old is None:
+                bad.append(f"{name} {row['solver']}: not in the results file")
+                continue
+            then = _check_values(old, keys[name])
+            for k, (kind, v) in _check_values(row, keys[name]).items():
+                why = _differs(kind, v, then.get(k, (kind, None))[1]) if k in then else "not in the results file"
+                if why:
+                    bad.append(f"{name} {row['solver']}: {k}: {why}")
+    direct_keys = ("final_position", "peak_power", "peak_power_sum")
+    for label, rec in new_direct.items():
+        old = (stored.get("direct") or {}).get(label)
+        if old is None:
+            bad.append(f"{label}: not in the results file")
+            continue
+        then = _check_values(old, direct_keys)
+        for k, (kind, v) in _check_values(rec, direct_keys).items():
+            why = _differs(kind, v, then[k][1]) if k in then else "not in the results file"
+            if why:
+                bad.append(f"{label}: {k}: {why}")
+        for model, r in (rec.get("replays") or {}).items():  # the polynomial's replays on the other models
+            for k, v in r.items():
+                o = ((old.get("replays") or {}).get(model) or {}).get(k)
+                if isinstance(v, (int, float)) and not isinstance(v, bool) and (why := _differs("replay", v, o)):
+                    bad.append(f"{label}: replays.{model}.{k}: {why}")
+    return bad
+
+
+def run_check(stored_path: Path, out: Path) -> int:
+    """``--check``: re-run the fast rows into ``out`` and compare them with ``stored_path``; 0 when
+    every checked number agrees, else 1 with one line per difference."""
+    from sphere_opt.core.jsondata import strict_json
+
+    stored = json.loads(stored_path.read_text())
+    t0 = time.perf_counter()
+    runs = {}
+    for name in CHECK_PROBLEMS:
+        print(f"== {name}: {', '.join(CHECK_SOLVERS)}", flush=True)
+        # through the results file's JSON, so that non-finite numbers compare as the file holds them
+        runs[name] = json.loads(strict_json(run_compare(PROBLEMS / f"{name}.yaml", out / name, solvers=CHECK_SOLVERS,
+                                                        seed=stored.get("seed", 1))))
+    direct = json.loads(strict_json(direct_runs()))
+    bad = check_results(stored, runs, direct)
+    n = sum(len(c["rows"]) for c in runs.values()) + len(direct)
+    print(f"checked {n} rows against {stored_path} (made at {stored.get('commit')}) "
+          f"in {time.perf_counter() - t0:.0f} s")
+    if bad:
+        print(f"FAILED: {len(bad)} numbers differ from {stored_path}:", *bad, sep="\n  ", file=sys.stderr)
+        return 1
+    print("ok: every checked number agrees within its tolerance")
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--catalogue-only", "--no-solve", dest="catalogue_only", action="store_true",
@@ -387,19 +508,27 @@ def main() -> int:
                     help="the docs folder whose pages' marked sections are rewritten (results.md, "
                          "reference/catalogue.md, benchmarks.md)")
     ap.add_argument("--golden", help="only write the regression test's golden file (from the stored results) here")
+    ap.add_argument("--check", action="store_true",
+                    help="re-run the fast rows (the straight-line problems with the polynomial and collocation, and "
+                         "the directly run figures) into OUT/check and compare them with the results file; exit 1 "
+                         "naming each number that differs beyond its tolerance; nothing is rewritten")
+    ap.add_argument("--results", default=str(RESULTS / "paper_tables.json"),
+                    help="the results file written (read by --check, --golden and --catalogue-only)")
     args = ap.parse_args()
+    stored_path = Path(args.results)
+    if args.check:
+        return run_check(stored_path, Path(args.out) / "check")
     if args.golden:
-        atomic_write(Path(args.golden), json.dumps(golden(json.loads((RESULTS / "paper_tables.json").read_text())), indent=1) + "\n")
+        atomic_write(Path(args.golden), json.dumps(golden(json.loads(stored_path.read_text())), indent=1) + "\n")
         print(f"{args.golden} written")
         return 0
     readme = Path(args.readme)
-    stored_path = RESULTS / "paper_tables.json"
     if not args.catalogue_only:
         made = provenance()  # at the start: the code the numbers come from
         new = run_all(Path(args.out), args.seed, args.only)
         old = json.loads(stored_path.read_text()) if stored_path.exists() else None
         data = merge_results(new, old, args.seed, args.only, made)
-        RESULTS.mkdir(parents=True, exist_ok=True)
+        stored_path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write(stored_path, json.dumps(data, indent=1, default=str) + "\n")
     bodies = {"catalogue": catalogue(PROBLEMS), "benchmarks": benchmark_section()}
     if stored_path.exists():
