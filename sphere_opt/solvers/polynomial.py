@@ -181,10 +181,11 @@ def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options
     ):
         x0 = model.state_from({})  # at rest at the origin
         tr = simulate_cvodes(model, law, law_params, T, x0, options.output_dt, options.rtol, 1e-11)
-        rep = tr.report
+        rep, mt = tr.report, tr.measured  # the maxima on the measured (dense) samples, the curves on the output grid
         v_des = np.interp(tr.t, t, inv["V"])
+        gap = np.abs(mt.report["v"] - np.interp(mt.t, t, inv["V"]))
         out[name] = {"final_x": float(rep["x"][-1]), "final_v": float(rep["v"][-1]), "desired_v": float(desired_v),
-                     "max_velocity_gap": float(np.max(np.abs(rep["v"] - v_des))),
-                     "peak_power1": float(np.max(np.abs(rep[model.motors[0].power]))),
+                     "max_velocity_gap": float(np.max(gap)),
+                     "peak_power1": float(np.max(np.abs(mt.report[model.motors[0].power]))),
                      "t": tr.t[::10].tolist(), "v": rep["v"][::10].tolist(), "v_desired": v_des[::10].tolist()}
     return out
