@@ -307,6 +307,7 @@ def test_warm_start_from_a_result():
     the same NLP gives its own primal-dual point (``tests/test_restart.py``)."""
     problem, cfg = load("straight_time")
     _, opts = solver_options(cfg, "collocation")
+    opts = opts.model_copy(update={"back_off": 0})  # one NLP, no re-solve with a margin on the cap
     cold = solve(problem, "collocation", opts)
     warm = solve(problem, "collocation", opts, guess=cold)
     assert warm.stats["guess"] == "solution"

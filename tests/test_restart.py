@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from sphere_opt.core.stats import IPOPT_CONVERGED
+
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.io.result import save_result
 from sphere_opt.solvers import collocation as colloc
@@ -21,7 +23,8 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 def _setup(name: str, **changes):
     problem, cfg = load_problem(PROBLEMS / f"{name}.yaml")
     _, opts = solver_options(cfg, "collocation")
-    return problem, opts.model_copy(update={"intervals": 50, **changes})
+    # restarts of one NLP: no back-off round (a re-solve of a tightened NLP) after a replay on the cap
+    return problem, opts.model_copy(update={"intervals": 50, "back_off": 0, **changes})
 
 
 @pytest.mark.parametrize("name,change", [
@@ -30,12 +33,12 @@ def _setup(name: str, **changes):
 def test_resolve_starts_from_the_results_own_point(name, change):
     problem, opts = _setup(name)
     first = colloc.solve(problem, opts)
-    assert first.success, first.message
+    assert first.solver_status in IPOPT_CONVERGED and first.nlp_point is not None, first.message
     changed = change(problem)
     exact = colloc.solve(changed, opts, guess=first)
     motion = colloc.solve(changed, opts, guess=first.trajectory)
     assert exact.stats["guess"] == "solution" and motion.stats["guess"] == "trajectory"
-    assert exact.success and motion.success, (exact.message, motion.message)
+    assert {exact.solver_status, motion.solver_status} <= IPOPT_CONVERGED, (exact.message, motion.message)
     J, J_motion = exact.metrics["objective"], motion.metrics["objective"]
     assert abs(J - J_motion) <= 1e-6 * abs(J_motion), (J, J_motion)
     assert exact.stats["iterations"] < motion.stats["iterations"]

@@ -98,6 +98,16 @@ class Constraint:
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         raise NotImplementedError
 
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        """``problem`` with this constraint tightened by ``margin`` [its own unit]: the path
+        constraints (kind ``path``), which an NLP meets at its points and an open-loop replay may
+        cross between them, can be; the others cannot."""
+        raise ValueError(f"constraint {self.name} cannot be tightened")
+
+
+def _bounds(problem: Problem, **changes: Any) -> Problem:
+    return dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, **changes))
+
 
 def _number() -> Any:
     """A number field of a constraint. Typed as the number it holds in a problem's constraints;
@@ -217,6 +227,10 @@ class AngleBound(Constraint):
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (self.lo, self.hi),
 
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        angles = {**problem.bounds.angles, self.quantity: (self.lo + margin, self.hi - margin)}
+        return _bounds(problem, angles=angles)
+
 
 @dataclass(frozen=True)
 class PowerCap(Constraint):
@@ -239,6 +253,9 @@ class PowerCap(Constraint):
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (-self.cap, self.cap),
 
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        return _bounds(problem, power=self.cap - margin)
+
 
 @dataclass(frozen=True)
 class FrictionCone(Constraint):
@@ -259,6 +276,9 @@ class FrictionCone(Constraint):
 
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (0.0, INF), (-INF, self.mu**2)
+
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        return _bounds(problem, friction=self.mu - margin)  # the violation is about mu's (|F_t| / N, N ~ weight)
 
 
 def _friction_ratio(N: Any, F: Any) -> Any:
@@ -285,6 +305,9 @@ class PowerSumCap(Constraint):
 
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (-INF, self.cap),
+
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        return _bounds(problem, power_sum=self.cap - margin)
 
 
 @dataclass(frozen=True)
@@ -313,6 +336,10 @@ class PathTolerance(Constraint):
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         tol, late = self.tol, ctx.t_points >= self.join_time - JOIN_EPS
         return (np.where(late, -tol if ctx.signed else -INF, -INF), np.where(late, tol if ctx.signed else tol**2, INF)),
+
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        assert problem.path is not None  # a path tolerance is a path's
+        return dataclasses.replace(problem, path=dataclasses.replace(problem.path, tolerance=self.tol - margin))
 
 
 @dataclass(frozen=True)
@@ -388,3 +415,24 @@ def path_constraints(constraints: Iterable[Constraint]) -> tuple[Constraint, ...
 
 def by_name(constraints: Iterable[Constraint]) -> dict[str, Constraint]:
     return {c.name: c for c in constraints}
+
+
+def replay_breaks(problem: Problem, motion: Motion, tol: float) -> dict[str, float]:
+    """The path constraints (bounds, caps, the path tolerance) that ``motion``, a replay of a
+    plan, breaks by more than ``tol`` [each one's unit], with their violations: a plan whose
+    replay breaks one of them is no success, however well the NLP met it at its points."""
+    out = {}
+    for c in problem_constraints(problem):
+        if c.kind == "path":
+            v = float(np.max(motion.violations[c.name]))
+            if v > tol:
+                out[c.name] = v
+    return out
+
+
+def backed_off(problem: Problem, margins: Mapping[str, float]) -> Problem:
+    """``problem`` with each named path constraint tightened by its margin (:meth:`Constraint.backed_off`)."""
+    by = {c.name: c for c in problem_constraints(problem)}
+    for name, m in margins.items():
+        problem = by[name].backed_off(problem, m)
+    return problem

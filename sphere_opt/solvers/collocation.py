@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 
 from ..core import interrupts
-from ..core.constraints import effective_angles
+from ..core.constraints import backed_off, effective_angles, replay_breaks
+from ..core.motion import Motion
 from ..core.problem import Problem
 from ..core.result import Result, agreement, trajectory_metrics
 from ..core.stats import IPOPT_CONVERGED, Stats, Status
@@ -137,7 +138,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         stage = f" of the final stage, after {n_wu} warm-up stage{'s' if n_wu > 1 else ''}" if n_wu else ""
     res = _finish(problem, options, r, t_start, say, stage)
     res = _refine(problem, options, res, t_start, say, callback)
-    rounds = stages + res.stats.get("refinements", [])
+    rounds = stages + res.stats.get("refinements", []) + res.stats.get("back_off", [])
     if stages:
         res.stats["warm_up"] = stages
     if rounds:
@@ -147,24 +148,49 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
 
 
 def _refine(problem: Problem, options: Options, res: Result, t_start: float, say, callback) -> Result:
-    """Uniform h-refinement: while IPOPT converged but the replay disagrees with the plan (the
-    mesh too coarse for the motion), solve on twice the intervals from the coarser solution, at
-    most ``options.refine`` times. Each round replaced is recorded in ``stats.refinements``."""
-    rounds: list[dict[str, Any]] = []
-    while (res.status is Status.REPLAY_DISAGREES and len(rounds) < options.refine and options.intervals < 5000
-           and not interrupts.requested()):
-        coarse, options = res, options.refined()
-        say(f"collocation: {coarse.message}; refining the mesh to N = {options.intervals}")
-        r = _solve_nlp(problem, options, coarse, say, callback)
-        where = f" of mesh refinement {len(rounds) + 1} (N = {options.intervals})"  # for an interrupt's message
-        res = _finish(problem, options, r, t_start, say, where)
-        rounds.append({"intervals": coarse.settings["intervals"], "status": coarse.status.value,
-                       "message": coarse.message, **{k: coarse.stats[k] for k in (
-                           "iterations", "build_time_s", "solve_time_s", "replay_time_s")}})
-    if rounds:
-        res.stats["refinements"] = rounds
-        res.message = (f"{res.message} (on N = {options.intervals}, after {len(rounds)} mesh refinement"
-                       f"{'s' if len(rounds) > 1 else ''} from N = {rounds[0]['intervals']})")
+    """While IPOPT converged but the replay does not keep the plan's promises, solve again from
+    the last solution: where the replay breaks a path constraint the plan met at its points
+    (bounds, caps, the path tolerance), with that constraint tightened by twice the breach
+    (back-off, at most ``options.back_off`` rounds; the margins add up); where it disagrees with
+    the plan otherwise (the mesh too coarse for the motion), on twice the intervals (uniform
+    h-refinement, at most ``options.refine`` rounds). The result is judged under the problem's
+    own constraints; each round replaced is recorded in ``stats.refinements`` or ``stats.back_off``."""
+    rounds: dict[str, list[dict[str, Any]]] = {"refinements": [], "back_off": []}
+    margins: dict[str, float] = {}
+    planned = problem  # the problem the NLP is solved on: the problem, its path constraints backed off
+    while res.status is Status.REPLAY_DISAGREES and not interrupts.requested():
+        coarse, breaks = res, res.extra.get("replay_breaks") or {}
+        agrees = all(d["ok"] for d in res.extra.get("replay_check", {}).values())
+        if agrees and breaks and len(rounds["back_off"]) < options.back_off:
+            margins = {k: margins.get(k, 0.0) + 2 * v for k, v in breaks.items()}
+            planned, kind = backed_off(problem, margins), "back_off"
+            say(f"collocation: {coarse.message}; planning with margins {margins}")
+            where = f" of back-off round {len(rounds['back_off']) + 1}"
+        elif not agrees and len(rounds["refinements"]) < options.refine and options.intervals < 5000:
+            options, kind = options.refined(), "refinements"
+            say(f"collocation: {coarse.message}; refining the mesh to N = {options.intervals}")
+            where = f" of mesh refinement {len(rounds['refinements']) + 1} (N = {options.intervals})"
+        else:
+            break
+        r = _solve_nlp(planned, options, coarse, say, callback)
+        res = _finish(problem, options, r, t_start, say, where)  # judged under the problem's own constraints
+        rounds[kind].append({"intervals": coarse.settings["intervals"], "margins": dict(margins),
+                             "status": coarse.status.value, "message": coarse.message,
+                             **{k: coarse.stats[k] for k in ("iterations", "build_time_s", "solve_time_s",
+                                                              "replay_time_s")}})
+    notes = []
+    if rounds["refinements"]:
+        n = len(rounds["refinements"])
+        notes.append(f"on N = {options.intervals}, after {n} mesh refinement{'s' if n > 1 else ''} from "
+                     f"N = {rounds['refinements'][0]['intervals']}")
+    if rounds["back_off"]:
+        notes.append("planned with margins " + ", ".join(f"{k} {v:.3g}" for k, v in margins.items()))
+    for kind, done in rounds.items():
+        if done:
+            res.stats[kind] = done
+    if notes:
+        res.message = f"{res.message} ({'; '.join(notes)})"
+        res.extra["back_off_margins"] = margins
     return res
 
 
@@ -274,7 +300,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     if interrupted:
         status = "User_Requested_Stop"
     t0 = time.perf_counter()
-    rep_traj, rep_msg = None, ""
+    rep_traj, rep_msg, breaks = None, "", {}
     try:
         if not interrupted:  # an interrupted iterate is no solution: not replayed
             with interrupts.phase("replay"):
@@ -306,6 +332,12 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
                                          options.replay_objective_atol)
         if ok and not agree:
             ok, message, verdict = False, f"{message}, but {amsg}", Status.REPLAY_DISAGREES
+        breaks = replay_breaks(problem, Motion(problem, rep_traj.measured.report, rep_traj.measured.t),
+                               options.replay_bound_tol)
+        if ok and breaks:
+            ok, verdict = False, Status.REPLAY_DISAGREES
+            message = (f"{message}, but the CVODES replay breaks " + "; ".join(
+                f"{k} by {v:.3g}" for k, v in breaks.items()) + f" (tolerance {options.replay_bound_tol:g})")
     elif ok:
         ok, message, verdict = False, f"{message}, but the {rep_msg}", Status.REPLAY_FAILED
     t_check = time.perf_counter() - t_check
@@ -319,6 +351,8 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
                 "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol, "atol": options.replay_atol,
                                       "scheme": cvodes}}
     extra: dict[str, Any] = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
+    if rep_traj is not None:
+        extra["replay_breaks"] = breaks
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
     converged = status in IPOPT_CONVERGED and not interrupted  # a re-solve of the same NLP starts at its point
@@ -347,6 +381,6 @@ def phase_times(res: Result) -> dict:
     replay_s (the final CVODES replay) [s]."""
     st = res.stats
     stages = st.get("warm_up") or []
-    stages = [*stages, *(st.get("refinements") or [])]
+    stages = [*stages, *(st.get("refinements") or []), *(st.get("back_off") or [])]
     return {"build_s": st.get("build_time_s", 0.0) + sum(s.get("build_time_s", 0.0) for s in stages),
             "solve_s": st.get("solve_time_total_s", st.get("solve_time_s")), "replay_s": st.get("replay_time_s")}

@@ -1,0 +1,38 @@
+"""A result is a success only when its replay keeps every promise of the plan: a plan that sits
+on its power cap, met at the collocation points, is crossed between them by the open-loop replay;
+the solver then plans with a margin, and the replay lands inside."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from sphere_opt import load_problem, solve
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+@pytest.fixture(scope="module")
+def straight_time():
+    return load_problem(PROBLEMS / "straight_time.yaml")[0]
+
+
+def test_a_plan_on_its_cap_whose_replay_crosses_it_is_no_success(straight_time):
+    res = solve(straight_time, options={"back_off": 0})
+    assert res.status == "replay_disagrees"
+    breach = res.extra["replay_breaks"]["power"]
+    assert breach > 1e-6 and "breaks power by" in res.message
+    assert res.replay_metrics["peak_power"] == pytest.approx(straight_time.bounds.power + breach, rel=1e-9)
+
+
+def test_planning_with_a_margin_keeps_the_cap_on_the_replay(straight_time):
+    res = solve(straight_time)
+    assert res.success, res.message
+    cap = straight_time.bounds.power
+    assert res.replay_metrics["peak_power"] <= cap + 1e-6  # the replay keeps the cap
+    margin = res.extra["back_off_margins"]["power"]
+    assert 0 < margin < 0.01 * cap and "planned with margins power" in res.message
+    (round_,) = res.stats["back_off"]
+    assert round_["status"] == "replay_disagrees" and round_["margins"] == {"power": margin}
+    assert res.problem.bounds.power == cap  # judged under the problem's own cap
+    assert res.extra["replay_breaks"] == {}  # no bound, cap or tolerance crossed (the BCs have their own tolerance)
