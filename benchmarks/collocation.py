@@ -17,6 +17,7 @@ and solve time, iterations).
 
 Writes ``benchmarks/results/collocation.json`` and prints a table.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -27,6 +28,7 @@ import time
 from pathlib import Path
 
 from meta import RESULTS, ROOT, finish, header
+
 from sphere_opt.io.config import load_config, load_problem, solver_options, variant_base
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
@@ -38,8 +40,11 @@ OUT = RESULTS / "collocation.json"
 def optimize_problems() -> list[Path]:
     """The optimize problems, without the variants (``extends:``, the ``*_paper`` files): those
     exist for the paper-faithful GA (the paper's GA bounds); collocation's yardstick is their base."""
-    return [p for p in sorted((ROOT / "problems").glob("*.yaml"))
-            if load_config(p).kind == "optimize" and variant_base(p) is None]
+    return [
+        p
+        for p in sorted((ROOT / "problems").glob("*.yaml"))
+        if load_config(p).kind == "optimize" and variant_base(p) is None
+    ]
 
 
 def run(path: Path, **override) -> dict:
@@ -51,21 +56,38 @@ def run(path: Path, **override) -> dict:
     r = solve(problem, "collocation", opts)
     w, c = time.perf_counter() - w, time.process_time() - c
     ist = colloc.CACHE.solvers()[-1].solver.stats()  # the last stage's IPOPT
-    evals = {k[len("t_proc_nlp_"):]: v for k, v in ist.items() if k.startswith("t_proc_nlp_") and k != "t_proc_nlp_grad"}
+    evals = {
+        k[len("t_proc_nlp_") :]: v for k, v in ist.items() if k.startswith("t_proc_nlp_") and k != "t_proc_nlp_grad"
+    }
     m, rm = r.metrics, r.replay_metrics or {}
     stages = r.stats.get("warm_up", [])
     row = {
-        "problem": problem.name, "model": problem.model.name, "success": r.success, "status": r.status,
-        "message": r.message, "scheme": opts.scheme, "degree": opts.degree, "N": opts.intervals,
-        "dynamics": r.settings["dynamics_form"], "build": opts.build, "nlp_build": r.settings["nlp_build"],
-        "regularization": opts.regularization, "wall_s": w, "cpu_s": c,
+        "problem": problem.name,
+        "model": problem.model.name,
+        "success": r.success,
+        "status": r.status,
+        "message": r.message,
+        "scheme": opts.scheme,
+        "degree": opts.degree,
+        "N": opts.intervals,
+        "dynamics": r.settings["dynamics_form"],
+        "build": opts.build,
+        "nlp_build": r.settings["nlp_build"],
+        "regularization": opts.regularization,
+        "wall_s": w,
+        "cpu_s": c,
         "last_stage_eval_cpu_s": evals,
         **phase_times(r),  # build_s, solve_s (summed over the warm-up stages), replay_s
-        "iterations": r.stats.get("iterations_total", r.stats["iterations"]), "n_variables": r.stats["n_variables"],
+        "iterations": r.stats.get("iterations_total", r.stats["iterations"]),
+        "n_variables": r.stats["n_variables"],
         "warm_up": stages,
-        "objective": m["objective"], "objective_replay": rm.get("objective"),
-        "boundary_error": m["boundary_error"], "boundary_error_replay": rm.get("boundary_error"),
-        "final_time": m["final_time"], "peak_power1": rm.get("peak_power1"), "peak_power2": rm.get("peak_power2"),
+        "objective": m["objective"],
+        "objective_replay": rm.get("objective"),
+        "boundary_error": m["boundary_error"],
+        "boundary_error_replay": rm.get("boundary_error"),
+        "final_time": m["final_time"],
+        "peak_power1": rm.get("peak_power1"),
+        "peak_power2": rm.get("peak_power2"),
         "peak_power_sum": rm.get("peak_power_sum"),
     }
     for k in ("max_path_error", "max_path_error_pct", "join_time", "max_path_error_after_join", "swept_angle"):
@@ -97,8 +119,11 @@ def main() -> None:
     ap.add_argument("--only", nargs="*", help="problem names to run")
     ap.add_argument("--skip-full", action="store_true", help="planar problems only")
     ap.add_argument("--dynamics", action="store_true", help="also compare implicit and explicit dynamics")
-    ap.add_argument("--user-cache", action="store_true",
-                    help="use $SPHERE_OPT_CACHE as it is (compiled NLPs found there are loaded), not an empty one")
+    ap.add_argument(
+        "--user-cache",
+        action="store_true",
+        help="use $SPHERE_OPT_CACHE as it is (compiled NLPs found there are loaded), not an empty one",
+    )
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="sphere_opt_") as empty:
         if not args.user_cache:  # every row a first run, whatever earlier runs left in the user's cache
@@ -130,18 +155,24 @@ def measure(args) -> None:
     finish(out, time.perf_counter() - t_run)
     OUT.write_text(json.dumps(out, indent=2) + "\n")
 
-    hdr = (f"{'problem':28s} {'N':>4s} {'d':>2s} {'build s':>8s} {'solve s':>8s} {'iter':>5s} "
-           f"{'objective':>10s} {'replayed':>10s} {'bc err':>9s} {'bc replay':>9s} {'max err %':>9s} ok")
+    hdr = (
+        f"{'problem':28s} {'N':>4s} {'d':>2s} {'build s':>8s} {'solve s':>8s} {'iter':>5s} "
+        f"{'objective':>10s} {'replayed':>10s} {'bc err':>9s} {'bc replay':>9s} {'max err %':>9s} ok"
+    )
     print(hdr)
     print("-" * len(hdr))
     for r in out["problems"]:
-        print(f"{r['problem']:28s} {r['N']:4d} {r['degree']:2d} {r['build_s']:8.2f} {r['solve_s']:8.2f} "
-              f"{r['iterations']:5d} {fmt(r['objective']):>10s} {fmt(r['objective_replay']):>10s} "
-              f"{fmt(r['boundary_error'], '.2e'):>9s} {fmt(r['boundary_error_replay'], '.2e'):>9s} "
-              f"{fmt(r.get('max_path_error_pct_replay'), '.3g'):>9s} {'yes' if r['success'] else 'NO'}")
+        print(
+            f"{r['problem']:28s} {r['N']:4d} {r['degree']:2d} {r['build_s']:8.2f} {r['solve_s']:8.2f} "
+            f"{r['iterations']:5d} {fmt(r['objective']):>10s} {fmt(r['objective_replay']):>10s} "
+            f"{fmt(r['boundary_error'], '.2e'):>9s} {fmt(r['boundary_error_replay'], '.2e'):>9s} "
+            f"{fmt(r.get('max_path_error_pct_replay'), '.3g'):>9s} {'yes' if r['success'] else 'NO'}"
+        )
     for r in out.get("dynamics_comparison", []):
-        print(f"dynamics {r['form']:8s}: {r['model_nodes']} nodes, build {r['build_s']:.1f} s, "
-              f"solve {r['solve_s']:.1f} s, {r['iterations']} iterations, objective {r['objective']:.5g}")
+        print(
+            f"dynamics {r['form']:8s}: {r['model_nodes']} nodes, build {r['build_s']:.1f} s, "
+            f"solve {r['solve_s']:.1f} s, {r['iterations']} iterations, objective {r['objective']:.5g}"
+        )
     print(f"wrote {OUT.relative_to(ROOT)}")
 
 

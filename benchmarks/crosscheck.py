@@ -14,6 +14,7 @@
    cross-checked: the friction it needs (mu_req = max |F_t| / N, the model's contact Function
    on the CVODES replay), MuJoCo's, and the path difference.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,19 +24,21 @@ import time
 from pathlib import Path
 
 import numpy as np
+from meta import RESULTS, ROOT, commit
 
-from sphere_opt.io.config import build_problem, load_problem, solver_options
-from sphere_opt.io.schema import ProblemCfg
-from sphere_opt.studies.crosscheck.check import crosscheck
-from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings
-from sphere_opt.io.result import atomic_write, save_result
 from sphere_opt.core.jsondata import jsonable
 from sphere_opt.core.provenance import versions
+from sphere_opt.io.config import build_problem, load_problem, solver_options
+from sphere_opt.io.result import atomic_write, save_result
+from sphere_opt.io.schema import ProblemCfg
 from sphere_opt.solvers import solve
+from sphere_opt.studies.crosscheck.check import crosscheck
+from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings
 
-from meta import RESULTS, ROOT, commit
-SINE = {"tau1": {"type": "sine", "amplitude": 3.0, "omega": 1.3, "offset": 0.5},
-        "tau2": {"type": "sine", "amplitude": 2.0, "omega": 0.7, "phase": 1.0}}
+SINE = {
+    "tau1": {"type": "sine", "amplitude": 3.0, "omega": 1.3, "offset": 0.5},
+    "tau2": {"type": "sine", "amplitude": 2.0, "omega": 0.7, "phase": 1.0},
+}
 VARIANTS = {
     "default": {},
     "integrator EULER": {"integrator": "EULER"},
@@ -45,22 +48,42 @@ VARIANTS = {
     "timestep 0.5 ms": {"timestep": 0.0005},
     "no no-slip iterations": {"noslip_iterations": 0},
     "5 no-slip iterations": {"noslip_iterations": 5},
-    "default contact softness (solref 0.02, solimp 0.9/0.95/0.001)": {"solref": (0.02, 1.0),
-                                                                       "solimp": (0.9, 0.95, 0.001, 0.5, 2.0)},
+    "default contact softness (solref 0.02, solimp 0.9/0.95/0.001)": {
+        "solref": (0.02, 1.0),
+        "solimp": (0.9, 0.95, 0.001, 0.5, 2.0),
+    },
     "pendulum inertia 1e-4 kg m^2": {"pendulum_inertia": 1e-4},
     "pendulum inertia 1e-6 kg m^2": {"pendulum_inertia": 1e-6},
     "no radius correction": {"radius_correction": False},
     "pyramidal cone": {"cone": "pyramidal"},
     "link mass 1e-3 kg": {"link_mass": 1e-3},
 }
-AGREEMENT_KEYS = ("path_diff_max", "path_diff_final", "lam_diff_max", "xi_diff_max", "slip_max",
-                  "energy_work_residual_mujoco", "energy_work_residual_result", "normal_force_diff_max",
-                  "tangential_force_diff_max", "friction_required_result", "friction_required_mujoco")
+AGREEMENT_KEYS = (
+    "path_diff_max",
+    "path_diff_final",
+    "lam_diff_max",
+    "xi_diff_max",
+    "slip_max",
+    "energy_work_residual_mujoco",
+    "energy_work_residual_result",
+    "normal_force_diff_max",
+    "tangential_force_diff_max",
+    "friction_required_result",
+    "friction_required_mujoco",
+)
 
 
 def _simulate(name: str, model: str, torques: dict, T: float, tmp: Path):
-    cfg = ProblemCfg.model_validate({"kind": "simulate", "name": name, "model": {"name": model}, "torques": torques,
-                                     "final_time": T, "integrator": {"method": "cvodes", "rtol": 1e-10, "atol": 1e-12}})
+    cfg = ProblemCfg.model_validate(
+        {
+            "kind": "simulate",
+            "name": name,
+            "model": {"name": model},
+            "torques": torques,
+            "final_time": T,
+            "integrator": {"method": "cvodes", "rtol": 1e-10, "atol": 1e-12},
+        }
+    )
     t0 = time.perf_counter()
     res = solve(build_problem(cfg), "simulate", {"rtol": 1e-10, "atol": 1e-12})
     wall = time.perf_counter() - t0
@@ -77,7 +100,9 @@ def _fig4(tmp: Path):
 
 
 def _pick(s: dict) -> dict:
-    return {k: s.get(k) for k in AGREEMENT_KEYS} | {k: s["mujoco"][k] for k in ("wall_time_per_sim_s", "step_wall_time_per_sim_s")}
+    return {k: s.get(k) for k in AGREEMENT_KEYS} | {
+        k: s["mujoco"][k] for k in ("wall_time_per_sim_s", "step_wall_time_per_sim_s")
+    }
 
 
 def settings_and_speed(tmp: Path) -> dict:
@@ -92,8 +117,11 @@ def settings_and_speed(tmp: Path) -> dict:
                 rows[name] = {"error": str(exc)}
             print(f"{label:5s} {name:60s} {rows[name].get('path_diff_max', float('nan')):.3g} m", flush=True)
         d = rows["default"]
-        out[label] = {"variants": rows, "cvodes_wall_time_per_sim_s": cv_wall / 20.0,
-                      "mujoco_over_cvodes_time": d["wall_time_per_sim_s"] / (cv_wall / 20.0)}
+        out[label] = {
+            "variants": rows,
+            "cvodes_wall_time_per_sim_s": cv_wall / 20.0,
+            "mujoco_over_cvodes_time": d["wall_time_per_sim_s"] / (cv_wall / 20.0),
+        }
     return out
 
 
@@ -117,17 +145,26 @@ def problems(tmp: Path) -> dict:
         wall = time.perf_counter() - t0
         folder = save_result(res, tmp / path.stem, figures=False)
         m = res.replay_metrics or res.metrics
-        row = {"solver": name, "success": bool(res.success), "solve_wall_time_s": wall,
-               "friction_required": m.get("friction_required"), "normal_force_min": m.get("normal_force_min"),
-               "normal_force_max": m.get("normal_force_max"), "tangential_force_max": m.get("tangential_force_max")}
+        row = {
+            "solver": name,
+            "success": bool(res.success),
+            "solve_wall_time_s": wall,
+            "friction_required": m.get("friction_required"),
+            "normal_force_min": m.get("normal_force_min"),
+            "normal_force_max": m.get("normal_force_max"),
+            "tangential_force_max": m.get("tangential_force_max"),
+        }
         try:
             s, _, _ = crosscheck(folder)
             row["crosscheck"] = _pick(s)
         except RuntimeError as exc:
             row["crosscheck"] = {"error": str(exc)}
         out[path.stem] = row
-        print(f"{path.stem:28s} {name:12s} ok={res.success} mu_req={row['friction_required']:.4g} "
-              f"MuJoCo path diff {row['crosscheck'].get('path_diff_max', float('nan')):.3g} m", flush=True)
+        print(
+            f"{path.stem:28s} {name:12s} ok={res.success} mu_req={row['friction_required']:.4g} "
+            f"MuJoCo path diff {row['crosscheck'].get('path_diff_max', float('nan')):.3g} m",
+            flush=True,
+        )
     return out
 
 
@@ -138,12 +175,21 @@ def main() -> None:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="crosscheck_") as d:
         tmp = Path(d)
-        res = {"defaults": MujocoSettings().__dict__, "settings_and_speed": settings_and_speed(tmp), "planar": planar(tmp)}
+        res = {
+            "defaults": MujocoSettings().__dict__,
+            "settings_and_speed": settings_and_speed(tmp),
+            "planar": planar(tmp),
+        }
         if not args.quick:
             res["problems"] = problems(tmp)
-    res.update({"versions": versions() | {"mujoco": __import__("mujoco").__version__}, "commit": commit(),
-                "wall_time_s": time.perf_counter() - t0,
-                "note": "times measured one after the other in one process on a shared 2-core machine: quote ratios"})
+    res.update(
+        {
+            "versions": versions() | {"mujoco": __import__("mujoco").__version__},
+            "commit": commit(),
+            "wall_time_s": time.perf_counter() - t0,
+            "note": "times measured one after the other in one process on a shared 2-core machine: quote ratios",
+        }
+    )
     RESULTS.mkdir(parents=True, exist_ok=True)
     atomic_write(RESULTS / "crosscheck.json", json.dumps(jsonable(res), indent=1, default=_clean) + "\n")
     print(f"written {RESULTS / 'crosscheck.json'} in {res['wall_time_s']:.0f} s")

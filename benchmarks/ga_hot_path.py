@@ -26,6 +26,7 @@ the results): CPU time is what the work costs, wall time what this run waited.
 
 Writes ``benchmarks/results/ga_hot_path.json``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -35,14 +36,14 @@ import os
 import time
 
 import numpy as np
-
 from meta import RESULTS, ROOT, finish, header, timeit
-from sphere_opt.io.config import load_problem
-from sphere_opt.search import fitness as fitness_mod
-from sphere_opt.search.fitness import BatchFitness, guarded_model
+
 from sphere_opt.core.metrics import compute_metrics
 from sphere_opt.core.motion import Motion
 from sphere_opt.dynamics.simulate import RK4Rollout
+from sphere_opt.io.config import load_problem
+from sphere_opt.search import fitness as fitness_mod
+from sphere_opt.search.fitness import BatchFitness, guarded_model
 from sphere_opt.solvers import ga
 from sphere_opt.solvers.ga import PAPER_BUDGET, ga_budget
 
@@ -84,9 +85,11 @@ class Clock:
 
 def ga_breakdown(problem, opts) -> dict:
     """One GA solve at ``opts``: total wall/CPU and its parts (see the module docstring)."""
-    clocks = {"rollout": Clock(fitness_mod.BatchRollout, "evaluate"),
-              "fitness": Clock(fitness_mod.BatchFitness, "evaluate"),
-              "result_and_replay": Clock(ga, "build_result")}
+    clocks = {
+        "rollout": Clock(fitness_mod.BatchRollout, "evaluate"),
+        "fitness": Clock(fitness_mod.BatchFitness, "evaluate"),
+        "result_and_replay": Clock(ga, "build_result"),
+    }
     for c in clocks.values():
         c.on()
     load0 = os.getloadavg()[0]
@@ -100,8 +103,13 @@ def ga_breakdown(problem, opts) -> dict:
     inside = {k: parts["fitness"][k] + parts["result_and_replay"][k] for k in ("wall_s", "cpu_s")}
     parts["pymoo_and_runner"] = {k: run[k] - inside[k] for k in ("wall_s", "cpu_s")}
     del parts["fitness"]
-    return {**run, "rollouts": opts.pop_size * opts.n_gen * opts.n_runs, "n_threads": opts.n_threads,
-            "loadavg_1min": [load0, os.getloadavg()[0]], "parts": parts}
+    return {
+        **run,
+        "rollouts": opts.pop_size * opts.n_gen * opts.n_runs,
+        "n_threads": opts.n_threads,
+        "loadavg_1min": [load0, os.getloadavg()[0]],
+        "parts": parts,
+    }
 
 
 def clocked(fn, k: int) -> dict:
@@ -131,13 +139,26 @@ def main() -> None:
     base = ga.fitness_settings(opts)
     Z = enc.lower + np.random.default_rng(0).random((opts.pop_size, enc.n_var)) * (enc.upper - enc.lower)
     P, T = enc.decode(Z)
-    out = {**header(), "description": __doc__.split("\n\n")[0], "problem": a.problem, "batch": opts.pop_size,
-           "dt": base.dt, "repeats": a.repeats, "instructions": instructions(problem, enc, base), "per_batch": {}}
+    out = {
+        **header(),
+        "description": __doc__.split("\n\n")[0],
+        "problem": a.problem,
+        "batch": opts.pop_size,
+        "dt": base.dt,
+        "repeats": a.repeats,
+        "instructions": instructions(problem, enc, base),
+        "per_batch": {},
+    }
     for n in (1, 2):
         s = dataclasses.replace(base, n_threads=n)
         fit = BatchFitness(problem, enc, s)
-        rk = RK4Rollout(guarded_model(problem.model, s.max_rate, s.max_position), enc.law, fit.rollout.n_steps,
-                        compiled=True, n_threads=n)
+        rk = RK4Rollout(
+            guarded_model(problem.model, s.max_rate, s.max_position),
+            enc.law,
+            fit.rollout.n_steps,
+            compiled=True,
+            n_threads=n,
+        )
         rep, t, _ = fit.rollout.evaluate(P, T)
         fit.evaluate(Z)
         rk.batch(problem.x0, P.T, T)
@@ -145,19 +166,24 @@ def main() -> None:
             "rollout_only": clocked(lambda: rk.batch(problem.x0, P.T, T), a.repeats),
             "rollout_and_report": clocked(lambda: fit.rollout.evaluate(P, T), a.repeats),
             "numpy_metrics": clocked(lambda: search_metrics(fit, rep, t), a.repeats),
-            "evaluate": clocked(lambda: fit.evaluate(Z), a.repeats)}
+            "evaluate": clocked(lambda: fit.evaluate(Z), a.repeats),
+        }
     budget = ga_budget(PAPER_BUDGET, opts.n_runs)
-    out["paper_budget"] = [ga_breakdown(problem, opts.model_copy(update={**budget, "n_threads": n}))
-                           for n in (1, 2)]
+    out["paper_budget"] = [ga_breakdown(problem, opts.model_copy(update={**budget, "n_threads": n})) for n in (1, 2)]
     finish(out, time.perf_counter() - t0)
     (RESULTS / "ga_hot_path.json").write_text(json.dumps(out, indent=2) + "\n")
     for n, rows in out["per_batch"].items():
-        print(n + ": " + ", ".join(f"{k} {1e3 * v['cpu_s']:.1f} ms CPU / {1e3 * v['wall_s']:.1f} ms wall"
-                                   for k, v in rows.items()))
+        print(
+            n
+            + ": "
+            + ", ".join(f"{k} {1e3 * v['cpu_s']:.1f} ms CPU / {1e3 * v['wall_s']:.1f} ms wall" for k, v in rows.items())
+        )
     for g in out["paper_budget"]:
-        print(f"paper budget, {g['n_threads']} thread(s) ({g['rollouts']} rollouts): {g['wall_s']:.2f} s wall, "
-              f"{g['cpu_s']:.2f} s CPU; " + ", ".join(f"{k} {v['cpu_s']:.2f} s CPU / {v['wall_s']:.2f} s wall"
-                                                      for k, v in g["parts"].items()))
+        print(
+            f"paper budget, {g['n_threads']} thread(s) ({g['rollouts']} rollouts): {g['wall_s']:.2f} s wall, "
+            f"{g['cpu_s']:.2f} s CPU; "
+            + ", ".join(f"{k} {v['cpu_s']:.2f} s CPU / {v['wall_s']:.2f} s wall" for k, v in g["parts"].items())
+        )
     print(f"wrote {(RESULTS / 'ga_hot_path.json').relative_to(ROOT)}")
 
 

@@ -23,6 +23,7 @@ if the linear algebra cost nothing, the floor that a faster linear solver could 
 
 Writes ``benchmarks/results/ipopt_breakdown.json``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,6 +34,7 @@ import time
 
 from meta import RESULTS, ROOT, finish, header
 from peers import CHANGE, changed
+
 from sphere_opt.solvers.ipopt_interface import c_stdout
 
 CIRCLES = ("circle_3p5", "circle_4p5_offpath", "circle_4p5_power")
@@ -57,12 +59,22 @@ def calls(text: str) -> list[dict]:
     for r in rows:
         wall, lin, fe = r["OverallAlgorithm"], r["PDSystemSolverTotal"], r["Function Evaluations"]
         n = max(r["iterations"], 1)
-        out.append({"iterations": r["iterations"], "ipopt_wall_s": wall, "linear_solver_s": lin,
-                    "function_evaluations_s": fe, "other_s": wall - lin - fe,
-                    "linear_solver_share": lin / wall if wall else None,
-                    "per_iteration_ms": {"total": 1e3 * wall / n, "linear_solver": 1e3 * lin / n,
-                                         "function_evaluations": 1e3 * fe / n},
-                    "without_linear_solver_s": wall - lin})
+        out.append(
+            {
+                "iterations": r["iterations"],
+                "ipopt_wall_s": wall,
+                "linear_solver_s": lin,
+                "function_evaluations_s": fe,
+                "other_s": wall - lin - fe,
+                "linear_solver_share": lin / wall if wall else None,
+                "per_iteration_ms": {
+                    "total": 1e3 * wall / n,
+                    "linear_solver": 1e3 * lin / n,
+                    "function_evaluations": 1e3 * fe / n,
+                },
+                "without_linear_solver_s": wall - lin,
+            }
+        )
     return out
 
 
@@ -106,13 +118,21 @@ def circle(name: str, problem, opts, build: str, ordering: str = "file") -> dict
     for row, stage in zip(ipopt, names + [f"final (N = {opts.intervals})"]):
         row["stage"] = stage
     s = r.stats
-    return {"problem": name, "build": build, "ordering": ordering, "nlp_build": r.settings["nlp_build"],
-            "mumps_pivot_order": opts.ipopt.get("mumps_pivot_order", 7) if ordering == "file" else 7,
-            "success": r.success, "objective": r.metrics["objective"], "calls": ipopt,
-            "build_s": phase_times(r)["build_s"],  # summed over the warm-up stages
-            "ipopt_s": sum(c["ipopt_wall_s"] for c in ipopt),
-            "linear_solver_s": sum(c["linear_solver_s"] for c in ipopt),
-            "without_linear_solver_s": sum(c["without_linear_solver_s"] for c in ipopt), "wall_s": s["wall_time_s"]}
+    return {
+        "problem": name,
+        "build": build,
+        "ordering": ordering,
+        "nlp_build": r.settings["nlp_build"],
+        "mumps_pivot_order": opts.ipopt.get("mumps_pivot_order", 7) if ordering == "file" else 7,
+        "success": r.success,
+        "objective": r.metrics["objective"],
+        "calls": ipopt,
+        "build_s": phase_times(r)["build_s"],  # summed over the warm-up stages
+        "ipopt_s": sum(c["ipopt_wall_s"] for c in ipopt),
+        "linear_solver_s": sum(c["linear_solver_s"] for c in ipopt),
+        "without_linear_solver_s": sum(c["without_linear_solver_s"] for c in ipopt),
+        "wall_s": s["wall_time_s"],
+    }
 
 
 def planar(name: str, N: int, repeats: int) -> dict:
@@ -126,8 +146,15 @@ def planar(name: str, N: int, repeats: int) -> dict:
         for _ in range(repeats):
             r, (ipopt,) = timed_solve(p2, opts, guess)
             s = r.stats
-            cand = {**ipopt, "success": r.success, "objective": r.metrics["objective"], "solve_wall_s": s["wall_time_s"],
-                    "replay_s": s["replay_time_s"], "check_s": s["check_time_s"], "setup_s": s["setup_time_s"]}
+            cand = {
+                **ipopt,
+                "success": r.success,
+                "objective": r.metrics["objective"],
+                "solve_wall_s": s["wall_time_s"],
+                "replay_s": s["replay_time_s"],
+                "check_s": s["check_time_s"],
+                "setup_s": s["setup_time_s"],
+            }
             cand["floor_s"] = cand["solve_wall_s"] - cand["linear_solver_s"]
             if best is None or cand["solve_wall_s"] < best["solve_wall_s"]:
                 best = cand
@@ -152,18 +179,24 @@ def main() -> None:
         for build, ordering in runs:
             row = circle(name, problem, opts, build, ordering)
             out["circles"].append(row)
-            print(f"{name:20s} {build:8s} {ordering:9s} IPOPT {row['ipopt_s']:6.2f} s, MUMPS "
-                  f"{row['linear_solver_s']:6.2f} s, without it {row['without_linear_solver_s']:6.2f} s  "
-                  f"{'ok' if row['success'] else 'FLAGGED'}", flush=True)
+            print(
+                f"{name:20s} {build:8s} {ordering:9s} IPOPT {row['ipopt_s']:6.2f} s, MUMPS "
+                f"{row['linear_solver_s']:6.2f} s, without it {row['without_linear_solver_s']:6.2f} s  "
+                f"{'ok' if row['success'] else 'FLAGGED'}",
+                flush=True,
+            )
     for name, N in PLANAR:
         if a.only is None or name in a.only:
             row = planar(name, N, a.repeats)
             out["planar"].append(row)
             for kind in ("resolve", "resolve_warm"):
                 b = row[kind]
-                print(f"{name:15s} N = {N:3d} {kind:12s} solve {b['solve_wall_s']:.3f} s: IPOPT {b['ipopt_wall_s']:.3f} s "
-                      f"({b['iterations']} it, MUMPS {b['linear_solver_s']:.3f} s), replay {b['replay_s']:.3f} s; "
-                      f"without MUMPS {b['floor_s']:.3f} s", flush=True)
+                print(
+                    f"{name:15s} N = {N:3d} {kind:12s} solve {b['solve_wall_s']:.3f} s: IPOPT {b['ipopt_wall_s']:.3f} s "
+                    f"({b['iterations']} it, MUMPS {b['linear_solver_s']:.3f} s), replay {b['replay_s']:.3f} s; "
+                    f"without MUMPS {b['floor_s']:.3f} s",
+                    flush=True,
+                )
     finish(out, time.perf_counter() - t0)
     path = RESULTS / "ipopt_breakdown.json"
     path.write_text(json.dumps(out, indent=2) + "\n")

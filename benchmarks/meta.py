@@ -4,6 +4,7 @@ The machine this project is measured on is shared (2 cores, several jobs at once
 times are noisy, so the benchmarks time their contenders side by side in one run and report
 ratios; the load average at the start and the end of the run is recorded next to them.
 """
+
 from __future__ import annotations
 
 import os
@@ -43,8 +44,11 @@ def timeit(fn: Callable[[], object], k: int) -> dict[str, float]:
 
 def header() -> dict:
     """commit, versions, machine and load average: the head of a results file."""
-    return {"commit": commit(), "versions": versions(),
-            "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "load_start": os.getloadavg()}}
+    return {
+        "commit": commit(),
+        "versions": versions(),
+        "machine": {"platform": platform.platform(), "cpus": os.cpu_count(), "load_start": os.getloadavg()},
+    }
 
 
 def finish(out: dict, t_wall: float) -> dict:

@@ -30,6 +30,7 @@ machine the CPU time says what a build costs.
 
 Writes ``benchmarks/results/nlp_builds.json``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -66,13 +67,20 @@ def one(name: str, build: str) -> dict:
     iters = s.get("iterations_total", s["iterations"])
     times = phase_times(r)  # summed over the warm-up stages
     solve_s = times["solve_s"]
-    return {"problem": name, "build": build, "nlp_build": r.settings["nlp_build"],
-            "background_compile": any(x.get("nlp_background_compile") for x in [*stages, s.to_dict()]),
-            "success": r.success, "objective": r.metrics["objective"],
-            "build_s": times["build_s"], "solve_s": solve_s,
-            "iterations": iters, "solve_per_iteration_s": solve_s / max(iters, 1),
-            "replay_s": s["replay_time_s"], "final_stage_function_s": {k[7:]: v for k, v in ist.items()
-                                                                       if k.startswith("t_wall_nlp") and v > 0}}
+    return {
+        "problem": name,
+        "build": build,
+        "nlp_build": r.settings["nlp_build"],
+        "background_compile": any(x.get("nlp_background_compile") for x in [*stages, s.to_dict()]),
+        "success": r.success,
+        "objective": r.metrics["objective"],
+        "build_s": times["build_s"],
+        "solve_s": solve_s,
+        "iterations": iters,
+        "solve_per_iteration_s": solve_s / max(iters, 1),
+        "replay_s": s["replay_time_s"],
+        "final_stage_function_s": {k[7:]: v for k, v in ist.items() if k.startswith("t_wall_nlp") and v > 0},
+    }
 
 
 def build_only(name: str, build: str) -> dict:
@@ -84,6 +92,7 @@ def build_only(name: str, build: str) -> dict:
     problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
     _, opts = solver_options(cfg, "collocation")
     opts = opts.model_copy(update={"build": build})
+
     def cpu():  # this process and its finished children (the C compiler)
         ch = resource.getrusage(resource.RUSAGE_CHILDREN)
         return time.process_time() + ch.ru_utime + ch.ru_stime
@@ -96,8 +105,11 @@ def build_only(name: str, build: str) -> dict:
 
 def run_child(name: str, build: str, cache: str, mode: str = "--one") -> dict:
     t0 = time.perf_counter()
-    env = {**os.environ, "SPHERE_OPT_CACHE": cache,  # the auto runs measure auto's background compile
-           "SPHERE_OPT_BACKGROUND_COMPILE": "1" if build == "auto" else "0"}
+    env = {
+        **os.environ,
+        "SPHERE_OPT_CACHE": cache,  # the auto runs measure auto's background compile
+        "SPHERE_OPT_BACKGROUND_COMPILE": "1" if build == "auto" else "0",
+    }
     proc = subprocess.run([sys.executable, __file__, mode, name, build], capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
@@ -121,8 +133,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--one", nargs=2, metavar=("NAME", "BUILD"), help=argparse.SUPPRESS)
     ap.add_argument("--build-one", nargs=2, metavar=("NAME", "BUILD"), help=argparse.SUPPRESS)
-    ap.add_argument("--build-cpu", action="store_true",
-                    help="only time the builds (wall and CPU, a new process each) into the file's build_cpu")
+    ap.add_argument(
+        "--build-cpu",
+        action="store_true",
+        help="only time the builds (wall and CPU, a new process each) into the file's build_cpu",
+    )
     ap.add_argument("--only", nargs="*", default=list(PROBLEMS))
     ap.add_argument("--runs", nargs="*", default=list(RUNS), choices=RUNS)
     ap.add_argument("--repeats", type=int, default=1)
@@ -141,8 +156,11 @@ def main() -> None:
             for name in a.only:
                 for run in a.runs:
                     rows.append({**run_child(name, run.split("-")[0], cache, "--build-one"), "run": run})
-                    print(f"{name:20s} {run:13s} build {rows[-1]['build_wall_s']:7.2f} s wall, "
-                          f"{rows[-1]['build_cpu_s']:7.2f} s CPU", flush=True)
+                    print(
+                        f"{name:20s} {run:13s} build {rows[-1]['build_wall_s']:7.2f} s wall, "
+                        f"{rows[-1]['build_cpu_s']:7.2f} s CPU",
+                        flush=True,
+                    )
         out["build_cpu"] = {**header(), "rows": rows, "wall_time_s": time.perf_counter() - t0}
         path.write_text(json.dumps(out, indent=2) + "\n")
         return
@@ -151,35 +169,63 @@ def main() -> None:
     ref = {r["problem"]: r for r in json.loads((RESULTS / "collocation.json").read_text())["problems"]}
     for name in a.only:
         for rep in range(a.repeats):
-            with tempfile.TemporaryDirectory(prefix="sphere_opt_nlp_") as cache, \
-                    tempfile.TemporaryDirectory(prefix="sphere_opt_auto_") as auto_cache:
+            with (
+                tempfile.TemporaryDirectory(prefix="sphere_opt_nlp_") as cache,
+                tempfile.TemporaryDirectory(prefix="sphere_opt_auto_") as auto_cache,
+            ):
                 for run in a.runs:
                     where, extra = (auto_cache if run.startswith("auto") else cache), {}
                     if run == "auto-second":
                         extra["wait_s"] = wait_for_background(auto_cache)
                     row = run_child(name, run.split("-")[0], where)
-                    row.update(run=run, repeat=rep, total_s=row["build_s"] + row["solve_s"], **extra,
-                               objective_ref=ref.get(name, {}).get("objective"))
+                    row.update(
+                        run=run,
+                        repeat=rep,
+                        total_s=row["build_s"] + row["solve_s"],
+                        **extra,
+                        objective_ref=ref.get(name, {}).get("objective"),
+                    )
                     if row["objective_ref"]:
-                        row["objective_rel_diff"] = abs(row["objective"] - row["objective_ref"]) / abs(row["objective_ref"])
+                        row["objective_rel_diff"] = abs(row["objective"] - row["objective_ref"]) / abs(
+                            row["objective_ref"]
+                        )
                     out["rows"].append(row)
-                    print(f"{name:20s} {run:13s} build {row['build_s']:7.2f} s  solve {row['solve_s']:7.2f} s  "
-                          f"{row['iterations']:4d} it  {1e3 * row['solve_per_iteration_s']:6.1f} ms/it  "
-                          f"process {row['process_wall_s']:7.2f} s  obj {row['objective']:.8g}"
-                          f"  {'ok' if row['success'] else 'FLAGGED'}", flush=True)
+                    print(
+                        f"{name:20s} {run:13s} build {row['build_s']:7.2f} s  solve {row['solve_s']:7.2f} s  "
+                        f"{row['iterations']:4d} it  {1e3 * row['solve_per_iteration_s']:6.1f} ms/it  "
+                        f"process {row['process_wall_s']:7.2f} s  obj {row['objective']:.8g}"
+                        f"  {'ok' if row['success'] else 'FLAGGED'}",
+                        flush=True,
+                    )
     best = {}
     for r in out["rows"]:  # min over repeats
         k = (r["problem"], r["run"])
         if k not in best or r["total_s"] < best[k]["total_s"]:
             best[k] = r
-    out["best"] = {f"{p}/{r}": {k: v[k] for k in ("build_s", "solve_s", "iterations", "solve_per_iteration_s",
-                                                   "total_s", "process_wall_s", "objective")}
-                   for (p, r), v in best.items()}
-    out["pick_by_total"] = {p: min((r for (q, r) in best if q == p and r not in SECOND_RUNS),
-                                   key=lambda r: best[(p, r)]["total_s"]) for p in a.only}
+    out["best"] = {
+        f"{p}/{r}": {
+            k: v[k]
+            for k in (
+                "build_s",
+                "solve_s",
+                "iterations",
+                "solve_per_iteration_s",
+                "total_s",
+                "process_wall_s",
+                "objective",
+            )
+        }
+        for (p, r), v in best.items()
+    }
+    out["pick_by_total"] = {
+        p: min((r for (q, r) in best if q == p and r not in SECOND_RUNS), key=lambda r: best[(p, r)]["total_s"])
+        for p in a.only
+    }
     finish(out, time.perf_counter() - t_start)
     (RESULTS / "nlp_builds.json").write_text(json.dumps(out, indent=2) + "\n")
-    print(f"wrote {(RESULTS / 'nlp_builds.json').relative_to(ROOT)}; pick (cold cache) by total: {out['pick_by_total']}")
+    print(
+        f"wrote {(RESULTS / 'nlp_builds.json').relative_to(ROOT)}; pick (cold cache) by total: {out['pick_by_total']}"
+    )
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ solver) carries a dagger and a footnote with the reason: it is not a result.
 directly run figures) and compares them with the results file (:func:`check_results`): it
 rewrites nothing, and exits 1 naming every row and number that differs beyond its tolerance.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,14 +31,14 @@ import sys
 import time
 from pathlib import Path
 
-from sphere_opt.studies.compare import format_cell, run_compare, solver_plan, status_label
+import summaries
+
+from sphere_opt.core.metrics import timed_lag_floor
+from sphere_opt.core.provenance import provenance
 from sphere_opt.io.catalogue import catalogue
 from sphere_opt.io.config import load_problem, variant_base
-from sphere_opt.core.metrics import timed_lag_floor
 from sphere_opt.io.result import atomic_write
-from sphere_opt.core.provenance import provenance
-
-import summaries
+from sphere_opt.studies.compare import format_cell, run_compare, solver_plan, status_label
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -48,29 +49,83 @@ SLEW = "adds a torque slew limit of 10 N m/s (without one the least peak power h
 #  how the row's definition departs from the paper's; the file's other choices are in the catalogue)
 ROWS = [
     ("Table 2: peak power, straight line [W]", "straight_power", "peak_power", "peak_power_ga", "straight_power", SLEW),
-    ("Table 2 on the exact planar model [W]", "straight_power_exact", "peak_power", "peak_power_ga", "straight_power_exact",
-     "the exact planar model, not the paper's small-angle one; " + SLEW),
-    ("Table 3: least time, straight line [s]", "straight_time", "final_time", "final_time_ga", "straight_time",
-     "peak power capped at 6.604 W, the paper's polynomial peak (the paper states no cap); " + SLEW),
-    ("Table 3 on the exact planar model [s]", "straight_time_exact", "final_time", "final_time_ga", "straight_time_exact",
-     "the exact planar model; the cap and slew limit of Table 3"),
-    ("Figs 13-15: circle 3.5 m, largest radial error [% of r]", "circle_3p5", "max_path_error_pct", "max_path_error_pct",
-     "circle_3p5_paper", "no timing law: once around in 30 s, the speed along the circle free (the paper does not say "
-     "how it timed the path); the torques within +-6 N m (the paper's [0, 6] in the paper-faithful column, on the circle "
-     "travelled clockwise: see circle_3p5_paper)"),
-    ("Circle 3.5 m timed: largest distance to a reference point moving uniformly [% of r]", "circle_3p5_timed",
-     "max_path_error_pct", None, None, "TIMED"),
-    ("Figs 16-17: off-path circle 4.5 m, time to join [s]", "circle_4p5_offpath", "join_time", None, "circle_4p5_offpath_paper",
-     "joined: the first time after which the radial error stays within 0.05 m to the end; never: the error is above "
-     "0.05 m at t = 30 s. The paper-faithful column goes clockwise (circle_4p5_offpath_paper)"),
-    ("Figs 16-17: off-path circle 4.5 m, max error after joining [m]", "circle_4p5_offpath", "max_path_error_after_join", None,
-     "circle_4p5_offpath_paper", "within 0.05 m by the definition of joining"),
-    ("Table 4: circle 4.5 m, peak power motor 1 [W]", "circle_4p5_power", "peak_power1", "peak_power1_after", "circle_4p5_power_paper",
-     "one objective, eq 40's peak of |P1| + |P2| (the paper's stage 2 is multi-objective); the 0.05 m tolerance from "
-     "t = 10 s, not at every point (the robot starts 1.67 m off the circle); the slew limit. Paper: after its stage 2. "
-     "The paper-faithful column goes clockwise (circle_4p5_power_paper)"),
-    ("Table 4: circle 4.5 m, peak power motor 2 [W]", "circle_4p5_power", "peak_power2", "peak_power2_after", "circle_4p5_power_paper",
-     "as the row above"),
+    (
+        "Table 2 on the exact planar model [W]",
+        "straight_power_exact",
+        "peak_power",
+        "peak_power_ga",
+        "straight_power_exact",
+        "the exact planar model, not the paper's small-angle one; " + SLEW,
+    ),
+    (
+        "Table 3: least time, straight line [s]",
+        "straight_time",
+        "final_time",
+        "final_time_ga",
+        "straight_time",
+        "peak power capped at 6.604 W, the paper's polynomial peak (the paper states no cap); " + SLEW,
+    ),
+    (
+        "Table 3 on the exact planar model [s]",
+        "straight_time_exact",
+        "final_time",
+        "final_time_ga",
+        "straight_time_exact",
+        "the exact planar model; the cap and slew limit of Table 3",
+    ),
+    (
+        "Figs 13-15: circle 3.5 m, largest radial error [% of r]",
+        "circle_3p5",
+        "max_path_error_pct",
+        "max_path_error_pct",
+        "circle_3p5_paper",
+        "no timing law: once around in 30 s, the speed along the circle free (the paper does not say "
+        "how it timed the path); the torques within +-6 N m (the paper's [0, 6] in the paper-faithful column, on the circle "
+        "travelled clockwise: see circle_3p5_paper)",
+    ),
+    (
+        "Circle 3.5 m timed: largest distance to a reference point moving uniformly [% of r]",
+        "circle_3p5_timed",
+        "max_path_error_pct",
+        None,
+        None,
+        "TIMED",
+    ),
+    (
+        "Figs 16-17: off-path circle 4.5 m, time to join [s]",
+        "circle_4p5_offpath",
+        "join_time",
+        None,
+        "circle_4p5_offpath_paper",
+        "joined: the first time after which the radial error stays within 0.05 m to the end; never: the error is above "
+        "0.05 m at t = 30 s. The paper-faithful column goes clockwise (circle_4p5_offpath_paper)",
+    ),
+    (
+        "Figs 16-17: off-path circle 4.5 m, max error after joining [m]",
+        "circle_4p5_offpath",
+        "max_path_error_after_join",
+        None,
+        "circle_4p5_offpath_paper",
+        "within 0.05 m by the definition of joining",
+    ),
+    (
+        "Table 4: circle 4.5 m, peak power motor 1 [W]",
+        "circle_4p5_power",
+        "peak_power1",
+        "peak_power1_after",
+        "circle_4p5_power_paper",
+        "one objective, eq 40's peak of |P1| + |P2| (the paper's stage 2 is multi-objective); the 0.05 m tolerance from "
+        "t = 10 s, not at every point (the robot starts 1.67 m off the circle); the slew limit. Paper: after its stage 2. "
+        "The paper-faithful column goes clockwise (circle_4p5_power_paper)",
+    ),
+    (
+        "Table 4: circle 4.5 m, peak power motor 2 [W]",
+        "circle_4p5_power",
+        "peak_power2",
+        "peak_power2_after",
+        "circle_4p5_power_paper",
+        "as the row above",
+    ),
 ]
 
 
@@ -80,11 +135,13 @@ def timed_floor_text(name: str) -> str:
     problem, _ = load_problem(PROBLEMS / f"{name}.yaml")
     f = timed_lag_floor(problem)
     lo, hi = problem.bounds.tau
-    return (f"not the paper's measure (circle_3p5 is): from rest the robot trails the reference, which leaves at "
-            f"{format_cell(f['reference_speed'])} m/s. Floor from the acceleration limit: **{format_cell(f['lag_pct'])} %** "
-            f"({format_cell(f['lag'])} m at t = {format_cell(f['at_time'])} s; steady acceleration at most "
-            f"{format_cell(f['accel_limit'])} m/s^2 under {lo:g} <= tau <= {hi:g} N m, computed from the model; a floor as far as the "
-            f"pendulum's swing adds nothing to the steady acceleration)")
+    return (
+        f"not the paper's measure (circle_3p5 is): from rest the robot trails the reference, which leaves at "
+        f"{format_cell(f['reference_speed'])} m/s. Floor from the acceleration limit: **{format_cell(f['lag_pct'])} %** "
+        f"({format_cell(f['lag'])} m at t = {format_cell(f['at_time'])} s; steady acceleration at most "
+        f"{format_cell(f['accel_limit'])} m/s^2 under {lo:g} <= tau <= {hi:g} N m, computed from the model; a floor as far as the "
+        f"pendulum's swing adds nothing to the steady acceleration)"
+    )
 
 
 def direct_runs() -> dict:
@@ -99,23 +156,37 @@ def direct_runs() -> dict:
         _, opts = solver_options(cfg, solver)
         t0 = time.perf_counter()
         res = solve(problem, solver, opts)
-        rec = {"success": res.success, "message": res.message, "wall_time_s": time.perf_counter() - t0,
-               "metrics": res.metrics, "metrics_replayed": res.replay_metrics, "paper": dict(cfg.paper)}
+        rec = {
+            "success": res.success,
+            "message": res.message,
+            "wall_time_s": time.perf_counter() - t0,
+            "metrics": res.metrics,
+            "metrics_replayed": res.replay_metrics,
+            "paper": dict(cfg.paper),
+        }
         if "replays" in res.extra:
-            rec["replays"] = {k: {kk: v for kk, v in r.items() if not isinstance(v, list)} for k, r in res.extra["replays"].items()}
+            rec["replays"] = {
+                k: {kk: v for kk, v in r.items() if not isinstance(v, list)} for k, r in res.extra["replays"].items()
+            }
         out[f"{name}:{solver}"] = rec
     return out
 
 
-def direct_table(direct: dict, notes: "Footnotes") -> list[str]:
+def direct_table(direct: dict, notes: Footnotes) -> list[str]:
     fwd, poly = direct.get("paper_fig4_forward:simulate"), direct.get("straight_power:polynomial")
-    lines = ["### The paper's figures run directly", "",
-             "| experiment | paper | ours | definition |", "|---|---|---|---|"]
+    lines = [
+        "### The paper's figures run directly",
+        "",
+        "| experiment | paper | ours | definition |",
+        "|---|---|---|---|",
+    ]
     if fwd:
         f = notes.mark("paper_fig4_forward", {"solver": "simulate", **fwd})
         x, y = fwd["metrics"]["final_position"]
-        lines.append(f"| Fig. 4: forward, 2 N·m on each motor for 20 s from rest: final position (x, y) [m] | plotted only | "
-                     f"({format_cell(float(x))}, {format_cell(float(y))}){f' {f}' if f else ''} | as the paper (`paper_fig4_forward`) |")
+        lines.append(
+            f"| Fig. 4: forward, 2 N·m on each motor for 20 s from rest: final position (x, y) [m] | plotted only | "
+            f"({format_cell(float(x))}, {format_cell(float(y))}){f' {f}' if f else ''} | as the paper (`paper_fig4_forward`) |"
+        )
     if poly:
         f = notes.mark("straight_power", {"solver": "polynomial", **poly})
         ex, full = poly["replays"]["planar_exact"], poly["replays"]["full_3d"]
@@ -157,8 +228,10 @@ class Footnotes:
         key = (problem, row["solver"])
         if key not in self.marks:
             self.marks[key] = f"†{len(self.marks) + 1}"
-            self.reasons.append(f"{self.marks[key]} `{problem}`, {row['solver']}: {status_label(row)}: "
-                                f"{row.get('message') or 'no message'}")
+            self.reasons.append(
+                f"{self.marks[key]} `{problem}`, {row['solver']}: {status_label(row)}: "
+                f"{row.get('message') or 'no message'}"
+            )
         return self.marks[key]
 
     def cell(self, problem: str, row: dict | None, key: str) -> str:
@@ -168,8 +241,13 @@ class Footnotes:
         return format_cell(v, self.mark(problem, row) if v is not None else "")
 
     def lines(self) -> list[str]:
-        return ["Not results (each a flagged run: the number is what it reached, not a solution):", ""] + \
-               [f"- {r.replace('|', chr(92) + '|')}" for r in self.reasons] + [""] if self.reasons else []
+        return (
+            ["Not results (each a flagged run: the number is what it reached, not a solution):", ""]
+            + [f"- {r.replace('|', chr(92) + '|')}" for r in self.reasons]
+            + [""]
+            if self.reasons
+            else []
+        )
 
 
 def _get(row: dict | None, key: str):
@@ -212,10 +290,14 @@ def run_all(out: Path, seed: int, only: list[str] | None = None) -> dict:
 
 
 # the table's solver columns: (column, which run: the row's problem or its paper-faithful variant, solver label)
-SOLVER_COLUMNS = {"polynomial": ("problem", "polynomial"), "GA (paper-faithful)": ("faithful", "ga_paper"),
-                  "GA (ours, larger)": ("problem", "ga_large"), "spline + gradient (shooting)": ("problem", "shooting"),
-                  "collocation": ("problem", "collocation"),
-                  "hybrid": ("problem", "hybrid")}
+SOLVER_COLUMNS = {
+    "polynomial": ("problem", "polynomial"),
+    "GA (paper-faithful)": ("faithful", "ga_paper"),
+    "GA (ours, larger)": ("problem", "ga_large"),
+    "spline + gradient (shooting)": ("problem", "shooting"),
+    "collocation": ("problem", "collocation"),
+    "hybrid": ("problem", "hybrid"),
+}
 
 
 def row_cells(runs: dict, name: str, faithful: str | None) -> list[dict]:
@@ -236,21 +318,35 @@ def headline_numbers(runs: dict) -> list[dict]:
     out = []
     for label, name, key, _, faithful, _ in ROWS:
         if name in runs:
-            out += [{"row": label, "column": c["column"], "problem": c["problem"], "solver": c["row"]["solver"],
-                     "metric": key, "value": _get(c["row"], key), "success": bool(c["row"].get("success"))}
-                    for c in row_cells(runs, name, faithful)]
+            out += [
+                {
+                    "row": label,
+                    "column": c["column"],
+                    "problem": c["problem"],
+                    "solver": c["row"]["solver"],
+                    "metric": key,
+                    "value": _get(c["row"], key),
+                    "success": bool(c["row"].get("success")),
+                }
+                for c in row_cells(runs, name, faithful)
+            ]
     return out
 
 
 def results_table(runs: dict, direct: dict | None = None) -> str:
     notes = Footnotes()
     head = ["experiment", "paper", *SOLVER_COLUMNS, "departs from the paper (every file's choices: catalogue)"]
-    lines = ["## Results: paper vs GA vs collocation", "",
-             "Regenerate with `python benchmarks/paper_tables.py` (seed, commit, versions and wall times in "
-             "`benchmarks/results/paper_tables.json`). Every number is measured on the CVODES replay "
-             "of the solver's torques, not on the solver's own grid. A number marked † is not a result: its run "
-             "ended flagged (infeasible, or a replay that disagrees with the solver); the footnotes give the reason.", "",
-             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines = [
+        "## Results: paper vs GA vs collocation",
+        "",
+        "Regenerate with `python benchmarks/paper_tables.py` (seed, commit, versions and wall times in "
+        "`benchmarks/results/paper_tables.json`). Every number is measured on the CVODES replay "
+        "of the solver's torques, not on the solver's own grid. A number marked † is not a result: its run "
+        "ended flagged (infeasible, or a replay that disagrees with the solver); the footnotes give the reason.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
     for label, name, key, paper_key, faithful, departs in ROWS:
         comp = runs.get(name)
         if comp is None:
@@ -259,56 +355,89 @@ def results_table(runs: dict, direct: dict | None = None) -> str:
         if departs == "TIMED":
             departs = timed_floor_text(name)
         cells = {c["column"]: notes.cell(c["problem"], c["row"], key) for c in row_cells(runs, name, faithful)}
-        lines.append("| " + " | ".join([label, format_cell(paper)] + [cells.get(col, "—") for col in SOLVER_COLUMNS]
-                                       + [(f"`{name}`" + (f": {departs}" if departs else ": no")).replace("|", "\\|")]) + " |")
-    lines += ["", "A dash: not applicable, or no replay. Never: the motion does not stay within the tolerance up to the "
-              "end. Each run's status is also in "
-              "`out/paper_tables/<problem>/comparison.md`."
-              + "".join(f" On `{n}` every run is flagged." for n, comp in runs.items()
-                        if comp["rows"] and not any(r.get("success") for r in comp["rows"])), ""]
+        lines.append(
+            "| "
+            + " | ".join(
+                [label, format_cell(paper)]
+                + [cells.get(col, "—") for col in SOLVER_COLUMNS]
+                + [(f"`{name}`" + (f": {departs}" if departs else ": no")).replace("|", "\\|")]
+            )
+            + " |"
+        )
+    lines += [
+        "",
+        "A dash: not applicable, or no replay. Never: the motion does not stay within the tolerance up to the "
+        "end. Each run's status is also in "
+        "`out/paper_tables/<problem>/comparison.md`."
+        + "".join(
+            f" On `{n}` every run is flagged."
+            for n, comp in runs.items()
+            if comp["rows"] and not any(r.get("success") for r in comp["rows"])
+        ),
+        "",
+    ]
     lines += friction_table(runs, notes)
     lines += direct_table(direct or {}, notes)
     lines += notes.lines()
-    lines += ["### GA against collocation", "",
-              "Objective gap of the GA's replayed optimum over collocation's (%); time ratios GA / collocation, "
-              "like for like: the whole run (wall), the set-up (the GA's rollout compile or its load from the disk "
-              "cache, against collocation's NLP build), the search (the GA's generations against IPOPT, warm-up "
-              "stages included) and the final CVODES replay; and the evaluations the GA needed to come within 1 % and "
-              "5 % of the collocation optimum (— : never, within its budget). Infeasible GA results are left out. "
-              "Ratios measured in one run on a shared 2-core machine.", "",
-              "| problem | GA budget | gap [%] | wall ratio | set-up ratio | search ratio | replay ratio | evals to 5 % | evals to 1 % |",
-              "|---|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "### GA against collocation",
+        "",
+        "Objective gap of the GA's replayed optimum over collocation's (%); time ratios GA / collocation, "
+        "like for like: the whole run (wall), the set-up (the GA's rollout compile or its load from the disk "
+        "cache, against collocation's NLP build), the search (the GA's generations against IPOPT, warm-up "
+        "stages included) and the final CVODES replay; and the evaluations the GA needed to come within 1 % and "
+        "5 % of the collocation optimum (— : never, within its budget). Infeasible GA results are left out. "
+        "Ratios measured in one run on a shared 2-core machine.",
+        "",
+        "| problem | GA budget | gap [%] | wall ratio | set-up ratio | search ratio | replay ratio | evals to 5 % | evals to 1 % |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for name, comp in runs.items():
         for r in comp["rows"]:
             if r["solver"].startswith("ga") and "gap_pct" in r and r.get("success"):
-                lines.append(f"| {name} | {r['solver']} | {format_cell(r['gap_pct'])} | {format_cell(r['time_ratio'])} | "
-                             f"{format_cell(r.get('build_ratio'))} | {format_cell(r.get('solve_ratio'))} | "
-                             f"{format_cell(r.get('replay_ratio'))} | {format_cell(r['evals_to_5pct'])} | "
-                             f"{format_cell(r['evals_to_1pct'])} |")
+                lines.append(
+                    f"| {name} | {r['solver']} | {format_cell(r['gap_pct'])} | {format_cell(r['time_ratio'])} | "
+                    f"{format_cell(r.get('build_ratio'))} | {format_cell(r.get('solve_ratio'))} | "
+                    f"{format_cell(r.get('replay_ratio'))} | {format_cell(r['evals_to_5pct'])} | "
+                    f"{format_cell(r['evals_to_1pct'])} |"
+                )
     lines.append("")
     return "\n".join(lines)
 
 
-def friction_table(runs: dict, notes: "Footnotes") -> list[str]:
+def friction_table(runs: dict, notes: Footnotes) -> list[str]:
     """The friction coefficient each result of the table needs, mu_req = max |F_t| / N over its
     CVODES replay (the ground must supply at least this for rolling without slip)."""
-    lines = ["### Friction each result needs", "",
-             "μ_req = max |F_t| / N over the replayed motion, from the model's contact force (`friction_required` "
-             "in result.json); a plan is only real on ground with at least this friction coefficient.", "",
-             "| problem | " + " | ".join(SOLVER_COLUMNS) + " |", "|---|" + "---|" * len(SOLVER_COLUMNS)]
+    lines = [
+        "### Friction each result needs",
+        "",
+        "μ_req = max |F_t| / N over the replayed motion, from the model's contact force (`friction_required` "
+        "in result.json); a plan is only real on ground with at least this friction coefficient.",
+        "",
+        "| problem | " + " | ".join(SOLVER_COLUMNS) + " |",
+        "|---|" + "---|" * len(SOLVER_COLUMNS),
+    ]
     seen = set()
     for _, name, _, _, faithful, _ in ROWS:
         if name in seen or name not in runs:
             continue
         seen.add(name)
-        cells = {c["column"]: notes.cell(c["problem"], c["row"], "friction_required") for c in row_cells(runs, name, faithful)}
+        cells = {
+            c["column"]: notes.cell(c["problem"], c["row"], "friction_required")
+            for c in row_cells(runs, name, faithful)
+        }
         lines.append("| " + " | ".join([f"`{name}`"] + [cells.get(col, "—") for col in SOLVER_COLUMNS]) + " |")
     return lines + [""]
 
 
 def benchmark_section() -> str:
-    lines = ["## Benchmarks", "", "Ratios measured side by side in one run on the 2-core machine "
-             "(absolute times drift on shared machines; ratios less so). Files in `benchmarks/results/`.", ""]
+    lines = [
+        "## Benchmarks",
+        "",
+        "Ratios measured side by side in one run on the 2-core machine "
+        "(absolute times drift on shared machines; ratios less so). Files in `benchmarks/results/`.",
+        "",
+    ]
     for f in sorted(RESULTS.glob("*.json")):
         if f.name == "paper_tables.json":
             continue
@@ -327,39 +456,68 @@ def _summarise(stem: str, data: dict) -> dict | None:
     if stem == "collocation":
         for r in data.get("problems", []):
             stages = r.get("warm_up") or []
-            warm = "".join(f", after a warm-up on N = {s['changes'].get('intervals', r['N'])} ({s['iterations']} "
-                           f"iterations, {s['solve_time_s']:.1f} s)" for s in stages)
-            out[r["problem"]] = (f"build {r['build_s']:.2f} s, solve {r['solve_s']:.2f} s, {r['iterations']} iterations, "
-                                 f"objective {r['objective']:.4g} (replayed {r['objective_replay']:.4g}), N = {r['N']}"
-                                 f"{warm}, {r['dynamics']} dynamics, {r['status']}"
-                                 f"{'' if r['success'] else ', FLAGGED: ' + r['message'].split(', but ')[-1]}")
+            warm = "".join(
+                f", after a warm-up on N = {s['changes'].get('intervals', r['N'])} ({s['iterations']} "
+                f"iterations, {s['solve_time_s']:.1f} s)"
+                for s in stages
+            )
+            out[r["problem"]] = (
+                f"build {r['build_s']:.2f} s, solve {r['solve_s']:.2f} s, {r['iterations']} iterations, "
+                f"objective {r['objective']:.4g} (replayed {r['objective_replay']:.4g}), N = {r['N']}"
+                f"{warm}, {r['dynamics']} dynamics, {r['status']}"
+                f"{'' if r['success'] else ', FLAGGED: ' + r['message'].split(', but ')[-1]}"
+            )
         for r in data.get("dynamics_comparison", []):
-            out[f"{r['problem']} {r['dynamics']}"] = f"build {r['build_s']:.1f} s, solve {r['solve_s']:.1f} s, {r['iterations']} iterations"
+            out[f"{r['problem']} {r['dynamics']}"] = (
+                f"build {r['build_s']:.1f} s, solve {r['solve_s']:.1f} s, {r['iterations']} iterations"
+            )
     elif stem == "ga":
         for r in data.get("results", []):
-            out[r["problem"]] = (f"paper budget {r['evaluations']} evaluations in {r['wall_time_s']:.1f} s "
-                                 f"({r['evals_per_s']:.0f}/s), replayed objective {r['objective_replayed']:.4g}, "
-                                 f"failed rollouts {100 * r['failed_fraction']:.1f} %")
+            out[r["problem"]] = (
+                f"paper budget {r['evaluations']} evaluations in {r['wall_time_s']:.1f} s "
+                f"({r['evals_per_s']:.0f}/s), replayed objective {r['objective_replayed']:.4g}, "
+                f"failed rollouts {100 * r['failed_fraction']:.1f} %"
+            )
     return out or None
 
 
 # the golden file's tolerances: |ours - golden| <= atol + rtol |golden|; an absolute floor per
 # metric in its unit (a path error near zero is judged by it), a wider relative part for the GA
 # (a seeded run, but an evolutionary search amplifies rounding differences between machines)
-GOLDEN_ATOL = {"max_path_error_pct": 0.01, "join_time": 0.05, "max_path_error_after_join": 1e-3, "peak_power": 1e-3,
-               "peak_power1": 1e-3, "peak_power2": 1e-3, "final_time": 1e-3}
-GOLDEN_RTOL = {"collocation": 0.005, "hybrid": 0.005, "polynomial": 0.001, "ga_paper": 0.05, "ga_large": 0.05,
-               "shooting": 0.02}
+GOLDEN_ATOL = {
+    "max_path_error_pct": 0.01,
+    "join_time": 0.05,
+    "max_path_error_after_join": 1e-3,
+    "peak_power": 1e-3,
+    "peak_power1": 1e-3,
+    "peak_power2": 1e-3,
+    "final_time": 1e-3,
+}
+GOLDEN_RTOL = {
+    "collocation": 0.005,
+    "hybrid": 0.005,
+    "polynomial": 0.001,
+    "ga_paper": 0.05,
+    "ga_large": 0.05,
+    "shooting": 0.02,
+}
 
 
 def golden(stored: dict) -> dict:
     """The regression test's golden file from a results file: every headline number with its
     tolerance, the run's success, and where it came from."""
-    nums = [{**c, "atol": GOLDEN_ATOL[c["metric"]], "rtol": GOLDEN_RTOL[c["solver"]]} for c in headline_numbers(stored["runs"])]
-    return {"about": "Headline numbers of the README results table, pinned by tests/test_regression.py; regenerate "
-                     "deliberately with python benchmarks/paper_tables.py --golden tests/golden/results_table.json "
-                     "(from benchmarks/results/paper_tables.json) after checking that a change is an improvement.",
-            "source_commit": stored.get("commit"), "seed": stored.get("seed"), "numbers": nums}
+    nums = [
+        {**c, "atol": GOLDEN_ATOL[c["metric"]], "rtol": GOLDEN_RTOL[c["solver"]]}
+        for c in headline_numbers(stored["runs"])
+    ]
+    return {
+        "about": "Headline numbers of the README results table, pinned by tests/test_regression.py; regenerate "
+        "deliberately with python benchmarks/paper_tables.py --golden tests/golden/results_table.json "
+        "(from benchmarks/results/paper_tables.json) after checking that a change is an improvement.",
+        "source_commit": stored.get("commit"),
+        "seed": stored.get("seed"),
+        "numbers": nums,
+    }
 
 
 def merge_results(new: dict, old: dict | None, seed: int, only: list[str] | None, made: dict) -> dict:
@@ -376,8 +534,7 @@ def merge_results(new: dict, old: dict | None, seed: int, only: list[str] | None
     data["run_wall_time_s"].update(new["run_wall_time_s"])
     if "direct" in new:
         data["direct"] = new["direct"]
-    data.update({"seed": seed, **made, "only": only,
-                 "wall_time_s": sum(data["run_wall_time_s"].values())})
+    data.update({"seed": seed, **made, "only": only, "wall_time_s": sum(data["run_wall_time_s"].values())})
     return data
 
 
@@ -431,8 +588,10 @@ def _differs(kind: str, now, then) -> str | None:
     if d <= atol + rtol * abs(float(then)):
         return None
     rel = d / abs(float(then)) if then else float("inf")
-    return f"{float(now):.10g} now, {float(then):.10g} in the file (difference {d:.3g}, relative {rel:.3g}; " \
-           f"tolerance {atol:g} + {rtol:g} x |file|)"
+    return (
+        f"{float(now):.10g} now, {float(then):.10g} in the file (difference {d:.3g}, relative {rel:.3g}; "
+        f"tolerance {atol:g} + {rtol:g} x |file|)"
+    )
 
 
 def check_results(stored: dict, new_runs: dict, new_direct: dict) -> list[str]:
@@ -482,13 +641,17 @@ def run_check(stored_path: Path, out: Path) -> int:
     for name in CHECK_PROBLEMS:
         print(f"== {name}: {', '.join(CHECK_SOLVERS)}", flush=True)
         # through the results file's JSON, so that non-finite numbers compare as the file holds them
-        runs[name] = json.loads(strict_json(run_compare(PROBLEMS / f"{name}.yaml", out / name, solvers=CHECK_SOLVERS,
-                                                        seed=stored.get("seed", 1))))
+        runs[name] = json.loads(
+            strict_json(
+                run_compare(PROBLEMS / f"{name}.yaml", out / name, solvers=CHECK_SOLVERS, seed=stored.get("seed", 1))
+            )
+        )
     direct = json.loads(strict_json(direct_runs()))
     bad = check_results(stored, runs, direct)
     n = sum(len(c["rows"]) for c in runs.values()) + len(direct)
-    print(f"checked {n} rows against {stored_path} (made at {stored.get('commit')}) "
-          f"in {time.perf_counter() - t0:.0f} s")
+    print(
+        f"checked {n} rows against {stored_path} (made at {stored.get('commit')}) in {time.perf_counter() - t0:.0f} s"
+    )
     if bad:
         print(f"FAILED: {len(bad)} numbers differ from {stored_path}:", *bad, sep="\n  ", file=sys.stderr)
         return 1
@@ -498,22 +661,36 @@ def run_check(stored_path: Path, out: Path) -> int:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--catalogue-only", "--no-solve", dest="catalogue_only", action="store_true",
-                    help="solve nothing: rewrite every marked section from benchmarks/results/*.json and problems/")
+    ap.add_argument(
+        "--catalogue-only",
+        "--no-solve",
+        dest="catalogue_only",
+        action="store_true",
+        help="solve nothing: rewrite every marked section from benchmarks/results/*.json and problems/",
+    )
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=str(ROOT / "out" / "paper_tables"))
     ap.add_argument("--only", nargs="+", help="re-run only these problems, keeping the others' stored results")
     ap.add_argument("--readme", default=str(ROOT / "README.md"), help="the file whose results section is rewritten")
-    ap.add_argument("--docs", default=str(ROOT / "docs"),
-                    help="the docs folder whose pages' marked sections are rewritten (results.md, "
-                         "reference/catalogue.md, benchmarks.md)")
+    ap.add_argument(
+        "--docs",
+        default=str(ROOT / "docs"),
+        help="the docs folder whose pages' marked sections are rewritten (results.md, "
+        "reference/catalogue.md, benchmarks.md)",
+    )
     ap.add_argument("--golden", help="only write the regression test's golden file (from the stored results) here")
-    ap.add_argument("--check", action="store_true",
-                    help="re-run the fast rows (the straight-line problems with the polynomial and collocation, and "
-                         "the directly run figures) into OUT/check and compare them with the results file; exit 1 "
-                         "naming each number that differs beyond its tolerance; nothing is rewritten")
-    ap.add_argument("--results", default=str(RESULTS / "paper_tables.json"),
-                    help="the results file written (read by --check, --golden and --catalogue-only)")
+    ap.add_argument(
+        "--check",
+        action="store_true",
+        help="re-run the fast rows (the straight-line problems with the polynomial and collocation, and "
+        "the directly run figures) into OUT/check and compare them with the results file; exit 1 "
+        "naming each number that differs beyond its tolerance; nothing is rewritten",
+    )
+    ap.add_argument(
+        "--results",
+        default=str(RESULTS / "paper_tables.json"),
+        help="the results file written (read by --check, --golden and --catalogue-only)",
+    )
     args = ap.parse_args()
     stored_path = Path(args.results)
     if args.check:

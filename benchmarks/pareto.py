@@ -10,6 +10,7 @@
 Writes ``benchmarks/results/pareto.json`` (both fronts, hypervolumes against one reference point,
 wall times, seeds, versions) and ``docs/figures/pareto_straight.png``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,9 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from sphere_opt.core.dominance import non_dominated
-from sphere_opt.studies.pareto import collocation_front, hypervolume, nsga_front
-from sphere_opt.io.result import atomic_write
 from sphere_opt.core.provenance import versions
+from sphere_opt.io.result import atomic_write
+from sphere_opt.studies.pareto import collocation_front, hypervolume, nsga_front
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -31,7 +32,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--problem", default=str(ROOT / "problems" / "straight_time.yaml"))
-    ap.add_argument("--caps", type=float, nargs="+", default=[2.0, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.604, 7.5, 9.0, 11.0, 14.0])
+    ap.add_argument(
+        "--caps", type=float, nargs="+", default=[2.0, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.604, 7.5, 9.0, 11.0, 14.0]
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--pop", type=int, default=60)
     ap.add_argument("--gens", type=int, default=150)
@@ -43,7 +46,9 @@ def main() -> int:
         col = collocation_front(args.problem, args.caps, executor=ex, n_chains=args.workers)
     t_col = time.perf_counter() - t0
     t0 = time.perf_counter()
-    ga_pts, ga_stats = nsga_front(args.problem, {"pop_size": args.pop, "n_gen": args.gens, "n_runs": 1, "seed": args.seed})
+    ga_pts, ga_stats = nsga_front(
+        args.problem, {"pop_size": args.pop, "n_gen": args.gens, "n_runs": 1, "seed": args.seed}
+    )
     t_ga = time.perf_counter() - t0
 
     C = np.array([[r["final_time"], r["peak_power"]] for r in col if r["success"]])
@@ -52,21 +57,36 @@ def main() -> int:
     allp = np.vstack([C, G]) if len(G) else C
     ref = 1.05 * allp.max(axis=0)
     out = {
-        "problem": Path(args.problem).stem, "reference_point": ref.tolist(),
-        "collocation": {"front": C.tolist(), "hypervolume": hypervolume(C, ref), "wall_time_s": t_col,
-                        "solves": col, "workers": args.workers},
-        "nsga2": {"front": G.tolist(), "hypervolume": hypervolume(G, ref) if len(G) else 0.0, "wall_time_s": t_ga,
-                  "pop_size": args.pop, "n_gen": args.gens, "seed": args.seed, "stats": ga_stats},
+        "problem": Path(args.problem).stem,
+        "reference_point": ref.tolist(),
+        "collocation": {
+            "front": C.tolist(),
+            "hypervolume": hypervolume(C, ref),
+            "wall_time_s": t_col,
+            "solves": col,
+            "workers": args.workers,
+        },
+        "nsga2": {
+            "front": G.tolist(),
+            "hypervolume": hypervolume(G, ref) if len(G) else 0.0,
+            "wall_time_s": t_ga,
+            "pop_size": args.pop,
+            "n_gen": args.gens,
+            "seed": args.seed,
+            "stats": ga_stats,
+        },
         "versions": versions(),
     }
     out["summary"] = {
         "collocation front hypervolume": out["collocation"]["hypervolume"],
         "NSGA-II front hypervolume": out["nsga2"]["hypervolume"],
-        "collocation low-power end (T [s], P [W])": next(f"{r['final_time']:.4g}, {r['peak_power']:.4g}"
-                                                          for r in col if r.get("end_point")),
+        "collocation low-power end (T [s], P [W])": next(
+            f"{r['final_time']:.4g}, {r['peak_power']:.4g}" for r in col if r.get("end_point")
+        ),
         "caps infeasible (below the low-power end) [W]": [r["cap"] for r in col if r["final_time"] is None],
         "caps failed": [r["cap"] for r in col if r["final_time"] is not None and not r["success"]],
-        "collocation sweep wall time [s]": t_col, "NSGA-II wall time [s]": t_ga,
+        "collocation sweep wall time [s]": t_col,
+        "NSGA-II wall time [s]": t_ga,
         "reference point (T [s], P [W])": ", ".join(f"{v:.3g}" for v in ref),
     }
     res_dir = ROOT / "benchmarks" / "results"

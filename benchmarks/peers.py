@@ -38,6 +38,7 @@ by side on a shared machine; read the ratios.
 
 Writes ``benchmarks/results/peers.json``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -47,17 +48,19 @@ import time
 
 import casadi as ca
 import numpy as np
-
 from meta import RESULTS, ROOT, finish, header
+
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import collocation as colloc
 
-ACADOS = ("not run: acados is not installable here from PyPI as a working package. Its official Python "
-          "interface (acados_template) is not on PyPI: it is installed from the acados source tree after building "
-          "the acados C library with CMake, and it downloads its t_renderer binary at run time, which this machine "
-          "cannot fetch. The only PyPI package found (comma-deps-acados, a third-party repackaging) vendors its own "
-          "slimmed CasADi, which would replace the CasADi 3.8 that the project and its peers run on in the shared "
-          "environment.")
+ACADOS = (
+    "not run: acados is not installable here from PyPI as a working package. Its official Python "
+    "interface (acados_template) is not on PyPI: it is installed from the acados source tree after building "
+    "the acados C library with CMake, and it downloads its t_renderer binary at run time, which this machine "
+    "cannot fetch. The only PyPI package found (comma-deps-acados, a third-party repackaging) vendors its own "
+    "slimmed CasADi, which would replace the CasADi 3.8 that the project and its peers run on in the shared "
+    "environment."
+)
 IPOPT = {"tol": 1e-8, "acceptable_tol": 1e-6, "print_level": 0, "sb": "yes"}
 CHANGE = {"straight_power": ("terminal x", 5.5), "straight_time": ("power cap", 7.0)}
 
@@ -76,18 +79,32 @@ def changed(problem, name):
     return dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, power=val))
 
 
-PARTS = {"build_s": "build_time_s", "setup_s": "setup_time_s", "ipopt_s": "solve_time_s", "replay_s": "replay_time_s",
-         "check_s": "check_time_s"}
+PARTS = {
+    "build_s": "build_time_s",
+    "setup_s": "setup_time_s",
+    "ipopt_s": "solve_time_s",
+    "replay_s": "replay_time_s",
+    "check_s": "check_time_s",
+}
 
 
 def phase(r, wall: float, cpu: float) -> dict:
     """One sphere_opt solve's times, its breakdown (``PARTS``, the rest ``other_s``) and outcome."""
     parts = {k: float(r.stats[v] or 0.0) for k, v in PARTS.items()}
     parts["other_s"] = float(r.stats["wall_time_s"]) - sum(parts.values())
-    return {"wall_s": wall, "cpu_s": cpu, "build_s": r.stats["build_time_s"], "solve_s": r.stats["solve_time_s"],
-            "iterations": r.stats["iterations"], "objective": r.metrics["objective"], "ok": r.success,
-            "rebuilt": r.stats["nlp_built"], "nlp_build": r.settings["nlp_build"], "breakdown": parts,
-            "replay_method": r.settings["replay_integrator"]["scheme"]}
+    return {
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "build_s": r.stats["build_time_s"],
+        "solve_s": r.stats["solve_time_s"],
+        "iterations": r.stats["iterations"],
+        "objective": r.metrics["objective"],
+        "ok": r.success,
+        "rebuilt": r.stats["nlp_built"],
+        "nlp_build": r.settings["nlp_build"],
+        "breakdown": parts,
+        "replay_method": r.settings["replay_integrator"]["scheme"],
+    }
 
 
 def compile_nlp(problem, opts) -> None:
@@ -104,8 +121,12 @@ def run_sphere_opt(problem, opts, name) -> dict:
     p2 = changed(problem, name)
     r2, w2, c2 = timed(lambda: colloc.solve(p2, opts))
     r3, w3, c3 = timed(lambda: colloc.solve(p2, opts, guess=r1))
-    return {"first_local": phase(r0, w0, c0), "first": phase(r1, w1, c1), "resolve": phase(r2, w2, c2),
-            "resolve_warm": phase(r3, w3, c3)}
+    return {
+        "first_local": phase(r0, w0, c0),
+        "first": phase(r1, w1, c1),
+        "resolve": phase(r2, w2, c2),
+        "resolve_warm": phase(r3, w3, c3),
+    }
 
 
 class PlainOpti:
@@ -257,8 +278,10 @@ def run_peer(cls, problem, N, name) -> dict:
     what, val = CHANGE[name]
     kw = {"target": val} if what == "terminal x" else {"cap": val}
     (obj2, it2), w2, c2 = timed(lambda: peer.solve(**kw))
-    return {"first": {"wall_s": w1, "cpu_s": c1, "iterations": it1, "objective": obj1},
-            "resolve": {"wall_s": w2, "cpu_s": c2, "iterations": it2, "objective": obj2}}
+    return {
+        "first": {"wall_s": w1, "cpu_s": c1, "iterations": it1, "objective": obj1},
+        "resolve": {"wall_s": w2, "cpu_s": c2, "iterations": it2, "objective": obj2},
+    }
 
 
 def best(runs: list[dict]) -> dict:
@@ -278,13 +301,18 @@ def targets(row: dict) -> dict:
     (wall, the min over repeats, and CPU), and build + first solve ``FIRST_RATIO_TARGET`` times
     below rockit's (wall and CPU)."""
     so, rk = row["sphere_opt"], row["rockit"]
-    out = {f"{ph}_below_{RESOLVE_TARGET_S}_s": {"wall": so[ph]["wall_s"] < RESOLVE_TARGET_S,
-                                                "cpu": so[ph]["cpu_min_s"] < RESOLVE_TARGET_S}
-           for ph in ("resolve", "resolve_warm")}
+    out = {
+        f"{ph}_below_{RESOLVE_TARGET_S}_s": {
+            "wall": so[ph]["wall_s"] < RESOLVE_TARGET_S,
+            "cpu": so[ph]["cpu_min_s"] < RESOLVE_TARGET_S,
+        }
+        for ph in ("resolve", "resolve_warm")
+    }
     for ph in ("first", "first_local"):
         out[f"{ph}_{FIRST_RATIO_TARGET:g}x_below_rockit"] = {
             "wall": rk["first"]["wall_s"] >= FIRST_RATIO_TARGET * so[ph]["wall_s"],
-            "cpu": rk["first"]["cpu_min_s"] >= FIRST_RATIO_TARGET * so[ph]["cpu_min_s"]}
+            "cpu": rk["first"]["cpu_min_s"] >= FIRST_RATIO_TARGET * so[ph]["cpu_min_s"],
+        }
     return out
 
 
@@ -295,8 +323,15 @@ def main() -> None:
     ap.add_argument("--only", nargs="*", default=list(CHANGE))
     a = ap.parse_args()
     t0 = time.perf_counter()
-    out = {**header(), "description": __doc__.split("\n\n")[0], "repeats": a.repeats, "ipopt": IPOPT,
-           "acados": ACADOS, "changes": {k: f"{w} -> {v}" for k, (w, v) in CHANGE.items()}, "rows": []}
+    out = {
+        **header(),
+        "description": __doc__.split("\n\n")[0],
+        "repeats": a.repeats,
+        "ipopt": IPOPT,
+        "acados": ACADOS,
+        "changes": {k: f"{w} -> {v}" for k, (w, v) in CHANGE.items()},
+        "rows": [],
+    }
     for name in a.only:
         problem, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
         _, opts = solver_options(cfg, "collocation")
@@ -310,23 +345,51 @@ def main() -> None:
                     runs[peer].append(run_peer(cls, problem, N, name))
             row = {"problem": name, "N": N, **{k: best(v) for k, v in runs.items()}}
             so = row["sphere_opt"]
-            row["ratios"] = {f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["wall_s"] / so[ph]["wall_s"]
-                             for peer in PEERS for ph in ("first", "resolve")}
-            row["ratios"].update({f"{peer}_resolve_over_sphere_opt_warm": row[peer]["resolve"]["wall_s"] / so["resolve_warm"]["wall_s"]
-                                  for peer in PEERS})
-            row["ratios"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["wall_s"] / so["first_local"]["wall_s"]
-                                  for peer in PEERS})
-            row["ratios_cpu"] = {f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["cpu_min_s"] / so[ph]["cpu_min_s"]
-                                 for peer in PEERS for ph in ("first", "resolve")}
-            row["ratios_cpu"].update({f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["cpu_min_s"] /
-                                      so["first_local"]["cpu_min_s"] for peer in PEERS})
+            row["ratios"] = {
+                f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["wall_s"] / so[ph]["wall_s"]
+                for peer in PEERS
+                for ph in ("first", "resolve")
+            }
+            row["ratios"].update(
+                {
+                    f"{peer}_resolve_over_sphere_opt_warm": row[peer]["resolve"]["wall_s"]
+                    / so["resolve_warm"]["wall_s"]
+                    for peer in PEERS
+                }
+            )
+            row["ratios"].update(
+                {
+                    f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["wall_s"]
+                    / so["first_local"]["wall_s"]
+                    for peer in PEERS
+                }
+            )
+            row["ratios_cpu"] = {
+                f"{peer}_{ph}_over_sphere_opt": row[peer][ph]["cpu_min_s"] / so[ph]["cpu_min_s"]
+                for peer in PEERS
+                for ph in ("first", "resolve")
+            }
+            row["ratios_cpu"].update(
+                {
+                    f"{peer}_first_over_sphere_opt_first_local": row[peer]["first"]["cpu_min_s"]
+                    / so["first_local"]["cpu_min_s"]
+                    for peer in PEERS
+                }
+            )
             row["targets"] = targets(row)
             out["rows"].append(row)
-            print(f"{name} N={N}: " + "  ".join(
-                f"{t}: first {row[t]['first']['wall_s']:.2f} s, resolve {row[t]['resolve']['wall_s']:.3f} s, "
-                f"obj {row[t]['first']['objective']:.6g}" for t in runs) +
-                f"  sphere_opt warm resolve {so['resolve_warm']['wall_s']:.3f} s (" +
-                ", ".join(f"{k[:-2]} {v:.3f}" for k, v in so["resolve_warm"]["breakdown"].items()) + ")", flush=True)
+            print(
+                f"{name} N={N}: "
+                + "  ".join(
+                    f"{t}: first {row[t]['first']['wall_s']:.2f} s, resolve {row[t]['resolve']['wall_s']:.3f} s, "
+                    f"obj {row[t]['first']['objective']:.6g}"
+                    for t in runs
+                )
+                + f"  sphere_opt warm resolve {so['resolve_warm']['wall_s']:.3f} s ("
+                + ", ".join(f"{k[:-2]} {v:.3f}" for k, v in so["resolve_warm"]["breakdown"].items())
+                + ")",
+                flush=True,
+            )
     finish(out, time.perf_counter() - t0)
     (RESULTS / "peers.json").write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {(RESULTS / 'peers.json').relative_to(ROOT)}")

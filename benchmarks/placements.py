@@ -22,6 +22,7 @@ the direction varies. Every placement tried and its outcome go to
 ``benchmarks/results/placements.json`` (with commit, versions and wall times); a rerun with
 ``--problems`` keeps the other problems' stored records.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,13 +32,13 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.io.config import build_problem, problem_data, solver_options
-from sphere_opt.io.schema import ProblemCfg
-from sphere_opt.io.result import atomic_write
 from sphere_opt.core.provenance import provenance
-from sphere_opt.dynamics.simulate import simulate_cvodes
-from sphere_opt.solvers import solve
 from sphere_opt.core.torques import Constant, ControlLaw
+from sphere_opt.dynamics.simulate import simulate_cvodes
+from sphere_opt.io.config import build_problem, problem_data, solver_options
+from sphere_opt.io.result import atomic_write
+from sphere_opt.io.schema import ProblemCfg
+from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "placements.json"
@@ -49,14 +50,25 @@ def placements(name: str, data: dict) -> list[dict]:
     dirs = ("ccw", "cw")
     if name.startswith("circle_3p5"):
         garbled = np.array([-2.0, 2.5]) * r / np.hypot(-2.0, 2.5)
-        centres = {"+y": (0.0, r), "-y": (0.0, -r), "+x": (r, 0.0), "-x": (-r, 0.0),
-                   "printed (-2, 2.5) ray": (round(float(garbled[0]), 4), round(float(garbled[1]), 4))}
-        tried = [{"label": f"centre {k} {d}", "center": list(c), "direction": d} for k, c in centres.items() for d in dirs]
+        centres = {
+            "+y": (0.0, r),
+            "-y": (0.0, -r),
+            "+x": (r, 0.0),
+            "-x": (-r, 0.0),
+            "printed (-2, 2.5) ray": (round(float(garbled[0]), 4), round(float(garbled[1]), 4)),
+        }
+        tried = [
+            {"label": f"centre {k} {d}", "center": list(c), "direction": d} for k, c in centres.items() for d in dirs
+        ]
         # first those that set off into the quadrant (-x, +y) that tau1, tau2 >= 0 push towards from
         # rest, turning right, the way tau2 >= 0 turns (the records' torque_signs)
-        return sorted(tried, key=lambda p: (not _into_push_quadrant(p["center"], p["direction"]), p["direction"] != "cw"))
-    return [{"label": f"centre {tuple(data['path']['center'])} {d}", "center": list(data["path"]["center"]), "direction": d}
-            for d in dirs]
+        return sorted(
+            tried, key=lambda p: (not _into_push_quadrant(p["center"], p["direction"]), p["direction"] != "cw")
+        )
+    return [
+        {"label": f"centre {tuple(data['path']['center'])} {d}", "center": list(data["path"]["center"]), "direction": d}
+        for d in dirs
+    ]
 
 
 def _tangent(center, direction: str) -> np.ndarray:
@@ -88,8 +100,12 @@ def torque_signs(name: str, data: dict, T: float = 10.0) -> list[dict]:
     0 <= tau held for ``T`` [s] (CVODES): where the robot sets off and which way it turns.
     The heading is the direction of the centre's velocity [deg, from +x, counter-clockwise; at
     1 s in [0, 360), at T followed continuously from it]."""
-    problem, _ = _placed(name, data, {"label": "as in the file", "center": data["path"]["center"],
-                                      "direction": data["path"]["direction"]}, None)
+    problem, _ = _placed(
+        name,
+        data,
+        {"label": "as in the file", "center": data["path"]["center"], "direction": data["path"]["direction"]},
+        None,
+    )
     law = ControlLaw((Constant(), Constant()))
     out = []
     for tau in ((0.5, 0.0), (0.0, 0.5), (0.5, 0.2), (0.5, 0.5)):
@@ -98,24 +114,49 @@ def torque_signs(name: str, data: dict, T: float = 10.0) -> list[dict]:
         heading = np.degrees(np.unwrap(np.arctan2(np.gradient(y, tr.t), np.gradient(x, tr.t))))
         i1 = int(np.searchsorted(tr.t, 1.0))
         turn, h1 = heading[-1] - heading[i1], heading[i1] % 360.0
-        out.append({"tau": list(tau), "T": T, "heading_at_1s_deg": float(h1), "heading_at_T_deg": float(h1 + turn), "position_at_T": [float(x[-1]), float(y[-1])],
-                    "turn": "none" if abs(turn) < 0.5 else ("left (ccw)" if turn > 0 else "right (cw)")})
+        out.append(
+            {
+                "tau": list(tau),
+                "T": T,
+                "heading_at_1s_deg": float(h1),
+                "heading_at_T_deg": float(h1 + turn),
+                "position_at_T": [float(x[-1]), float(y[-1])],
+                "turn": "none" if abs(turn) < 0.5 else ("left (ccw)" if turn > 0 else "right (cw)"),
+            }
+        )
     return out
 
 
 def _summary(res) -> dict:
     rep = res.replay_metrics or {}
-    out = {"success": bool(res.success), "status": res.status, "message": res.message,
-           "nlp_objective": res.metrics.get("objective"),
-           "iterations": res.stats.get("iterations"), "build_time_s": res.stats.get("build_time_s"),
-           "solve_time_s": res.stats.get("solve_time_s"), "wall_time_s": res.stats.get("wall_time_s")}
-    for k in ("max_path_error", "max_path_error_pct", "rms_path_error", "swept_angle", "join_time",
-              "max_path_error_after_join", "peak_power1", "peak_power2", "constraint_violation", "objective"):
+    out = {
+        "success": bool(res.success),
+        "status": res.status,
+        "message": res.message,
+        "nlp_objective": res.metrics.get("objective"),
+        "iterations": res.stats.get("iterations"),
+        "build_time_s": res.stats.get("build_time_s"),
+        "solve_time_s": res.stats.get("solve_time_s"),
+        "wall_time_s": res.stats.get("wall_time_s"),
+    }
+    for k in (
+        "max_path_error",
+        "max_path_error_pct",
+        "rms_path_error",
+        "swept_angle",
+        "join_time",
+        "max_path_error_after_join",
+        "peak_power1",
+        "peak_power2",
+        "constraint_violation",
+        "objective",
+    ):
         if rep.get(k) is not None:
             out[f"replayed_{k}"] = rep[k]
     if res.stats.get("warm_up"):  # the stages before the judged solve: changes, status, iterations
-        out["warm_up"] = [{k: s.get(k) for k in ("changes", "status", "iterations", "solve_time_s")}
-                          for s in res.stats["warm_up"]]
+        out["warm_up"] = [
+            {k: s.get(k) for k in ("changes", "status", "iterations", "solve_time_s")} for s in res.stats["warm_up"]
+        ]
     if res.replay is not None:
         u = np.asarray(res.replay.u)
         out["replayed_tau_range"] = [[float(u[i].min()), float(u[i].max())] for i in range(u.shape[0])]
@@ -124,8 +165,11 @@ def _summary(res) -> dict:
 
 def _placed(name: str, data: dict, place: dict, changes: dict | None):
     """(problem, collocation options) of the file with the placement and the option changes."""
-    d = {**data, "name": f"{name}[{place['label']}]",
-         "path": {**data["path"], "center": place["center"], "direction": place["direction"]}}
+    d = {
+        **data,
+        "name": f"{name}[{place['label']}]",
+        "path": {**data["path"], "center": place["center"], "direction": place["direction"]},
+    }
     cfg = ProblemCfg.model_validate(d)
     _, opts = solver_options(cfg, "collocation")
     return build_problem(cfg, ROOT / "problems"), opts.model_copy(update=changes or {})
@@ -133,30 +177,43 @@ def _placed(name: str, data: dict, place: dict, changes: dict | None):
 
 def _save(res, path: Path) -> None:
     """The NLP's motion and its CVODES replay (times [s], states, torques [N m]) as an .npz."""
-    arrays = {"t": res.trajectory.t, "x": res.trajectory.x, "u": res.trajectory.u,
-              "state_names": np.array(res.trajectory.model.state_names)}
+    arrays = {
+        "t": res.trajectory.t,
+        "x": res.trajectory.x,
+        "u": res.trajectory.u,
+        "state_names": np.array(res.trajectory.model.state_names),
+    }
     if res.replay is not None:
         arrays.update(replay_t=res.replay.t, replay_x=res.replay.x, replay_u=res.replay.u)
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savez(path, **arrays)
 
 
-def try_placement(name: str, data: dict, place: dict, coarse: int | None, say, changes: dict | None = None,
-                  save: Path | None = None) -> dict:
+def try_placement(
+    name: str, data: dict, place: dict, coarse: int | None, say, changes: dict | None = None, save: Path | None = None
+) -> dict:
     """Solve one placement (after a coarse solve, if ``coarse``) and judge its replay; with
     ``save``, the judged solve's motions go to ``save/<problem>_<label>.npz``."""
     problem, opts = _placed(name, data, place, changes)
-    rec = {**place, "collocation_changes": changes or {},
-           "start": (f"a coarse solve (N = {coarse}, no warm-up stages) from the path guess" if coarse else
-                     f"the path guess, through the file's warm-up stages {list(opts.warm_up)}")}
+    rec = {
+        **place,
+        "collocation_changes": changes or {},
+        "start": (
+            f"a coarse solve (N = {coarse}, no warm-up stages) from the path guess"
+            if coarse
+            else f"the path guess, through the file's warm-up stages {list(opts.warm_up)}"
+        ),
+    }
     guess = None
     if coarse:
         copts = opts.model_copy(update={"intervals": coarse, "warm_up": (), "check_points": 0, "max_iter": 1500})
         t0 = time.perf_counter()
         cres = solve(problem, "collocation", copts)
         rec["coarse"] = {"intervals": coarse, **_summary(cres), "total_s": time.perf_counter() - t0}
-        say(f"  coarse N = {coarse}: {cres.status}, {cres.stats.get('iterations')} iterations, "
-            f"{rec['coarse']['total_s']:.1f} s")
+        say(
+            f"  coarse N = {coarse}: {cres.status}, {cres.stats.get('iterations')} iterations, "
+            f"{rec['coarse']['total_s']:.1f} s"
+        )
         if cres.status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
             rec["fine"] = None
             rec["feasible"] = False
@@ -169,8 +226,11 @@ def try_placement(name: str, data: dict, place: dict, coarse: int | None, say, c
     rec["feasible"] = bool(res.success)
     if save is not None:
         _save(res, save / f"{name}_{place['label'].replace(' ', '_')}.npz")
-    rec["verdict"] = ("feasible: IPOPT converged and the CVODES replay agrees" if res.success
-                      else f"not shown feasible: {res.message}")
+    rec["verdict"] = (
+        "feasible: IPOPT converged and the CVODES replay agrees"
+        if res.success
+        else f"not shown feasible: {res.message}"
+    )
     say(f"  N = {opts.intervals}: {res.message} ({rec['fine']['total_s']:.1f} s)")
     return rec
 
@@ -191,8 +251,12 @@ def main() -> int:
     ap.add_argument("--coarse", type=int, default=40, help="intervals of the coarse warm-up solve")
     ap.add_argument("--fine-only", action="store_true", help="skip the coarse solve (use the file's own warm_up)")
     ap.add_argument("--only", nargs="+", help="only the placements whose label contains one of these")
-    ap.add_argument("--collocation", type=json.loads, default=None,
-                    help="changes to the file's collocation options, as JSON (recorded with the placement)")
+    ap.add_argument(
+        "--collocation",
+        type=json.loads,
+        default=None,
+        help="changes to the file's collocation options, as JSON (recorded with the placement)",
+    )
     ap.add_argument("--save", type=Path, help="folder for each judged solve's NLP motion and replay (.npz)")
     args = ap.parse_args()
     stored = json.loads(OUT.read_text()) if OUT.exists() else {"problems": {}}
@@ -207,16 +271,30 @@ def main() -> int:
             if args.only and not any(s in place["label"] for s in args.only):
                 continue
             t_place = time.perf_counter()
-            print(f"== {name}: {place['label']} ({set_off(place['center'], place['direction'], data['path']['radius'])})",
-                  flush=True)
-            rec = try_placement(name, data, place, None if args.fine_only else args.coarse, lambda m: print(m, flush=True),
-                                args.collocation, args.save)
+            print(
+                f"== {name}: {place['label']} ({set_off(place['center'], place['direction'], data['path']['radius'])})",
+                flush=True,
+            )
+            rec = try_placement(
+                name,
+                data,
+                place,
+                None if args.fine_only else args.coarse,
+                lambda m: print(m, flush=True),
+                args.collocation,
+                args.save,
+            )
             rec["wall_time_s"] = time.perf_counter() - t_place
             recs = [r for r in recs if _key(r) != _key(rec)] + [rec]
             for r in recs:  # derived from the placement, in words
                 r["travel"] = set_off(r["center"], r["direction"], data["path"]["radius"])
-            stored["problems"][name] = {"bounds_tau": data["bounds"]["tau"], "torque_signs": signs, "placements": recs,
-                                        "wall_time_s": sum(_seconds(r) for r in recs), **provenance()}
+            stored["problems"][name] = {
+                "bounds_tau": data["bounds"]["tau"],
+                "torque_signs": signs,
+                "placements": recs,
+                "wall_time_s": sum(_seconds(r) for r in recs),
+                **provenance(),
+            }
             # the total is the sum of every problem's own run, whichever run wrote it
             stored["wall_time_s"] = sum(p["wall_time_s"] for p in stored["problems"].values())
             atomic_write(OUT, json.dumps(stored, indent=1, default=float) + "\n")  # after every placement

@@ -21,6 +21,7 @@ with its end error, is plotted in ``docs/figures/rollouts_dt.png``.
 Run: ``python benchmarks/rollouts.py [--repeats 5] [--strict]``. Writes
 ``benchmarks/results/rollouts.json`` (next to this file unless ``--out`` says otherwise).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,14 +39,14 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import scipy
+from meta import commit, timeit
 from scipy.integrate import solve_ivp
 
 import sphere_opt
-from meta import commit, timeit
-from sphere_opt.dynamics.compile import find_compiler
-from sphere_opt.models import full_3d
-from sphere_opt.dynamics.simulate import RK4Rollout, simulate_cvodes
 from sphere_opt.core.torques import Constant, ControlLaw
+from sphere_opt.dynamics.compile import find_compiler
+from sphere_opt.dynamics.simulate import RK4Rollout, simulate_cvodes
+from sphere_opt.models import full_3d
 
 GOAL_BATCH_RATE = 300.0  # rollouts/s, compiled, batched
 GOAL_VS_SCIPY = 100.0  # compiled batched throughput / scipy throughput
@@ -62,10 +63,15 @@ def versions() -> dict[str, str]:
         out = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
         cc_version = out.splitlines()[0] if out else cc
     return {
-        "python": sys.version.split()[0], "platform": platform.platform(), "machine": platform.machine(),
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "machine": platform.machine(),
         "cpus": str(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()),
-        "casadi": ca.__version__, "numpy": np.__version__, "scipy": scipy.__version__,
-        "sphere_opt": sphere_opt.__version__, "cc": cc_version,
+        "casadi": ca.__version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "sphere_opt": sphere_opt.__version__,
+        "cc": cc_version,
     }
 
 
@@ -95,9 +101,14 @@ def measure_rk4(rk: RK4Rollout, x0, p, P, T: float, k: int, n_threads: int) -> d
     F(X0, P, Tv)
     raw = timeit(lambda: F(X0, P, Tv), k)
     return {
-        "single_s": single, "single_rate": 1.0 / single["best"], "single_rate_cpu": 1.0 / single["cpu_best"],
-        "batch_s": batch, "batch_rate": B / batch["best"], "batch_rate_cpu": B / batch["cpu_best"],
-        "raw_batch_s": raw, "raw_batch_rate": B / raw["best"],
+        "single_s": single,
+        "single_rate": 1.0 / single["best"],
+        "single_rate_cpu": 1.0 / single["cpu_best"],
+        "batch_s": batch,
+        "batch_rate": B / batch["best"],
+        "batch_rate_cpu": B / batch["cpu_best"],
+        "raw_batch_s": raw,
+        "raw_batch_rate": B / raw["best"],
         "function_class": rk.fn.class_name(),
     }
 
@@ -118,13 +129,21 @@ def measure_scipy(model, u, x0, T: float, rtol: float, atol: float, k: int) -> d
     sol = out["sol"]
     if not sol.success:
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
-    return {"single_s": times, "single_rate": 1.0 / times["best"], "single_rate_cpu": 1.0 / times["cpu_best"],
-            "nfev": int(sol.nfev),
-            "n_steps": int(sol.t.size - 1), "rhs_us": 1e6 * times["best"] / sol.nfev, "x_end": sol.y[:, -1]}
+    return {
+        "single_s": times,
+        "single_rate": 1.0 / times["best"],
+        "single_rate_cpu": 1.0 / times["cpu_best"],
+        "nfev": int(sol.nfev),
+        "n_steps": int(sol.t.size - 1),
+        "rhs_us": 1e6 * times["best"] / sol.nfev,
+        "x_end": sol.y[:, -1],
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--T", type=float, default=30.0, help="horizon [s] (default 30)")
     ap.add_argument("--dt", type=float, default=0.02, help="RK4 step [s] (default 0.02)")
     ap.add_argument("--torque", type=float, default=2.0, help="constant torque on both motors [N m]")
@@ -148,11 +167,26 @@ def main(argv: list[str] | None = None) -> int:
     x0 = np.zeros(13)
     x0[2] = 1.0
     t_start = time.perf_counter()
-    res: dict = {"commit": commit(), "load_start": os.getloadavg(), "versions": versions(), "config": {
-        "model": "full_3d", "T": a.T, "dt": a.dt, "n_steps": N, "torques": p.tolist(), "batch": a.batch,
-        "threads": a.threads, "repeats": k, "scipy": {"method": "RK45", "rtol": a.scipy_rtol, "atol": a.scipy_atol}}}
-    print(f"full_3d, {a.torque:g} N m on both motors, T = {a.T:g} s, RK4 dt = {a.dt:g} s ({N} steps), "
-          f"batch {a.batch}, {a.threads} threads, best of {k}")
+    res: dict = {
+        "commit": commit(),
+        "load_start": os.getloadavg(),
+        "versions": versions(),
+        "config": {
+            "model": "full_3d",
+            "T": a.T,
+            "dt": a.dt,
+            "n_steps": N,
+            "torques": p.tolist(),
+            "batch": a.batch,
+            "threads": a.threads,
+            "repeats": k,
+            "scipy": {"method": "RK45", "rtol": a.scipy_rtol, "atol": a.scipy_atol},
+        },
+    }
+    print(
+        f"full_3d, {a.torque:g} N m on both motors, T = {a.T:g} s, RK4 dt = {a.dt:g} s ({N} steps), "
+        f"batch {a.batch}, {a.threads} threads, best of {k}"
+    )
 
     # --- building and compiling ---------------------------------------------------------------
     build = timeit(full_3d, k)
@@ -167,10 +201,17 @@ def main(argv: list[str] | None = None) -> int:
         if not list(Path(td.name).glob("*.so")):
             print("WARNING: no shared object was built; the 'compiled' rows are CasADi's VM", file=sys.stderr)
     cached = timeit(lambda: with_cache(tmpdirs[0].name, lambda: RK4Rollout(model, law, N, compiled=True)), k)
-    res["build"] = {"full_3d_s": build, "rk4_vm_construct_s": vm_build,
-                    "rk4_compile_s": {"best": min(compile_times), "median": statistics.median(compile_times),
-                                      "k": len(compile_times), "all": compile_times},
-                    "rk4_compiled_cached_load_s": cached}
+    res["build"] = {
+        "full_3d_s": build,
+        "rk4_vm_construct_s": vm_build,
+        "rk4_compile_s": {
+            "best": min(compile_times),
+            "median": statistics.median(compile_times),
+            "k": len(compile_times),
+            "all": compile_times,
+        },
+        "rk4_compiled_cached_load_s": cached,
+    }
 
     # --- throughput --------------------------------------------------------------------------
     rk_vm = RK4Rollout(model, law, N, compiled=False, n_threads=a.threads)
@@ -193,8 +234,11 @@ def main(argv: list[str] | None = None) -> int:
     res["scipy_rk45"] = {**sc, "end_error_m": err_sc}
     res["cvodes_rtol1e-6"] = {"single_s": cv6, "single_rate": 1.0 / cv6["best"], "end_error_m": err_cv6}
     res["accuracy"] = {
-        "reference": "CVODES rtol 1e-10 atol 1e-12", "reference_wall_s": t_ref,
-        "end_position_ref_m": pos_ref.tolist(), "rk4_compiled_end_error_m": err_c, "rk4_vm_end_error_m": err_vm,
+        "reference": "CVODES rtol 1e-10 atol 1e-12",
+        "reference_wall_s": t_ref,
+        "end_position_ref_m": pos_ref.tolist(),
+        "rk4_compiled_end_error_m": err_c,
+        "rk4_vm_end_error_m": err_vm,
         "rk4_max_error_along_path_m": float(np.max(np.linalg.norm(tr_c.x[:2] - ref.x[:2], axis=0))),
         "energy_work_residual_ref_J": ref.energy_work_residual(),
     }
@@ -213,8 +257,12 @@ def main(argv: list[str] | None = None) -> int:
         n_goal = int(np.ceil(needed / 100.0) * 100)
         rk_g = RK4Rollout(model, law, n_goal, compiled=True, n_threads=a.threads)
         err_g = float(np.linalg.norm(rk_g(x0, p, a.T).x[:2, -1] - pos_ref))
-        res["rk4_compiled_at_goal_step"] = {**measure_rk4(rk_g, x0, p, P, a.T, k, a.threads),
-                                            "n_steps": n_goal, "dt": a.T / n_goal, "end_error_m": err_g}
+        res["rk4_compiled_at_goal_step"] = {
+            **measure_rk4(rk_g, x0, p, P, a.T, k, a.threads),
+            "n_steps": n_goal,
+            "dt": a.T / n_goal,
+            "end_error_m": err_g,
+        }
 
     if not a.no_sweep:
         res["matched"] = matched_accuracy(model, law, x0, p, P, a, pos_ref, res["accuracy"]["sweep_end_error_m"])
@@ -271,8 +319,9 @@ def matched_accuracy(model, law, x0, p, P, a, pos_ref, sweep: dict) -> dict:
         n = int(round(a.T / dt))
         rk = RK4Rollout(model, law, n, compiled=True, n_threads=a.threads)
         m = measure_rk4(rk, x0, p, P, a.T, a.repeats, a.threads)
-        out["rk4_vs_dt"].append({"dt": dt, "n_steps": n, **{k: m[k] for k in RATES},
-                                 "end_error_m": end_error(rk(x0, p, a.T).x, pos_ref)})
+        out["rk4_vs_dt"].append(
+            {"dt": dt, "n_steps": n, **{k: m[k] for k in RATES}, "end_error_m": end_error(rk(x0, p, a.T).x, pos_ref)}
+        )
     rtols = [10.0 ** (-k / 2) for k in range(6, 23)]  # 1e-3 .. 1e-11, half decades
     scipy_rows = {}
     for target in MATCHED:
@@ -293,12 +342,21 @@ def matched_accuracy(model, law, x0, p, P, a, pos_ref, sweep: dict) -> dict:
         sc = scipy_rows[rt]
         out["at_error"][f"{target:g}"] = {
             "rk4": {"n_steps": n, "dt": a.T / n, "end_error_m": e, **{k: m[k] for k in RATES}},
-            "scipy_rk45": {"rtol": rt, "atol": rt, "end_error_m": sc["end_error_m"], "single_rate": sc["single_rate"],
-                           "single_rate_cpu": sc["single_rate_cpu"], "nfev": sc["nfev"]},
+            "scipy_rk45": {
+                "rtol": rt,
+                "atol": rt,
+                "end_error_m": sc["end_error_m"],
+                "single_rate": sc["single_rate"],
+                "single_rate_cpu": sc["single_rate_cpu"],
+                "nfev": sc["nfev"],
+            },
             "ratio_batched_rk4_vs_scipy": m["batch_rate"] / sc["single_rate"],
             "ratio_single_rk4_vs_scipy": m["single_rate"] / sc["single_rate"],
-            "ratio_cpu_single_rk4_vs_scipy": m["single_rate_cpu"] / sc["single_rate_cpu"]}
-    out["scipy_sweep"] = {f"{rt:.1e}": {k: v[k] for k in ("end_error_m", "single_rate", "nfev")} for rt, v in scipy_rows.items()}
+            "ratio_cpu_single_rk4_vs_scipy": m["single_rate_cpu"] / sc["single_rate_cpu"],
+        }
+    out["scipy_sweep"] = {
+        f"{rt:.1e}": {k: v[k] for k in ("end_error_m", "single_rate", "nfev")} for rt, v in scipy_rows.items()
+    }
     return out
 
 
@@ -331,35 +389,54 @@ def print_report(res: dict, B: int) -> None:
     print(f"\n{'method':<34}{'single ms':>11}{'single /s':>11}{f'batch-{B} ms':>13}{'batch /s':>11}{'end err m':>11}")
     print("-" * 91)
     acc = res["accuracy"]
-    for key, label, err in (("rk4_vm", "CasADi RK4, VM", acc["rk4_vm_end_error_m"]),
-                            ("rk4_compiled", "CasADi RK4, compiled", acc["rk4_compiled_end_error_m"])):
+    for key, label, err in (
+        ("rk4_vm", "CasADi RK4, VM", acc["rk4_vm_end_error_m"]),
+        ("rk4_compiled", "CasADi RK4, compiled", acc["rk4_compiled_end_error_m"]),
+    ):
         r = res[key]
-        print(f"{label:<34}{ms(r['single_s']):>11.2f}{r['single_rate']:>11.1f}"
-              f"{ms(r['batch_s']):>13.2f}{r['batch_rate']:>11.1f}{err:>11.2e}")
-        print(f"{'  same map, raw call (DM out)':<34}{'':>11}{'':>11}"
-              f"{ms(r['raw_batch_s']):>13.2f}{r['raw_batch_rate']:>11.1f}")
+        print(
+            f"{label:<34}{ms(r['single_s']):>11.2f}{r['single_rate']:>11.1f}"
+            f"{ms(r['batch_s']):>13.2f}{r['batch_rate']:>11.1f}{err:>11.2e}"
+        )
+        print(
+            f"{'  same map, raw call (DM out)':<34}{'':>11}{'':>11}"
+            f"{ms(r['raw_batch_s']):>13.2f}{r['raw_batch_rate']:>11.1f}"
+        )
     sc = res["scipy_rk45"]
-    print(f"{'scipy solve_ivp RK45':<34}{ms(sc['single_s']):>11.1f}{sc['single_rate']:>11.2f}"
-          f"{'-':>13}{'-':>11}{sc['end_error_m']:>11.2e}")
+    print(
+        f"{'scipy solve_ivp RK45':<34}{ms(sc['single_s']):>11.1f}{sc['single_rate']:>11.2f}"
+        f"{'-':>13}{'-':>11}{sc['end_error_m']:>11.2e}"
+    )
     cv = res["cvodes_rtol1e-6"]
-    print(f"{'CVODES rtol 1e-6 (reference row)':<34}{ms(cv['single_s']):>11.1f}{cv['single_rate']:>11.2f}"
-          f"{'-':>13}{'-':>11}{cv['end_error_m']:>11.2e}")
+    print(
+        f"{'CVODES rtol 1e-6 (reference row)':<34}{ms(cv['single_s']):>11.1f}{cv['single_rate']:>11.2f}"
+        f"{'-':>13}{'-':>11}{cv['end_error_m']:>11.2e}"
+    )
     print(f"\nscipy: {sc['nfev']} RHS calls, {sc['n_steps']} steps, {sc['rhs_us']:.0f} us per call")
     b = res["build"]
-    print(f"build full_3d(): {ms(b['full_3d_s']):.1f} ms;  RK4Rollout VM: {ms(b['rk4_vm_construct_s']):.1f} ms;  "
-          f"compiled (fresh cache): {ms(b['rk4_compile_s']):.0f} ms;  compiled (cache hit): "
-          f"{ms(b['rk4_compiled_cached_load_s']):.1f} ms")
+    print(
+        f"build full_3d(): {ms(b['full_3d_s']):.1f} ms;  RK4Rollout VM: {ms(b['rk4_vm_construct_s']):.1f} ms;  "
+        f"compiled (fresh cache): {ms(b['rk4_compile_s']):.0f} ms;  compiled (cache hit): "
+        f"{ms(b['rk4_compiled_cached_load_s']):.1f} ms"
+    )
     print("ratios: " + ", ".join(f"{k} {v:.1f}x" for k, v in res["ratios"].items()))
-    print(f"accuracy vs {acc['reference']}: RK4 end error {acc['rk4_compiled_end_error_m'] * 1e3:.2f} mm, "
-          f"max along path {acc['rk4_max_error_along_path_m'] * 1e3:.2f} mm")
+    print(
+        f"accuracy vs {acc['reference']}: RK4 end error {acc['rk4_compiled_end_error_m'] * 1e3:.2f} mm, "
+        f"max along path {acc['rk4_max_error_along_path_m'] * 1e3:.2f} mm"
+    )
     if "sweep_end_error_m" in acc:
-        print("  error vs steps: " + ", ".join(f"N={n}: {e:.2e} m" for n, e in acc["sweep_end_error_m"].items())
-              + f"; observed order {acc['observed_order']:.2f}; ~{acc['steps_for_goal_estimate']} steps for 1 mm")
+        print(
+            "  error vs steps: "
+            + ", ".join(f"N={n}: {e:.2e} m" for n, e in acc["sweep_end_error_m"].items())
+            + f"; observed order {acc['observed_order']:.2f}; ~{acc['steps_for_goal_estimate']} steps for 1 mm"
+        )
     for tgt, r in res.get("matched", {}).get("at_error", {}).items():
-        print(f"at end error {tgt} m: RK4 dt = {r['rk4']['dt']:.4g} s ({r['rk4']['end_error_m']:.2e} m), "
-              f"solve_ivp rtol {r['scipy_rk45']['rtol']:.1e} ({r['scipy_rk45']['end_error_m']:.2e} m): "
-              f"batched RK4 / scipy {r['ratio_batched_rk4_vs_scipy']:.0f}x, single RK4 / scipy {r['ratio_single_rk4_vs_scipy']:.0f}x"
-              f" (per CPU second {r['ratio_cpu_single_rk4_vs_scipy']:.0f}x)")
+        print(
+            f"at end error {tgt} m: RK4 dt = {r['rk4']['dt']:.4g} s ({r['rk4']['end_error_m']:.2e} m), "
+            f"solve_ivp rtol {r['scipy_rk45']['rtol']:.1e} ({r['scipy_rk45']['end_error_m']:.2e} m): "
+            f"batched RK4 / scipy {r['ratio_batched_rk4_vs_scipy']:.0f}x, single RK4 / scipy {r['ratio_single_rk4_vs_scipy']:.0f}x"
+            f" (per CPU second {r['ratio_cpu_single_rk4_vs_scipy']:.0f}x)"
+        )
     for g, ok in res["goals"].items():
         print(f"  goal {g}: {'PASS' if ok else 'FAIL'}")
 

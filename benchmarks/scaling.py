@@ -13,6 +13,7 @@ is the min of ``--repeats`` runs, the builds side by side; times are wall clock.
 
 Writes ``benchmarks/results/scaling.json`` and ``docs/figures/scaling.png``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,6 +21,7 @@ import json
 import time
 
 from meta import RESULTS, ROOT, finish, header
+
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import collocation as colloc
 
@@ -35,10 +37,17 @@ def point(problem, opts, N: int, expand: bool, repeats: int) -> dict:
         r = colloc.solve(problem, o)
         s = r.stats
         if "build_s" not in row or s["build_time_s"] + s["solve_time_s"] < row["build_s"] + row["solve_s"]:
-            row.update(build_s=s["build_time_s"], solve_s=s["solve_time_s"], iterations=s["iterations"],
-                       solve_per_iteration_s=s["solve_time_s"] / max(s["iterations"], 1), n_variables=s["n_variables"],
-                       n_constraints=s["n_constraints"], objective=r.metrics["objective"], ok=r.success,
-                       nlp_build=r.settings["nlp_build"])
+            row.update(
+                build_s=s["build_time_s"],
+                solve_s=s["solve_time_s"],
+                iterations=s["iterations"],
+                solve_per_iteration_s=s["solve_time_s"] / max(s["iterations"], 1),
+                n_variables=s["n_variables"],
+                n_constraints=s["n_constraints"],
+                objective=r.metrics["objective"],
+                ok=r.success,
+                nlp_build=r.settings["nlp_build"],
+            )
         if expand:
             colloc.CACHE.clear()
             t0 = time.perf_counter()
@@ -88,9 +97,12 @@ def main() -> None:
         for N in a.N:
             row = {**point(problem, opts, N, N <= a.expand_max, a.repeats), "model": problem.model.name}
             rows.append(row)
-            print(f"{name:16s} N={N:4d}: build {row['build_s']:6.2f} s"
-                  + (f" (expand {row['build_expand_s']:6.2f} s)" if "build_expand_s" in row else "")
-                  + f", solve {row['solve_s']:7.2f} s, {row['iterations']} it, {row['n_variables']} vars", flush=True)
+            print(
+                f"{name:16s} N={N:4d}: build {row['build_s']:6.2f} s"
+                + (f" (expand {row['build_expand_s']:6.2f} s)" if "build_expand_s" in row else "")
+                + f", solve {row['solve_s']:7.2f} s, {row['iterations']} it, {row['n_variables']} vars",
+                flush=True,
+            )
         out["problems"][name] = rows
     finish(out, time.perf_counter() - t0)
     (RESULTS / "scaling.json").write_text(json.dumps(out, indent=2) + "\n")

@@ -37,6 +37,7 @@ budget over ``--spread-seeds`` on ``--spread-problems``.
 Usage: ``python benchmarks/spline_ceiling.py [--problems ...] [--starts 8] [--variants] [--only ROW ...] [--spread-seeds 1 2 3 4 5]``;
 writes ``benchmarks/results/spline_ceiling.json``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,14 +46,14 @@ import os
 import time
 
 import numpy as np
+from meta import RESULTS, ROOT
+from meta import commit as tree_commit
 
-from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.core.jsondata import jsonable
 from sphere_opt.core.provenance import versions
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import solve
 from sphere_opt.solvers.ga import PAPER_BUDGET, ga_budget
-
-from meta import RESULTS, ROOT, commit as tree_commit
 
 OUT = RESULTS / "spline_ceiling.json"
 PROBLEMS = ("straight_power", "straight_time", "straight_power_exact", "straight_time_exact", "circle_3p5")
@@ -62,12 +63,21 @@ VARIANTS = {
     "cmaes_ipop": {"algorithm": "cmaes", "repair": "none", "restarts": 3},
     # the paper's operators over the file's family (pymoo's GA from a uniform random population,
     # feasibility first, two runs): what a file whose GA section is another algorithm departs from
-    "paper_operators": {"algorithm": "ga", "sampling": "random", "constraint_handling": "feasibility_first", "n_runs": 2},
+    "paper_operators": {
+        "algorithm": "ga",
+        "sampling": "random",
+        "constraint_handling": "feasibility_first",
+        "n_runs": 2,
+    },
     # the splines kept within the torque bounds between the knots (sphere_opt.core.torque_range)
     "keep_in_bounds": {"keep_in_bounds": True},
     # a penalised file's weight halved and doubled: how narrow the weight is (files with a penalty only)
-    "penalty_half": lambda o: {"penalty_weight": 0.5 * o.penalty_weight} if o.constraint_handling == "penalty" else None,
-    "penalty_double": lambda o: {"penalty_weight": 2.0 * o.penalty_weight} if o.constraint_handling == "penalty" else None,
+    "penalty_half": lambda o: (
+        {"penalty_weight": 0.5 * o.penalty_weight} if o.constraint_handling == "penalty" else None
+    ),
+    "penalty_double": lambda o: (
+        {"penalty_weight": 2.0 * o.penalty_weight} if o.constraint_handling == "penalty" else None
+    ),
 }
 
 
@@ -84,15 +94,32 @@ def load(name: str):
 
 def row(label: str, res, t0: float, c0: float) -> dict:
     m = res.replay_metrics or res.metrics
-    keys = ("objective", "final_time", "peak_power", "max_path_error_pct", "swept_angle", "boundary_error",
-            "constraint_violation")
-    return {"solver": label, "status": res.status, "success": bool(res.success), "message": res.message,
-            **{k: m.get(k) for k in keys}, "wall_time_s": time.perf_counter() - t0,
-            "cpu_time_s": time.process_time() - c0, "load_average": os.getloadavg(),
-            "rollouts": res.stats.get("rollouts"), "rollouts_by_kind": res.stats.get("rollouts_by_kind"),
-            "evaluations": res.stats.get("evaluations"), "iterations": res.stats.get("iterations_total"),
-            "spread": res.stats.get("spread"), "history": res.history if label.startswith("ga") else None,
-            "params": None if res.control_params is None else [float(v) for v in np.ravel(res.control_params)]}
+    keys = (
+        "objective",
+        "final_time",
+        "peak_power",
+        "max_path_error_pct",
+        "swept_angle",
+        "boundary_error",
+        "constraint_violation",
+    )
+    return {
+        "solver": label,
+        "status": res.status,
+        "success": bool(res.success),
+        "message": res.message,
+        **{k: m.get(k) for k in keys},
+        "wall_time_s": time.perf_counter() - t0,
+        "cpu_time_s": time.process_time() - c0,
+        "load_average": os.getloadavg(),
+        "rollouts": res.stats.get("rollouts"),
+        "rollouts_by_kind": res.stats.get("rollouts_by_kind"),
+        "evaluations": res.stats.get("evaluations"),
+        "iterations": res.stats.get("iterations_total"),
+        "spread": res.stats.get("spread"),
+        "history": res.history if label.startswith("ga") else None,
+        "params": None if res.control_params is None else [float(v) for v in np.ravel(res.control_params)],
+    }
 
 
 def evals_to_within(history: dict | None, target: float, frac: float) -> int | None:
@@ -109,8 +136,14 @@ def evals_to_within(history: dict | None, target: float, frac: float) -> int | N
 
 def gaps(rows: list[dict]) -> None:
     by = {r["solver"]: r for r in rows}
-    ceil = min((r["objective"] for r in rows if r["solver"].startswith("shooting") and r["success"]
-                and r["objective"] is not None), default=None)
+    ceil = min(
+        (
+            r["objective"]
+            for r in rows
+            if r["solver"].startswith("shooting") and r["success"] and r["objective"] is not None
+        ),
+        default=None,
+    )
     col = by.get("collocation", {}).get("objective") if by.get("collocation", {}).get("success") else None
     for r in rows:
         ok = r["success"] and r["objective"] is not None
@@ -137,8 +170,13 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
     # the ceiling over the GA's own feasible set: boundary conditions and sweep within its tolerances
     # (RK4 step and evaluation budget: the file's shooting section's, for the polish too)
     like = {"eq_tol": ga_opts.eq_tol, "sweep_tol": ga_opts.sweep_tol, "dt": sh.dt, "max_iter": sh.max_iter}
-    plan.append(("ga_polish", "ga", ga_opts.model_copy(update={"polish": "shooting",
-                                                               "polish_options": {**ga_opts.polish_options, **like}})))
+    plan.append(
+        (
+            "ga_polish",
+            "ga",
+            ga_opts.model_copy(update={"polish": "shooting", "polish_options": {**ga_opts.polish_options, **like}}),
+        )
+    )
     _, co = solver_options(cfg, "collocation")
     plan.append(("collocation", "collocation", co))
     # the ceiling: the family fitted to collocation's torques (its motion seeds the segments)
@@ -146,8 +184,15 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
     # shooting alone: the file's own starts, no solver's result as a guess (the "under a minute" target)
     plan.append(("shooting_alone", "shooting", sh.model_copy(update={"seed": seed, **like})))
     # the Latin-hypercube starts over the whole gene box only
-    plan.append(("shooting_box", "shooting", sh.model_copy(update={"n_starts": starts, "seed": seed, "start_radius": 1.0,
-                                                                   "reference_start": False, **like})))
+    plan.append(
+        (
+            "shooting_box",
+            "shooting",
+            sh.model_copy(
+                update={"n_starts": starts, "seed": seed, "start_radius": 1.0, "reference_start": False, **like}
+            ),
+        )
+    )
     col = None
     for label, solver, opts in plan:
         if only and label not in only:
@@ -162,8 +207,11 @@ def run_problem(name: str, starts: int, variants: bool, seed: int, only: tuple[s
             continue
         rows.append(row(label, res, t0, c0))
         r = rows[-1]
-        print(f"{name:22s} {label:12s} {r['status']:18s} obj {r['objective']!s:.10} rollouts {r['rollouts']} "
-              f"{r['wall_time_s']:.1f} s", flush=True)
+        print(
+            f"{name:22s} {label:12s} {r['status']:18s} obj {r['objective']!s:.10} rollouts {r['rollouts']} "
+            f"{r['wall_time_s']:.1f} s",
+            flush=True,
+        )
     gaps(rows)
     return {"problem": name, "model": p.model.name, "paper": cfg.paper, "rows": rows}
 
@@ -178,9 +226,17 @@ def seed_spread(name: str, seeds: list[int]) -> dict:
         t0, c0 = time.perf_counter(), time.process_time()
         res = solve(p, "ga", budgeted(ga_opts, {}, s))
         m = res.replay_metrics or res.metrics
-        runs.append({"seed": s, "status": res.status, "success": bool(res.success), "objective": m.get("objective"),
-                     "max_path_error_pct": m.get("max_path_error_pct"), "wall_time_s": time.perf_counter() - t0,
-                     "cpu_time_s": time.process_time() - c0})
+        runs.append(
+            {
+                "seed": s,
+                "status": res.status,
+                "success": bool(res.success),
+                "objective": m.get("objective"),
+                "max_path_error_pct": m.get("max_path_error_pct"),
+                "wall_time_s": time.perf_counter() - t0,
+                "cpu_time_s": time.process_time() - c0,
+            }
+        )
         print(f"{name:22s} GA seed {s}: {res.status} obj {m.get('objective')}", flush=True)
     ok = np.array([r["objective"] for r in runs if r["success"] and r["objective"] is not None])
     summary = {"seeds": seeds, "n_success": int(ok.size)}
@@ -196,8 +252,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--variants", action="store_true", help="also the CMA-ES variants")
     ap.add_argument("--only", nargs="+", default=(), help="run only these rows (e.g. ga_paper collocation)")
-    ap.add_argument("--spread-seeds", type=int, nargs="*", default=[1, 2, 3, 4, 5],
-                    help="seeds of the GA's spread (none: skip)")
+    ap.add_argument(
+        "--spread-seeds", type=int, nargs="*", default=[1, 2, 3, 4, 5], help="seeds of the GA's spread (none: skip)"
+    )
     ap.add_argument("--spread-problems", nargs="*", default=list(SPREAD_PROBLEMS), help="problems of the GA's spread")
     args = ap.parse_args()
     commit = tree_commit()
@@ -209,8 +266,11 @@ def main() -> None:
         for r in new["rows"]:
             r.update(commit=commit, versions=versions())
         if args.only and name in results:  # rerun rows replace their old selves, the others stay
-            kept = [{"commit": results[name].get("commit"), "versions": results[name].get("versions"), **r}
-                    for r in results[name]["rows"] if r["solver"] not in args.only]
+            kept = [
+                {"commit": results[name].get("commit"), "versions": results[name].get("versions"), **r}
+                for r in results[name]["rows"]
+                if r["solver"] not in args.only
+            ]
             new["rows"] = kept + new["rows"]
             gaps(new["rows"])
         if results.get(name, {}).get("ga_seed_spread"):  # kept (with its own commit) unless rerun below
@@ -219,19 +279,29 @@ def main() -> None:
     for name in args.spread_problems if args.spread_seeds else ():
         t1 = time.perf_counter()
         results.setdefault(name, {"problem": name, "rows": []})["ga_seed_spread"] = {
-            **seed_spread(name, list(args.spread_seeds)), "wall_time_s": time.perf_counter() - t1, "commit": commit,
-            "versions": versions()}
+            **seed_spread(name, list(args.spread_seeds)),
+            "wall_time_s": time.perf_counter() - t1,
+            "commit": commit,
+            "versions": versions(),
+        }
     # what this run computed, merged into the file as it is now (another run of other problems
     # may have written it meanwhile)
     ran = set(args.problems) | (set(args.spread_problems) if args.spread_seeds else set())
     latest = json.loads(OUT.read_text()).get("results", {}) if OUT.exists() else {}
     results = {**latest, **{k: v for k, v in results.items() if k in ran}}
     results.pop("circle_3p5_radial", None)  # superseded: circle_3p5 itself is radial now
-    out = {"benchmark": "spline_ceiling", "commit": commit, "versions": versions(), "seed": args.seed,
-           "note_commits": "each problem records the commit and versions it was run at (--problems reruns only those)",
-           "starts": args.starts, "cpu_count": os.cpu_count(), "load_average": os.getloadavg(),
-           "note": "wall times on a shared 2-core machine; compare within one problem's rows only",
-           "results": results}
+    out = {
+        "benchmark": "spline_ceiling",
+        "commit": commit,
+        "versions": versions(),
+        "seed": args.seed,
+        "note_commits": "each problem records the commit and versions it was run at (--problems reruns only those)",
+        "starts": args.starts,
+        "cpu_count": os.cpu_count(),
+        "load_average": os.getloadavg(),
+        "note": "wall times on a shared 2-core machine; compare within one problem's rows only",
+        "results": results,
+    }
     OUT.write_text(json.dumps(jsonable(out), indent=1) + "\n")
     print(f"written {OUT}")
 

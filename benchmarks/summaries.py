@@ -5,6 +5,7 @@
 figures as ``{label: text}``, every number taken from the file. Ratios are what to quote: the
 files were measured on a shared 2-core machine, and each records its load.
 """
+
 from __future__ import annotations
 
 
@@ -21,7 +22,8 @@ def rollouts(d: dict) -> dict:
             f"compiled RK4 (dt = {rk['dt']:.4g} s, end error {rk['end_error_m'] * 1000:.2g} mm) does "
             f"{m['ratio_cpu_single_rk4_vs_scipy']:.0f}x the rollouts per CPU second of solve_ivp RK45 (rtol "
             f"{sp['rtol']:.2g}, end error {sp['end_error_m'] * 1000:.2g} mm); batched wall-time ratio "
-            f"{m['ratio_batched_rk4_vs_scipy']:.0f}x")
+            f"{m['ratio_batched_rk4_vs_scipy']:.0f}x"
+        )
     acc = d.get("accuracy", {})
     if "rk4_compiled_end_error_m" in acc:
         out["RK4 end error at dt = 0.02 s (the GA's step) [m]"] = _f(acc["rk4_compiled_end_error_m"])
@@ -34,8 +36,11 @@ def nlp_builds(d: dict) -> dict:
     for problem in sorted({k.split("/")[0] for k in best}):
         rows = {k.split("/")[1]: v for k, v in best.items() if k.startswith(problem + "/")}
         flagged = {x["run"] for x in d.get("rows", []) if x["problem"] == problem and not x.get("success")}
-        parts = [f"{b} build {r['build_s']:.2f} s + solve {r['solve_s']:.1f} s ({r['iterations']} iterations)"
-                 f"{' (flagged)' if b in flagged else ''}" for b, r in rows.items()]
+        parts = [
+            f"{b} build {r['build_s']:.2f} s + solve {r['solve_s']:.1f} s ({r['iterations']} iterations)"
+            f"{' (flagged)' if b in flagged else ''}"
+            for b, r in rows.items()
+        ]
         out[problem] = "; ".join(parts)
     for r in d.get("build_cpu", {}).get("rows", []):
         out[f"{r['problem']} {r['build']} build, CPU time [s]"] = _f(r["build_cpu_s"])
@@ -52,11 +57,15 @@ def peers(d: dict) -> dict:
         rc = r.get("ratios_cpu", {})
         rw = r.get("ratios", {})
         peers = [p for p in ("opti", "rockit", "rockit_roots") if f"{p}_first_over_sphere_opt" in rw]
-        text = [f"{peer} {rw.get(f'{peer}_first_over_sphere_opt', float('nan')):.1f}x "
-                f"({rc.get(f'{peer}_first_over_sphere_opt', float('nan')):.1f}x CPU)" for peer in peers]
+        text = [
+            f"{peer} {rw.get(f'{peer}_first_over_sphere_opt', float('nan')):.1f}x "
+            f"({rc.get(f'{peer}_first_over_sphere_opt', float('nan')):.1f}x CPU)"
+            for peer in peers
+        ]
         out[f"{r['problem']}, N = {r['N']}: peer time / sphere_opt time, build + first solve"] = ", ".join(text)
         out[f"{r['problem']}, N = {r['N']}: re-solve, peer / sphere_opt (CPU)"] = ", ".join(
-            f"{peer} {_f(rc.get(f'{peer}_resolve_over_sphere_opt', float('nan')))}" for peer in peers)
+            f"{peer} {_f(rc.get(f'{peer}_resolve_over_sphere_opt', float('nan')))}" for peer in peers
+        )
     if "acados" in d:
         out["acados"] = str(d["acados"]).split(".")[0]
     return out
@@ -65,8 +74,10 @@ def peers(d: dict) -> dict:
 def scaling(d: dict) -> dict:
     out = {}
     for problem, rows in d.get("problems", {}).items():
-        out[problem] = "; ".join(f"N = {r['N']}: build {r['build_s']:.2f} s, solve {r['solve_s']:.1f} s "
-                                 f"({r['iterations']} it.)" for r in rows)
+        out[problem] = "; ".join(
+            f"N = {r['N']}: build {r['build_s']:.2f} s, solve {r['solve_s']:.1f} s ({r['iterations']} it.)"
+            for r in rows
+        )
     return out
 
 
@@ -103,7 +114,8 @@ def ga_hot_path(d: dict) -> dict:
     for run in d.get("paper_budget", []):
         parts = ", ".join(f"{k.replace('_', ' ')} {v['cpu_s'] / run['cpu_s']:.0%}" for k, v in run["parts"].items())
         out[f"paper budget ({run['rollouts']} rollouts), {run['n_threads']} thread(s)"] = (
-            f"{run['wall_s']:.1f} s wall, {run['cpu_s']:.1f} s CPU ({parts})")
+            f"{run['wall_s']:.1f} s wall, {run['cpu_s']:.1f} s CPU ({parts})"
+        )
     return out
 
 
@@ -114,20 +126,29 @@ def ipopt_breakdown(d: dict) -> dict:
         order = ", MUMPS' automatic ordering" if r.get("ordering") == "automatic" else ""
         out[f"{r['problem']} ({r.get('build', 'local')} build{order})"] = (
             f"IPOPT {r['ipopt_s']:.1f} s, MUMPS {r['linear_solver_s'] / r['ipopt_s']:.0%} of it; "
-            f"without MUMPS {r['without_linear_solver_s']:.1f} s{'' if r.get('success') else ' (flagged)'}")
+            f"without MUMPS {r['without_linear_solver_s']:.1f} s{'' if r.get('success') else ' (flagged)'}"
+        )
     for r in d.get("planar", []):
         for kind in ("resolve", "resolve_warm"):
             b = r[kind]
             out[f"{r['problem']}, N = {r['N']}, {kind.replace('_', ' ')}"] = (
                 f"{b['solve_wall_s']:.3f} s, IPOPT {b['ipopt_wall_s']:.3f} s ({b['iterations']} iterations, MUMPS "
                 f"{b['linear_solver_s'] / b['ipopt_wall_s']:.0%}); without MUMPS {b['floor_s']:.3f} s"
-                f"{'' if b.get('success') else ' (flagged)'}")
+                f"{'' if b.get('success') else ' (flagged)'}"
+            )
     return out
 
 
-SUMMARIES = {"rollouts": rollouts, "nlp_builds": nlp_builds, "peers": peers, "scaling": scaling,
-             "crosscheck": crosscheck, "spline_ceiling": spline_ceiling, "ga_hot_path": ga_hot_path,
-             "ipopt_breakdown": ipopt_breakdown}
+SUMMARIES = {
+    "rollouts": rollouts,
+    "nlp_builds": nlp_builds,
+    "peers": peers,
+    "scaling": scaling,
+    "crosscheck": crosscheck,
+    "spline_ceiling": spline_ceiling,
+    "ga_hot_path": ga_hot_path,
+    "ipopt_breakdown": ipopt_breakdown,
+}
 
 
 def summarise(stem: str, data: dict) -> dict | None:

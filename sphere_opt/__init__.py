@@ -11,6 +11,7 @@ The library API in a few names::
 Models (:func:`full_3d`, :func:`planar_exact`, :func:`planar_small_angle`), torque profiles
 (:mod:`sphere_opt.core.torques`) and integrators (:mod:`sphere_opt.dynamics.simulate`) are usable on their own.
 """
+
 from __future__ import annotations
 
 __version__ = "0.1.0"
@@ -19,16 +20,29 @@ __version__ = "0.1.0"
 # signal handler before the heavy imports (CasADi, pymoo, SciPy), so that a Ctrl-C during them
 # is a one-line "interrupted" and exit 130, not a traceback.
 _EXPORTS = {
-    "ConfigError": "core.errors", "load_problem": "io.config",
-    "Model": "models", "build_model": "models", "full_3d": "models", "planar_exact": "models",
+    "ConfigError": "core.errors",
+    "load_problem": "io.config",
+    "Model": "models",
+    "build_model": "models",
+    "full_3d": "models",
+    "planar_exact": "models",
     "planar_small_angle": "models",
     "RobotParams": "core.params",
-    "Bounds": "core.problem", "Horizon": "core.problem", "Objective": "core.problem", "PathSpec": "core.problem",
+    "Bounds": "core.problem",
+    "Horizon": "core.problem",
+    "Objective": "core.problem",
+    "PathSpec": "core.problem",
     "Problem": "core.problem",
-    "Result": "core.result", "load_result": "io.result", "save_result": "io.result",
-    "RK4Rollout": "dynamics.simulate", "Trajectory": "core.trajectory", "simulate_cvodes": "dynamics.simulate",
-    "Progress": "solvers", "solve": "solvers",
-    "Stats": "core.stats", "Status": "core.stats",
+    "Result": "core.result",
+    "load_result": "io.result",
+    "save_result": "io.result",
+    "RK4Rollout": "dynamics.simulate",
+    "Trajectory": "core.trajectory",
+    "simulate_cvodes": "dynamics.simulate",
+    "Progress": "solvers",
+    "solve": "solvers",
+    "Stats": "core.stats",
+    "Status": "core.stats",
 }
 __all__ = sorted(_EXPORTS)
 

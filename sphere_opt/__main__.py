@@ -1,4 +1,5 @@
 """``python -m sphere_opt``."""
+
 import os
 import sys
 

@@ -1,5 +1,6 @@
 """Test tiers: fast unit and physics tests by default; ``--slow`` adds the regression and
 end-to-end runs of every problems/*.yaml (marked ``@pytest.mark.slow``), as CI does."""
+
 from __future__ import annotations
 
 from pathlib import Path

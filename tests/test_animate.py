@@ -1,5 +1,6 @@
 """The animation: a GIF whose frame count matches duration x fps, read back by imageio; the
 planar and full models; clean errors."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt.io.animate import animate, read_motion
 from sphere_opt.cli import main
+from sphere_opt.io.animate import animate, read_motion
 from sphere_opt.io.config import build_problem, load_config, load_problem, solver_options
 from sphere_opt.io.result import save_result
 from sphere_opt.solvers import solve
@@ -31,8 +32,9 @@ def planar_folder(tmp_path_factory):
     problem, cfg = load_problem(PROBLEMS / "straight_power.yaml")
     _, opts = solver_options(cfg, "collocation")
     out = tmp_path_factory.mktemp("straight")
-    save_result(solve(problem, "collocation", opts.model_copy(update={"intervals": 15}), progress=False), out,
-                figures=False)
+    save_result(
+        solve(problem, "collocation", opts.model_copy(update={"intervals": 15}), progress=False), out, figures=False
+    )
     return out
 
 
@@ -63,7 +65,9 @@ def test_planar_motion_and_attitude(planar_folder, full_folder, tmp_path):
     assert np.allclose(np.unwrap(theta), m.x / m.Rs, atol=1e-6)
     # at rest at the start the pendulum hangs straight down
     assert np.allclose(read_motion(full_folder).d[0], [0, 0, -1], atol=1e-9)
-    out = animate(planar_folder, tmp_path / "p.gif", fps=4, duration=1.0, dpi=40, problem=PROBLEMS / "straight_power.yaml")
+    out = animate(
+        planar_folder, tmp_path / "p.gif", fps=4, duration=1.0, dpi=40, problem=PROBLEMS / "straight_power.yaml"
+    )
     assert iio.imread(out, index=None).shape[0] == 4
 
 

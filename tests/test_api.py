@@ -1,5 +1,6 @@
 """The library API: the CLI and solve() agree, the README's examples run, results reload, dense
 output, callbacks, and clear errors on misuse."""
+
 from __future__ import annotations
 
 import json
@@ -12,9 +13,9 @@ import pytest
 import sphere_opt
 from sphere_opt import Result, load_problem, solve
 from sphere_opt.cli import main
-from sphere_opt.solvers import Progress, registry
 from sphere_opt.core.stats import Stats, Status
 from sphere_opt.io.result import load_result, save_result
+from sphere_opt.solvers import Progress, registry
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -24,7 +25,7 @@ def readme_library_blocks() -> list[str]:
     """The Python blocks of the README's section "As a library" (from "The same as a library" on)."""
     text = (ROOT / "README.md").read_text()
     start = text.index("The same as a library")
-    section = text[start:text.index("\n## ", start)]
+    section = text[start : text.index("\n## ", start)]
     return re.findall(r"```python\n(.*?)```", section, flags=re.S)
 
 
@@ -51,6 +52,7 @@ def assert_same_answer(cli: dict, res: Result) -> None:
 
 # --- CLI and library agree ---------------------------------------------------------------------
 
+
 def test_cli_and_library_agree_on_straight_power(tmp_path):
     cli = cli_result(tmp_path, PROBLEMS / "straight_power.yaml")
     problem, _ = load_problem(PROBLEMS / "straight_power.yaml")
@@ -66,9 +68,15 @@ def test_cli_and_library_agree_on_straight_power(tmp_path):
 # full), and the figure-eight and waypoint paths on N = 50 (test_paths solves them in full). The answers must agree whether or not the solve succeeds (a GA at this budget may end
 # infeasible).
 COARSE = ["collocation.intervals=50", "collocation.warm_up=[]", "collocation.check_points=0"]
-SLOW_SETS = {"circle_3p5_paper": ["ga.n_gen=10"], "circle_4p5_offpath_paper": ["ga.n_gen=10"],
-             "circle_4p5_power_paper": ["ga.n_gen=10"], "circle_4p5_offpath": COARSE, "circle_4p5_power": COARSE,
-             "figure8": ["collocation.intervals=50"], "waypoints": ["collocation.intervals=50"]}
+SLOW_SETS = {
+    "circle_3p5_paper": ["ga.n_gen=10"],
+    "circle_4p5_offpath_paper": ["ga.n_gen=10"],
+    "circle_4p5_power_paper": ["ga.n_gen=10"],
+    "circle_4p5_offpath": COARSE,
+    "circle_4p5_power": COARSE,
+    "figure8": ["collocation.intervals=50"],
+    "waypoints": ["collocation.intervals=50"],
+}
 
 
 @pytest.mark.slow
@@ -97,6 +105,7 @@ def test_readme_library_example_runs_and_prints_the_cli_numbers(tmp_path, monkey
 
 # --- results you can come back to --------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def straight():
     return load_problem(PROBLEMS / "straight_power.yaml")[0]
@@ -111,8 +120,12 @@ def test_result_load_round_trips_with_replay(tmp_path, straight):
         assert np.array_equal(a.t, b.t) and np.array_equal(a.x, b.x) and np.array_equal(a.u, b.u)
         assert np.array_equal(a.work, b.work)
     assert back.metrics == res.metrics and back.replay_metrics == res.replay_metrics
-    assert (back.status, back.solver_status, back.success, back.message) == \
-        (res.status, res.solver_status, res.success, res.message)
+    assert (back.status, back.solver_status, back.success, back.message) == (
+        res.status,
+        res.solver_status,
+        res.success,
+        res.message,
+    )
     assert back.stats.iterations == res.stats.iterations and back.stats.evaluations == res.stats.evaluations
     assert np.array_equal(back.control_params, res.control_params)
     assert back.problem.solver_options["collocation"] == straight.solver_options["collocation"]
@@ -186,6 +199,7 @@ def test_typed_stats_and_status(straight):
 
 # --- callbacks ----------------------------------------------------------------------------------
 
+
 def test_collocation_callback_each_iteration_and_stop(straight):
     seen: list[Progress] = []
     res = solve(straight, "collocation", {"intervals": 40}, callback=seen.append)
@@ -217,19 +231,23 @@ def test_ga_callback_each_generation_and_stop(straight):
 
 # --- misuse: one clear error naming the argument -----------------------------------------------
 
-@pytest.mark.parametrize("call, error, fragment", [
-    (lambda p: solve(str(PROBLEMS / "straight_power.yaml")), TypeError, "load_problem"),
-    (lambda p: solve(p, ["ga"]), TypeError, "solver: expected one solver name"),
-    (lambda p: solve(p, "nope"), ValueError, "unknown solver 'nope'"),
-    (lambda p: solve(p, "ga", registry.get("collocation").Options()), TypeError, "collocation.Options"),
-    (lambda p: solve(p, "ga", 42), TypeError, "options: expected None, a dict"),
-    (lambda p: solve(p, "ga", {"n_gen": True}), ValueError, "options: n_gen"),
-    (lambda p: solve(p, "ga", {"popsize": 3}), ValueError, "options: popsize"),
-    (lambda p: solve(p, "ga", guess=42), TypeError, "guess: expected a Result"),
-    (lambda p: solve(p, "polynomial", guess=solve(p, "polynomial")), ValueError, "guess: solver 'polynomial'"),
-    (lambda p: solve(p, "collocation", callback=3), TypeError, "callback: expected a function"),
-    (lambda p: solve(p, "polynomial", callback=print), ValueError, "callback: solver 'polynomial'"),
-])
+
+@pytest.mark.parametrize(
+    "call, error, fragment",
+    [
+        (lambda p: solve(str(PROBLEMS / "straight_power.yaml")), TypeError, "load_problem"),
+        (lambda p: solve(p, ["ga"]), TypeError, "solver: expected one solver name"),
+        (lambda p: solve(p, "nope"), ValueError, "unknown solver 'nope'"),
+        (lambda p: solve(p, "ga", registry.get("collocation").Options()), TypeError, "collocation.Options"),
+        (lambda p: solve(p, "ga", 42), TypeError, "options: expected None, a dict"),
+        (lambda p: solve(p, "ga", {"n_gen": True}), ValueError, "options: n_gen"),
+        (lambda p: solve(p, "ga", {"popsize": 3}), ValueError, "options: popsize"),
+        (lambda p: solve(p, "ga", guess=42), TypeError, "guess: expected a Result"),
+        (lambda p: solve(p, "polynomial", guess=solve(p, "polynomial")), ValueError, "guess: solver 'polynomial'"),
+        (lambda p: solve(p, "collocation", callback=3), TypeError, "callback: expected a function"),
+        (lambda p: solve(p, "polynomial", callback=print), ValueError, "callback: solver 'polynomial'"),
+    ],
+)
 def test_library_misuse_is_a_clear_error(straight, call, error, fragment):
     with pytest.raises(error, match=re.escape(fragment)):
         call(straight)
@@ -245,6 +263,7 @@ def test_counts_are_strict_integers(tmp_path):
 
 
 # --- the registry -------------------------------------------------------------------------------
+
 
 def test_registry_is_the_one_list():
     from sphere_opt.cli.parser import build_parser

@@ -1,4 +1,5 @@
 """Background compiles (``dynamics.background``) and ``build: auto``'s use of them."""
+
 from __future__ import annotations
 
 import json
@@ -95,8 +96,9 @@ def _job(cache: Path, key: bytes, monkeypatch) -> tuple[Path, Path]:
     job = cache / "bg_square_job_test"
     job.mkdir()
     _square().save(str(job / "0.casadi"))
-    (job / "job.json").write_text(json.dumps({"name": "bg_square", "key": key.hex(), "flags": ["-O1"], "n": 1,
-                                              "library": str(so)}))
+    (job / "job.json").write_text(
+        json.dumps({"name": "bg_square", "key": key.hex(), "flags": ["-O1"], "n": 1, "library": str(so)})
+    )
     background.marker(so).touch()
     return so, job
 
@@ -220,8 +222,21 @@ def test_the_cli_s_second_run_loads_what_the_first_compiled_after_it_exited(cach
     import sys
 
     def run(out):
-        proc = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(PROBLEMS / "circle_3p5.yaml"),
-                               "--out", str(out), "--no-figures"], capture_output=True, text=True, env=os.environ)
+        proc = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "sphere_opt",
+                "solve",
+                str(PROBLEMS / "circle_3p5.yaml"),
+                "--out",
+                str(out),
+                "--no-figures",
+            ],
+            capture_output=True,
+            text=True,
+            env=os.environ,
+        )
         assert proc.returncode == 0, proc.stderr
         return proc.stdout, json.loads((out / "result.json").read_text())
 

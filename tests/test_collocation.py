@@ -4,6 +4,7 @@ The default tests are fast (planar models, a few seconds in all); the full-model
 the CLI runs of every shipped optimize problem are marked ``slow``. Every tolerance is stated
 next to its assertion.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -18,15 +19,15 @@ import pytest
 import scipy.linalg as sla
 
 from sphere_opt.cli import main as cli_main
+from sphere_opt.core.guess import along_path
+from sphere_opt.core.problem import Bounds, Horizon, Objective, Problem
 from sphere_opt.io.config import load_config, load_problem, solver_options, variant_base
 from sphere_opt.models import planar_small_angle
 from sphere_opt.models.base import named_function
-from sphere_opt.core.problem import Bounds, Horizon, Objective, Problem
+from sphere_opt.models.rolling import rolling_states
+from sphere_opt.nlp.structure import structure_of
 from sphere_opt.solvers import collocation as colloc
 from sphere_opt.solvers import solve
-from sphere_opt.models.rolling import rolling_states
-from sphere_opt.core.guess import along_path
-from sphere_opt.nlp.structure import structure_of
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -50,6 +51,7 @@ def solve_file(name, **override):
 
 
 # --- building blocks -------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", ["legendre", "radau"])
 @pytest.mark.parametrize("d", [1, 2, 3, 4])
@@ -151,6 +153,7 @@ def test_every_optimize_file_has_a_valid_collocation_section():
 
 # --- straight line: replay, convergence, agreement ---------------------------------------------
 
+
 @pytest.mark.parametrize("name", PLANAR)
 def test_planar_problem_replays(name):
     """Every planar problem converges and its CVODES replay agrees: replayed boundary error
@@ -176,8 +179,10 @@ def test_mesh_convergence_straight_power():
     assert abs(d2) < abs(d1)
     p = np.log2(abs(d1 / d2))  # observed order
     J_inf = J[2] - d2 / (2**p - 1)
-    print(f"straight_power peak power: N=35,70,140 -> {J.round(5).tolist()} W; order {p:.2f}; "
-          f"Richardson limit {J_inf:.5f} W")
+    print(
+        f"straight_power peak power: N=35,70,140 -> {J.round(5).tolist()} W; order {p:.2f}; "
+        f"Richardson limit {J_inf:.5f} W"
+    )
     assert 0.5 < p < 4
     assert abs(J[2] - J_inf) / J_inf < 0.005
 
@@ -185,8 +190,10 @@ def test_mesh_convergence_straight_power():
 def test_degree_and_scheme_agree_straight_power():
     """Radau d = 3, Radau d = 2 and Legendre d = 3 at N = 100 agree on straight_power's optimum
     within 0.5 %."""
-    vals = {(s, d): solve_file("straight_power", intervals=100, scheme=s, degree=d).metrics["objective"]
-            for s, d in (("radau", 3), ("radau", 2), ("legendre", 3))}
+    vals = {
+        (s, d): solve_file("straight_power", intervals=100, scheme=s, degree=d).metrics["objective"]
+        for s, d in (("radau", 3), ("radau", 2), ("legendre", 3))
+    }
     ref = vals[("radau", 3)]
     for key, v in vals.items():
         assert abs(v - ref) / ref < 0.005, (key, v, ref)
@@ -211,6 +218,7 @@ def test_implicit_and_explicit_dynamics_agree():
 
 # --- a known optimum: minimum effort on the linearised small-angle model ------------------------
 
+
 def linear_model():
     """The small-angle planar model linearised about rest (it drops eq 37's alpha_dot^2 alpha)."""
     m = planar_small_angle()
@@ -219,10 +227,16 @@ def linear_model():
     A = np.asarray(ca.Function("A", [x, u], [ca.jacobian(f, x)])(np.zeros(4), 0))
     B = np.asarray(ca.Function("B", [x, u], [ca.jacobian(f, u)])(np.zeros(4), 0))
     lin = ca.mtimes(ca.DM(A), x) + ca.mtimes(ca.DM(B), u)
-    return dataclasses.replace(
-        m, name="planar_linear",
-        ode=named_function("ode", {"x": x, "u": u}, {"xdot": lin}),
-        implicit=named_function("implicit", {"x": x, "u": u, "xdot": xd}, {"res": xd - lin})), A, B
+    return (
+        dataclasses.replace(
+            m,
+            name="planar_linear",
+            ode=named_function("ode", {"x": x, "u": u}, {"xdot": lin}),
+            implicit=named_function("implicit", {"x": x, "u": u, "xdot": xd}, {"res": xd - lin}),
+        ),
+        A,
+        B,
+    )
 
 
 def test_minimum_effort_matches_closed_form():
@@ -233,9 +247,15 @@ def test_minimum_effort_matches_closed_form():
     model, A, B = linear_model()
     T, N = 4.0, 40
     Rs = model.params.Rs
-    problem = Problem(name="lq", model=model, x0=np.zeros(4), horizon=Horizon(T),
-                      terminal={"x": 1.0, "v": 0.5, "alpha": 0.0, "alpha_dot": 0.0},
-                      bounds=Bounds(tau=(-100.0, 100.0)), objective=Objective(effort=1.0))
+    problem = Problem(
+        name="lq",
+        model=model,
+        x0=np.zeros(4),
+        horizon=Horizon(T),
+        terminal={"x": 1.0, "v": 0.5, "alpha": 0.0, "alpha_dot": 0.0},
+        bounds=Bounds(tau=(-100.0, 100.0)),
+        objective=Objective(effort=1.0),
+    )
     r = solve(problem, "collocation", {"intervals": N})
     assert r.success, r.message
     d = np.array([-1.0 / Rs, 0.0, -0.5 / Rs, 0.0])  # target state
@@ -269,13 +289,16 @@ def test_path_measures_max_and_rms_are_each_optimal():
         r = solve(pr, "collocation", {"intervals": 60})
         assert r.success, r.message
         out[measure] = r.metrics
-        assert abs(r.metrics["objective"] - r.metrics[f"{measure}_path_error" if measure == "rms" else "max_path_error"]) \
+        assert (
+            abs(r.metrics["objective"] - r.metrics[f"{measure}_path_error" if measure == "rms" else "max_path_error"])
             < 1e-3 * r.metrics["objective"] + 1e-6
+        )
     assert out["max"]["max_path_error"] < out["rms"]["max_path_error"] - 1e-4
     assert out["rms"]["rms_path_error"] < out["max"]["rms_path_error"] - 1e-4
 
 
 # --- reuse, reproducibility, guesses -----------------------------------------------------------
+
 
 def test_second_solve_with_other_numbers_reuses_the_nlp():
     """straight_time with the power cap raised from 6.604 W to 8 W reuses the built NLP (no
@@ -357,6 +380,7 @@ def test_an_interrupt_says_which_stage_it_stopped(stop_in):
 
 # --- failure paths -----------------------------------------------------------------------------
 
+
 def infeasible_problem():
     problem, _ = load("straight_power")
     return dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, tau=(-0.1, 0.1)))
@@ -367,8 +391,12 @@ def test_infeasible_problem_reports_status_and_constraints():
     the message names the constraint groups that cannot be met together (feasibility checks)."""
     r = solve(infeasible_problem(), "collocation", {"intervals": 60})
     assert not r.success
-    assert r.solver_status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Maximum_Iterations_Exceeded",
-                               "Local_Infeasibility")
+    assert r.solver_status in (
+        "Infeasible_Problem_Detected",
+        "Restoration_Failed",
+        "Maximum_Iterations_Exceeded",
+        "Local_Infeasibility",
+    )
     assert r.status in ("infeasible", "failed")
     assert r.solver_status in r.message
     assert "the terminal conditions" in r.message and "the torque bound [-0.1, 0.1] N m" in r.message
@@ -381,9 +409,24 @@ def test_cli_infeasible_problem_one_line_error(tmp_path):
     assert "tau: [-0.1, 0.1]" in text
     f = tmp_path / "straight_power_weak.yaml"
     f.write_text(text)
-    proc = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(f), "--solver", "collocation",
-                           "--quiet", "--no-figures", "--out", str(tmp_path / "out")],
-                          capture_output=True, text=True, cwd=tmp_path)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphere_opt",
+            "solve",
+            str(f),
+            "--solver",
+            "collocation",
+            "--quiet",
+            "--no-figures",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert proc.returncode == 1
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error:") and "Traceback" not in proc.stderr
@@ -400,6 +443,7 @@ def test_replay_disagreement_is_flagged():
 
 
 # --- shipped problems end to end (slow) --------------------------------------------------------
+
 
 def check_result_folder(out: Path, has_path: bool) -> dict:
     d = json.loads((out / "result.json").read_text())

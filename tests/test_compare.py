@@ -1,4 +1,5 @@
 """`compare` and the Pareto fronts of final time against peak power (issue: paper end to end)."""
+
 from __future__ import annotations
 
 import json
@@ -9,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphere_opt.studies.compare import comparison_columns, comparison_markdown, evaluations_to_within, run_compare
 from sphere_opt.core.dominance import non_dominated
+from sphere_opt.studies.compare import comparison_columns, comparison_markdown, evaluations_to_within, run_compare
 from sphere_opt.studies.pareto import collocation_front, hypervolume
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -73,7 +74,9 @@ def test_an_interrupted_solver_ends_the_comparison(tmp_path, monkeypatch):
     assert comp["interrupted"]
     data = json.loads((tmp_path / "comparison.json").read_text())
     assert data["interrupted"] and [(r["solver"], r["status"]) for r in data["rows"]] == [
-        ("ga_paper", "interrupted"), ("collocation", "not run")]
+        ("ga_paper", "interrupted"),
+        ("collocation", "not run"),
+    ]
     assert (tmp_path / "ga_paper" / "result.json").exists() and not (tmp_path / "collocation").exists()
     assert not list(tmp_path.glob("*.png")) and not list((tmp_path / "ga_paper").glob("*.png"))
 
@@ -92,13 +95,25 @@ def test_a_solver_that_raised_is_an_error_row_and_counts_as_run(tmp_path, monkey
         return real(problem, name, changes, guess=guess, progress=progress, callback=lambda p: True)
 
     monkeypatch.setattr(compare, "solve", raise_then_stop)
-    code = main(["compare", str(PROBLEMS / "straight_power.yaml"), "--solvers", "ga_paper,collocation,hybrid",
-                 "--out", str(tmp_path), "--quiet"])
+    code = main(
+        [
+            "compare",
+            str(PROBLEMS / "straight_power.yaml"),
+            "--solvers",
+            "ga_paper,collocation,hybrid",
+            "--out",
+            str(tmp_path),
+            "--quiet",
+        ]
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 130 and len(err) == 1 and "after 2 of 3 solvers" in err[0], err
     rows = json.loads((tmp_path / "comparison.json").read_text())["rows"]
     assert [(r["solver"], r["status"]) for r in rows] == [
-        ("ga_paper", "error"), ("collocation", "interrupted"), ("hybrid", "not run")]
+        ("ga_paper", "error"),
+        ("collocation", "interrupted"),
+        ("hybrid", "not run"),
+    ]
     assert rows[0]["message"] == "the GA could not start" and not rows[0]["success"]
     md = (tmp_path / "comparison.md").read_text()
     assert "| ga_paper | error †1 |" in md and "†1 ga_paper: not a result, the GA could not start" in md
@@ -116,18 +131,40 @@ def test_a_callback_stop_is_not_called_a_signal():
 
 
 def _comp():
-    ok = {"solver": "collocation", "success": True, "status": "ok", "objective": 1.5e-4, "objective_replayed": 1.6e-4,
-          "max_path_error_pct": 0.0094, "message": "IPOPT: Solve_Succeeded in 30 iterations"}
-    bad = {"solver": "ga_paper", "success": False, "status": "infeasible", "objective": 0.5, "objective_replayed": 0.6,
-           "max_path_error_pct": 189.7, "message": "no feasible candidate found (worst constraint on RK4: sweep)"}
-    return {"problem": "circle_3p5", "model": "full_3d", "paper": {"max_path_error_pct": 3.14, "figures": "Figs 13-15"},
-            "choices": [], "rows": [ok, bad]}
+    ok = {
+        "solver": "collocation",
+        "success": True,
+        "status": "ok",
+        "objective": 1.5e-4,
+        "objective_replayed": 1.6e-4,
+        "max_path_error_pct": 0.0094,
+        "message": "IPOPT: Solve_Succeeded in 30 iterations",
+    }
+    bad = {
+        "solver": "ga_paper",
+        "success": False,
+        "status": "infeasible",
+        "objective": 0.5,
+        "objective_replayed": 0.6,
+        "max_path_error_pct": 189.7,
+        "message": "no feasible candidate found (worst constraint on RK4: sweep)",
+    }
+    return {
+        "problem": "circle_3p5",
+        "model": "full_3d",
+        "paper": {"max_path_error_pct": 3.14, "figures": "Figs 13-15"},
+        "choices": [],
+        "rows": [ok, bad],
+    }
 
 
 def test_comparison_marks_every_number_of_a_flagged_run_and_sets_the_paper_beside_the_same_quantity():
     md = comparison_markdown(_comp())
-    rows = {line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")]
-            for line in md.splitlines() if line.startswith("| ") and not line.startswith("| solver")}
+    rows = {
+        line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")]
+        for line in md.splitlines()
+        if line.startswith("| ") and not line.startswith("| solver")
+    }
     cols = comparison_columns(_comp())
     assert "max_path_error_pct [%] (paper 3.14)" in cols  # the paper's figure names its own quantity and unit
     i = cols.index("max_path_error_pct [%] (paper 3.14)")

@@ -1,13 +1,14 @@
 """Native compilation: cache, fallback to CasADi's virtual machine, bit-identical results."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from sphere_opt.dynamics import compile as so_compile
-from sphere_opt.models import planar_exact
-from sphere_opt.dynamics.simulate import RK4Rollout
 from sphere_opt.core.torques import ControlLaw, Sine
+from sphere_opt.dynamics import compile as so_compile
+from sphere_opt.dynamics.simulate import RK4Rollout
+from sphere_opt.models import planar_exact
 
 
 def _law():
@@ -91,8 +92,9 @@ def test_ldlt_solve_matches_a_general_solve():
 def test_a_compile_that_fails_or_is_stopped_leaves_no_partial_library(tmp_path, monkeypatch, how):
     """The compiler wrote part of the library, then failed or was stopped by a Ctrl-C: the cache
     holds neither the library nor the partial file (a background compile relies on this)."""
-    import casadi as ca
     import subprocess
+
+    import casadi as ca
 
     monkeypatch.setenv("SPHERE_OPT_CACHE", str(tmp_path))
     x = ca.SX.sym("x")

@@ -1,4 +1,5 @@
 """Contact forces: the models' ``contact`` Function, its metrics and the friction bound."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -7,14 +8,14 @@ import json
 import numpy as np
 import pytest
 
-from sphere_opt.io.config import build_problem
-from sphere_opt.io.schema import ProblemCfg
 from sphere_opt.core.metrics import compute_metrics, constraint_violations, contact_metrics, friction_violation
-from sphere_opt.models import full_3d, planar_exact, planar_small_angle
 from sphere_opt.core.params import RobotParams
-from sphere_opt.dynamics.simulate import simulate_cvodes
 from sphere_opt.core.torques import ControlLaw, Sine
+from sphere_opt.dynamics.simulate import simulate_cvodes
+from sphere_opt.io.config import build_problem
 from sphere_opt.io.result import save_result
+from sphere_opt.io.schema import ProblemCfg
+from sphere_opt.models import full_3d, planar_exact, planar_small_angle
 
 P = RobotParams()
 W0 = (P.Ms + P.Mp) * P.g
@@ -47,7 +48,9 @@ def test_contact_force_is_the_rate_of_momentum(factory):
     else:
         xm, ym = rep["x"] + rep["pend_dx"], rep["y"] + rep["pend_dy"]
         zm = P.Rs - np.sqrt(P.l**2 - rep["pend_dx"] ** 2 - rep["pend_dy"] ** 2)  # it hangs below the centre here
-    com = (P.Ms * np.vstack([rep["x"], rep["y"], np.full_like(xm, P.Rs)]) + P.Mp * np.vstack([xm, ym, zm])) / (P.Ms + P.Mp)
+    com = (P.Ms * np.vstack([rep["x"], rep["y"], np.full_like(xm, P.Rs)]) + P.Mp * np.vstack([xm, ym, zm])) / (
+        P.Ms + P.Mp
+    )
     dt = tr.t[1] - tr.t[0]
     acc = (com[:, 2:] - 2 * com[:, 1:-1] + com[:, :-2]) / dt**2 * (P.Ms + P.Mp)
     F = np.vstack([rep["contact_Fx"], rep["contact_Fy"], rep["contact_N"] - W0])[:, 1:-1]
@@ -55,8 +58,11 @@ def test_contact_force_is_the_rate_of_momentum(factory):
 
 
 def test_contact_metrics_on_a_hand_made_motion():
-    rep = {"contact_N": np.array([100.0, 50.0, 80.0]), "contact_Fx": np.array([3.0, 3.0, 0.0]),
-           "contact_Fy": np.array([4.0, 4.0, 8.0])}
+    rep = {
+        "contact_N": np.array([100.0, 50.0, 80.0]),
+        "contact_Fx": np.array([3.0, 3.0, 0.0]),
+        "contact_Fy": np.array([4.0, 4.0, 8.0]),
+    }
     m = contact_metrics(rep)
     assert m["friction_required"] == pytest.approx(0.1)  # 5 / 50
     assert m["normal_force_min"] == 50.0 and m["tangential_force_max"] == 8.0
@@ -65,8 +71,15 @@ def test_contact_metrics_on_a_hand_made_motion():
 
 
 def _problem(**bounds):
-    cfg = ProblemCfg.model_validate({"kind": "optimize", "model": {"name": "planar_exact"}, "horizon": {"T": 7.0},
-                                     "terminal": {"x": 5.0}, "bounds": bounds})
+    cfg = ProblemCfg.model_validate(
+        {
+            "kind": "optimize",
+            "model": {"name": "planar_exact"},
+            "horizon": {"T": 7.0},
+            "terminal": {"x": 5.0},
+            "bounds": bounds,
+        }
+    )
     return build_problem(cfg)
 
 

@@ -1,5 +1,6 @@
 """The MuJoCo cross-check (``sphere_opt.studies.crosscheck``): agreement with the Kane models, contact
 forces, slip, and that a wrong model is caught."""
+
 from __future__ import annotations
 
 import json
@@ -10,23 +11,30 @@ import pytest
 pytest.importorskip("mujoco")
 
 from sphere_opt.cli import main  # noqa: E402
+from sphere_opt.core.params import RobotParams  # noqa: E402
 from sphere_opt.io.config import build_problem, load_problem  # noqa: E402
+from sphere_opt.io.result import save_result
 from sphere_opt.io.schema import ProblemCfg  # noqa: E402
+from sphere_opt.solvers import solve  # noqa: E402
 from sphere_opt.studies.crosscheck.check import crosscheck  # noqa: E402
 from sphere_opt.studies.crosscheck.folder import read_result_folder  # noqa: E402
 from sphere_opt.studies.crosscheck.mjmodel import MujocoSettings, build_model  # noqa: E402
-from sphere_opt.core.params import RobotParams  # noqa: E402
-from sphere_opt.solvers import solve  # noqa: E402
-from sphere_opt.io.result import save_result
 from tests.conftest import PROBLEMS  # noqa: E402
 
 MM = 1e-3
 
 
 def _simulate(tmp_path, name: str, model: str, torques: dict, T: float):
-    cfg = ProblemCfg.model_validate({"kind": "simulate", "name": name, "model": {"name": model},
-                                     "torques": torques, "final_time": T,
-                                     "integrator": {"method": "cvodes", "rtol": 1e-10, "atol": 1e-12}})
+    cfg = ProblemCfg.model_validate(
+        {
+            "kind": "simulate",
+            "name": name,
+            "model": {"name": model},
+            "torques": torques,
+            "final_time": T,
+            "integrator": {"method": "cvodes", "rtol": 1e-10, "atol": 1e-12},
+        }
+    )
     problem = build_problem(cfg)
     res = solve(problem, "simulate", {"rtol": 1e-10, "atol": 1e-12})
     return save_result(res, tmp_path / name, figures=False)
@@ -79,8 +87,10 @@ def test_fig4_agrees_over_20_s(tmp_path):
 
 @pytest.mark.slow
 def test_sinusoidal_torques_agree_over_20_s(tmp_path):
-    torques = {"tau1": {"type": "sine", "amplitude": 3.0, "omega": 1.3, "offset": 0.5},
-               "tau2": {"type": "sine", "amplitude": 2.0, "omega": 0.7, "phase": 1.0}}
+    torques = {
+        "tau1": {"type": "sine", "amplitude": 3.0, "omega": 1.3, "offset": 0.5},
+        "tau2": {"type": "sine", "amplitude": 2.0, "omega": 0.7, "phase": 1.0},
+    }
     s, _, _ = crosscheck(_simulate(tmp_path, "sine", "full_3d", torques, 20.0), tolerance=MM)
     assert s["ok"], s
     assert s["lam_diff_max"] < 1e-3 and s["xi_diff_max"] < 1e-3
@@ -131,8 +141,16 @@ def test_too_little_friction_slips_as_predicted(tmp_path):
 def test_folder_maps_a_planar_start_onto_the_full_model(tmp_path):
     torques = {"tau1": {"type": "constant", "value": 1.0}}
     cfg = {"initial_state": {"x": 0.3, "v": 0.5, "alpha": 0.1}}
-    pc = ProblemCfg.model_validate({"kind": "simulate", "name": "p", "model": {"name": "planar_exact"},
-                                    "torques": torques, "final_time": 1.0, **cfg})
+    pc = ProblemCfg.model_validate(
+        {
+            "kind": "simulate",
+            "name": "p",
+            "model": {"name": "planar_exact"},
+            "torques": torques,
+            "final_time": 1.0,
+            **cfg,
+        }
+    )
     folder = save_result(solve(build_problem(pc), "simulate"), tmp_path / "p", figures=False)
     r = read_result_folder(folder)
     x = r.full_state0()

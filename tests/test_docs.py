@@ -3,6 +3,7 @@ exists, the generated reference covers every model quantity and metric, the gene
 up to date with benchmarks/results/ and problems/, and the site builds with --strict.
 
 The README's Python block runs in tests/test_api.py (against the CLI's numbers)."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -90,8 +91,12 @@ def test_every_problem_file_key_is_described():
     from sphere_opt.io.config import json_schema
 
     schema = json_schema()
-    missing = [f"{where}.{k}" for where, node in [("top", schema), *schema["$defs"].items()]
-               for k, v in node.get("properties", {}).items() if not v.get("description")]
+    missing = [
+        f"{where}.{k}"
+        for where, node in [("top", schema), *schema["$defs"].items()]
+        for k, v in node.get("properties", {}).items()
+        if not v.get("description")
+    ]
     assert not missing, f"keys without a Field description: {missing}"
 
 
@@ -118,12 +123,25 @@ def test_generated_pages_are_up_to_date(tmp_path):
     readme = tmp_path / "README.md"
     shutil.copy(ROOT / "README.md", readme)
     env = {**__import__("os").environ, "PYTHONPATH": str(ROOT)}
-    subprocess.run([sys.executable, str(ROOT / "benchmarks" / "paper_tables.py"), "--no-solve", "--readme", str(readme),
-                    "--docs", str(docs)], check=True, capture_output=True, env=env)
+    subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "benchmarks" / "paper_tables.py"),
+            "--no-solve",
+            "--readme",
+            str(readme),
+            "--docs",
+            str(docs),
+        ],
+        check=True,
+        capture_output=True,
+        env=env,
+    )
     assert readme.read_text() == (ROOT / "README.md").read_text(), "run python benchmarks/paper_tables.py --no-solve"
     for page in ("results.md", "benchmarks.md", "reference/catalogue.md"):
-        assert (docs / page).read_text() == (DOCS / page).read_text(), \
+        assert (docs / page).read_text() == (DOCS / page).read_text(), (
             f"docs/{page} is stale: run python benchmarks/paper_tables.py --no-solve"
+        )
 
 
 def test_site_builds_strict(tmp_path):
@@ -131,7 +149,22 @@ def test_site_builds_strict(tmp_path):
     pytest.importorskip("mkdocstrings")
     pytest.importorskip("material")
     env = {**__import__("os").environ, "PYTHONPATH": str(ROOT), "NO_MKDOCS_2_WARNING": "1"}
-    run = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-f", str(ROOT / "mkdocs.yml"),
-                          "-d", str(tmp_path / "site")], capture_output=True, text=True, env=env, cwd=ROOT)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mkdocs",
+            "build",
+            "--strict",
+            "-f",
+            str(ROOT / "mkdocs.yml"),
+            "-d",
+            str(tmp_path / "site"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
     assert run.returncode == 0, run.stderr[-3000:]
     assert (tmp_path / "site" / "reference" / "problem-file" / "index.html").exists()

@@ -1,4 +1,5 @@
 """One executor interface: serial, local processes, a real Dask cluster; same seeds, same bits."""
+
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
@@ -57,18 +58,21 @@ def _multistart(executor):
 def test_dask_local_cluster_multistart_is_bit_identical_to_serial():
     distributed = pytest.importorskip("distributed")
     serial = _multistart(None)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         remote = _multistart(client.get_executor())
-    assert serial.stats["starts"] == [{**s, "solve_time_s": r["solve_time_s"]}
-                                      for s, r in zip(remote.stats["starts"], serial.stats["starts"])]
+    assert serial.stats["starts"] == [
+        {**s, "solve_time_s": r["solve_time_s"]} for s, r in zip(remote.stats["starts"], serial.stats["starts"])
+    ]
     np.testing.assert_array_equal(serial.control_params, remote.control_params)
     np.testing.assert_array_equal(serial.trajectory.x, remote.trajectory.x)
 
 
 def test_ga_runs_over_seeds_through_processes_match_serial():
-    from concurrent.futures import ProcessPoolExecutor
     import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
 
     from sphere_opt.solvers import solve
 

@@ -1,4 +1,5 @@
 """`extends:` in problem files: a variant is its base deep-merged with its own keys."""
+
 from pathlib import Path
 
 import pytest
@@ -25,8 +26,16 @@ def _write(d: Path, name: str, data: dict) -> Path:
 def test_variant_relative_path_deep_merge_and_own_name(tmp_path):
     base = yaml.safe_load((PROBLEMS / "circle_4p5_offpath.yaml").read_text())
     _write(tmp_path, "base/circle.yaml", {**base, "name": "the_base"})
-    f = _write(tmp_path, "variants/v.yaml", {"extends": "../base/circle.yaml", "bounds": {"tau": [0.0, 6.0]},
-                                             "path": {"direction": "cw"}, "collocation": {"intervals": 40}})
+    f = _write(
+        tmp_path,
+        "variants/v.yaml",
+        {
+            "extends": "../base/circle.yaml",
+            "bounds": {"tau": [0.0, 6.0]},
+            "path": {"direction": "cw"},
+            "collocation": {"intervals": 40},
+        },
+    )
     cfg = load_config(f)
     assert cfg.name == "v"  # a name identifies a file: not inherited
     assert cfg.bounds.tau == (0.0, 6.0) and cfg.path.direction == "cw"

@@ -4,6 +4,7 @@ interrupts, minimum time, the two stages and the command line.
 Fast by default (planar models, small budgets; the full model only with a handful of
 candidates). ``--slow`` adds the paper budget on every problem file that accepts ``solver: ga``.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -16,14 +17,14 @@ import numpy as np
 import pytest
 import yaml
 
-from sphere_opt.io.config import load_config, load_problem
 from sphere_opt.core.encoding import Encoding, EncodingSettings
-from sphere_opt.search.fitness import WORST_F, BatchFitness, FitnessSettings
 from sphere_opt.core.metrics import compute_metrics
 from sphere_opt.core.problem import Horizon, Objective
 from sphere_opt.core.result import Result
-from sphere_opt.io.result import save_result
 from sphere_opt.dynamics.simulate import RK4Rollout
+from sphere_opt.io.config import load_config, load_problem
+from sphere_opt.io.result import save_result
+from sphere_opt.search.fitness import WORST_F, BatchFitness, FitnessSettings
 from sphere_opt.solvers import ga
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,8 +34,10 @@ SMALL = dict(pop_size=10, n_gen=6, n_runs=1)
 
 def strict_json(path: Path):
     """json.load that rejects NaN and Infinity (not JSON)."""
+
     def bad(c):
         raise ValueError(f"non-standard JSON constant {c}")
+
     return json.loads(path.read_text(), parse_constant=bad)
 
 
@@ -49,6 +52,7 @@ def circle():
 
 
 # encoding -------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("knots", ["fractions", "sorted"])
 def test_three_piece_knots_always_ordered(circle, knots):
@@ -79,6 +83,7 @@ def test_torque_conditions_pinned(straight):
 
 # batched fitness --------------------------------------------------------------------------------
 
+
 def _spline_fitness(problem, seed: int, n: int):
     """(encoding, batched fitness, n random gene rows at 0.3 of their ranges) on ``problem``."""
     enc = Encoding(problem, EncodingSettings("cubic_spline", n_knots=8))
@@ -92,9 +97,9 @@ def test_batched_fitness_equals_one_by_one(straight):
     ev = fit.evaluate(Z)
     assert not ev.failed.any()
     for j in range(len(Z)):
-        one = fit.evaluate(Z[j:j + 1])
-        np.testing.assert_allclose(one.F, ev.F[j:j + 1], rtol=1e-13, atol=0)
-        np.testing.assert_allclose(one.G, ev.G[j:j + 1], rtol=1e-13, atol=1e-15)
+        one = fit.evaluate(Z[j : j + 1])
+        np.testing.assert_allclose(one.F, ev.F[j : j + 1], rtol=1e-13, atol=0)
+        np.testing.assert_allclose(one.G, ev.G[j : j + 1], rtol=1e-13, atol=1e-15)
     # and against an independent path: a plain (VM) RK4Rollout and compute_metrics on it
     ro = RK4Rollout(straight.model, enc.law, fit.rollout.n_steps, compiled=False)
     for j in (0, 4):
@@ -146,6 +151,7 @@ def test_run_with_failing_rollouts_completes(straight):
 
 # determinism and a known optimum ---------------------------------------------------------------
 
+
 def test_same_seed_same_result(straight):
     a = ga.run(straight, ga.Options(**SMALL, seed=5))
     b = ga.run(straight, ga.Options(**SMALL, seed=5))
@@ -164,11 +170,16 @@ def test_recovers_a_known_torque_profile(straight):
     sensitive to the knots than the knots are to it, about 0.03 N m per 1e-3), end-state error
     within 5e-3 (m, m/s, rad, rad/s)."""
     p_true = np.array([0.4, 1.2, -0.3])
-    base = dataclasses.replace(straight, horizon=Horizon(4.0), initial={}, terminal={}, steady_arrival=False,
-                               bounds=dataclasses.replace(straight.bounds, tau=(-2.0, 2.0), tau_rate=None),
-                               objective=Objective())
-    opts = ga.Options(pop_size=30, n_gen=150, n_runs=1, seed=1, n_knots=3, objectives=["boundary_error"],
-                      eq_tol=1e-3)
+    base = dataclasses.replace(
+        straight,
+        horizon=Horizon(4.0),
+        initial={},
+        terminal={},
+        steady_arrival=False,
+        bounds=dataclasses.replace(straight.bounds, tau=(-2.0, 2.0), tau_rate=None),
+        objective=Objective(),
+    )
+    opts = ga.Options(pop_size=30, n_gen=150, n_runs=1, seed=1, n_knots=3, objectives=["boundary_error"], eq_tol=1e-3)
     enc = ga.encoding_for(base, opts)
     tr = RK4Rollout(base.model, enc.law, 200, compiled=False)(base.x0, p_true, 4.0)
     end = {k: float(tr.report[k][-1]) for k in ("x", "v", "alpha", "alpha_dot")}
@@ -181,6 +192,7 @@ def test_recovers_a_known_torque_profile(straight):
 
 
 # interrupt, minimum time, two stages ----------------------------------------------------------
+
 
 def test_interrupt_writes_a_valid_loadable_result(straight, tmp_path):
     def ctrl_c(algorithm, history):
@@ -257,6 +269,7 @@ def test_two_stage_reports_a_pareto_set_and_table4():
 
 # options and command line ----------------------------------------------------------------------
 
+
 def test_options_reject_unknown_keys_and_files_validate():
     with pytest.raises(Exception):
         ga.Options(popsize=20)
@@ -283,7 +296,9 @@ def test_cli_solve_with_ga(tmp_path):
     d = strict_json(tmp_path / "o" / "result.json")
     assert code == 0 and d["success"] and d["status"] == "success", d["message"]
     rep = d["replay"]["metrics"]
-    assert rep["objective"] <= 6.11 and rep["boundary_error"] <= d["settings"]["eq_tol"]  # within the GA's equality tolerance
+    assert (
+        rep["objective"] <= 6.11 and rep["boundary_error"] <= d["settings"]["eq_tol"]
+    )  # within the GA's equality tolerance
     assert d["solver"] == "ga" and d["stats"]["evaluations"] >= 20 * 60 and d["stats"]["seed"] == 1
     assert {"wall_time_s", "failed_fraction", "generations"} <= set(d["stats"])
     assert (tmp_path / "o" / "convergence.png").exists() and (tmp_path / "o" / "history.json").exists()
@@ -301,15 +316,22 @@ GA_EXPECT = {
     "straight_power_exact": (True, 6.3),  # measured 5.733 W
     "straight_time": (True, 6.0),  # measured 5.474 s (the paper's GA: 5.538 s)
     "straight_time_exact": (True, 6.05),  # measured 5.493 s
-    "circle_3p5": (True, 0.0085),  # measured RMS radial error 0.00769 m (the file's CMA-ES from the reference fit, penalty)
+    "circle_3p5": (
+        True,
+        0.0085,
+    ),  # measured RMS radial error 0.00769 m (the file's CMA-ES from the reference fit, penalty)
     "circle_4p5_offpath": (True, 3.35),  # measured RMS radial error 3.033 m
     "circle_4p5_power": (False, None),  # never holds the 0.05 m tolerance after 10 s at this budget
     "circle_3p5_paper": (False, None),  # no feasible motion under [0, 6] (the spline overshoots tau >= 0)
     "circle_4p5_offpath_paper": (True, 18.0),  # measured RMS radial error 16.34 m: feasible, far off the circle
     "circle_4p5_power_paper": (False, None),
 }
-GA_PROBLEMS = [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="no feasible motion at the paper's budget"))
-               if not feasible else n for n, (feasible, _) in GA_EXPECT.items()]
+GA_PROBLEMS = [
+    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="no feasible motion at the paper's budget"))
+    if not feasible
+    else n
+    for n, (feasible, _) in GA_EXPECT.items()
+]
 
 
 @pytest.mark.slow

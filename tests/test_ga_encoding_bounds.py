@@ -1,4 +1,5 @@
 """GA encoding option keep_in_bounds: every decoded spline within the torque bounds on [0, T] (issue #12)."""
+
 from __future__ import annotations
 
 from pathlib import Path

@@ -1,4 +1,5 @@
 """GA initial sampling about the reference fit, and penalty constraint handling (issue #12)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,12 +8,12 @@ import numpy as np
 import pytest
 
 from sphere_opt.cli import main
+from sphere_opt.core.encoding import fit_genes, reference_torque_genes
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.search.sampling import initial_population
 from sphere_opt.search.scalar import penalised
 from sphere_opt.solvers import solve
 from sphere_opt.solvers.ga import Options, encoding_for
-from sphere_opt.core.encoding import fit_genes, reference_torque_genes
 from sphere_opt.solvers.multistart import reference_guess
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,11 +62,16 @@ def test_penalty_is_objective_plus_weighted_violation():
     assert list(np.argsort(penalised(F, cv, 0.01))) == [1, 0, 2]  # a small weight lets violation win
 
 
-@pytest.mark.parametrize("bad, fragment", [("ga.sampling_radius=0", "sampling_radius"),
-                                           ("ga.sampling_radius=1.5", "sampling_radius"),
-                                           ("ga.sampling=near", "sampling"),
-                                           ("ga.penalty_weight=-1", "penalty_weight"),
-                                           ("ga.constraint_handling=soft", "constraint_handling")])
+@pytest.mark.parametrize(
+    "bad, fragment",
+    [
+        ("ga.sampling_radius=0", "sampling_radius"),
+        ("ga.sampling_radius=1.5", "sampling_radius"),
+        ("ga.sampling=near", "sampling"),
+        ("ga.penalty_weight=-1", "penalty_weight"),
+        ("ga.constraint_handling=soft", "constraint_handling"),
+    ],
+)
 def test_bad_sampling_and_penalty_values_are_one_line_errors(bad, fragment, capsys):
     assert main(["validate", CIRCLE, "--set", bad]) == 2
     err = capsys.readouterr().err
@@ -78,8 +84,17 @@ def test_penalty_takes_one_objective():
 
 
 def test_penalised_cmaes_spends_at_most_its_budget_and_reports_the_true_objective():
-    p, opts, _ = _enc("straight_power", algorithm="cmaes", sampling="reference", constraint_handling="penalty",
-                      penalty_weight=1.0, pop_size=10, n_gen=5, n_runs=1, sigma=0.05)
+    p, opts, _ = _enc(
+        "straight_power",
+        algorithm="cmaes",
+        sampling="reference",
+        constraint_handling="penalty",
+        penalty_weight=1.0,
+        pop_size=10,
+        n_gen=5,
+        n_runs=1,
+        sigma=0.05,
+    )
     res = solve(p, "ga", opts)
     assert 50 - 10 < res.stats["rollouts"] <= 50
     assert res.history["best"][-1] == pytest.approx(res.metrics["objective"], rel=1e-9)
@@ -105,8 +120,17 @@ def test_the_files_ga_beats_the_paper_on_circle_3p5_within_its_budget():
 def test_a_penalised_run_answers_its_best_feasible_candidate():
     """straight_time, w = 1 s, seed 1: the best by the penalised scalar is infeasible (measured:
     5.607 s, infeasible); a feasible candidate was evaluated, and that is the answer (5.622 s)."""
-    p, opts, _ = _enc("straight_time", algorithm="cmaes", sampling="reference", sigma=0.05,
-                      constraint_handling="penalty", penalty_weight=1.0, n_runs=1, n_gen=200, seed=1)
+    p, opts, _ = _enc(
+        "straight_time",
+        algorithm="cmaes",
+        sampling="reference",
+        sigma=0.05,
+        constraint_handling="penalty",
+        penalty_weight=1.0,
+        n_runs=1,
+        n_gen=200,
+        seed=1,
+    )
     res = solve(p, "ga", opts)
     assert res.success, res.message
     assert res.history["best_cv"][-1] == 0.0 and res.history["best"][-1] == pytest.approx(res.metrics["objective"])

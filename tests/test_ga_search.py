@@ -1,4 +1,5 @@
 """GA search options: CMA-ES with feasibility-first scalar, fair rollout counts, shooting polish."""
+
 from __future__ import annotations
 
 import json
@@ -6,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.core.jsondata import strict_json
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.search.scalar import INFEASIBLE_OFFSET, feasibility_first
 from sphere_opt.solvers import solve
 
@@ -46,8 +47,15 @@ def test_repair_rollouts_are_counted():
 
 
 def test_polish_by_shooting_improves_the_ga_and_counts_both():
-    p, res = _straight({"pop_size": 10, "n_gen": 10, "n_runs": 1, "polish": "shooting",
-                        "polish_options": {"compiled": False, "dt": 0.05}})
+    p, res = _straight(
+        {
+            "pop_size": 10,
+            "n_gen": 10,
+            "n_runs": 1,
+            "polish": "shooting",
+            "polish_options": {"compiled": False, "dt": 0.05},
+        }
+    )
     assert res.solver == "ga" and res.success, res.message
     ga_obj = res.extra["ga"]["metrics_replayed"]["objective"]
     assert res.replay_metrics["objective"] <= ga_obj + 1e-9

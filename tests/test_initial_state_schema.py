@@ -1,6 +1,7 @@
 """The ``initial_state`` schema comes from the models' own :attr:`Model.state_fields`: each
 registered model's keys are exactly what the schema accepts for it, and a new model that
 declares a new quantity needs no edit outside ``models/``."""
+
 from __future__ import annotations
 
 import numpy as np

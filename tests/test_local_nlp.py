@@ -6,6 +6,7 @@ nonzero missing), on the planar and the full model, with a free horizon, check p
 limit, a sweep, and an objective that is not a sum (an RMS path error among other terms). The
 builds must give the same optimum, and a cached compiled build the same iterates as a fresh one.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -16,19 +17,28 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.core.problem import Objective
-from sphere_opt.solvers import collocation as colloc
-from sphere_opt.solvers import solve
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.nlp.collocation import transcribe
 from sphere_opt.nlp.structure import structure_of
+from sphere_opt.solvers import collocation as colloc
+from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def transcription(problem, opts, N):
-    st = structure_of(problem, opts.scheme, opts.degree, N, opts.dynamics_form(problem), "local",
-                      opts.ipopt_options(), opts.xi_guard, opts.check_points)
+    st = structure_of(
+        problem,
+        opts.scheme,
+        opts.degree,
+        N,
+        opts.dynamics_form(problem),
+        "local",
+        opts.ipopt_options(),
+        opts.xi_guard,
+        opts.check_points,
+    )
     return transcribe(st, problem.model, problem.path)
 
 
@@ -37,8 +47,13 @@ def multi_term(problem):
     return dataclasses.replace(problem, objective=Objective(path_error=1.0, effort=0.1, path_measure="rms"))
 
 
-CASES = [("straight_power", 6, None), ("straight_time", 5, None), ("circle_4p5_power", 3, None),
-         ("circle_4p5_offpath", 3, None), ("circle_3p5", 3, multi_term)]
+CASES = [
+    ("straight_power", 6, None),
+    ("straight_time", 5, None),
+    ("circle_4p5_power", 3, None),
+    ("circle_4p5_offpath", 3, None),
+    ("circle_3p5", 3, multi_term),
+]
 
 
 @pytest.mark.parametrize("name,N,change", CASES, ids=[c[0] + ("_multi" if c[2] else "") for c in CASES])
@@ -56,8 +71,11 @@ def test_local_derivatives_equal_casadi_ad(name, N, change):
     lam_f, lam_g = 0.7, rng.normal(size=tr.ng)
     x, P = tr.nlp["x"], tr.nlp["p"]
     f, g = tr.nlp["f"], tr.nlp["g"]
-    ad = ca.Function("ad", [x, P], [ca.gradient(f, x), ca.jacobian(g, x),
-                                    ca.triu(ca.hessian(lam_f * f + ca.dot(ca.DM(lam_g), g), x)[0])]).expand()
+    ad = ca.Function(
+        "ad",
+        [x, P],
+        [ca.gradient(f, x), ca.jacobian(g, x), ca.triu(ca.hessian(lam_f * f + ca.dot(ca.DM(lam_g), g), x)[0])],
+    ).expand()
     grad0, J0, H0 = ad(v, p)
     der = tr.derivatives()
     _, grad1 = der["grad_f"](v, p)
@@ -126,6 +144,7 @@ def test_codegen_cached_equals_fresh(straight, tmp_path, monkeypatch):
 
 
 # --- progress --------------------------------------------------------------------------------
+
 
 def test_announce_names_the_build_and_its_time(capsys):
     """A build longer than ``after`` is announced before and timed after; a quick one, or one

@@ -1,5 +1,6 @@
 """compute_metrics(names=...): the asked-for metrics only, each bit-identical to the full set's,
 and nothing else computed (the GA's search asks for its objectives alone)."""
+
 from pathlib import Path
 
 import numpy as np
@@ -21,8 +22,14 @@ def batch(problem, B: int = 3, n: int = 41, seed: int = 0):
 
 
 @pytest.mark.parametrize("name", ["circle_3p5", "straight_power"])
-@pytest.mark.parametrize("names", [("objective",), ("objective", "peak_power1", "max_path_error_pct"),
-                                   ("worst_constraint", "boundary_error", "no_such_metric")])
+@pytest.mark.parametrize(
+    "names",
+    [
+        ("objective",),
+        ("objective", "peak_power1", "max_path_error_pct"),
+        ("worst_constraint", "boundary_error", "no_such_metric"),
+    ],
+)
 def test_a_subset_is_the_full_sets_values(name, names):
     problem, _ = load_problem(ROOT / "problems" / f"{name}.yaml")
     rep, t = batch(problem)

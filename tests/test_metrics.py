@@ -1,4 +1,5 @@
 """Metrics on hand-made motions: the join time and the error after joining mean their names."""
+
 import numpy as np
 import pytest
 
@@ -43,8 +44,8 @@ def test_timed_lag_floor_from_the_model_and_the_torque_bound():
     import dataclasses
     from pathlib import Path
 
-    from sphere_opt.io.config import load_problem
     from sphere_opt.core.metrics import steady_accelerations, timed_lag_floor
+    from sphere_opt.io.config import load_problem
 
     problem, _ = load_problem(Path(__file__).resolve().parents[1] / "problems" / "circle_3p5_timed.yaml")
     f = timed_lag_floor(problem)

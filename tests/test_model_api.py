@@ -2,12 +2,13 @@
 position, steady conditions, the state from position and speed, the reference motion of an
 initial guess, the embedding into the full 3-D model and the plot groups, each consistent with
 the model's own Functions."""
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
 import toy_model
+
 from sphere_opt.core.paths import Circle
 from sphere_opt.core.problem import PathSpec
 from sphere_opt.models import MODELS, build_model

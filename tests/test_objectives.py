@@ -1,5 +1,6 @@
 """Objective terms and constraints as data: the registries, the new ``energy`` term, the
 constraint objects behind the violation keys, and the per-batch cache of path errors."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -9,14 +10,14 @@ import numpy as np
 import pytest
 
 from sphere_opt.core import objectives
-from sphere_opt.io.config import load_problem
-from sphere_opt.io.schema import ObjectiveCfg
 from sphere_opt.core.constraints import problem_constraints
 from sphere_opt.core.metrics import compute_metrics, constraint_violations
 from sphere_opt.core.motion import Motion
 from sphere_opt.core.problem import Objective
-from sphere_opt.solvers import solve
+from sphere_opt.io.config import load_problem
+from sphere_opt.io.schema import ObjectiveCfg
 from sphere_opt.nlp.structure import structure_of
+from sphere_opt.solvers import solve
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -73,9 +74,13 @@ def test_minimising_energy_by_collocation_beats_the_peak_power_optimum_on_energy
 
 
 def test_violation_keys_are_the_constraint_names_in_order():
-    for name, expected in (("circle_4p5_power", ["bc:tau1@0", "bc:tau2@0", "tau", "tau_rate", "path_tolerance", "sweep"]),
-                           ("straight_time", ["bc:tau1@0", "bc:x@T", "bc:v@T", "bc:alpha@T", "bc:alpha_dot@T",
-                                              "bc:tau1@T", "tau", "tau_rate", "power"])):
+    for name, expected in (
+        ("circle_4p5_power", ["bc:tau1@0", "bc:tau2@0", "tau", "tau_rate", "path_tolerance", "sweep"]),
+        (
+            "straight_time",
+            ["bc:tau1@0", "bc:x@T", "bc:v@T", "bc:alpha@T", "bc:alpha_dot@T", "bc:tau1@T", "tau", "tau_rate", "power"],
+        ),
+    ):
         pr = _problem(name)
         t = np.linspace(0.0, 1.0, 6)
         assert list(constraint_violations(pr, _report(pr, t), t)) == expected
@@ -87,8 +92,9 @@ def test_violation_keys_are_the_constraint_names_in_order():
 
 def test_constraint_shapes_carry_no_numbers_so_other_numbers_share_the_nlp():
     pr = _problem("straight_time")
-    other = dataclasses.replace(pr, bounds=dataclasses.replace(pr.bounds, power=5.0),
-                                terminal={k: v + 0.5 for k, v in pr.terminal.items()})
+    other = dataclasses.replace(
+        pr, bounds=dataclasses.replace(pr.bounds, power=5.0), terminal={k: v + 0.5 for k, v in pr.terminal.items()}
+    )
     args = ("radau", 3, 20, "explicit", "local", {}, None, 0)
     assert structure_of(pr, *args) == structure_of(other, *args)
     cap = next(c for c in problem_constraints(pr) if c.name == "power")

@@ -1,5 +1,6 @@
 """``benchmarks/paper_tables.py --check``'s comparison (:func:`check_results`), on the committed results
 file and copies of it changed by hand: the re-run itself is CI's step (``.ci/run``)."""
+
 from __future__ import annotations
 
 import copy
@@ -21,8 +22,10 @@ STORED = json.loads((ROOT / "benchmarks" / "results" / "paper_tables.json").read
 def _rerun(stored: dict) -> tuple[dict, dict]:
     """What --check's re-run would give if it reproduced the file: its fast rows and direct records."""
     keep = paper_tables.CHECK_SOLVERS
-    runs = {n: {**stored["runs"][n], "rows": [r for r in stored["runs"][n]["rows"] if r["solver"] in keep]}
-            for n in paper_tables.CHECK_PROBLEMS}
+    runs = {
+        n: {**stored["runs"][n], "rows": [r for r in stored["runs"][n]["rows"] if r["solver"] in keep]}
+        for n in paper_tables.CHECK_PROBLEMS
+    }
     return copy.deepcopy(runs), copy.deepcopy(stored["direct"])
 
 

@@ -1,6 +1,7 @@
 """Paths: distances on hand-made points, NumPy and CasADi agreeing, reference points moving at
 uniform speed, the figure-eight's and the spline's geometry, CSV paths and their config; and
 (slow) each new path's problem file solved end to end by collocation."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -9,8 +10,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sphere_opt.io.config import ConfigError, load_problem, solver_options
 from sphere_opt.core.paths import Circle, Lemniscate, Polyline, Spline, read_points_csv
+from sphere_opt.io.config import ConfigError, load_problem, solver_options
 from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -135,10 +136,12 @@ objective: {path_error: 1.0}
 
 def test_config_builds_each_new_path(tmp_path):
     (tmp_path / "pts.csv").write_text("x,y\n0,0\n1,0\n2,1\n3,3\n")
-    cases = {"figure8": ("{type: figure8, a: 1.5, rotation: 0.5, laps: 2}", Lemniscate),
-             "spline": ("{type: spline, points: [[0, 0], [1, 1], [2, 0], [3, 1]]}", Spline),
-             "csv": ("{type: csv, csv: pts.csv}", Polyline),
-             "csv_smooth": ("{type: csv, csv: pts.csv, smooth: true}", Spline)}
+    cases = {
+        "figure8": ("{type: figure8, a: 1.5, rotation: 0.5, laps: 2}", Lemniscate),
+        "spline": ("{type: spline, points: [[0, 0], [1, 1], [2, 0], [3, 1]]}", Spline),
+        "csv": ("{type: csv, csv: pts.csv}", Polyline),
+        "csv_smooth": ("{type: csv, csv: pts.csv, smooth: true}", Spline),
+    }
     for name, (spec, cls) in cases.items():
         f = tmp_path / f"{name}.yaml"
         f.write_text(BASE + f"initial_state: {{x: 0.5, y: -0.5}}\npath: {spec}\n")
@@ -147,13 +150,16 @@ def test_config_builds_each_new_path(tmp_path):
     assert load_problem(tmp_path / "figure8.yaml")[0].path.path.center == (0.5, -0.5)  # default: the start
 
 
-@pytest.mark.parametrize("spec, fragment", [
-    ("{type: figure8}", "needs a"),
-    ("{type: spline, points: [[0, 0], [1, 1], [2, 0]]}", "at least four"),
-    ("{type: csv}", "needs csv"),
-    ("{type: csv, csv: missing.csv}", "no such file"),
-    ("{type: spline, points: [[0, 0], [1, 1], [2, 0], [3, 1]], laps: 2}", "laps"),
-])
+@pytest.mark.parametrize(
+    "spec, fragment",
+    [
+        ("{type: figure8}", "needs a"),
+        ("{type: spline, points: [[0, 0], [1, 1], [2, 0]]}", "at least four"),
+        ("{type: csv}", "needs csv"),
+        ("{type: csv, csv: missing.csv}", "no such file"),
+        ("{type: spline, points: [[0, 0], [1, 1], [2, 0], [3, 1]], laps: 2}", "laps"),
+    ],
+)
 def test_bad_path_configs(tmp_path, spec, fragment):
     f = tmp_path / "bad.yaml"
     f.write_text(BASE + f"path: {spec}\n")

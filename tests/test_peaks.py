@@ -7,6 +7,7 @@ breakpoints of each torque profile; the dense copy survives a save and a reload;
 acceptance, every peak in result.json within 0.1 % of a 1 ms re-sampling of the replay, re-run
 with CVODES from the control law saved in the folder.
 """
+
 from __future__ import annotations
 
 import json
@@ -28,9 +29,17 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 def _simulated(torque: dict, T: float = 4.0, output_dt: float = 0.25, **bounds):
     """A planar_exact simulation of ``torque`` (a problem file's ``tau1``) on a coarse output grid."""
-    cfg = ProblemCfg.model_validate({"kind": "simulate", "model": {"name": "planar_exact"}, "torques": {"tau1": torque},
-                                     "final_time": T, "output_dt": output_dt,
-                                     "integrator": {"rtol": 1e-10, "atol": 1e-12}, "bounds": bounds})
+    cfg = ProblemCfg.model_validate(
+        {
+            "kind": "simulate",
+            "model": {"name": "planar_exact"},
+            "torques": {"tau1": torque},
+            "final_time": T,
+            "output_dt": output_dt,
+            "integrator": {"rtol": 1e-10, "atol": 1e-12},
+            "bounds": bounds,
+        }
+    )
     problem = build_problem(cfg)
     return problem, solve(problem, "simulate")
 
@@ -42,8 +51,17 @@ def test_a_smooth_peak_between_output_samples_is_measured():
     # the torque's crests and troughs every 1.25 s from 0.625 s: each midway between two samples
     problem, res = _simulated({"type": "sine", "amplitude": 2.0, "omega": 2 * np.pi / 2.5}, tau=[-1.9, 1.9])
     assert res.success, res.message
-    fine = simulate_cvodes(problem.model, problem.law, problem.law_params, 4.0, problem.x0, dt_out=1e-4,
-                           rtol=1e-10, atol=1e-12, measure_dt=None)
+    fine = simulate_cvodes(
+        problem.model,
+        problem.law,
+        problem.law_params,
+        4.0,
+        problem.x0,
+        dt_out=1e-4,
+        rtol=1e-10,
+        atol=1e-12,
+        measure_dt=None,
+    )
     exact = compute_metrics(problem, fine.report, fine.t)
     grid = compute_metrics(problem, res.trajectory.report, res.trajectory.t)
     m = res.metrics
@@ -71,8 +89,17 @@ def test_a_kink_between_output_samples_is_measured_at_the_breakpoint(hold):
     assert d is not None and {0.33, 0.7} <= set(d.t.tolist())
     # the largest |P|: at least a 0.1 ms re-sampling's (up to the 1 ms grid's h^2 error on a smooth
     # peak), and above it by no more than the re-sampling misses next to a jump
-    fine = simulate_cvodes(problem.model, problem.law, problem.law_params, 2.0, problem.x0, dt_out=1e-4,
-                           rtol=1e-10, atol=1e-12, measure_dt=None)
+    fine = simulate_cvodes(
+        problem.model,
+        problem.law,
+        problem.law_params,
+        2.0,
+        problem.x0,
+        dt_out=1e-4,
+        rtol=1e-10,
+        atol=1e-12,
+        measure_dt=None,
+    )
     exact = float(np.abs(fine.report["power1"]).max())
     assert exact * (1 - 1e-5) <= m["peak_power1"] <= exact * (1 + 1e-3)
 
@@ -106,8 +133,16 @@ def test_the_dense_copy_is_saved_and_reloaded(tmp_path):
     assert back.metrics["peak_power1"] == res.metrics["peak_power1"]
 
 
-PEAKS = ("peak_", "max_path_error", "friction_required", "normal_force_max", "tangential_force_max",
-         "constraint_violation", "boundary_error", "energy_work_residual")
+PEAKS = (
+    "peak_",
+    "max_path_error",
+    "friction_required",
+    "normal_force_max",
+    "tangential_force_max",
+    "constraint_violation",
+    "boundary_error",
+    "energy_work_residual",
+)
 
 
 def _resampled(d: dict, problem):
@@ -123,8 +158,19 @@ def _resampled(d: dict, problem):
     else:
         law, rtol, atol, method = problem.law, s["rtol"], s["atol"], "bdf"
     T = float(d["replay"]["metrics"]["final_time"] if "replay" in d else d["metrics"]["final_time"])
-    tr = simulate_cvodes(problem.model, law, p, T, problem.x0, dt_out=1e-3, rtol=rtol, atol=atol,
-                         max_num_steps=200000, method=method, measure_dt=None)
+    tr = simulate_cvodes(
+        problem.model,
+        law,
+        p,
+        T,
+        problem.x0,
+        dt_out=1e-3,
+        rtol=rtol,
+        atol=atol,
+        max_num_steps=200000,
+        method=method,
+        measure_dt=None,
+    )
     m = compute_metrics(problem, tr.report, tr.t)
     m["energy_work_residual"] = tr.energy_work_residual()
     return m
@@ -142,6 +188,9 @@ def test_every_peak_in_result_json_is_within_0p1_pct_of_a_1ms_resampling(tmp_pat
     ref = _resampled(d, problem)
     peaks = [k for k in saved if k.startswith(PEAKS) and saved[k] is not None]
     assert {"peak_power1", "peak_power_sum", "friction_required", "constraint_violation"} <= set(peaks)
-    bad = {k: (saved[k], float(ref[k])) for k in peaks
-           if not abs(saved[k] - float(ref[k])) <= 1e-3 * abs(float(ref[k])) + 1e-9}
+    bad = {
+        k: (saved[k], float(ref[k]))
+        for k in peaks
+        if not abs(saved[k] - float(ref[k])) <= 1e-3 * abs(float(ref[k])) + 1e-9
+    }
     assert not bad, f"{name} {solver}: result.json against a 1 ms re-sampling: {bad}"

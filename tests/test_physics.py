@@ -4,17 +4,18 @@ Every test states its tolerance next to the assertion. Conventions are those of 
 docstrings of ``sphere_opt.models.full_3d`` and ``sphere_opt.models.planar``; in particular the
 planar <-> full mapping theta_full = -phi, lam_full = -(alpha - phi), tau1_full = -M.
 """
+
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
 import pytest
 
+from sphere_opt.core.params import RobotParams
+from sphere_opt.core.torques import Constant, ControlLaw, Sine
+from sphere_opt.dynamics.simulate import RK4Rollout, simulate_cvodes
 from sphere_opt.models import full_3d, planar_exact, planar_small_angle
 from sphere_opt.models.planar import paper_residuals
-from sphere_opt.core.params import RobotParams
-from sphere_opt.dynamics.simulate import RK4Rollout, simulate_cvodes
-from sphere_opt.core.torques import Constant, ControlLaw, Sine
 
 TIGHT = dict(rtol=1e-10, atol=1e-12)  # CVODES tolerances for the physics checks
 SINES = ControlLaw((Sine(), Sine()))  # full model: [A, omega, phase, offset] per motor
@@ -53,6 +54,7 @@ def rel_energy_residual(tr) -> float:
 
 # 1. energy balance -------------------------------------------------------------------------
 
+
 def test_energy_balance_full_3d(full):
     tr = simulate_cvodes(full, SINES, P_SINES, 20.0, rest3d(), **TIGHT)
     assert np.max(np.abs(tr.work)) > 1.0  # the motors really do work [J]
@@ -79,6 +81,7 @@ def test_implicit_residual_vanishes_on_ode(full, exact, small):
 
 # 2. reduction: full model with tau2 = 0 is the exact planar model --------------------------
 
+
 def test_full_reduces_to_planar(full, exact):
     T, pf = 20.0, [2.0, 0.7, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]
     f = simulate_cvodes(full, SINES, pf, T, rest3d(), **TIGHT)
@@ -103,6 +106,7 @@ def test_full_reduces_to_planar(full, exact):
 
 # 3. small angles ----------------------------------------------------------------------------
 
+
 def test_small_angle_model_converges_to_exact(exact, small):
     gaps = []
     for s in (1.0, 0.5, 0.25):
@@ -118,6 +122,7 @@ def test_small_angle_model_converges_to_exact(exact, small):
 
 
 # 4. closed form: pendulum held at a constant absolute angle ---------------------------------
+
 
 def held_pendulum_closed_form(p: RobotParams, a0: float) -> tuple[float, float]:
     """(xddot [m/s^2], M [N m]) with alpha = a0 constant, from eqs (34)-(35)."""
@@ -158,6 +163,7 @@ def test_planar_exact_satisfies_paper_equations(exact):
 
 # 5. mirror symmetry -------------------------------------------------------------------------
 
+
 def test_mirror_symmetry_in_tau2(full):
     pm = list(P_SINES)
     pm[4], pm[7] = -pm[4], -pm[7]  # tau2 -> -tau2 (amplitude and offset)
@@ -170,13 +176,15 @@ def test_mirror_symmetry_in_tau2(full):
 
 # 6. RK4 converges at fourth order ------------------------------------------------------------
 
+
 def test_rk4_fourth_order(full):
     """Fig. 4 run (2, 2 N m for 20 s): end-position error against CVODES as the step halves."""
     T, p, x0 = 20.0, [2.0, 2.0], rest3d()
     ref = simulate_cvodes(full, CONST2, p, T, x0, rtol=1e-12, atol=1e-14).x[:2, -1]
     Ns = np.array([250, 500, 1000, 2000])
-    errs = np.array([np.linalg.norm(RK4Rollout(full, CONST2, int(N), compiled=False)(x0, p, T).x[:2, -1] - ref)
-                     for N in Ns])
+    errs = np.array(
+        [np.linalg.norm(RK4Rollout(full, CONST2, int(N), compiled=False)(x0, p, T).x[:2, -1] - ref) for N in Ns]
+    )
     pairwise = np.log2(errs[:-1] / errs[1:])
     slope = np.polyfit(np.log(T / Ns), np.log(errs), 1)[0]
     assert 3.5 <= slope <= 4.5, (slope, pairwise)  # least-squares order over the four steps
@@ -185,6 +193,7 @@ def test_rk4_fourth_order(full):
 
 
 # 7. batching ----------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("compiled", [False, True])
 def test_batch_equals_single(full, compiled, tmp_path, monkeypatch):
@@ -207,6 +216,7 @@ def test_batch_equals_single(full, compiled, tmp_path, monkeypatch):
 
 # 8. the Euler-angle singularity is harmless ------------------------------------------------
 
+
 def test_singularity_crossing_60s(full):
     """2, 2 N m for 60 s passes within ~0.5 deg of theta = 90 deg (near t = 16.4 s), where the
     Euler rates blow up; the quaternion state does not notice."""
@@ -222,6 +232,7 @@ def test_singularity_crossing_60s(full):
 
 
 # kinematics ----------------------------------------------------------------------------------
+
 
 def test_rolling_constraint_and_euler_rates(full):
     """Finite differences of (x, y) equal the reported centre velocity and Rs (wy, -wx), and the
@@ -255,15 +266,19 @@ def test_newton_euler_balances(full):
     x, u = ca.SX.sym("x", 13), ca.SX.sym("u", 2)
     w, qx, qy, qz = x[2], x[3], x[4], x[5]
     n = w * w + qx * qx + qy * qy + qz * qz
-    R = ca.vertcat(  # own quaternion -> matrix (w, x, y, z), body to world
-        ca.horzcat(w * w + qx * qx - qy * qy - qz * qz, 2 * (qx * qy - w * qz), 2 * (qx * qz + w * qy)),
-        ca.horzcat(2 * (qx * qy + w * qz), w * w - qx * qx + qy * qy - qz * qz, 2 * (qy * qz - w * qx)),
-        ca.horzcat(2 * (qx * qz - w * qy), 2 * (qy * qz + w * qx), w * w - qx * qx - qy * qy + qz * qz)) / n
+    R = (
+        ca.vertcat(  # own quaternion -> matrix (w, x, y, z), body to world
+            ca.horzcat(w * w + qx * qx - qy * qy - qz * qz, 2 * (qx * qy - w * qz), 2 * (qx * qz + w * qy)),
+            ca.horzcat(2 * (qx * qy + w * qz), w * w - qx * qx + qy * qy - qz * qz, 2 * (qy * qz - w * qx)),
+            ca.horzcat(2 * (qx * qz - w * qy), 2 * (qy * qz + w * qx), w * w - qx * qx - qy * qy + qz * qz),
+        )
+        / n
+    )
     lam, xi, om = x[6], x[7], x[8:11]
-    Ry = ca.vertcat(ca.horzcat(ca.cos(lam), 0, ca.sin(lam)), ca.horzcat(0, 1, 0),
-                    ca.horzcat(-ca.sin(lam), 0, ca.cos(lam)))
-    Rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, ca.cos(xi), -ca.sin(xi)),
-                    ca.horzcat(0, ca.sin(xi), ca.cos(xi)))
+    Ry = ca.vertcat(
+        ca.horzcat(ca.cos(lam), 0, ca.sin(lam)), ca.horzcat(0, 1, 0), ca.horzcat(-ca.sin(lam), 0, ca.cos(lam))
+    )
+    Rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, ca.cos(xi), -ca.sin(xi)), ca.horzcat(0, ca.sin(xi), ca.cos(xi)))
     Rl = R @ Ry
     a1, a2 = R[:, 1], Rl[:, 0]
     om_p = om + a1 * x[11] + a2 * x[12]
@@ -281,8 +296,9 @@ def test_newton_euler_balances(full):
     F = ca.Function("ne", [x, u], [bal_C, ca.dot(a2, tq_O) - u[1], ca.dot(a1, tq_O) - u[0], xd])
     rng = np.random.default_rng(3)
     for _ in range(20):
-        xv = full.normalize_state(np.concatenate([rng.normal(size=2), rng.normal(size=4),
-                                                  rng.uniform(-np.pi, np.pi, 2), rng.normal(size=5)]))
+        xv = full.normalize_state(
+            np.concatenate([rng.normal(size=2), rng.normal(size=4), rng.uniform(-np.pi, np.pi, 2), rng.normal(size=5)])
+        )
         uv = rng.uniform(-6, 6, 2)
         c, e2, e1, xdv = (np.asarray(v).ravel() for v in F(xv, uv))
         scale = 1 + np.max(np.abs(xdv)) + np.max(np.abs(uv))

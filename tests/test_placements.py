@@ -1,6 +1,7 @@
 """The `_paper` circles' placements: the one each file sets is shown feasible under the paper's
 bounds 0 <= tau <= 6 N m by benchmarks/placements.py (collocation under those bounds, replayed),
 and collocation on circle_3p5_paper itself reproduces it (slow)."""
+
 from __future__ import annotations
 
 import json
@@ -20,8 +21,11 @@ def _record(name: str) -> dict:
     """placements.json's feasible record of the file's own placement (centre, direction)."""
     cfg = load_config(PROBLEMS / f"{name}.yaml")
     recs = json.loads(RESULTS.read_text())["problems"][name]["placements"]
-    mine = [r for r in recs if r["feasible"] and tuple(r["center"]) == tuple(cfg.path.center)
-            and r["direction"] == cfg.path.direction]
+    mine = [
+        r
+        for r in recs
+        if r["feasible"] and tuple(r["center"]) == tuple(cfg.path.center) and r["direction"] == cfg.path.direction
+    ]
     assert mine, f"{name}: no feasible record for centre {cfg.path.center} {cfg.path.direction} in {RESULTS.name}"
     return mine[0]
 
@@ -45,7 +49,9 @@ def test_circle_3p5_papers_record_used_the_files_own_options():
 def test_torque_signs_set_off_into_minus_x_plus_y_and_turn_right():
     """The physical argument the placements rest on: tau1 >= 0 pushes along -x, tau2 >= 0 along
     +y, and together they turn the robot right (clockwise)."""
-    signs = {tuple(s["tau"]): s for s in json.loads(RESULTS.read_text())["problems"]["circle_3p5_paper"]["torque_signs"]}
+    signs = {
+        tuple(s["tau"]): s for s in json.loads(RESULTS.read_text())["problems"]["circle_3p5_paper"]["torque_signs"]
+    }
     assert abs(abs(signs[(0.5, 0.0)]["heading_at_1s_deg"]) - 180.0) < 1.0
     assert abs(signs[(0.0, 0.5)]["heading_at_1s_deg"] - 90.0) < 1.0
     assert signs[(0.5, 0.2)]["turn"] == signs[(0.5, 0.5)]["turn"] == "right (cw)"
@@ -60,8 +66,21 @@ def test_collocation_follows_circle_3p5_paper_under_the_papers_bounds(tmp_path):
 
     from sphere_opt.cli import main
 
-    assert main(["solve", str(PROBLEMS / "circle_3p5_paper.yaml"), "--solver", "collocation", "--quiet",
-                 "--no-figures", "--out", str(tmp_path / "o")]) == 0
+    assert (
+        main(
+            [
+                "solve",
+                str(PROBLEMS / "circle_3p5_paper.yaml"),
+                "--solver",
+                "collocation",
+                "--quiet",
+                "--no-figures",
+                "--out",
+                str(tmp_path / "o"),
+            ]
+        )
+        == 0
+    )
     d = json.loads((tmp_path / "o" / "result.json").read_text())
     assert d["success"] and d["status"] == "success", d["message"]
     rep = d["replay"]["metrics"]

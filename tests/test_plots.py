@@ -1,6 +1,7 @@
 """Figures: every figure function runs on a planar and a full result and draws what a reader
 needs (symbols, the Problem's bounds and targets, problem, solver and status in the title);
 formats; overlays keep coinciding solvers apart; the CLI's --format."""
+
 from __future__ import annotations
 
 from dataclasses import replace
@@ -9,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sphere_opt.core.result import Result
 from sphere_opt.io import plots
 from sphere_opt.io.config import build_problem, load_config, load_problem, solver_options
-from sphere_opt.core.result import Result
 from sphere_opt.solvers import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -33,13 +34,22 @@ def full():
     cfg = load_config(PROBLEMS / "paper_fig4_forward.yaml").model_copy(update={"final_time": 3.0})
     sim = build_problem(cfg)
     plan = solve(sim, "simulate", progress=False).trajectory
-    replay = solve(replace(sim, law_params=sim.law_params * np.array([1.0, 0.9])), "simulate", progress=False).trajectory
+    replay = solve(
+        replace(sim, law_params=sim.law_params * np.array([1.0, 0.9])), "simulate", progress=False
+    ).trajectory
     problem, _ = load_problem(PROBLEMS / "figure8.yaml")
-    return Result(problem=problem, solver="collocation", status="replay_disagrees", solver_status="Solve_Succeeded",
-                  message="IPOPT: Solve_Succeeded in 9 iterations, but the CVODES replay disagrees with the NLP: "
-                          "objective off by 0.1", trajectory=plan, replay=replay,
-                  settings={"xi_guard": 1.3, "replay_path_tol": 0.02},
-                  history={"best": [3.0, 2.0, 1.5], "mean": [5.0, 4.0, 2.0]})
+    return Result(
+        problem=problem,
+        solver="collocation",
+        status="replay_disagrees",
+        solver_status="Solve_Succeeded",
+        message="IPOPT: Solve_Succeeded in 9 iterations, but the CVODES replay disagrees with the NLP: "
+        "objective off by 0.1",
+        trajectory=plan,
+        replay=replay,
+        settings={"xi_guard": 1.3, "replay_path_tol": 0.02},
+        history={"best": [3.0, 2.0, 1.5], "mean": [5.0, 4.0, 2.0]},
+    )
 
 
 def _texts(fig) -> str:
@@ -163,7 +173,9 @@ def test_cli_format_flag(tmp_path, capsys):
     from sphere_opt.cli import main
 
     out = tmp_path / "o"
-    assert main(["solve", str(PROBLEMS / "paper_fig4_forward.yaml"), "--quiet", "--out", str(out), "--format", "pdf"]) == 0
+    assert (
+        main(["solve", str(PROBLEMS / "paper_fig4_forward.yaml"), "--quiet", "--out", str(out), "--format", "pdf"]) == 0
+    )
     assert (out / "path.pdf").exists() and (out / "path.png").exists()
     with pytest.raises(SystemExit) as exc:
         main(["solve", str(PROBLEMS / "paper_fig4_forward.yaml"), "--format", "bmp"])
@@ -173,8 +185,9 @@ def test_cli_format_flag(tmp_path, capsys):
 def test_convergence_marks_an_infeasible_best_apart(full):
     """A best that violates a constraint (best_cv > 0) is drawn on its own grey dotted line, not
     as the feasible best: early generations' 'best' may be the robot at rest, off the task."""
-    res = replace(full, history={"best": [0.0, 0.0, 2.0, 1.5], "best_cv": [3.0, 1.0, 0.0, 0.0],
-                                 "mean": [5.0, 4.0, 3.0, 2.0]})
+    res = replace(
+        full, history={"best": [0.0, 0.0, 2.0, 1.5], "best_cv": [3.0, 1.0, 0.0, 0.0], "mean": [5.0, 4.0, 3.0, 2.0]}
+    )
     ax = plots.convergence_figure(res).axes[0]
     lines = {ln.get_label(): np.asarray(ln.get_ydata(), dtype=float) for ln in ax.get_lines()}
     assert np.array_equal(np.isnan(lines["best (feasible)"]), [True, True, False, False])

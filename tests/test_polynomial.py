@@ -1,4 +1,5 @@
 """The paper's polynomial baseline: quintic fit, unstable vs quasi-static inversion, replays."""
+
 from __future__ import annotations
 
 from pathlib import Path

@@ -6,6 +6,7 @@ README table is generated) against the golden; the slow tests recompute the cell
 seconds (collocation, and the GA at the paper's budget, on the straight line; collocation on
 ``circle_3p5``) with the options ``compare`` uses.
 """
+
 from __future__ import annotations
 
 import json
@@ -13,9 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from sphere_opt.solvers.ga import PAPER_BUDGET, ga_budget
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import solve
+from sphere_opt.solvers.ga import PAPER_BUDGET, ga_budget
 
 ROOT = Path(__file__).resolve().parents[1]
 GOLDEN = json.loads((ROOT / "tests" / "golden" / "results_table.json").read_text())["numbers"]
@@ -33,8 +34,10 @@ def test_committed_results_match_the_golden():
         row = next((r for r in runs[g["problem"]]["rows"] if r["solver"] == g["solver"]), None)
         value = (row.get("metrics_replayed") or {}).get(g["metric"]) if row else None
         if row is None or bool(row.get("success")) != g["success"] or (g["value"] is not None and not _close(value, g)):
-            bad.append(f"{g['row']} / {g['column']}: {value} (success {row and row.get('success')}), golden {g['value']} "
-                       f"(success {g['success']})")
+            bad.append(
+                f"{g['row']} / {g['column']}: {value} (success {row and row.get('success')}), golden {g['value']} "
+                f"(success {g['success']})"
+            )
     assert not bad, "\n".join(bad)
 
 
@@ -44,9 +47,12 @@ def test_golden_pins_every_column_of_the_headline_rows():
     assert all(g["atol"] > 0 and g["rtol"] >= 0 for g in GOLDEN)  # every tolerance has an absolute floor
 
 
-CHEAP = [(g["problem"], g["solver"]) for g in GOLDEN
-         if (g["problem"].startswith("straight") and g["solver"] in ("collocation", "ga_paper", "polynomial"))
-         or (g["problem"] == "circle_3p5" and g["solver"] == "collocation")]
+CHEAP = [
+    (g["problem"], g["solver"])
+    for g in GOLDEN
+    if (g["problem"].startswith("straight") and g["solver"] in ("collocation", "ga_paper", "polynomial"))
+    or (g["problem"] == "circle_3p5" and g["solver"] == "collocation")
+]
 
 
 @pytest.mark.slow

@@ -7,6 +7,7 @@ other; and every replayed metric, within 1e-6 relative plus an absolute floor of
 metric's own unit (m, W, J, s, rad: 100 times below 1e-3, the tightest agreement tolerance the
 replay is judged by).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sphere_opt.core.result import trajectory_metrics
 from sphere_opt.core.torques import ControlLaw, Samples
 from sphere_opt.dynamics.simulate import simulate_cvodes
 from sphere_opt.io.config import load_problem, solver_options
-from sphere_opt.core.result import trajectory_metrics
 from sphere_opt.models import build_model
 from sphere_opt.solvers import collocation as colloc
 
@@ -39,9 +40,18 @@ def _replay(problem, res, method: str, rtol: float, atol: float):
     """The result's torques (collocation's samples) through CVODES with ``method``."""
     desc = res.extra["control_law"]
     law = ControlLaw(tuple(Samples(desc["times"], desc["hold"]) for _ in range(problem.model.nu)))
-    return simulate_cvodes(problem.model, law, res.control_params, float(res.trajectory.t[-1]), problem.x0,
-                           dt_out=res.settings["output_dt"], rtol=rtol, atol=atol, max_num_steps=200000,
-                           method=method)
+    return simulate_cvodes(
+        problem.model,
+        law,
+        res.control_params,
+        float(res.trajectory.t[-1]),
+        problem.x0,
+        dt_out=res.settings["output_dt"],
+        rtol=rtol,
+        atol=atol,
+        max_num_steps=200000,
+        method=method,
+    )
 
 
 def _worst_error(traj, ref, rtol: float, atol: float) -> float:
@@ -85,7 +95,10 @@ def test_replay_method_option_overrides_the_model():
 
 def test_full_model_replays_with_bdf_by_default():
     assert build_model("full_3d").replay_method == "bdf"
-    assert colloc.Options(replay_method="auto").replay_cvodes_method(load_problem(PROBLEMS / "circle_3p5.yaml")[0]) == "bdf"
+    assert (
+        colloc.Options(replay_method="auto").replay_cvodes_method(load_problem(PROBLEMS / "circle_3p5.yaml")[0])
+        == "bdf"
+    )
 
 
 def test_unknown_cvodes_method_is_refused():

@@ -1,6 +1,7 @@
 """A result is a success only when its replay keeps every promise of the plan: a plan that sits
 on its power cap, met at the collocation points, is crossed between them by the open-loop replay;
 the solver then plans with a margin, and the replay lands inside."""
+
 from __future__ import annotations
 
 from pathlib import Path

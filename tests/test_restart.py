@@ -3,6 +3,7 @@ collocation result starts IPOPT from that result's primal-dual point (``Result.n
 Checked: it is used only for the same structure, it reaches the optimum a start from the motion
 reaches (1e-6 relative: both are IPOPT solutions at tol 1e-8), in fewer iterations, and the
 point lives and dies with its result, never written to result.json."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -12,7 +13,6 @@ from pathlib import Path
 import pytest
 
 from sphere_opt.core.stats import IPOPT_CONVERGED
-
 from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.io.result import save_result
 from sphere_opt.solvers import collocation as colloc
@@ -27,9 +27,13 @@ def _setup(name: str, **changes):
     return problem, opts.model_copy(update={"intervals": 50, "back_off": 0, **changes})
 
 
-@pytest.mark.parametrize("name,change", [
-    ("straight_power", lambda p: dataclasses.replace(p, terminal={**p.terminal, "x": 5.5})),
-    ("straight_time", lambda p: dataclasses.replace(p, bounds=dataclasses.replace(p.bounds, power=7.0)))])
+@pytest.mark.parametrize(
+    "name,change",
+    [
+        ("straight_power", lambda p: dataclasses.replace(p, terminal={**p.terminal, "x": 5.5})),
+        ("straight_time", lambda p: dataclasses.replace(p, bounds=dataclasses.replace(p.bounds, power=7.0))),
+    ],
+)
 def test_resolve_starts_from_the_results_own_point(name, change):
     problem, opts = _setup(name)
     first = colloc.solve(problem, opts)
@@ -43,7 +47,13 @@ def test_resolve_starts_from_the_results_own_point(name, change):
     assert abs(J - J_motion) <= 1e-6 * abs(J_motion), (J, J_motion)
     assert exact.stats["iterations"] < motion.stats["iterations"]
     again = colloc.solve(changed, opts, guess=exact)  # from its own solution
-    print(name, first.stats["iterations"], exact.stats["iterations"], motion.stats["iterations"], again.stats["iterations"])
+    print(
+        name,
+        first.stats["iterations"],
+        exact.stats["iterations"],
+        motion.stats["iterations"],
+        again.stats["iterations"],
+    )
     assert again.stats["guess"] == "solution" and abs(again.metrics["objective"] - J) <= 1e-6 * abs(J)
 
 

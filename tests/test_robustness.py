@@ -5,6 +5,7 @@ each says the exit status and a fragment of the one-line error expected (``# exp
 They run through the command line's ``main`` in one subprocess (most fail while loading), and a
 few through ``python -m sphere_opt`` itself.
 """
+
 from __future__ import annotations
 
 import json
@@ -65,8 +66,9 @@ def corpus_runs(tmp_path_factory):
     args = []
     for f in corpus():
         args += [str(f), str(tmp / f.stem)]
-    proc = subprocess.run([sys.executable, "-c", DRIVER, *args], capture_output=True, text=True, cwd=tmp,
-                          env=_env(), timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", DRIVER, *args], capture_output=True, text=True, cwd=tmp, env=_env(), timeout=600
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     runs = {Path(r["path"]).name: r for r in map(json.loads, proc.stdout.splitlines())}
     return tmp, runs
@@ -92,12 +94,23 @@ def test_bad_config(corpus_runs, name):
 
 
 def test_real_entry_point_on_a_sample(tmp_path):
-    for pattern in ("*_empty.yaml", "*_final_time_inf.yaml", "*_duplicate_top.yaml", "*_deep_flow_5000.yaml",
-                    "*_size_final_time_1e9.yaml", "*_binary_nul.yaml"):
+    for pattern in (
+        "*_empty.yaml",
+        "*_final_time_inf.yaml",
+        "*_duplicate_top.yaml",
+        "*_deep_flow_5000.yaml",
+        "*_size_final_time_1e9.yaml",
+        "*_binary_nul.yaml",
+    ):
         path = next(BAD.glob(pattern))
         code, frag = expectation(path)
-        proc = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(path), "--out", str(tmp_path / "o"),
-                               "--quiet"], capture_output=True, text=True, env=_env(), cwd=tmp_path)
+        proc = subprocess.run(
+            [sys.executable, "-m", "sphere_opt", "solve", str(path), "--out", str(tmp_path / "o"), "--quiet"],
+            capture_output=True,
+            text=True,
+            env=_env(),
+            cwd=tmp_path,
+        )
         assert proc.returncode == code and frag in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
 
 
@@ -215,12 +228,16 @@ def test_exit_codes_in_help():
 
 
 def test_size_limit_can_be_raised(tmp_path, capsys):
-    from sphere_opt.io.guard import Limits, check_size, estimate
     from sphere_opt.io.config import load_problem, solver_options
+    from sphere_opt.io.guard import Limits, check_size, estimate
 
     p = tmp_path / "p.yaml"
-    p.write_text((PROBLEMS / "paper_fig4_forward.yaml").read_text().replace("final_time: 20.0", "final_time: 2.0")
-                 .replace("output_dt: 0.02", "output_dt: 1.0e-5"))
+    p.write_text(
+        (PROBLEMS / "paper_fig4_forward.yaml")
+        .read_text()
+        .replace("final_time: 20.0", "final_time: 2.0")
+        .replace("output_dt: 0.02", "output_dt: 1.0e-5")
+    )
     problem, cfg = load_problem(p)
     name, opts = solver_options(cfg)
     est = estimate(problem, name, opts)

@@ -1,4 +1,5 @@
 """The shooting solver: exact derivatives, the GA's family, the metrics' definitions, quality."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -8,9 +9,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.core.metrics import compute_metrics
 from sphere_opt.core.problem import Objective
+from sphere_opt.io.config import load_problem, solver_options
 from sphere_opt.solvers import shooting
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -23,8 +24,11 @@ def _load(name: str):
 def circle_radial():
     """circle_3p5 with the radial error, once around, objective the largest error."""
     p, cfg = _load("circle_3p5")
-    return dataclasses.replace(p, path=dataclasses.replace(p.path, error="radial", sweep=True),
-                               objective=dataclasses.replace(p.objective, path_measure="max")), cfg
+    return dataclasses.replace(
+        p,
+        path=dataclasses.replace(p.path, error="radial", sweep=True),
+        objective=dataclasses.replace(p.objective, path_measure="max"),
+    ), cfg
 
 
 def _fd_check(nlp, w, rng, h=1e-6):
@@ -36,7 +40,7 @@ def _fd_check(nlp, w, rng, h=1e-6):
     worst = 0.0
     for _ in range(3):
         d = rng.standard_normal(nlp.n_w)
-        d[nlp.n_z + nlp.n_S:] = 0.0  # epigraph variables enter linearly
+        d[nlp.n_z + nlp.n_S :] = 0.0  # epigraph variables enter linearly
         dg = (np.asarray(nlp.g_fn(w + h * d)) - np.asarray(nlp.g_fn(w - h * d))).ravel() / (2 * h)
         df = float((nlp.f_fn(w + h * d) - nlp.f_fn(w - h * d)) / (2 * h))
         ad, adf = Jg @ d, float(gf.ravel() @ d)
@@ -48,13 +52,21 @@ def _fd_check(nlp, w, rng, h=1e-6):
 def test_gradients_match_finite_differences(integrator, segments):
     p, cfg = _load("straight_power")
     _, opts = solver_options(cfg, "shooting")
-    opts = opts.model_copy(update={"dt": 0.05, "integrator": integrator, "segments": segments, "compiled": False,
-                                   "rtol": 1e-10, "atol": 1e-12})
+    opts = opts.model_copy(
+        update={
+            "dt": 0.05,
+            "integrator": integrator,
+            "segments": segments,
+            "compiled": False,
+            "rtol": 1e-10,
+            "atol": 1e-12,
+        }
+    )
     nlp, _, _ = shooting.nlp_for(p, opts)
     rng = np.random.default_rng(0)
     z = nlp.enc.lower + rng.uniform(0.3, 0.7, nlp.n_z) * (nlp.enc.upper - nlp.enc.lower)
     w = nlp.initial_w(z)
-    w[nlp.n_z:nlp.n_z + nlp.n_S] += 1e-3 * rng.standard_normal(nlp.n_S)  # off the continuity
+    w[nlp.n_z : nlp.n_z + nlp.n_S] += 1e-3 * rng.standard_normal(nlp.n_S)  # off the continuity
     # CVODES is adaptive: a larger difference step keeps its error (rtol 1e-10) out of the quotient
     assert _fd_check(nlp, w, rng, h=1e-6 if integrator == "rk4" else 1e-4) < 1e-5
 
@@ -152,8 +164,11 @@ def test_circle_ceiling_is_replayed_and_agrees():
     from sphere_opt.dynamics.simulate import simulate_cvodes
 
     rows = json.loads((ROOT / "benchmarks" / "results" / "spline_ceiling.json").read_text())
-    ok = [r for r in rows["results"].get("circle_3p5", {}).get("rows", [])
-          if r["solver"].startswith("shooting") and r["success"]]
+    ok = [
+        r
+        for r in rows["results"].get("circle_3p5", {}).get("rows", [])
+        if r["solver"].startswith("shooting") and r["success"]
+    ]
     assert ok, "spline_ceiling.json has no successful circle_3p5 shooting row"
     row = min(ok, key=lambda r: r["objective"])
     p, cfg = _load("circle_3p5")
@@ -183,9 +198,26 @@ def test_friction_cone_is_refused_with_one_line(tmp_path):
     import sys
 
     root = Path(__file__).resolve().parents[1]
-    run = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(root / "problems" / "straight_power.yaml"),
-                          "--solver", "shooting", "--set", "bounds.friction=0.3", "--out", str(tmp_path / "out"),
-                          "--quiet", "--no-figures"], capture_output=True, text=True, timeout=300)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphere_opt",
+            "solve",
+            str(root / "problems" / "straight_power.yaml"),
+            "--solver",
+            "shooting",
+            "--set",
+            "bounds.friction=0.3",
+            "--out",
+            str(tmp_path / "out"),
+            "--quiet",
+            "--no-figures",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert run.returncode != 0
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and "friction" in lines[0], run.stderr
@@ -196,10 +228,12 @@ def test_a_start_whose_rollout_is_not_finite_ranks_last():
     """_rank: converged first, then the least violation; NaN violations (a diverged rollout)
     and NaN objectives rank after every finite start."""
     nan = float("nan")
-    starts = [{"status": "Invalid_Number_Detected", "objective": None, "grid_violation": nan},
-              {"status": "Infeasible_Penalty_Solution", "objective": 2.0, "grid_violation": 3.0},
-              {"status": "Least_Squares_Converged", "objective": nan, "grid_violation": 0.0},
-              {"status": "Least_Squares_Converged", "objective": 5.0, "grid_violation": 0.0}]
+    starts = [
+        {"status": "Invalid_Number_Detected", "objective": None, "grid_violation": nan},
+        {"status": "Infeasible_Penalty_Solution", "objective": 2.0, "grid_violation": 3.0},
+        {"status": "Least_Squares_Converged", "objective": nan, "grid_violation": 0.0},
+        {"status": "Least_Squares_Converged", "objective": 5.0, "grid_violation": 0.0},
+    ]
     order = sorted(range(4), key=lambda i: shooting.rank(starts[i]))
     assert order[0] == 3 and order[-1] == 0 and order.index(1) < order.index(0)
 
@@ -248,9 +282,24 @@ def test_cli_shooting_alone_follows_the_circle(tmp_path):
     import sys
 
     out = tmp_path / "out"
-    run = subprocess.run([sys.executable, "-m", "sphere_opt", "solve", str(ROOT / "problems" / "circle_3p5.yaml"),
-                          "--solver", "shooting", "--out", str(out), "--quiet", "--no-figures"],
-                         capture_output=True, text=True, timeout=1200)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphere_opt",
+            "solve",
+            str(ROOT / "problems" / "circle_3p5.yaml"),
+            "--solver",
+            "shooting",
+            "--out",
+            str(out),
+            "--quiet",
+            "--no-figures",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
     assert run.returncode == 0, run.stderr
     res = json.loads((out / "result.json").read_text())
     m = res["replay"]["metrics"]

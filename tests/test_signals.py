@@ -7,6 +7,7 @@ interrupted), no temporary folder is left beside it, and the exit status is 130 
 interrupted run. ``SPHERE_OPT_TRACE_PHASES`` makes the run print its phases, which aim the
 signals.
 """
+
 from __future__ import annotations
 
 import json
@@ -36,13 +37,19 @@ def variant(tmp_path: Path, name: str, **changes) -> Path:
     return p
 
 
-def run_and_signal(problem: Path, out: Path, phase: str, delay: float, sig: int, *extra: str,
-                   timeout: float = 300) -> tuple[int, float, str]:
+def run_and_signal(
+    problem: Path, out: Path, phase: str, delay: float, sig: int, *extra: str, timeout: float = 300
+) -> tuple[int, float, str]:
     """Start a solve, wait for ``phase: <phase>`` on its stderr, sleep ``delay`` s, send ``sig``.
     Returns (exit status, seconds from the signal to the exit, stderr)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT), "SPHERE_OPT_TRACE_PHASES": "1"}
-    proc = subprocess.Popen([sys.executable, "-m", "sphere_opt", "solve", str(problem), "--out", str(out), "--quiet",
-                             *extra], stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, env=env)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sphere_opt", "solve", str(problem), "--out", str(out), "--quiet", *extra],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+        env=env,
+    )
     lines, sent = [], None
     deadline = time.monotonic() + timeout
     for line in proc.stderr:
@@ -67,8 +74,9 @@ def check_folder(out: Path, rc: int, figures: bool = True, err: str = "") -> dic
     if not out.exists():
         assert rc == 130, (rc, err[-3000:])
         return None
-    res = json.loads((out / "result.json").read_text(),
-                     parse_constant=lambda c: pytest.fail(f"bare {c} in result.json"))
+    res = json.loads(
+        (out / "result.json").read_text(), parse_constant=lambda c: pytest.fail(f"bare {c} in result.json")
+    )
     assert res["status"] and isinstance(res["success"], bool)
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) > 2 and rows[0].startswith("t,")
@@ -129,6 +137,7 @@ def test_signal_during_a_figure_waits_for_the_next_figure(tmp_path, monkeypatch)
                 os.kill(os.getpid(), signal.SIGINT)  # the handler runs at the next bytecode
             sum(range(200_000))  # Python work, as matplotlib's drawing is, after the signal
             drawn.append(name)
+
         return make
 
     monkeypatch.setattr(plots, "FIGURES", {"a": figure("a"), "b": figure("b")})
@@ -245,8 +254,17 @@ def test_signal_during_shooting_least_squares_keeps_the_best_so_far(tmp_path):
     seconds, no traceback, a complete folder whose result is the best point so far (status
     interrupted, finite), the starts not yet run recorded as not run."""
     out = tmp_path / "out"
-    rc, dt, err = run_and_signal(PROBLEMS / "circle_3p5.yaml", out, "least_squares", 3.0, signal.SIGINT,
-                                 "--solver", "shooting", "--no-figures", timeout=900)
+    rc, dt, err = run_and_signal(
+        PROBLEMS / "circle_3p5.yaml",
+        out,
+        "least_squares",
+        3.0,
+        signal.SIGINT,
+        "--solver",
+        "shooting",
+        "--no-figures",
+        timeout=900,
+    )
     assert rc == 130 and dt < 30, (rc, dt)
     assert "Traceback" not in err, err
     res = check_folder(out, rc, figures=False)

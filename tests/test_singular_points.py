@@ -1,6 +1,7 @@
 """No NaN where a norm's gradient is singular: at rest, on a path, at a circle's centre. The
 model's report and the NLP's path errors are differentiated there and found finite; a norm held
 at zero is written on its components; a mesh too coarse for its replay refines itself."""
+
 from __future__ import annotations
 
 import subprocess
@@ -49,8 +50,12 @@ PATHS = {
 }
 # the singular points: a circle's centre and a point on it; a polyline's vertices and a point on
 # a segment (the guess starts on the path); the reference error where the robot is on its point
-POINTS = {"circle": [(0.0, 2.0), (0.0, 0.0)], "polyline": [(0.0, 0.0), (1.0, 0.0), (0.5, 0.0), (1.0, 0.5)],
-          "lemniscate": [(0.0, 0.0)], "spline": [(0.0, 0.0), (1.0, 1.0)]}
+POINTS = {
+    "circle": [(0.0, 2.0), (0.0, 0.0)],
+    "polyline": [(0.0, 0.0), (1.0, 0.0), (0.5, 0.0), (1.0, 0.5)],
+    "lemniscate": [(0.0, 0.0)],
+    "spline": [(0.0, 0.0), (1.0, 1.0)],
+}
 
 
 @pytest.mark.parametrize("kind", sorted(PATHS))
@@ -76,18 +81,28 @@ def test_safe_sqrt_is_sqrt_with_a_zero_slope_at_zero():
 
 def test_a_norm_held_at_zero_is_written_on_its_components(tmp_path):
     m = build_model("full_3d")
-    pr = Problem(name="p", model=m, x0=m.state_from({}), horizon=Horizon(10.0),
-                 terminal={"x": 2.0, "y": 1.0, "v": 0.0}, objective=Objective(effort=1.0))
+    pr = Problem(
+        name="p",
+        model=m,
+        x0=m.state_from({}),
+        horizon=Horizon(10.0),
+        terminal={"x": 2.0, "y": 1.0, "v": 0.0},
+        objective=Objective(effort=1.0),
+    )
     assert pr.terminal == {"x": 2.0, "y": 1.0, "vx": 0.0, "vy": 0.0}
     # a non-zero speed is regular: kept; the planar models' v is a signed speed: kept
     assert Problem(name="q", model=m, x0=m.state_from({}), horizon=Horizon(1.0), terminal={"v": 1.0}).terminal == {
-        "v": 1.0}
+        "v": 1.0
+    }
     planar = build_model("planar_exact")
-    assert Problem(name="r", model=planar, x0=planar.state_from({}), horizon=Horizon(1.0),
-                   terminal={"v": 0.0}).terminal == {"v": 0.0}
+    assert Problem(
+        name="r", model=planar, x0=planar.state_from({}), horizon=Horizon(1.0), terminal={"v": 0.0}
+    ).terminal == {"v": 0.0}
     f = tmp_path / "p.yaml"
-    f.write_text("name: p\nkind: optimize\nmodel: {name: full_3d}\nhorizon: {T: 10}\n"
-                 "terminal: {x: 2.0, y: 1.0, v: 0.0}\nobjective: {effort: 1.0}\n")
+    f.write_text(
+        "name: p\nkind: optimize\nmodel: {name: full_3d}\nhorizon: {T: 10}\n"
+        "terminal: {x: 2.0, y: 1.0, v: 0.0}\nobjective: {effort: 1.0}\n"
+    )
     proc = subprocess.run([sys.executable, "-m", "sphere_opt", "validate", str(f)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "terminal v: 0 is solved as vx: 0, vy: 0" in proc.stderr

@@ -1,4 +1,5 @@
 """Torque profiles: knots, continuity and the paper's spline conditions."""
+
 from __future__ import annotations
 
 import casadi as ca

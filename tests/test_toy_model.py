@@ -1,5 +1,6 @@
 """A model with three motors (tests/toy_model.py, nothing else names it) solves by collocation
 and by the GA, against the closed-form optimum of its least-effort rest-to-rest move."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -13,8 +14,14 @@ D, T = 1.0, 4.0  # move 1 m in 4 s, rest to rest
 
 def _problem() -> Problem:
     m = toy_model.toy_three_wheels()
-    return Problem(name="toy_rest_to_rest", model=m, x0=m.state_from({}), horizon=Horizon(T),
-                   terminal={"x": D, "v": 0.0}, objective=Objective(effort=1.0))
+    return Problem(
+        name="toy_rest_to_rest",
+        model=m,
+        x0=m.state_from({}),
+        horizon=Horizon(T),
+        terminal={"x": D, "v": 0.0},
+        objective=Objective(effort=1.0),
+    )
 
 
 def _closed_form_effort(problem: Problem) -> float:
@@ -49,8 +56,9 @@ def test_collocation_reaches_the_closed_form_optimum():
 
 def test_ga_finds_a_feasible_move_near_the_optimum():
     pr = _problem()
-    res = solve(pr, "ga", {"pop_size": 20, "n_gen": 30, "n_runs": 1, "seed": 1, "repair": "terminal",
-                           "sampling": "reference"})
+    res = solve(
+        pr, "ga", {"pop_size": 20, "n_gen": 30, "n_runs": 1, "seed": 1, "repair": "terminal", "sampling": "reference"}
+    )
     m = _check_motion(res, 0.01)  # the GA's eq_tol
     assert res.control_params.size > 3  # a spline per motor
     assert m["objective"] == pytest.approx(_closed_form_effort(pr), rel=0.05)

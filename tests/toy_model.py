@@ -14,6 +14,7 @@ State x (5): [phi, phi_dot, w1, w2, w3] [rad, rad/s x 4]. Control u (3): [tau1, 
 Nothing outside this file names it: the tests build it, or register it for a while with
 :func:`registered`.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -93,16 +94,39 @@ def toy_three_wheels(params: RobotParams | None = None) -> Model:
     momentum = ca.vertcat(-(p.Ms + p.Mp) * p.Rs * x[1], 0, 0)
     contact = contact_forces(p, x, ode, momentum)
     z = ca.SX.zeros(1)
-    rep = dict(x=-p.Rs * x[0], y=z, phi=x[0], v=-p.Rs * x[1], tau1=u[0], tau2=u[1], tau3=u[2], power1=power[0],
-               power2=power[1], power3=power[2], w1=x[2], w2=x[3], w3=x[4], energy=energy,
-               **contact_report(*contact))
+    rep = dict(
+        x=-p.Rs * x[0],
+        y=z,
+        phi=x[0],
+        v=-p.Rs * x[1],
+        tau1=u[0],
+        tau2=u[1],
+        tau3=u[2],
+        power1=power[0],
+        power2=power[1],
+        power3=power[2],
+        w1=x[2],
+        w2=x[3],
+        w3=x[4],
+        energy=energy,
+        **contact_report(*contact),
+    )
     return ToyModel(
-        name=NAME, params=p, state_names=STATE_NAMES, state_units=("rad", "rad/s", "rad/s", "rad/s", "rad/s"),
-        control_names=("tau1", "tau2", "tau3"), control_units=("N m",) * 3,
+        name=NAME,
+        params=p,
+        state_names=STATE_NAMES,
+        state_units=("rad", "rad/s", "rad/s", "rad/s", "rad/s"),
+        control_names=("tau1", "tau2", "tau3"),
+        control_units=("N m",) * 3,
         **model_functions(x, u, xdot, ode, xdot - ode, energy, power, rep, contact),
         motors=tuple(Motor(f"tau{k}", f"power{k}", f"w{k}") for k in (1, 2, 3)),
-        ground=("x",), steady={"tau1": 0.0, "tau2": 0.0, "tau3": 0.0}, position_scale={"phi": p.Rs},
-        guard_angle=None, unwrap=(), dynamics_form="explicit", torque_profile="cubic_spline",
+        ground=("x",),
+        steady={"tau1": 0.0, "tau2": 0.0, "tau3": 0.0},
+        position_scale={"phi": p.Rs},
+        guard_angle=None,
+        unwrap=(),
+        dynamics_form="explicit",
+        torque_profile="cubic_spline",
         plot_groups=(PlotGroup(("w1", "w2", "w3"), "the wheels' rates relative to the shell"),),
     )
 

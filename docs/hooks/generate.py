@@ -18,6 +18,7 @@ by tests/test_docs.py) fails when a part cannot be rendered. Units of report qua
 metrics, which the models do not carry, are in :mod:`quantities` beside this file; the test
 checks that every quantity of every registered model has one.
 """
+
 from __future__ import annotations
 
 import logging
@@ -35,6 +36,7 @@ MARK = re.compile(r"^<!-- generated: ([a-z-]+) -->$", re.M)
 
 # --- the command line ---------------------------------------------------------------------------
 
+
 def cli() -> str:
     os.environ["COLUMNS"] = "100"  # argparse wraps at the terminal's width: make it fixed
     from sphere_opt.cli.parser import build_parser
@@ -48,6 +50,7 @@ def cli() -> str:
 
 
 # --- the problem file ---------------------------------------------------------------------------
+
 
 def _ref(node: dict) -> str | None:
     return node["$ref"].rsplit("/", 1)[-1] if "$ref" in node else None
@@ -76,8 +79,11 @@ def _type(node: dict, defs: dict) -> str:
         val = node.get("additionalProperties")
         val = _type(val, defs) if isinstance(val, dict) else "value"
         return f"map {{{', '.join(keys)}}} to {val}" if keys else f"map of {val}"
-    bounds = [f"{op} {node[k]}" for k, op in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="),
-                                                ("exclusiveMaximum", "<")) if k in node]
+    bounds = [
+        f"{op} {node[k]}"
+        for k, op in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="), ("exclusiveMaximum", "<"))
+        if k in node
+    ]
     return " ".join([t or "any", *bounds]).replace("integer", "int")
 
 
@@ -99,7 +105,7 @@ def _unit_and_text(desc: str) -> tuple[str, str]:
     if not m:
         return "", desc
     last = m[-1]
-    return last.group(1), (desc[:last.start()] + desc[last.end():]).strip().rstrip(":;,").strip()
+    return last.group(1), (desc[: last.start()] + desc[last.end() :]).strip().rstrip(":;,").strip()
 
 
 def _cell(s: str) -> str:
@@ -144,6 +150,7 @@ def problem_file() -> str:
 
 # --- models, metrics, CSV columns ---------------------------------------------------------------
 
+
 def models() -> str:
     from sphere_opt.models import MODELS, build_model
 
@@ -151,23 +158,46 @@ def models() -> str:
     for name in MODELS:
         m = build_model(name)
         doc = " ".join((MODELS[name].build.__doc__ or "").split("\n\n")[0].split())  # the factory's summary
-        out += [f"## `{name}`", "", doc, "", "**State** (the order of `Trajectory.x`, the `raw.*` columns):", "",
-                "| state | unit |", "|---|---|"]
+        out += [
+            f"## `{name}`",
+            "",
+            doc,
+            "",
+            "**State** (the order of `Trajectory.x`, the `raw.*` columns):",
+            "",
+            "| state | unit |",
+            "|---|---|",
+        ]
         out += [f"| `{s}` | {u} |" for s, u in zip(m.state_names, m.state_units)]
-        out += ["", "**Controls:** " + ", ".join(f"`{c}` [{u}]" for c, u in zip(m.control_names, m.control_units)), "",
-                "**`initial_state:` keys** (the start; everything missing is rest with the pendulum down):", "",
-                "| key | size | unit | meaning |", "|---|---|---|---|"]
+        out += [
+            "",
+            "**Controls:** " + ", ".join(f"`{c}` [{u}]" for c, u in zip(m.control_names, m.control_units)),
+            "",
+            "**`initial_state:` keys** (the start; everything missing is rest with the pendulum down):",
+            "",
+            "| key | size | unit | meaning |",
+            "|---|---|---|---|",
+        ]
         out += [f"| `{f.name}` | {f.size} | {f.unit} | {f.description} |" for f in m.state_fields]
-        out += ["", "**Report quantities**: the keys `initial:` and `terminal:` accept (a boundary condition on "
-                "the quantity at t = 0 or T), the columns of trajectory.csv, `Trajectory.report`:", "",
-                "| quantity | unit | meaning |", "|---|---|---|"]
+        out += [
+            "",
+            "**Report quantities**: the keys `initial:` and `terminal:` accept (a boundary condition on "
+            "the quantity at t = 0 or T), the columns of trajectory.csv, `Trajectory.report`:",
+            "",
+            "| quantity | unit | meaning |",
+            "|---|---|---|",
+        ]
         for q in m.report_names:
             unit, meaning = quantities.REPORT[q]
             out.append(f"| `{q}` | {unit} | {meaning} |")
         steady = ", ".join(f"`{k}`" for k in m.steady)
-        out += ["", f"`steady_arrival: true` sets {steady} to zero at T. Ground position: "
-                f"{', '.join(f'`{g}`' for g in m.ground)}. Default collocation form: `{m.dynamics_form}`; "
-                f"default torque profile: `{m.torque_profile}`; replay integrator: CVODES `{m.replay_method}`.", ""]
+        out += [
+            "",
+            f"`steady_arrival: true` sets {steady} to zero at T. Ground position: "
+            f"{', '.join(f'`{g}`' for g in m.ground)}. Default collocation form: `{m.dynamics_form}`; "
+            f"default torque profile: `{m.torque_profile}`; replay integrator: CVODES `{m.replay_method}`.",
+            "",
+        ]
     return "\n".join(out)
 
 
@@ -181,8 +211,10 @@ def csv_columns() -> str:
     from sphere_opt.models import build_model
 
     rows = ["| column | unit | meaning |", "|---|---|---|"]
-    rows += [f"| `{c}` | {quantities.REPORT[c][0]} | {quantities.REPORT[c][1]} |"
-             for c in ("t", *build_model("full_3d").report_names)]
+    rows += [
+        f"| `{c}` | {quantities.REPORT[c][0]} | {quantities.REPORT[c][1]} |"
+        for c in ("t", *build_model("full_3d").report_names)
+    ]
     return "\n".join(rows)
 
 
@@ -195,6 +227,7 @@ def render(markdown: str) -> str:
 
 
 # --- the hook ------------------------------------------------------------------------------------
+
 
 class _UnitsAreNotLinks(logging.Filter):
     """Docstrings write units in brackets (``[s]``, ``[N m]``), which Markdown reads as

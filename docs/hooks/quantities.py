@@ -7,8 +7,11 @@ REPORT = {
     "t": ("s", "time"),
     "x": ("m", "shell centre's ground position, world x (planar: along the line)"),
     "y": ("m", "shell centre's ground position, world y (planar: 0)"),
-    "phi": ("rad", "full model: shell attitude, X-Y-Z Euler angle about x (unwrapped); planar: the shell's "
-                   "rolling angle, x = -Rs phi"),
+    "phi": (
+        "rad",
+        "full model: shell attitude, X-Y-Z Euler angle about x (unwrapped); planar: the shell's "
+        "rolling angle, x = -Rs phi",
+    ),
     "theta": ("rad", "shell attitude, X-Y-Z Euler angle about y (planar: 0)"),
     "psi": ("rad", "shell attitude, X-Y-Z Euler angle about z, unwrapped (planar: 0)"),
     "lam": ("rad", "motor 1 joint angle (planar: alpha - phi)"),
@@ -51,14 +54,23 @@ METRICS = {
     "effort": ("N^2 m^2 s", "int (tau1^2 + tau2^2) dt"),
     "energy": ("J", "int (|P1| + |P2|) dt, braking not recovered"),
     "path_error": ("m", "the path_error objective term: max or RMS of the path error (path_measure)"),
-    "max_path_error": ("m", "largest path error over [0, T]: radial distance (error: radial) or distance to the "
-                            "timed reference point (error: reference)"),
-    "max_path_error_pct": ("%", "max_path_error in % of the path's length scale: a circle's radius, a "
-                                "figure-eight's half-width a, a polyline's or spline's length"),
+    "max_path_error": (
+        "m",
+        "largest path error over [0, T]: radial distance (error: radial) or distance to the "
+        "timed reference point (error: reference)",
+    ),
+    "max_path_error_pct": (
+        "%",
+        "max_path_error in % of the path's length scale: a circle's radius, a "
+        "figure-eight's half-width a, a polyline's or spline's length",
+    ),
     "rms_path_error": ("m", "RMS over time of the path error"),
     "swept_angle": ("rad", "polar angle swept about a circle's centre (sweep: true)"),
-    "join_time": ("s", "first time after which the path error stays within the tolerance (0.05 m without "
-                       "path.tolerance) to the end; null: never"),
+    "join_time": (
+        "s",
+        "first time after which the path error stays within the tolerance (0.05 m without "
+        "path.tolerance) to the end; null: never",
+    ),
     "max_path_error_after_join": ("m", "largest path error after join_time; null: never joined"),
     "normal_force_min": ("N", "least normal contact force"),
     "normal_force_max": ("N", "largest normal contact force"),

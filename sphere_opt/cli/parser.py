@@ -1,4 +1,5 @@
 """Every argparse parser of the command line, one function per subcommand."""
+
 from __future__ import annotations
 
 import argparse
@@ -20,9 +21,14 @@ replayed, or IPOPT's last iterate, not replayed) and trajectory.csv, without fig
 
 
 def _add_set(p) -> None:
-    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
-                   help="override a problem-file entry, validated like the file; VALUE is YAML "
-                        "(e.g. --set collocation.intervals=50 --set bounds.tau=[-3,3]); repeatable")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
+        help="override a problem-file entry, validated like the file; VALUE is YAML "
+        "(e.g. --set collocation.intervals=50 --set bounds.tau=[-3,3]); repeatable",
+    )
 
 
 def add_executor_arguments(parser) -> None:
@@ -81,18 +87,34 @@ def add_solve_command(sub) -> None:
     s.add_argument("--seed", type=seed, help="random seed of the solver (GA), instead of the file's")
     s.add_argument("--guess", metavar="FOLDER", help="warm-start from the result saved in FOLDER")
     talk = s.add_mutually_exclusive_group()
-    talk.add_argument("--verbose", action="store_true",
-                      help="IPOPT's own log (collocation); a table row per generation (GA)")
+    talk.add_argument(
+        "--verbose", action="store_true", help="IPOPT's own log (collocation); a table row per generation (GA)"
+    )
     talk.add_argument("--quiet", action="store_true", help="no progress or summary")
     s.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    s.add_argument("--format", type=_formats, default=("png",), metavar="FMT[,FMT]",
-                   help="figure formats, from png,pdf,svg (default png; the PNGs are always written)")
+    s.add_argument(
+        "--format",
+        type=_formats,
+        default=("png",),
+        metavar="FMT[,FMT]",
+        help="figure formats, from png,pdf,svg (default png; the PNGs are always written)",
+    )
     s.add_argument("--crosscheck", action="store_true", help="also replay the result in MuJoCo (sphere_opt[mujoco])")
     s.add_argument("--force", action="store_true", help="replace an existing result folder whole")
-    s.add_argument("--max-memory", type=positive, default=4.0, metavar="GB",
-                   help="refuse a run estimated to hold more than this (default 4 GB)")
-    s.add_argument("--max-work", type=positive, default=2e10, metavar="STEPS",
-                   help="refuse a run estimated to take more model steps than this (default 2e10)")
+    s.add_argument(
+        "--max-memory",
+        type=positive,
+        default=4.0,
+        metavar="GB",
+        help="refuse a run estimated to hold more than this (default 4 GB)",
+    )
+    s.add_argument(
+        "--max-work",
+        type=positive,
+        default=2e10,
+        metavar="STEPS",
+        help="refuse a run estimated to take more model steps than this (default 2e10)",
+    )
     add_executor_arguments(s)
     s.set_defaults(func=solve.cmd_solve)
 
@@ -121,8 +143,11 @@ def add_compare_command(sub) -> None:
     c = sub.add_parser("compare", help="run every applicable solver on a problem and tabulate them")
     c.add_argument("problem")
     c.add_argument("--out", help="folder (default out/<problem>_compare)")
-    c.add_argument("--solvers", help="comma-separated subset: labels (ga_paper, ga_large, hybrid) or solver "
-                                     f"names ({', '.join(registry.names())})")
+    c.add_argument(
+        "--solvers",
+        help="comma-separated subset: labels (ga_paper, ga_large, hybrid) or solver "
+        f"names ({', '.join(registry.names())})",
+    )
     c.add_argument("--seed", type=seed, help="GA seed override")
     c.add_argument("--quiet", action="store_true", help="no progress lines")
     c.add_argument("--crosscheck", action="store_true", help="also replay every result in MuJoCo")
@@ -150,15 +175,26 @@ def add_animate_command(sub) -> None:
 
 
 # The subcommands, in --help order: one function each, adding its parser to ``sub``.
-COMMANDS = (add_solve_command, add_validate_command, add_schema_command, add_plot_command, add_compare_command,
-            add_crosscheck_command, add_animate_command)
+COMMANDS = (
+    add_solve_command,
+    add_validate_command,
+    add_schema_command,
+    add_plot_command,
+    add_compare_command,
+    add_crosscheck_command,
+    add_animate_command,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
-    ap = argparse.ArgumentParser(prog="sphere-opt", description="Spherical-robot dynamics and trajectory optimisation.",
-                                 epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="sphere-opt",
+        description="Spherical-robot dynamics and trajectory optimisation.",
+        epilog=EXIT_CODES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     for add in COMMANDS:

@@ -1,4 +1,5 @@
 """The ``solve``, ``validate``, ``schema`` and ``plot`` commands (their parsers are in :mod:`.parser`)."""
+
 from __future__ import annotations
 
 import json
@@ -31,8 +32,10 @@ def load_guess(folder: str | None, problem=None, solver: str | None = None):
     except (ValueError, OSError) as exc:
         raise ConfigError(f"--guess {folder}: {str(exc).splitlines()[0]}") from None
     if problem is not None and guess.problem.model.name != problem.model.name:
-        raise ConfigError(f"--guess {folder}: a result of model {guess.problem.model.name}, but {problem.name} "
-                          f"is on model {problem.model.name}")
+        raise ConfigError(
+            f"--guess {folder}: a result of model {guess.problem.model.name}, but {problem.name} "
+            f"is on model {problem.model.name}"
+        )
     return guess
 
 
@@ -96,9 +99,22 @@ def cmd_solve(args) -> int:
         if not args.quiet:
             print("\n".join(lines))
     m = result.replay_metrics or result.metrics
-    keys = [k for k in ("objective", "final_time", "final_position", "distance", *peak_power_names(problem.model),
-                        "peak_power_sum", "boundary_error", "max_path_error", "max_path_error_pct",
-                        "energy_work_residual") if k in m]
+    keys = [
+        k
+        for k in (
+            "objective",
+            "final_time",
+            "final_position",
+            "distance",
+            *peak_power_names(problem.model),
+            "peak_power_sum",
+            "boundary_error",
+            "max_path_error",
+            "max_path_error_pct",
+            "energy_work_residual",
+        )
+        if k in m
+    ]
     if not args.quiet:
         print(f"{problem.name} [{name}] {'ok' if result.success else 'FAILED'}: {result.message}")
         for k in keys:
@@ -106,8 +122,10 @@ def cmd_solve(args) -> int:
         from ..studies.compare import paper_figures
 
         for metric, unit, value in paper_figures(cfg.paper):  # the paper's figure beside ours, same quantity
-            print(f"  paper {metric} {value:g} {unit}; ours {_fmt(m.get(metric))} {unit}"
-                  f"{'' if result.success else ' (flagged run: not a result)'}")
+            print(
+                f"  paper {metric} {value:g} {unit}; ours {_fmt(m.get(metric))} {unit}"
+                f"{'' if result.success else ' (flagged run: not a result)'}"
+            )
         print(f"  wall time {result.stats.wall_time_s:.3f} s; results in {out}/")
     if result.status == "interrupted":
         print(f"error: {problem.name}: interrupted; the best result so far is in {out}/", file=sys.stderr)
@@ -162,8 +180,10 @@ def notes(problem, cfg) -> list[str]:
         for q, v in conds.items():
             parts = problem.model.norms.get(q)
             if parts and v == 0:
-                out.append(f"{where} {q}: 0 is solved as {', '.join(f'{c}: 0' for c in parts)}: on model "
-                           f"{problem.model.name} {q} is the norm of ({', '.join(parts)}), singular at 0")
+                out.append(
+                    f"{where} {q}: 0 is solved as {', '.join(f'{c}: 0' for c in parts)}: on model "
+                    f"{problem.model.name} {q} is the norm of ({', '.join(parts)}), singular at 0"
+                )
     return out
 
 

@@ -1,4 +1,5 @@
 """The ``compare``, ``crosscheck`` and ``animate`` commands (their parsers are in :mod:`.parser`)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -31,14 +32,16 @@ def cmd_crosscheck(args) -> int:
     from ..studies.crosscheck.command import crosscheck_folder, summary_lines
 
     try:
-        summary = crosscheck_folder(args.result_dir, args.tolerance, Path(args.out) if args.out else None,
-                                    figures=not args.no_figures)
+        summary = crosscheck_folder(
+            args.result_dir, args.tolerance, Path(args.out) if args.out else None, figures=not args.no_figures
+        )
     except ModuleNotFoundError as exc:
         raise RunFailed(f"crosscheck needs MuJoCo: pip install 'sphere_opt[mujoco]' ({exc})") from None
     print("\n".join(summary_lines(summary)))
     if summary["ok"] is False:
-        raise RunFailed(f"MuJoCo and the result differ by {summary['path_diff_max']:.3g} m "
-                       f"(tolerance {args.tolerance:g} m)")
+        raise RunFailed(
+            f"MuJoCo and the result differ by {summary['path_diff_max']:.3g} m (tolerance {args.tolerance:g} m)"
+        )
     return 0
 
 

@@ -21,6 +21,7 @@ NLP keeps :meth:`Constraint.shape` (the constraint without its numbers), so that
 serves other numbers. Names are built here and nowhere parsed: code that needs a constraint's
 quantity, end or kind reads the object's fields.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -167,7 +168,7 @@ class BoundaryCondition(Constraint):
         return float((settings.bc_tol or {}).get(self.quantity, settings.eq_tol)), 1.0
 
     def nlp_bounds(self, ctx: BoundsContext | None, tol: float = 0.0) -> tuple[Interval, ...]:
-        return (self.value - tol, self.value + tol),
+        return ((self.value - tol, self.value + tol),)
 
 
 @dataclass(frozen=True)
@@ -195,8 +196,7 @@ class SlewBound(Constraint):
 
     def violation(self, motion: Motion) -> np.ndarray:
         t = motion.t
-        rates = [np.max(np.abs(np.diff(tk, axis=-1) / np.diff(t, axis=-1)), axis=-1)
-                 for tk in _torques(motion)]
+        rates = [np.max(np.abs(np.diff(tk, axis=-1) / np.diff(t, axis=-1)), axis=-1) for tk in _torques(motion)]
         out: np.ndarray = (np.max(rates, axis=0) - self.rate).clip(0)
         return out
 
@@ -222,10 +222,10 @@ class AngleBound(Constraint):
 
     @property
     def parts(self) -> tuple[tuple[str, Rows], ...]:
-        return (self.name, lambda q, model: q.angles[self.quantity]),
+        return ((self.name, lambda q, model: q.angles[self.quantity]),)
 
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
-        return (self.lo, self.hi),
+        return ((self.lo, self.hi),)
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
         angles = {**problem.bounds.angles, self.quantity: (self.lo + margin, self.hi - margin)}
@@ -248,10 +248,10 @@ class PowerCap(Constraint):
 
     @property
     def parts(self) -> tuple[tuple[str, Rows], ...]:
-        return (self.name, lambda q, model: q.power),
+        return ((self.name, lambda q, model: q.power),)
 
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
-        return (-self.cap, self.cap),
+        return ((-self.cap, self.cap),)
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
         return _bounds(problem, power=self.cap - margin)
@@ -271,8 +271,10 @@ class FrictionCone(Constraint):
 
     @property
     def parts(self) -> tuple[tuple[str, Rows], ...]:
-        return (("contact_normal", lambda q, model: q.contact(model)[0]),
-                ("friction", lambda q, model: _friction_ratio(*q.contact(model))))
+        return (
+            ("contact_normal", lambda q, model: q.contact(model)[0]),
+            ("friction", lambda q, model: _friction_ratio(*q.contact(model))),
+        )
 
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         return (0.0, INF), (-INF, self.mu**2)
@@ -301,10 +303,10 @@ class PowerSumCap(Constraint):
 
     @property
     def parts(self) -> tuple[tuple[str, Rows], ...]:
-        return (self.name, lambda q, model: sum_combinations(q.power)),
+        return ((self.name, lambda q, model: sum_combinations(q.power)),)
 
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
-        return (-INF, self.cap),
+        return ((-INF, self.cap),)
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
         return _bounds(problem, power_sum=self.cap - margin)
@@ -331,11 +333,13 @@ class PathTolerance(Constraint):
 
     @property
     def parts(self) -> tuple[tuple[str, Rows], ...]:
-        return (self.name, lambda q, model: q.errs if q.signed else q.err2),
+        return ((self.name, lambda q, model: q.errs if q.signed else q.err2),)
 
     def nlp_bounds(self, ctx: BoundsContext) -> tuple[Interval, ...]:
         tol, late = self.tol, ctx.t_points >= self.join_time - JOIN_EPS
-        return (np.where(late, -tol if ctx.signed else -INF, -INF), np.where(late, tol if ctx.signed else tol**2, INF)),
+        return (
+            (np.where(late, -tol if ctx.signed else -INF, -INF), np.where(late, tol if ctx.signed else tol**2, INF)),
+        )
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
         assert problem.path is not None  # a path tolerance is a path's
@@ -359,13 +363,14 @@ class Sweep(Constraint):
         return settings.sweep_tol, 1.0
 
     def nlp_bounds(self, ctx: BoundsContext | None, tol: float = 0.0) -> tuple[Interval, ...]:
-        return (self.turns - tol, self.turns + tol),
+        return ((self.turns - tol, self.turns + tol),)
 
 
 def boundary_conditions(problem: Problem) -> tuple[BoundaryCondition, ...]:
     """The initial conditions (at "0"), then the terminal ones with the steady-arrival ones (at "T")."""
-    return (tuple(BoundaryCondition(q, "0", v) for q, v in problem.initial.items())
-            + tuple(BoundaryCondition(q, "T", v) for q, v in problem.terminal_conditions().items()))
+    return tuple(BoundaryCondition(q, "0", v) for q, v in problem.initial.items()) + tuple(
+        BoundaryCondition(q, "T", v) for q, v in problem.terminal_conditions().items()
+    )
 
 
 def sweeps(problem: Problem) -> bool:
@@ -385,7 +390,9 @@ def effective_angles(problem: Problem, xi_guard: float | None) -> dict[str, tupl
     return out
 
 
-def problem_constraints(problem: Problem, angles: dict[str, tuple[float, float]] | None = None) -> tuple[Constraint, ...]:
+def problem_constraints(
+    problem: Problem, angles: dict[str, tuple[float, float]] | None = None
+) -> tuple[Constraint, ...]:
     """The constraints of ``problem``, in the order of its violation keys: boundary conditions,
     tau, tau_rate, angles, power, power_sum, friction, path_tolerance, sweep. ``angles``: the
     angle bounds in force, if not the problem's own (an NLP's, with its xi guard)."""

@@ -1,4 +1,5 @@
 """Pareto dominance: which points of a set no other point dominates (all objectives minimised)."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -35,6 +35,7 @@ largest in [0, 1] that keeps the profile in bounds, times (1 - 1e-9). A profile 
 the bounds decodes as without the option (the same family: no in-bounds profile is lost), and
 pinned values never move; a motor with no anchor within the bounds is left as decoded.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

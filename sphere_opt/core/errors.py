@@ -4,6 +4,7 @@
 * :class:`RunRefused` (exit 2): a run refused before it starts (too large, an unusable folder).
 * :class:`RunFailed` (exit 1): a run that ended without the result it was asked for.
 """
+
 from __future__ import annotations
 
 import os

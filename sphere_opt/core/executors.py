@@ -16,6 +16,7 @@ signatures stay as they are::
     with executors.from_args(jobs=2) as ex, executors.using(ex):
         result = sphere_opt.solve(problem, "shooting")   # starts run on two processes
 """
+
 from __future__ import annotations
 
 import argparse

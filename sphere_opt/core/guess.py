@@ -4,6 +4,7 @@ result), or the model's own kinematically consistent reference motion.
 A :class:`Guess` is a horizon and two functions of time, the state ``x(t)`` (nx, n) and the
 torques ``u(t)`` (nu, n); the transcription samples them where it needs them.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable
@@ -33,8 +34,10 @@ def from_trajectory(traj: Trajectory, problem: Problem) -> Guess:
     that is fixed and differs (a free horizon takes the trajectory's own, clipped to bounds)."""
     model = problem.model
     if traj.x.shape[0] != model.nx or traj.u.shape[0] != model.nu:
-        raise ValueError(f"the guess has {traj.x.shape[0]} states and {traj.u.shape[0]} torques; "
-                         f"model {model.name} has {model.nx} and {model.nu}")
+        raise ValueError(
+            f"the guess has {traj.x.shape[0]} states and {traj.u.shape[0]} torques; "
+            f"model {model.name} has {model.nx} and {model.nu}"
+        )
     Tg = float(traj.t[-1])
     h = problem.horizon
     T = float(np.clip(Tg, h.T_min, h.T_max)) if h.free else h.T

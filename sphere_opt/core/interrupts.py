@@ -34,6 +34,7 @@ does depends on the phase the run is in (:func:`phase`):
 ``SPHERE_OPT_TRACE_PHASES=1`` prints each phase change to stderr (``phase: build``); the
 signal tests use it to aim their signals.
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -84,7 +85,12 @@ def signal_name() -> str:
     return signal.Signals(STATE.signum).name if STATE.signum is not None else ""
 
 
-CHECKED = ("replay", "save", "least_squares", "figures")  # flag only, then a KeyboardInterrupt at checkpoints and at the end
+CHECKED = (
+    "replay",
+    "save",
+    "least_squares",
+    "figures",
+)  # flag only, then a KeyboardInterrupt at checkpoints and at the end
 FLAG_ONLY = ("ipopt", "defer", "build", *CHECKED)  # phases in which the handler only records the signal
 
 

@@ -1,5 +1,6 @@
 """Plain JSON data from numpy values, the one conversion every written file uses: arrays and
 numpy scalars become lists and numbers, non-finite floats become null (strict JSON)."""
+
 from __future__ import annotations
 
 import json

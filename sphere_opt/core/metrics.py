@@ -4,6 +4,7 @@ All functions take a report dict (arrays of shape (n,), or (B, n) for a batch of
 common time grid ``t`` of shape (n,), or (B, n)) so that the GA can score a whole population at
 once and collocation and replays use the very same definitions.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
@@ -50,7 +51,9 @@ def join_time(err: np.ndarray, t: np.ndarray, tol: float) -> tuple[np.ndarray, n
     return np.where(joined, t_join, np.inf), np.where(joined, worst_after, np.inf)
 
 
-def constraint_violations(problem: Problem, rep: Report, t: np.ndarray, motion: Motion | None = None) -> dict[str, np.ndarray]:
+def constraint_violations(
+    problem: Problem, rep: Report, t: np.ndarray, motion: Motion | None = None
+) -> dict[str, np.ndarray]:
     """Named constraint violations, each >= 0 (0 when satisfied), in the constraint's own units:
     one per constraint of :func:`sphere_opt.core.constraints.problem_constraints`, under its name
     (``bc:<name>@0`` / ``bc:<name>@T``, ``tau``, ``tau_rate``, ``angle:<name>``, ``power``,
@@ -78,8 +81,9 @@ def peak_power_names(model: Model) -> tuple[str, ...]:
     return tuple(f"peak_{m.power}" for m in model.motors)
 
 
-def compute_metrics(problem: Problem, rep: Report, t: np.ndarray, motion: Motion | None = None,
-                    names: Iterable[str] | None = None) -> dict[str, np.ndarray]:
+def compute_metrics(
+    problem: Problem, rep: Report, t: np.ndarray, motion: Motion | None = None, names: Iterable[str] | None = None
+) -> dict[str, np.ndarray]:
     """All metrics of a motion (or a batch of them) against ``problem``.
 
     Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)):
@@ -120,8 +124,10 @@ def _metric_table(problem: Problem, rep: Report, t: np.ndarray, mo: Motion) -> d
         "final_time": lambda get: np.asarray(t[..., -1], dtype=float),
         "final_position": lambda get: np.stack([x[..., -1], y[..., -1]], axis=-1),
         "distance": lambda get: np.sum(np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)), axis=-1),
-        **{name: (lambda get, k=m.power: mo.motor_peaks[0][k])
-           for name, m in zip(peak_power_names(problem.model), problem.model.motors)},
+        **{
+            name: (lambda get, k=m.power: mo.motor_peaks[0][k])
+            for name, m in zip(peak_power_names(problem.model), problem.model.motors)
+        },
         "peak_power_sum": lambda get: mo.motor_peaks[1],
     }
     if spec is not None:
@@ -168,10 +174,13 @@ def _metric_table(problem: Problem, rep: Report, t: np.ndarray, mo: Motion) -> d
 
     f["_stacked"] = lambda get: np.stack(list(mo.violations.values()), axis=0)
     f["boundary_error"] = boundary_error
-    f["constraint_violation"] = lambda get: (get("_stacked").max(axis=0) if mo.violations
-                                             else np.zeros_like(get("final_time")))
+    f["constraint_violation"] = lambda get: (
+        get("_stacked").max(axis=0) if mo.violations else np.zeros_like(get("final_time"))
+    )
     f["worst_constraint"] = worst_constraint
-    f["objective"] = lambda get: objective_value(problem, {k: get(k) for k in ("final_time", *problem.objective.terms())})
+    f["objective"] = lambda get: objective_value(
+        problem, {k: get(k) for k in ("final_time", *problem.objective.terms())}
+    )
     return f
 
 
@@ -193,8 +202,9 @@ def steady_accelerations(problem: Problem, n_dirs: int = 144) -> np.ndarray:
     m = problem.model
     names = ("lam", "xi", "wx", "wy", "lam_dot", "xi_dot")
     if not set(names) <= set(m.state_names):
-        raise ValueError(f"steady accelerations are computed for the full 3-D model (states {', '.join(names)}), "
-                         f"not {m.name}")
+        raise ValueError(
+            f"steady accelerations are computed for the full 3-D model (states {', '.join(names)}), not {m.name}"
+        )
     ix = {k: m.state_names.index(k) for k in names}
     lo, hi = problem.bounds.tau
     beta = np.linspace(0.0, 2 * np.pi, n_dirs, endpoint=False)
@@ -203,8 +213,10 @@ def steady_accelerations(problem: Problem, n_dirs: int = 144) -> np.ndarray:
     def at(tilt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X = np.tile(np.asarray(problem.x0, dtype=float)[:, None], (1, n_dirs))
         X[ix["lam"]], X[ix["xi"]] = tilt * np.cos(beta), tilt * np.sin(beta)
-        f0, f1, f2 = (np.asarray(ode(X, np.tile(np.array(u, dtype=float)[:, None], (1, n_dirs))))
-                      for u in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0)))
+        f0, f1, f2 = (
+            np.asarray(ode(X, np.tile(np.array(u, dtype=float)[:, None], (1, n_dirs))))
+            for u in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0))
+        )
         f1, f2 = f1 - f0, f2 - f0
         a, b, c, d = f1[ix["lam_dot"]], f2[ix["lam_dot"]], f1[ix["xi_dot"]], f2[ix["xi_dot"]]
         r1, r2 = -f0[ix["lam_dot"]], -f0[ix["xi_dot"]]
@@ -247,5 +259,10 @@ def timed_lag_floor(problem: Problem) -> dict[str, float]:
     a_e = np.max(acc @ (d / chord), axis=0)
     gap = chord - 0.5 * np.maximum(a_e, 0.0) * t**2
     k = int(np.argmax(gap))
-    return {"accel_limit": float(np.max(np.hypot(*acc.T))), "reference_speed": w * r, "lag": float(gap[k]),
-            "lag_pct": float(100 * gap[k] / r), "at_time": float(t[k])}
+    return {
+        "accel_limit": float(np.max(np.hypot(*acc.T))),
+        "reference_speed": w * r,
+        "lag": float(gap[k]),
+        "lag_pct": float(100 * gap[k] / r),
+        "at_time": float(t[k]),
+    }

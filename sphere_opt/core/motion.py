@@ -6,6 +6,7 @@ angle, the motors' peak powers, the problem's constraints and their violations a
 first use and kept, so that the metrics, the objective terms, the constraints and the GA's
 fitness of one batch share them.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping

@@ -1,4 +1,5 @@
 """Physical parameters of the pendulum-driven spherical robot (paper Table 1)."""
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields, replace
@@ -30,7 +31,9 @@ class RobotParams:
             if not isinstance(v, (int, float)) or not v > 0:
                 raise ValueError(f"RobotParams.{f.name} must be a positive number, got {v!r}")
         if self.l >= self.Rs:
-            raise ValueError(f"RobotParams.l ({self.l}) must be smaller than Rs ({self.Rs}): the pendulum sits inside the shell")
+            raise ValueError(
+                f"RobotParams.l ({self.l}) must be smaller than Rs ({self.Rs}): the pendulum sits inside the shell"
+            )
 
     def with_overrides(self, **overrides: float) -> RobotParams:
         """Return a copy with some parameters replaced."""

@@ -13,6 +13,7 @@ a :class:`Polyline`: distance, reference and tangent are then the polyline's, wi
 sampling error of a chord (the sagitta h^2 kappa / 8, well under a millimetre at the default
 sample counts for curvature radii of a metre or more).
 """
+
 from __future__ import annotations
 
 import csv
@@ -109,9 +110,9 @@ def _segment_distance_np(x: Num, y: Num, A: np.ndarray, B: np.ndarray) -> np.nda
     out = np.empty(px.size)
     step = max(1, 1_000_000 // len(A))
     for i in range(0, px.size, step):
-        qx, qy = px[i:i + step, None] - A[:, 0], py[i:i + step, None] - A[:, 1]
+        qx, qy = px[i : i + step, None] - A[:, 0], py[i : i + step, None] - A[:, 1]
         s = np.clip((qx * D[:, 0] + qy * D[:, 1]) / L2, 0.0, 1.0)
-        out[i:i + step] = np.sqrt(np.min((qx - s * D[:, 0]) ** 2 + (qy - s * D[:, 1]) ** 2, axis=1))
+        out[i : i + step] = np.sqrt(np.min((qx - s * D[:, 0]) ** 2 + (qy - s * D[:, 1]) ** 2, axis=1))
     return out.reshape(x.shape)
 
 

@@ -7,6 +7,7 @@ A Problem holds no solver state. Solvers (``sphere_opt.solvers``) turn it into a
 Boundary conditions are written on the model's *report* quantities (``x``, ``v``,
 ``a_shell``, ``alpha``, ``tau1``, ...), so the same mechanism serves every model.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -81,12 +82,15 @@ def _objective_type() -> type:
         return {t.name: getattr(self, t.name) for t in objectives.TERMS if getattr(self, t.name)}
 
     doc = "Weighted sum of terms; weights of 0 switch a term off.\n\n" + "\n".join(
-        f"{t.name} [{t.unit}]: {t.description}." for t in objectives.TERMS)
-    return make_dataclass("Objective", fields, frozen=True, namespace={"terms": terms, "__doc__": doc,
-                                                                       "__module__": __name__})
+        f"{t.name} [{t.unit}]: {t.description}." for t in objectives.TERMS
+    )
+    return make_dataclass(
+        "Objective", fields, frozen=True, namespace={"terms": terms, "__doc__": doc, "__module__": __name__}
+    )
 
 
 if TYPE_CHECKING:
+
     @dataclass(frozen=True)
     class Objective:
         """What the type checker knows of the Objective dataclass, whose fields (a weight per term,

@@ -1,4 +1,5 @@
 """What a results file records about how it was made: the git commit and the versions."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,9 +16,16 @@ def git_commit(where: str | Path | None = None, exclude: tuple[str, ...] = ()) -
     cwd = Path(where or Path(__file__).resolve().parent)
     spec = ["--", ":(top)", *(f":(top,exclude){p}" for p in exclude)] if exclude else []
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", *spec], cwd=cwd,
-                               capture_output=True, text=True, check=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no", *spec],
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return None
     return head + ("+dirty" if dirty else "")
@@ -36,8 +44,12 @@ def versions() -> dict[str, str]:
 
     from .. import __version__
 
-    out = {"sphere_opt": __version__, "casadi": casadi.__version__,  # type: ignore[attr-defined]  # not in its stubs
-           "numpy": np.__version__, "python": platform.python_version()}
+    out = {
+        "sphere_opt": __version__,
+        "casadi": casadi.__version__,  # type: ignore[attr-defined]  # not in its stubs
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
     try:
         import pymoo
 

@@ -5,6 +5,7 @@ Modelled on scipy's ``OptimizeResult``: ``success``, ``message``, a ``status``
 (:class:`~sphere_opt.core.stats.Stats`). A Result is a value: writing it as a folder and reading
 it back are :func:`sphere_opt.io.result.save_result` and :func:`~sphere_opt.io.result.load_result`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -31,8 +32,14 @@ def trajectory_metrics(problem: Problem, traj: Trajectory) -> dict[str, Any]:
     return m
 
 
-def agreement(nlp: dict[str, Any], rep: dict[str, Any], boundary_tol: float, objective_rtol: float,
-              path_tol: float, objective_atol: float = 0.0) -> tuple[bool, str, dict[str, dict[str, Any]]]:
+def agreement(
+    nlp: dict[str, Any],
+    rep: dict[str, Any],
+    boundary_tol: float,
+    objective_rtol: float,
+    path_tol: float,
+    objective_atol: float = 0.0,
+) -> tuple[bool, str, dict[str, dict[str, Any]]]:
     """Compare NLP metrics with replay metrics. Returns (ok, message, details).
 
     The replayed boundary error must be within ``boundary_tol`` (absolute, each quantity's own
@@ -52,8 +59,11 @@ def agreement(nlp: dict[str, Any], rep: dict[str, Any], boundary_tol: float, obj
     d_path = diff("max_path_error")
     if d_path is not None:
         checks["max_path_error"] = (d_path, path_tol)
-    bad = [f"{k} {'off by' if k != 'boundary_error' else '='} {v:.3g} (tolerance {tol:.3g})"
-           for k, (v, tol) in checks.items() if not v <= tol]
+    bad = [
+        f"{k} {'off by' if k != 'boundary_error' else '='} {v:.3g} (tolerance {tol:.3g})"
+        for k, (v, tol) in checks.items()
+        if not v <= tol
+    ]
     details = {k: {"value": v, "tolerance": tol, "ok": bool(v <= tol)} for k, (v, tol) in checks.items()}
     if bad:
         return False, "the CVODES replay disagrees with the NLP: " + "; ".join(bad), details
@@ -157,14 +167,25 @@ class Result:
         """A short summary, like scipy's OptimizeResult."""
         m = self.metrics
         rm = self.replay_metrics
-        rows = [("problem", f"{self.problem.name} ({self.problem.model.name})"), ("solver", self.solver),
-                ("success", self.success),
-                ("status", self.status.value + (f" ({self.solver_status})" if self.solver_status != self.status.value
-                                                else "")),
-                ("message", self.message), ("objective", _num(m.get("objective")))]
+        rows = [
+            ("problem", f"{self.problem.name} ({self.problem.model.name})"),
+            ("solver", self.solver),
+            ("success", self.success),
+            (
+                "status",
+                self.status.value + (f" ({self.solver_status})" if self.solver_status != self.status.value else ""),
+            ),
+            ("message", self.message),
+            ("objective", _num(m.get("objective"))),
+        ]
         if rm is not None:
-            rows.append(("replayed", f"objective {_num(rm.get('objective'))}, constraint violation "
-                                     f"{_num(rm.get('constraint_violation'))} (CVODES)"))
+            rows.append(
+                (
+                    "replayed",
+                    f"objective {_num(rm.get('objective'))}, constraint violation "
+                    f"{_num(rm.get('constraint_violation'))} (CVODES)",
+                )
+            )
         rows.append(("final_time", _num(m.get("final_time"))))
         st = self.stats
         for k in ("iterations", "evaluations", "seed"):

@@ -1,5 +1,6 @@
 """Seeds of repeated runs: derived from the user's seed with numpy's SeedSequence, so that runs
 of different seeds never share a stream (``seed + run`` made seed 1's second run seed 2's first)."""
+
 from __future__ import annotations
 
 import numpy as np

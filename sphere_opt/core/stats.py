@@ -1,4 +1,5 @@
 """A result's status and counters: :class:`Status` (a str-valued Enum) and :class:`Stats`."""
+
 from __future__ import annotations
 
 import math
@@ -36,8 +37,11 @@ class Status(str, Enum):
         """The status of an IPOPT return status, before any replay check."""
         if return_status in IPOPT_CONVERGED:
             return cls.SUCCESS
-        return {"Infeasible_Problem_Detected": cls.INFEASIBLE, "User_Requested_Stop": cls.INTERRUPTED,
-                "Diverging_Iterates": cls.DIVERGED}.get(return_status, cls.FAILED)
+        return {
+            "Infeasible_Problem_Detected": cls.INFEASIBLE,
+            "User_Requested_Stop": cls.INTERRUPTED,
+            "Diverging_Iterates": cls.DIVERGED,
+        }.get(return_status, cls.FAILED)
 
     @classmethod
     def coerce(cls, value: object) -> Status:

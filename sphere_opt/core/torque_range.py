@@ -28,6 +28,7 @@ ANCHOR_LAMBDAS (1, 1/2, 1/4, 0) whose anchor stays within bounds: lam = 0 with o
 that constant; a motor with no anchor within bounds (a pinned value outside them, or two pins
 whose anchors all overshoot) is left unshrunk.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -59,9 +60,11 @@ def piece_polynomials(profile: TorqueProfile, P: np.ndarray, T: np.ndarray) -> l
         M0, t1, M1, t2, M2 = (P[:, i] for i in range(5))
         _, c1, c2, c3, c4, b1, b2 = ThreePieceSpline.coefficients(P.T, T)
         h, h3 = t2 - t1, T - t2
-        return [np.stack([M0, 0 * M0, M1 - M0], axis=1),
-                np.stack([M1, c1 * h, c2 * h**2, c3 * h**3, c4 * h**4], axis=1),
-                np.stack([M2, b1 * h3, b2 * h3**2], axis=1)]
+        return [
+            np.stack([M0, 0 * M0, M1 - M0], axis=1),
+            np.stack([M1, c1 * h, c2 * h**2, c3 * h**3, c4 * h**4], axis=1),
+            np.stack([M2, b1 * h3, b2 * h3**2], axis=1),
+        ]
     if isinstance(profile, CubicSpline):
         y = P
         w = y @ np.asarray(profile._S).T  # moment terms m h^2 / 6 = S y, whatever the knot spacing h
@@ -77,7 +80,7 @@ def _polyval(coef: np.ndarray, u: np.ndarray) -> np.ndarray:
         return np.broadcast_to(coef, u.shape)
     out: np.ndarray = coef[:, -1:] * u + coef[:, -2:-1]
     for j in range(coef.shape[1] - 3, -1, -1):
-        out = out * u + coef[:, j:j + 1]
+        out = out * u + coef[:, j : j + 1]
     return out
 
 
@@ -129,8 +132,9 @@ def _stationary_points(coef: np.ndarray) -> np.ndarray:
     return np.concatenate([ends, u, polished], axis=1)
 
 
-def candidate_values(pieces_A: Sequence[np.ndarray], pieces_M: Sequence[np.ndarray],
-                     s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def candidate_values(
+    pieces_A: Sequence[np.ndarray], pieces_M: Sequence[np.ndarray], s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """f_A and f_M (n, k) at the candidate extremum points of f_A + s (f_M - f_A), s (n,),
     over all pieces (lists from :func:`piece_polynomials`; pieces of one degree in one call)."""
     vA: list[np.ndarray] = []
@@ -152,8 +156,9 @@ def excess(v: np.ndarray, lo: float, hi: float) -> np.ndarray:
     return out
 
 
-def shrink_into_bounds(profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo: float, hi: float,
-                       pinned: np.ndarray | None = None) -> np.ndarray:
+def shrink_into_bounds(
+    profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo: float, hi: float, pinned: np.ndarray | None = None
+) -> np.ndarray:
     """Knot vectors P (n, n_params) of profiles of one kind, horizons T (n,), torque bounds [lo, hi]
     [N m] and a mask of the pinned parameters ((n_params,) or (n, n_params) bool, None: none)
     -> P with every profile within [lo, hi] on [0, T] (module docstring); rows unchanged where
@@ -192,8 +197,9 @@ def shrink_into_bounds(profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo:
     return P
 
 
-def _anchor(profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo: float, hi: float,
-            pinned: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _anchor(
+    profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo: float, hi: float, pinned: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Anchors (n, n_params) for the rows P and whether each is within [lo, hi]: P's knot times
     and pinned values (mask (n, n_value_slots)), and in the free value slots c = (lo + hi) / 2;
     with pins (mean v_bar), the first of v_bar + lam (c - v_bar), lam in ANCHOR_LAMBDAS, that
@@ -210,7 +216,9 @@ def _anchor(profile: TorqueProfile, P: np.ndarray, T: np.ndarray, lo: float, hi:
         if rows.size == 0:
             break
         trial = P[rows].copy()
-        trial[:, slots] = np.where(pinned[rows], P[np.ix_(rows, slots)], (v_bar[rows] + lam * (c - v_bar[rows]))[:, None])
+        trial[:, slots] = np.where(
+            pinned[rows], P[np.ix_(rows, slots)], (v_bar[rows] + lam * (c - v_bar[rows]))[:, None]
+        )
         pieces = piece_polynomials(profile, trial, T[rows])
         fits = excess(candidate_values(pieces, pieces, np.zeros(rows.size))[0], lo, hi) <= 0
         A[rows[fits]] = trial[fits]

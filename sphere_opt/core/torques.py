@@ -4,6 +4,7 @@ A :class:`TorqueProfile` maps (t [s], p [n_params], T [s]) to a torque [N m]. ``
 horizon, symbolic so that a minimum-time search can make it a decision variable. A
 :class:`ControlLaw` stacks one profile per motor and concatenates their parameters.
 """
+
 from __future__ import annotations
 
 import csv
@@ -143,7 +144,7 @@ class CubicSpline(TorqueProfile):
             A = np.diag(4.0 * np.ones(K - 2)) + np.diag(np.ones(K - 3), 1) + np.diag(np.ones(K - 3), -1)
             D = np.zeros((K - 2, K))
             for i in range(K - 2):
-                D[i, i:i + 3] = [1.0, -2.0, 1.0]
+                D[i, i : i + 3] = [1.0, -2.0, 1.0]
             S[1:-1] = np.linalg.solve(A, D)
         self._S = ca.DM(S)
 
@@ -261,7 +262,7 @@ class ControlLaw:
     def split(self, p: Num) -> list[Num]:
         out, i = [], 0
         for pr in self.profiles:
-            out.append(p[i:i + pr.n_params])
+            out.append(p[i : i + pr.n_params])
             i += pr.n_params
         return out
 

@@ -1,4 +1,5 @@
 """A sampled motion, :class:`Trajectory`, and its dense output (:func:`interpolate`)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -62,7 +63,6 @@ class Trajectory:
         return bool(np.all(np.isfinite(self.x)))
 
 
-
 def _hermite(t: np.ndarray, y: np.ndarray, dy: np.ndarray, tq: np.ndarray) -> np.ndarray:
     """Cubic Hermite interpolation of rows y (k, n) with slopes dy at sorted t (n,), at tq (m,)."""
     i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, t.size - 2)
@@ -87,8 +87,9 @@ def interpolate(traj: Trajectory, t: ArrayLike) -> Trajectory:
     tq = np.clip(tq, ts[0], ts[-1])
     x, u, w = traj.x[:, keep], traj.u[:, keep], traj.work[keep]
     if ts.size < 2:
-        return Trajectory(traj.model, tq, np.repeat(x, tq.size, axis=1), np.repeat(u, tq.size, axis=1),
-                          np.repeat(w, tq.size))
+        return Trajectory(
+            traj.model, tq, np.repeat(x, tq.size, axis=1), np.repeat(u, tq.size, axis=1), np.repeat(w, tq.size)
+        )
     m = traj.model
     xdot = np.asarray(m.ode.map(ts.size)(x, u))
     power = np.asarray(m.power.map(ts.size)(x, u)).sum(axis=0)

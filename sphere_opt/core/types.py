@@ -5,6 +5,7 @@ once for both (paths, models, objective terms) takes and returns. ``Sym``: a Cas
 expression (SX or MX). Both are ``Any``: CasADi's stubs type its operators and functions per
 argument class (no SX | MX unions), so narrower unions would need a cast at every call.
 """
+
 from __future__ import annotations
 
 from typing import Any, TypeAlias

@@ -21,6 +21,7 @@ The caller goes on at once: a later solve, in this process or a new one, finds t
   it is stale.
 * ``SPHERE_OPT_BACKGROUND_COMPILE=0`` turns it off (the test suite does, but for its own test).
 """
+
 from __future__ import annotations
 
 import json
@@ -119,11 +120,16 @@ def start(fns: list[ca.Function], name: str, key: bytes, flags: tuple[str, ...])
     try:
         for i, f in enumerate(fns):
             f.save(str(job / f"{i}.casadi"))
-        (job / "job.json").write_text(json.dumps({"name": name, "key": key.hex(), "flags": list(flags),
-                                                  "n": len(fns), "library": str(so)}))
-        subprocess.Popen([sys.executable, "-m", "sphere_opt.dynamics.background", str(job)],
-                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                         close_fds=True)
+        (job / "job.json").write_text(
+            json.dumps({"name": name, "key": key.hex(), "flags": list(flags), "n": len(fns), "library": str(so)})
+        )
+        subprocess.Popen(
+            [sys.executable, "-m", "sphere_opt.dynamics.background", str(job)],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            close_fds=True,
+        )
     except BaseException as exc:  # a failed start leaves the foreground run as it was; a Ctrl-C goes on
         shutil.rmtree(job, ignore_errors=True)
         marker(so).unlink(missing_ok=True)

@@ -5,6 +5,7 @@ The generated C source is hashed; the shared object lives in ``$SPHERE_OPT_CACHE
 compiler is found, or compiling fails, the Function is returned unchanged (CasADi's virtual
 machine) with a warning.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -79,8 +80,13 @@ def cached_library(name: str, key: bytes, flags: tuple[str, ...]) -> Path | None
     return None if cc is None else cache_dir() / f"{name}_{hashlib.sha256(key + _tag(cc, flags)).hexdigest()[:20]}.so"
 
 
-def compile_to_library(F: ca.Function | list[ca.Function], flags: tuple[str, ...] = ("-O3", "-march=native"),
-                       name: str | None = None, key: bytes | None = None, progress: bool = False) -> Path | None:
+def compile_to_library(
+    F: ca.Function | list[ca.Function],
+    flags: tuple[str, ...] = ("-O3", "-march=native"),
+    name: str | None = None,
+    key: bytes | None = None,
+    progress: bool = False,
+) -> Path | None:
     """Compile ``F`` (or several Functions into one library called ``name``) to a cached shared
     object; returns its path, or None (with a warning).
 
@@ -99,8 +105,13 @@ def compile_to_library(F: ca.Function | list[ca.Function], flags: tuple[str, ...
     return compile_generated(generate, name, flags, key, progress)
 
 
-def compile_generated(generate, name: str, flags: tuple[str, ...] = ("-O3", "-march=native"),
-                      key: bytes | None = None, progress: bool = False) -> Path | None:
+def compile_generated(
+    generate,
+    name: str,
+    flags: tuple[str, ...] = ("-O3", "-march=native"),
+    key: bytes | None = None,
+    progress: bool = False,
+) -> Path | None:
     """Compile the C that ``generate(folder)`` writes as ``folder/<name>.c`` to a cached shared
     object (keyed as in :func:`compile_to_library`); its path, or None (with a warning)."""
     cc = find_compiler()
@@ -125,8 +136,11 @@ def compile_generated(generate, name: str, flags: tuple[str, ...] = ("-O3", "-ma
                     cmd.remove("-march=native")
                     proc = subprocess.run(cmd, capture_output=True, text=True)
                 if proc.returncode != 0:
-                    warnings.warn(f"C compilation failed, using CasADi's virtual machine: {proc.stderr.strip()[:200]}",
-                                  RuntimeWarning, stacklevel=3)
+                    warnings.warn(
+                        f"C compilation failed, using CasADi's virtual machine: {proc.stderr.strip()[:200]}",
+                        RuntimeWarning,
+                        stacklevel=3,
+                    )
                     return None
                 os.replace(part, so)  # atomic: concurrent builders never see a half-written file
             finally:  # a failed or stopped (Ctrl-C) compile leaves no partial library
@@ -140,8 +154,9 @@ def compile_generated(generate, name: str, flags: tuple[str, ...] = ("-O3", "-ma
 NLP_FLAGS = ("-O1",)
 
 
-def compile_functions(make, names: dict[str, str], name: str, key: bytes, flags: tuple[str, ...] = NLP_FLAGS,
-                      progress: bool = False) -> dict[str, ca.Function]:
+def compile_functions(
+    make, names: dict[str, str], name: str, key: bytes, flags: tuple[str, ...] = NLP_FLAGS, progress: bool = False
+) -> dict[str, ca.Function]:
     """Native versions of several Functions compiled into one library cached under ``key``
     (as in :func:`compile_to_library`). ``make()`` gives the Functions (key -> Function, their
     CasADi names ``names[key]``); it is called only when the library is not cached yet, or when
@@ -199,6 +214,8 @@ class NativeFunction:
             loc.arg[i] = a.ctypes.data
         for i, a in enumerate(outputs):
             loc.res[i] = a.ctypes.data
-        if self.fn(loc.arg, loc.res, loc.iw.ctypes.data_as(ctypes.c_void_p),
-                   loc.w.ctypes.data_as(ctypes.c_void_p), 0) != 0:
+        if (
+            self.fn(loc.arg, loc.res, loc.iw.ctypes.data_as(ctypes.c_void_p), loc.w.ctypes.data_as(ctypes.c_void_p), 0)
+            != 0
+        ):
             raise RuntimeError("compiled function failed")

@@ -5,6 +5,7 @@ horizon ``T`` [s], and return a :class:`Trajectory` sampled on a uniform output 
 trajectory also keeps the motion measured densely (``Trajectory.dense``, :func:`measuring_grid`),
 on which its metrics are computed: a peak between output samples is then not missed.
 """
+
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
@@ -59,13 +60,25 @@ def _ode_with_law(model: Model, law: ControlLaw):
 # CVODES's linear multistep methods: BDF (orders 1-5, Newton iterations with the ODE's Jacobian:
 # for stiff motions) and Adams-Moulton (orders 1-12, functional (fixed-point) iterations, no
 # Jacobian: cheaper per step, and fewer steps on smooth non-stiff motions).
-CVODES_METHODS = {"bdf": {"linear_multistep_method": "bdf", "nonlinear_solver_iteration": "newton"},
-                  "adams": {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}}
+CVODES_METHODS = {
+    "bdf": {"linear_multistep_method": "bdf", "nonlinear_solver_iteration": "newton"},
+    "adams": {"linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"},
+}
 
 
-def simulate_cvodes(model: Model, law: ControlLaw, p, T: float, x0, dt_out: float = 0.02,
-                    rtol: float = 1e-8, atol: float = 1e-10, max_num_steps: int = 100000,
-                    method: str = "bdf", measure_dt: float | None = MEASURE_DT) -> Trajectory:
+def simulate_cvodes(
+    model: Model,
+    law: ControlLaw,
+    p,
+    T: float,
+    x0,
+    dt_out: float = 0.02,
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    max_num_steps: int = 100000,
+    method: str = "bdf",
+    measure_dt: float | None = MEASURE_DT,
+) -> Trajectory:
     """Integrate with CVODES (variable order, adaptive step) to time T.
 
     One integration gives the output grid (step ``dt_out``) and, with ``measure_dt``, the
@@ -144,8 +157,7 @@ class RK4Rollout:
         # inlined ODE copies share terms). The same arithmetic as a plain step. The step also
         # outputs the torque at its start time (k1's), which gives the torque grid.
         xnext, u_t = ca.cse([rk4_step(f, xa, t, p, T, T / n_steps), u])
-        (xnext, u_t), c_syms, c_exprs = ca.extract_parametric([xnext, u_t], ca.vertcat(p, T),
-                                                                 {"extract_trivial": True})
+        (xnext, u_t), c_syms, c_exprs = ca.extract_parametric([xnext, u_t], ca.vertcat(p, T), {"extract_trivial": True})
         c = ca.vertcat(ca.SX.sym("c_unused"), *c_syms)  # never empty
         coeffs = ca.Function("rk4_coefficients", [p, T], [ca.vertcat(0, *c_exprs)], ["p", "T"], ["c"])
         step = ca.Function("rk4_step", [xa, t, c], [xnext, u_t], ["x", "t", "c"], ["xnext", "u"])
@@ -156,8 +168,13 @@ class RK4Rollout:
         Xs, Us = acc(ca.vertcat(x0, 0), tk[:, :-1], ca.repmat(coeffs(pm, Tm), 1, n_steps))
         X = ca.horzcat(ca.vertcat(x0, 0), Xs)
         U = ca.horzcat(Us, law.function()(tk[:, -1], pm, Tm))
-        fn = ca.Function(f"rollout_{model.name}_{law.n_params}_{n_steps}", [x0, pm, Tm], [X[:-1, :], U, X[-1, :]],
-                         ["x0", "p", "T"], ["X", "U", "W"])
+        fn = ca.Function(
+            f"rollout_{model.name}_{law.n_params}_{n_steps}",
+            [x0, pm, Tm],
+            [X[:-1, :], U, X[-1, :]],
+            ["x0", "p", "T"],
+            ["X", "U", "W"],
+        )
         self.fn = fn
         self.native: NativeFunction | None = None
         if compiled:
@@ -194,8 +211,10 @@ class RK4Rollout:
             self._native_run(X0, P, Tv, slice(0, B), X, U, W)
         else:
             edges = np.linspace(0, B, min(self.n_threads, B) + 1).astype(int)
-            futs = [self._pool.submit(self._native_run, X0, P, Tv, slice(a, b), X, U, W)
-                    for a, b in zip(edges[:-1], edges[1:])]
+            futs = [
+                self._pool.submit(self._native_run, X0, P, Tv, slice(a, b), X, U, W)
+                for a, b in zip(edges[:-1], edges[1:])
+            ]
             for f in futs:
                 f.result()
         return X.transpose(0, 2, 1), U.transpose(0, 2, 1), W

@@ -15,6 +15,7 @@ animation writers (Pillow for GIF, ffmpeg for MP4), at ``fps`` frames per second
 ``duration`` seconds of film: the motion is shown time-lapsed or slowed to fit, one frame per
 1 / fps s of film, round(duration * fps) frames in all.
 """
+
 from __future__ import annotations
 
 import json
@@ -47,6 +48,7 @@ class Motion:
 
 
 MAX_FRAMES = 3000  # a film of 2 minutes at 25 fps; more is a mistake, and minutes of drawing
+
 
 def _rot(axis: int, a: np.ndarray) -> np.ndarray:
     """Elementary rotations about body axis 0, 1 or 2 by angles a (n,): (n, 3, 3)."""
@@ -84,8 +86,18 @@ def read_motion(folder: str | Path) -> Motion:
     R = _rot(0, phi) @ _rot(1, theta) @ _rot(2, psi)  # R_s = Rx(phi) Ry(theta) Rz(psi)
     Rp = R @ _rot(1, lam) @ _rot(0, xi)  # R_p = R_s Ry(lam) Rx(xi); the mass along -z7
     d = -Rp[:, :, 2]
-    return Motion(col["t"], col["x"], col["y"], R, d, float(p.get("Rs", 0.5)), float(p.get("l", 0.4)),
-                  str(meta.get("problem", folder.name)), str(meta.get("solver", "")), model)
+    return Motion(
+        col["t"],
+        col["x"],
+        col["y"],
+        R,
+        d,
+        float(p.get("Rs", 0.5)),
+        float(p.get("l", 0.4)),
+        str(meta.get("problem", folder.name)),
+        str(meta.get("solver", "")),
+        model,
+    )
 
 
 def desired_path(problem) -> np.ndarray | None:
@@ -126,8 +138,14 @@ def _ffmpeg_available(plt) -> bool:
     return animation.writers.is_available("ffmpeg")
 
 
-def animate(folder: str | Path, out: str | Path | None = None, fps: float = 15.0, duration: float | None = None,
-            dpi: int = 80, problem=None) -> Path:
+def animate(
+    folder: str | Path,
+    out: str | Path | None = None,
+    fps: float = 15.0,
+    duration: float | None = None,
+    dpi: int = 80,
+    problem=None,
+) -> Path:
     """Write an animation of the result in ``folder`` to ``out`` (.gif or .mp4; default
     FOLDER/animation.gif) with round(duration * fps) frames at ``fps`` frames per second;
     ``duration`` [s of film] defaults to the motion's own length, kept within 2-20 s.
@@ -155,8 +173,10 @@ def animate(folder: str | Path, out: str | Path | None = None, fps: float = 15.0
     if n > MAX_FRAMES:
         raise ValueError(f"duration * fps gives {n} frames ({duration:g} s at {fps:g} fps); at most {MAX_FRAMES}")
     if fmt == ".mp4" and not _ffmpeg_available(plt):
-        raise ValueError("MP4 needs ffmpeg (pip install 'sphere_opt[animation]', which brings imageio-ffmpeg's, "
-                         "or one on the PATH); write a .gif instead")
+        raise ValueError(
+            "MP4 needs ffmpeg (pip install 'sphere_opt[animation]', which brings imageio-ffmpeg's, "
+            "or one on the PATH); write a .gif instead"
+        )
     tq = np.linspace(m.t[0], m.t[-1], n)
     s = _at(m, tq)
     fig, (top, side) = plt.subplots(1, 2, figsize=(10, 4.6), gridspec_kw={"width_ratios": [1.25, 1]})
@@ -183,15 +203,26 @@ def _setup(fig, top, side, m: Motion) -> dict:
     pad = 1.5 * m.Rs
     xs = np.concatenate([m.x] + ([m.desired[0]] if m.desired is not None else []))
     ys = np.concatenate([m.y] + ([m.desired[1]] if m.desired is not None else []))
-    top.set(xlim=(xs.min() - pad, xs.max() + pad), ylim=(ys.min() - pad, ys.max() + pad), aspect="equal",
-            xlabel="x [m]", ylabel="y [m]", title="top view")
+    top.set(
+        xlim=(xs.min() - pad, xs.max() + pad),
+        ylim=(ys.min() - pad, ys.max() + pad),
+        aspect="equal",
+        xlabel="x [m]",
+        ylabel="y [m]",
+        title="top view",
+    )
     if m.desired is not None:
         top.plot(*m.desired, color="0.55", ls=(0, (5, 3)), lw=1.0, label="desired path")
     top.plot(m.x, m.y, color="0.85", lw=1.0, label="whole motion")
     a = {"trail": top.plot([], [], color="#1f77b4", lw=1.6, label="path so far")[0]}
     a["shell_top"] = top.add_patch(Disc((0, 0), m.Rs, fc="#dbe9f6", ec="#1f4e79", lw=1.2, alpha=0.9, zorder=3))
-    side.set(ylim=(-0.3 * m.Rs, 2.6 * m.Rs), aspect="equal", xlabel="x [m]", ylabel="z [m]",
-             title="side view (looking along +y)")
+    side.set(
+        ylim=(-0.3 * m.Rs, 2.6 * m.Rs),
+        aspect="equal",
+        xlabel="x [m]",
+        ylabel="z [m]",
+        title="side view (looking along +y)",
+    )
     side.axhline(0.0, color="0.3", lw=1.5)
     a["shell_side"] = side.add_patch(Disc((0, m.Rs), m.Rs, fc="#dbe9f6", ec="#1f4e79", lw=1.2, alpha=0.9, zorder=3))
     for view in ("top", "side"):

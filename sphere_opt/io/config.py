@@ -5,6 +5,7 @@ loader only (a subclass that also refuses duplicate keys), and the document is c
 validation (:mod:`sphere_opt.io.document`: text, nesting depth, size after aliases, no non-finite
 number anywhere); the schema it is validated against is :mod:`sphere_opt.io.schema`.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -142,8 +143,9 @@ def _path(cfg: PathCfg, x0_xy: tuple[float, float], base_dir: Path = Path(".")) 
     if cfg.type == "figure8":
         assert cfg.a is not None
         center = cfg.center if cfg.center is not None else x0_xy
-        return PathSpec(Lemniscate(center, cfg.a, sense, cfg.rotation, cfg.laps), cfg.error, cfg.tolerance,
-                        cfg.join_time, cfg.sweep)
+        return PathSpec(
+            Lemniscate(center, cfg.a, sense, cfg.rotation, cfg.laps), cfg.error, cfg.tolerance, cfg.join_time, cfg.sweep
+        )
     if cfg.type in ("spline", "csv"):
         try:
             if cfg.type == "spline":
@@ -186,8 +188,9 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
     for sect in ("initial", "terminal"):
         bad = sorted(set(getattr(cfg, sect)) - valid)
         if bad:
-            raise ConfigError(f"{sect}: unknown quantity {bad[0]!r} for model {model.name}; "
-                              f"choose from {sorted(valid)}")
+            raise ConfigError(
+                f"{sect}: unknown quantity {bad[0]!r} for model {model.name}; choose from {sorted(valid)}"
+            )
     for name in cfg.bounds.angles:
         if name not in valid:
             raise ConfigError(f"bounds.angles: {name!r} does not exist in model {model.name}")
@@ -224,8 +227,7 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
         initial=dict(cfg.initial),
         terminal=dict(cfg.terminal),
         steady_arrival=cfg.steady_arrival,
-        bounds=Bounds(b.tau, b.tau_rate, {k: v for k, v in b.angles.items()}, b.power, b.power_sum,
-                      b.friction),
+        bounds=Bounds(b.tau, b.tau_rate, {k: v for k, v in b.angles.items()}, b.power, b.power_sum, b.friction),
         path=None if cfg.path is None else _path(cfg.path, _ground_position(model, x0), Path(base_dir)),
         objective=Objective(**cfg.objective.model_dump()),
         law=law,
@@ -240,10 +242,14 @@ def solver_settings(cfg: ProblemCfg, base_dir: str | Path = ".") -> dict:
     registered solver's Options, from its section or its defaults) and ``source``."""
     from ..solvers import registry
 
-    return {"solver": cfg.solver,
-            "solver_options": {spec.name: section_options(cfg, spec) for spec in registry.specs()},
-            "source": {"config": cfg.model_dump(mode="json", exclude_unset=True),
-                       "base_dir": str(Path(base_dir).resolve())}}
+    return {
+        "solver": cfg.solver,
+        "solver_options": {spec.name: section_options(cfg, spec) for spec in registry.specs()},
+        "source": {
+            "config": cfg.model_dump(mode="json", exclude_unset=True),
+            "base_dir": str(Path(base_dir).resolve()),
+        },
+    }
 
 
 def section_options(cfg: ProblemCfg, spec):
@@ -286,4 +292,3 @@ def load_problem(path: str | Path, overrides=()) -> tuple[Problem, ProblemCfg]:
 def json_schema() -> dict:
     """JSON Schema of problem files."""
     return ProblemCfg.model_json_schema()
-

@@ -10,6 +10,7 @@ schema sees it.
 
 Errors are :class:`sphere_opt.core.errors.ConfigError`.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -47,7 +48,8 @@ class UniqueKeyLoader(yaml.SafeLoader):
                 if dup:
                     mark = key_node.start_mark
                     raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key {key!r} (line {mark.line + 1}, column {mark.column + 1})", mark)
+                        None, None, f"duplicate key {key!r} (line {mark.line + 1}, column {mark.column + 1})", mark
+                    )
         return super().construct_mapping(node, deep=deep)
 
 
@@ -112,8 +114,10 @@ def check_document(data, path: Path | str = "") -> None:
         for k, v in items:
             n += walk(v, f"{where}.{k}" if where else str(k), depth + 1)
             if n > MAX_NODES:
-                raise _error(f"{path}: {where or 'document'}: more than {MAX_NODES} values "
-                                  f"(after expanding aliases): not a problem file")
+                raise _error(
+                    f"{path}: {where or 'document'}: more than {MAX_NODES} values "
+                    f"(after expanding aliases): not a problem file"
+                )
         active.discard(id(o))
         sizes[id(o)] = n
         return n

@@ -9,6 +9,7 @@ that gives the estimate and the limit; the command line's ``--max-memory`` and `
 raise them. :func:`check_output` refuses an output folder that cannot be written, before the
 solve.
 """
+
 from __future__ import annotations
 
 import os
@@ -49,12 +50,19 @@ def estimate(problem, solver: str, options) -> Estimate:
     per = values_per_sample(model)
     n_out = T / options.output_dt + 1
     n_dense = T / min(MEASURE_DT, options.output_dt) + 1
-    costs = [Cost(f"{n_out:.3g} output samples (T = {T:g} s / output_dt = {options.output_dt:g} s) x {per} values",
-                  values=n_out * per),
-             Cost(f"{n_out:.3g} output samples", steps=n_out),
-             Cost(f"{n_dense:.3g} measuring samples of the CVODES motion x {per} values", values=n_dense * per,
-                  bytes_per_value=16.0),
-             *registry.get(solver).costs(problem, options)]
+    costs = [
+        Cost(
+            f"{n_out:.3g} output samples (T = {T:g} s / output_dt = {options.output_dt:g} s) x {per} values",
+            values=n_out * per,
+        ),
+        Cost(f"{n_out:.3g} output samples", steps=n_out),
+        Cost(
+            f"{n_dense:.3g} measuring samples of the CVODES motion x {per} values",
+            values=n_dense * per,
+            bytes_per_value=16.0,
+        ),
+        *registry.get(solver).costs(problem, options),
+    ]
     mem, mem_what = max((c.values * c.bytes_per_value, c.what) for c in costs if c.values)
     work, work_what = max((c.steps, c.what) for c in costs if c.steps)
     return Estimate(mem, mem_what, work, work_what)
@@ -64,12 +72,16 @@ def check_size(problem, solver: str, options, limits: Limits = Limits()) -> Esti
     """:func:`estimate`, raising :class:`RunRefused` when it exceeds ``limits``."""
     est = estimate(problem, solver, options)
     if est.memory > limits.memory_gb * 1e9:
-        raise RunRefused(f"{problem.name}: the {solver} run would hold about {_gb(est.memory)} "
-                         f"({est.memory_what}); the limit is {_gb(limits.memory_gb * 1e9)} "
-                         f"(raise it with --max-memory)")
+        raise RunRefused(
+            f"{problem.name}: the {solver} run would hold about {_gb(est.memory)} "
+            f"({est.memory_what}); the limit is {_gb(limits.memory_gb * 1e9)} "
+            f"(raise it with --max-memory)"
+        )
     if est.work > limits.work:
-        raise RunRefused(f"{problem.name}: the {solver} run would take about {est.work:.3g} model steps "
-                         f"({est.work_what}); the limit is {limits.work:.3g} (raise it with --max-work)")
+        raise RunRefused(
+            f"{problem.name}: the {solver} run would take about {est.work:.3g} model steps "
+            f"({est.work_what}); the limit is {limits.work:.3g} (raise it with --max-work)"
+        )
     return est
 
 

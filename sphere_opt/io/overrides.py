@@ -1,4 +1,5 @@
 """``--set KEY.PATH=VALUE``: changes to a problem file's data before it is validated."""
+
 from __future__ import annotations
 
 import yaml
@@ -27,7 +28,7 @@ def apply_overrides(data: dict, overrides) -> dict:
             if child is None:
                 child = {}
             elif not isinstance(child, dict):
-                raise OverrideError(f"--set {item}: {'.'.join(parts[:k + 1])} is not a mapping")
+                raise OverrideError(f"--set {item}: {'.'.join(parts[: k + 1])} is not a mapping")
             node[part] = child = dict(child)
             node = child
         node[parts[-1]] = value

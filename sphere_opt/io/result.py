@@ -12,6 +12,7 @@ written whole into a temporary folder beside it, then renamed into place (:func:
 so an interrupted run never leaves a half-written result; JSON is strict (non-finite numbers are
 written as null).
 """
+
 from __future__ import annotations
 
 import csv
@@ -34,8 +35,9 @@ from ..core.result import Result
 from ..core.trajectory import Trajectory
 
 
-def save_result(result: Result, out_dir: str | Path, figures: bool = True, replace: bool = True,
-                formats: tuple[str, ...] = ("png",)) -> Path:
+def save_result(
+    result: Result, out_dir: str | Path, figures: bool = True, replace: bool = True, formats: tuple[str, ...] = ("png",)
+) -> Path:
     """Write ``result``'s result.json, trajectory.csv (the trusted trajectory), history.json and PNG
     figures as one folder ``out_dir``, complete or not at all (see :func:`write_folder`).
 
@@ -73,8 +75,12 @@ def raw_columns(traj: Trajectory) -> dict[str, np.ndarray]:
     and ``raw.work``, the columns from which :func:`trajectory_from_csv`
     rebuilds it exactly."""
     m = traj.model
-    return {f"{RAW}t": traj.t, **{f"{RAW}{n}": traj.x[i] for i, n in enumerate(m.state_names)},
-            **{f"{RAW}{n}": traj.u[i] for i, n in enumerate(m.control_names)}, f"{RAW}work": traj.work}
+    return {
+        f"{RAW}t": traj.t,
+        **{f"{RAW}{n}": traj.x[i] for i, n in enumerate(m.state_names)},
+        **{f"{RAW}{n}": traj.u[i] for i, n in enumerate(m.control_names)},
+        f"{RAW}work": traj.work,
+    }
 
 
 def trajectory_csv(traj: Trajectory) -> str:
@@ -106,8 +112,15 @@ def write_dense(csv_path: Path, traj: Trajectory) -> None:
         return
     m = d.model
     with open(dense_path(csv_path), "wb") as fh:
-        np.savez(fh, t=d.t, x=d.x, u=d.u, work=d.work, state_names=np.array(m.state_names, dtype=str),
-                 control_names=np.array(m.control_names, dtype=str))
+        np.savez(
+            fh,
+            t=d.t,
+            x=d.x,
+            u=d.u,
+            work=d.work,
+            state_names=np.array(m.state_names, dtype=str),
+            control_names=np.array(m.control_names, dtype=str),
+        )
 
 
 def read_dense(csv_path: Path, model) -> Trajectory | None:
@@ -269,8 +282,10 @@ def load_result(folder: str | Path, problem=None) -> Result:
         raise ValueError(f"{path}: invalid JSON: {exc}") from None
     if problem is None:
         if "problem_source" not in d:
-            raise ValueError(f"{path}: no problem_source (a problem built in Python, or an older sphere_opt); "
-                             f"pass the problem: load_result(folder, problem)")
+            raise ValueError(
+                f"{path}: no problem_source (a problem built in Python, or an older sphere_opt); "
+                f"pass the problem: load_result(folder, problem)"
+            )
         problem = problem_from_source(d["problem_source"])
     best = trajectory_from_csv(folder / "trajectory.csv", problem.model)
     best.dense = read_dense(folder / "trajectory.csv", problem.model)
@@ -280,14 +295,25 @@ def load_result(folder: str | Path, problem=None) -> Result:
         trajectory.dense = read_dense(solver_csv, problem.model)
     hist = folder / "history.json"
     control_params = d.get("control_params")
-    res = Result(problem=problem, solver=d["solver"], message=d["message"],
-                  status=d["status"], solver_status=d.get("solver_status", ""), trajectory=trajectory, replay=replay,
-                  control_params=None if control_params is None else np.asarray(control_params, dtype=float),
-                  stats=d.get("stats", {}), settings=d.get("settings", {}),
-                  history=json.loads(hist.read_text()) if hist.exists() else None, extra=d.get("extra", {}),
-                  metrics_override=d.get("metrics_override", {}))
+    res = Result(
+        problem=problem,
+        solver=d["solver"],
+        message=d["message"],
+        status=d["status"],
+        solver_status=d.get("solver_status", ""),
+        trajectory=trajectory,
+        replay=replay,
+        control_params=None if control_params is None else np.asarray(control_params, dtype=float),
+        stats=d.get("stats", {}),
+        settings=d.get("settings", {}),
+        history=json.loads(hist.read_text()) if hist.exists() else None,
+        extra=d.get("extra", {}),
+        metrics_override=d.get("metrics_override", {}),
+    )
     if not same_numbers(json.loads(json.dumps(res.metrics)), d["metrics"]):
-        raise ValueError(f"{path}: its metrics differ when recomputed on the problem "
-                         f"{'given' if 'problem_source' not in d else 'rebuilt from problem_source'}: not the "
-                         f"problem solved (changed in Python after loading?); pass it: load_result(folder, problem)")
+        raise ValueError(
+            f"{path}: its metrics differ when recomputed on the problem "
+            f"{'given' if 'problem_source' not in d else 'rebuilt from problem_source'}: not the "
+            f"problem solved (changed in Python after loading?); pass it: load_result(folder, problem)"
+        )
     return res

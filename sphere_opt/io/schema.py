@@ -6,6 +6,7 @@ turns them into one-line ConfigErrors. The initial-state keys come from the mode
 sections from the solver registry (:func:`problem_cfg_model`). ``python -m sphere_opt schema``
 prints the JSON Schema.
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -28,10 +29,13 @@ class Strict(BaseModel):
 class ModelCfg(Strict):
     # the registry's names, known only at import: a Literal mypy cannot read
     name: Literal[tuple(MODELS)] = Field(  # type: ignore[valid-type]
-        description="the model (the model registry is the one list of names)")
+        description="the model (the model registry is the one list of names)"
+    )
     params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = Field(
-        {}, description="robot parameters replacing Table 1's: masses Ms, Mp [kg], inertia Is [kg m^2], shell radius "
-                        "Rs and pendulum length l [m], gravity g [m/s^2] (units per key)")
+        {},
+        description="robot parameters replacing Table 1's: masses Ms, Mp [kg], inertia Is [kg m^2], shell radius "
+        "Rs and pendulum length l [m], gravity g [m/s^2] (units per key)",
+    )
 
 
 def initial_state_cfg(models: Mapping[str, ModelEntry]) -> type[Strict]:
@@ -44,20 +48,29 @@ def initial_state_cfg(models: Mapping[str, ModelEntry]) -> type[Strict]:
         for f in entry.kind.state_fields:
             first, uses = merged.setdefault(f.name, (f, {}))
             if (f.size, f.unit) != (first.size, first.unit):
-                raise TypeError(f"state quantity {f.name!r}: {name} declares size {f.size} [{f.unit}], "
-                                f"another model size {first.size} [{first.unit}]")
+                raise TypeError(
+                    f"state quantity {f.name!r}: {name} declares size {f.size} [{f.unit}], "
+                    f"another model size {first.size} [{first.unit}]"
+                )
             uses.setdefault(f.description, []).append(name)
     fields = {}
     for key, (f, uses) in merged.items():
         kind = Finite if f.size == 1 else tuple[(Finite,) * f.size]  # type: ignore[misc]  # n floats, n at import
         text = "; ".join(f"{d} ({', '.join(names)})" for d, names in uses.items())
         fields[key] = (kind | None, Field(None, description=f"[{f.unit}] {text}"))
-    return create_model("InitialStateCfg", __base__=Strict, __doc__=(  # type: ignore[call-overload]
-        "Initial state: the quantities of the chosen model (see each field). Everything missing "
-        "defaults to rest with the pendulum down."), **fields)
+    return create_model(
+        "InitialStateCfg",
+        __base__=Strict,
+        __doc__=(  # type: ignore[call-overload]
+            "Initial state: the quantities of the chosen model (see each field). Everything missing "
+            "defaults to rest with the pendulum down."
+        ),
+        **fields,
+    )
 
 
 if TYPE_CHECKING:  # the models built with create_model, as the type checker sees them (fields known at run time)
+
     class InitialStateCfg(Strict):
         def __getattr__(self, name: str) -> Any: ...
 else:
@@ -78,9 +91,11 @@ class SineCfg(Strict):
 
 
 class ThreePieceCfg(Strict):
-    type: Literal["three_piece"] = Field(description="the paper's spline (Fig. 11): degrees 2, 4, 2 on [0, t1], "
-                                                     "[t1, t2], [t2, T], through (0, M0), (t1, M1), (t2, M2), (T, Mf), "
-                                                     "C2, zero slope at 0; needs 0 < t1 < t2 < T")
+    type: Literal["three_piece"] = Field(
+        description="the paper's spline (Fig. 11): degrees 2, 4, 2 on [0, t1], "
+        "[t1, t2], [t2, T], through (0, M0), (t1, M1), (t2, M2), (T, Mf), "
+        "C2, zero slope at 0; needs 0 < t1 < t2 < T"
+    )
     M0: Finite = Field(description="torque at t = 0 [N m]")
     t1: Positive = Field(description="first knot time [s]")
     M1: Finite = Field(description="torque at t1 [N m]")
@@ -99,8 +114,9 @@ class SamplesCfg(Strict):
     times: list[Finite] | None = Field(None, description="sample times (with values; or csv) [s]")
     values: list[Finite] | None = Field(None, description="sample torques [N m]")
     csv: str | None = Field(None, description="a CSV file of times and values, relative to the problem file")
-    hold: Literal["linear", "previous"] = Field("linear", description="linear interpolation, or previous: each value "
-                                                                      "held until the next time")
+    hold: Literal["linear", "previous"] = Field(
+        "linear", description="linear interpolation, or previous: each value held until the next time"
+    )
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -136,11 +152,13 @@ class BoundsCfg(Strict):
     tau: tuple[Finite, Finite] = Field((-6.0, 6.0), description="(lo, hi) on every motor's torque [N m]")
     tau_rate: Positive | None = Field(None, description="slew limit |dtau/dt| on every motor (null: none) [N m/s]")
     angles: dict[Literal["alpha", "lam", "xi"], tuple[Finite, Finite]] = Field(
-        {}, description="(lo, hi) bounds on joint angles by name [rad]")
+        {}, description="(lo, hi) bounds on joint angles by name [rad]"
+    )
     power: Positive | None = Field(None, description="cap on each motor's |P_i| at every point (null: none) [W]")
     power_sum: Positive | None = Field(None, description="cap on |P1| + |P2| at every point (null: none) [W]")
-    friction: Positive | None = Field(None, description="ground friction coefficient mu: |F_t| <= mu N throughout "
-                                                        "(null: unconstrained) [-]")
+    friction: Positive | None = Field(
+        None, description="ground friction coefficient mu: |F_t| <= mu N throughout (null: unconstrained) [-]"
+    )
 
     @model_validator(mode="after")
     def _order(self):
@@ -157,9 +175,11 @@ class PathCfg(Strict):
 
     type: Literal["circle", "line", "polyline", "figure8", "spline", "csv"] = Field(
         description="circle; line (2 points) or polyline; figure8 (the lemniscate of Bernoulli); spline (C2 cubic "
-                    "through at least 4 points); csv (points read from a file)")
-    center: tuple[Finite, Finite] | None = Field(None, description="circle: its centre; figure8: its crossing point "
-                                                                   "(default: the robot's start) [m]")
+        "through at least 4 points); csv (points read from a file)"
+    )
+    center: tuple[Finite, Finite] | None = Field(
+        None, description="circle: its centre; figure8: its crossing point (default: the robot's start) [m]"
+    )
     radius: Positive | None = Field(None, description="circle: its radius [m]")
     a: Positive | None = Field(None, description="figure8: half-width a; it spans 2a by a / sqrt 2 [m]")
     rotation: Finite = Field(0.0, description="figure8: turned by this angle [rad]")
@@ -167,17 +187,24 @@ class PathCfg(Strict):
     smooth: bool = Field(False, description="csv: join the samples by a C2 spline, not straight segments")
     direction: Literal["ccw", "cw"] = Field("ccw", description="circle: its sense; figure8: its first lobe's sense")
     laps: Positive = Field(1.0, description="circle and figure8: times around [-]")
-    start_angle: Finite | None = Field(None, description="circle: polar angle of the reference's start (default: "
-                                                         "the point nearest the robot) [rad]")
+    start_angle: Finite | None = Field(
+        None, description="circle: polar angle of the reference's start (default: the point nearest the robot) [rad]"
+    )
     points: list[tuple[Finite, Finite]] | None = Field(None, description="line, polyline, spline: the points [m]")
     error: Literal["radial", "reference"] = Field(
-        "radial", description="the path error: radial, the distance to the path; reference, the distance to a "
-                              "point moving at uniform speed along it over the horizon")
-    tolerance: Positive | None = Field(None, description="path error at most this from join_time on (null: no "
-                                                         "constraint; join_time metrics then use 0.05 m) [m]")
+        "radial",
+        description="the path error: radial, the distance to the path; reference, the distance to a "
+        "point moving at uniform speed along it over the horizon",
+    )
+    tolerance: Positive | None = Field(
+        None,
+        description="path error at most this from join_time on (null: no "
+        "constraint; join_time metrics then use 0.05 m) [m]",
+    )
     join_time: NonNegative = Field(0.0, description="when the tolerance starts to hold [s]")
-    sweep: bool = Field(True, description="circle: the polar angle swept about the centre must be laps x 2 pi in "
-                                          "the path's direction")
+    sweep: bool = Field(
+        True, description="circle: the polar angle swept about the centre must be laps x 2 pi in the path's direction"
+    )
 
     @model_validator(mode="after")
     def _shape(self):
@@ -199,16 +226,24 @@ class PathCfg(Strict):
 
 
 if TYPE_CHECKING:
+
     class ObjectiveCfg(Strict):
         def __getattr__(self, name: str) -> Any: ...
 else:
     ObjectiveCfg = create_model(
-        "ObjectiveCfg", __base__=Strict, __doc__="The objective: a weight per term (objective-term registry), and the "
-                                                 "terms' options.",
-        **{t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
-           for t in objectives.TERMS},
-        **{name: (Literal[choices], Field(default, description=f"option of the {t.name} term: {t.description}"))
-           for t in objectives.TERMS for name, choices, default in t.options})
+        "ObjectiveCfg",
+        __base__=Strict,
+        __doc__="The objective: a weight per term (objective-term registry), and the terms' options.",
+        **{
+            t.name: (NonNegative, Field(0.0, description=f"weight of {t.name} [{t.unit}]: {t.description}"))
+            for t in objectives.TERMS
+        },
+        **{
+            name: (Literal[choices], Field(default, description=f"option of the {t.name} term: {t.description}"))
+            for t in objectives.TERMS
+            for name, choices, default in t.options
+        },
+    )
 
 
 class _ProblemFields(Strict):
@@ -216,35 +251,49 @@ class _ProblemFields(Strict):
     ``solver`` names the solver used by default; each solver's own section (``integrator`` for
     simulate, else the solver's name) holds its options (:func:`problem_cfg_model`)."""
 
-    kind: Literal["simulate", "optimize"] = Field(description="simulate: prescribed torques; optimize: a solver "
-                                                              "chooses them")
+    kind: Literal["simulate", "optimize"] = Field(
+        description="simulate: prescribed torques; optimize: a solver chooses them"
+    )
     name: str | None = Field(None, description="the problem's name (default: the file's stem)")
     description: str = Field("", description="the task, in words")
-    choices: list[str] = Field([], description="the modelling choices the file makes where the paper is silent, "
-                                               "one sentence each (copied into results)")
+    choices: list[str] = Field(
+        [],
+        description="the modelling choices the file makes where the paper is silent, "
+        "one sentence each (copied into results)",
+    )
     model: ModelCfg = Field(description="the robot model and its parameters")
-    initial_state: InitialStateCfg = Field(InitialStateCfg(), description="the state at t = 0, by named "
-                                                                          "quantities of the model")
+    initial_state: InitialStateCfg = Field(
+        InitialStateCfg(), description="the state at t = 0, by named quantities of the model"
+    )
     output_dt: Positive = Field(0.02, description="output step of trajectories [s]")
     # simulate
     torques: dict[str, TorqueCfg] | None = Field(
-        None, description="simulate: a torque profile per motor, by the model's torque names (tau1, tau2 on the "
-                          "full model), by type")
+        None,
+        description="simulate: a torque profile per motor, by the model's torque names (tau1, tau2 on the "
+        "full model), by type",
+    )
     final_time: Positive | None = Field(None, description="simulate: the simulated time [s]")
     # optimize
     horizon: HorizonCfg | None = Field(None, description="optimize: the horizon, fixed or free")
-    initial: dict[str, Finite] = Field({}, description="boundary conditions at t = 0 on report quantities of the "
-                                                       "model (e.g. tau1: 0) [each quantity's unit]")
-    terminal: dict[str, Finite] = Field({}, description="boundary conditions at T on report quantities of the model "
-                                                        "(e.g. x: 5, v: 1.5) [each quantity's unit]")
-    steady_arrival: bool = Field(False, description="arrive rolling steadily with the motors idle: the model's "
-                                                    "steady quantities vanish at T")
+    initial: dict[str, Finite] = Field(
+        {},
+        description="boundary conditions at t = 0 on report quantities of the "
+        "model (e.g. tau1: 0) [each quantity's unit]",
+    )
+    terminal: dict[str, Finite] = Field(
+        {},
+        description="boundary conditions at T on report quantities of the model "
+        "(e.g. x: 5, v: 1.5) [each quantity's unit]",
+    )
+    steady_arrival: bool = Field(
+        False, description="arrive rolling steadily with the motors idle: the model's steady quantities vanish at T"
+    )
     bounds: BoundsCfg = Field(BoundsCfg(), description="torque, rate, angle, power and friction bounds")
     path: PathCfg | None = Field(None, description="a path to follow")
-    objective: ObjectiveCfg = Field(ObjectiveCfg(), description="a weight per objective term, and the terms' "
-                                                                "options")
-    paper: dict[str, Finite | str] = Field({}, description="the paper's values for this experiment, for the results "
-                                                           "tables")
+    objective: ObjectiveCfg = Field(ObjectiveCfg(), description="a weight per objective term, and the terms' options")
+    paper: dict[str, Finite | str] = Field(
+        {}, description="the paper's values for this experiment, for the results tables"
+    )
 
     @model_validator(mode="after")
     def _kind(self):
@@ -264,18 +313,29 @@ def problem_cfg_model() -> type[BaseModel]:
     ``solver`` key and one typed section per solver (its ``Options``)."""
     from ..solvers import registry
 
-    fields = {"solver": (Literal[registry.names()] | None,
-                         Field(None, description="the solver used when none is named (default: simulate for "
-                                                 "kind simulate, collocation for kind optimize)"))}
+    fields = {
+        "solver": (
+            Literal[registry.names()] | None,
+            Field(
+                None,
+                description="the solver used when none is named (default: simulate for "
+                "kind simulate, collocation for kind optimize)",
+            ),
+        )
+    }
     for spec in registry.specs():
         # pydantic takes a Literal and a class alike as a field's type; mypy's inferred dict type does not
         fields[spec.section] = (  # type: ignore[assignment]
-            spec.Options | None, Field(None, description=f"options of the {spec.name} solver"))
+            spec.Options | None,
+            Field(None, description=f"options of the {spec.name} solver"),
+        )
     return create_model(  # type: ignore[call-overload]
-        "ProblemCfg", __base__=_ProblemFields, __doc__=_ProblemFields.__doc__, **fields)
+        "ProblemCfg", __base__=_ProblemFields, __doc__=_ProblemFields.__doc__, **fields
+    )
 
 
 if TYPE_CHECKING:
+
     class ProblemCfg(_ProblemFields):
         solver: str | None
 

@@ -3,6 +3,7 @@
 Adding a model: one file here with a :class:`Model` subclass (with its
 :attr:`~Model.state_fields`) and its factory, and one line in :data:`MODELS`.
 """
+
 from __future__ import annotations
 
 from ..core.params import RobotParams
@@ -26,4 +27,15 @@ def build_model(name: str, params: RobotParams | None = None) -> Model:
     return entry.build(params)
 
 
-__all__ = ["MODELS", "Model", "ModelEntry", "Motor", "PlotGroup", "StateField", "build_model", "full_3d", "planar_exact", "planar_small_angle"]
+__all__ = [
+    "MODELS",
+    "Model",
+    "ModelEntry",
+    "Motor",
+    "PlotGroup",
+    "StateField",
+    "build_model",
+    "full_3d",
+    "planar_exact",
+    "planar_small_angle",
+]

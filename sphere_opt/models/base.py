@@ -10,6 +10,7 @@ implements the three methods :meth:`Model.state_from`, :meth:`Model.reference_mo
 and a factory ``f(params) -> Model``, registered with its class in ``MODELS``
 (``models/__init__.py``). Nothing outside ``models/`` branches on the kind of model.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
@@ -174,8 +175,9 @@ class Model:
         """
         raise NotImplementedError
 
-    def reference_motion(self, x0: np.ndarray, T: float, terminal: Mapping[str, float],
-                         path: PathSpec | None) -> tuple[TimeFunction, TimeFunction]:
+    def reference_motion(
+        self, x0: np.ndarray, T: float, terminal: Mapping[str, float], path: PathSpec | None
+    ) -> tuple[TimeFunction, TimeFunction]:
         """A smooth, kinematically consistent motion from the state ``x0`` (nx,) over [0, T] [s]
         towards the ``terminal`` report conditions or along ``path``, for an initial guess.
 
@@ -230,8 +232,14 @@ def named_function(name: str, inputs: dict[str, ca.SX], outputs: dict[str, ca.SX
     An output may share a name with an input (``report`` has input state ``x`` and output
     position ``x``); calls by keyword keep inputs and outputs apart.
     """
-    return ca.Function(name, list(inputs.values()), list(outputs.values()), list(inputs), list(outputs),
-                       {"allow_duplicate_io_names": True})
+    return ca.Function(
+        name,
+        list(inputs.values()),
+        list(outputs.values()),
+        list(inputs),
+        list(outputs),
+        {"allow_duplicate_io_names": True},
+    )
 
 
 def contact_forces(p: RobotParams, x: ca.SX, ode: ca.SX, momentum: ca.SX) -> tuple[ca.SX, ca.SX]:
@@ -247,8 +255,17 @@ def contact_report(N: ca.SX, F_t: ca.SX) -> dict[str, ca.SX]:
     return {"contact_N": N, "contact_Fx": F_t[0], "contact_Fy": F_t[1]}
 
 
-def model_functions(x: Sym, u: Sym, xdot: Sym, ode: Sym, implicit: Sym, energy: Sym, power: Sym, report: dict[str, Sym],
-                    contact: tuple[ca.SX, ca.SX]) -> dict[str, Any]:
+def model_functions(
+    x: Sym,
+    u: Sym,
+    xdot: Sym,
+    ode: Sym,
+    implicit: Sym,
+    energy: Sym,
+    power: Sym,
+    report: dict[str, Sym],
+    contact: tuple[ca.SX, ca.SX],
+) -> dict[str, Any]:
     """The six named Functions of a :class:`Model` from its symbolic expressions."""
     return {
         "contact": named_function("contact", {"x": x, "u": u}, {"N": contact[0], "F_t": contact[1]}),

@@ -14,6 +14,7 @@ Conventions (paper section 3, fixed for every tool in this package):
 State x (13): [x, y, qw, qx, qy, qz, lam, xi, wx, wy, wz, lam_dot, xi_dot] where (wx, wy, wz) is
 the shell's angular velocity in world axes [rad/s]. Control u (2): [tau1, tau2] [N m].
 """
+
 from __future__ import annotations
 
 import functools
@@ -47,9 +48,35 @@ if TYPE_CHECKING:
 STATE_NAMES = ("x", "y", "qw", "qx", "qy", "qz", "lam", "xi", "wx", "wy", "wz", "lam_dot", "xi_dot")
 STATE_UNITS = ("m", "m", "-", "-", "-", "-", "rad", "rad", "rad/s", "rad/s", "rad/s", "rad/s", "rad/s")
 REPORT_NAMES = (
-    "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi_dot", "tau1", "tau2",
-    "power1", "power2", "wx", "wy", "wz", "vx", "vy", "v", "energy", "quat_norm",
-    "pend_dx", "pend_dy", "pend_wx", "pend_wy", "pend_wz", "contact_N", "contact_Fx", "contact_Fy",
+    "x",
+    "y",
+    "phi",
+    "theta",
+    "psi",
+    "lam",
+    "xi",
+    "lam_dot",
+    "xi_dot",
+    "tau1",
+    "tau2",
+    "power1",
+    "power2",
+    "wx",
+    "wy",
+    "wz",
+    "vx",
+    "vy",
+    "v",
+    "energy",
+    "quat_norm",
+    "pend_dx",
+    "pend_dy",
+    "pend_wx",
+    "pend_wy",
+    "pend_wz",
+    "contact_N",
+    "contact_Fx",
+    "contact_Fy",
 )
 STATE_FIELDS = (
     StateField("x", 1, "m", "position of the shell centre"),
@@ -81,25 +108,30 @@ class Full3DModel(Model):
 
         def g(k: str) -> float:
             return float(spec.get(k, 0.0))  # type: ignore[arg-type]  # a number, else float() raises
+
         Rs = self.params.Rs
         omega = np.asarray(spec.get("omega", (0.0, 0.0, 0.0)), dtype=float)
         if "velocity" in spec:
             v = np.asarray(spec["velocity"], dtype=float)
             v_roll = np.array([Rs * omega[1], -Rs * omega[0]])
             if not np.allclose(v, v_roll, atol=1e-9):
-                raise ValueError(f"velocity {v.tolist()} breaks the rolling constraint: with omega "
-                                 f"{omega.tolist()} it must be {v_roll.tolist()} m/s")
+                raise ValueError(
+                    f"velocity {v.tolist()} breaks the rolling constraint: with omega "
+                    f"{omega.tolist()} it must be {v_roll.tolist()} m/s"
+                )
         q = euler_xyz_to_quat(g("phi"), g("theta"), g("psi"))
         return np.concatenate([[g("x"), g("y")], q, [g("lam"), g("xi")], omega, [g("lam_dot"), g("xi_dot")]])
 
-    def reference_motion(self, x0: np.ndarray, T: float, terminal: Mapping[str, float],
-                         path: PathSpec | None) -> tuple[TimeFunction, TimeFunction]:
+    def reference_motion(
+        self, x0: np.ndarray, T: float, terminal: Mapping[str, float], path: PathSpec | None
+    ) -> tuple[TimeFunction, TimeFunction]:
         """Rolling without slip from x0's position and attitude onto ``path``, or without one
         towards the ``terminal`` position and velocity (:func:`.rolling.ground_reference`),
         sampled every 5 ms (at least 3001 samples) and interpolated; the pendulum hangs straight
         down, offset to x0's lam and xi; zero torques."""
         n = max(3001, int(T / 0.005) + 1)
         tf = np.linspace(0.0, T, n)
+
         @functools.cache  # the states, rolled on the first call of x_of (a caller that reads
         def states() -> np.ndarray:  # only the torques, e.g. the GA's reference start, does not pay)
             v0 = self.params.Rs * np.array([x0[9], -x0[8]])  # rolling: vx = Rs wy, vy = -Rs wx
@@ -138,8 +170,17 @@ def kinematics(p: RobotParams, q: ca.SX, u: ca.SX) -> dict[str, ca.SX]:
     r_OP = R_p @ ca.DM([0, 0, -p.l])
     v_O = ca.cross(omega_s, ca.DM([0, 0, p.Rs]))
     v_P = v_O + ca.cross(omega_p, r_OP)
-    return dict(R_s=R_s, axis1=axis1, axis2=axis2, omega_s=omega_s, omega_link=omega_link,
-                omega_p=omega_p, r_OP=r_OP, v_O=v_O, v_P=v_P)
+    return dict(
+        R_s=R_s,
+        axis1=axis1,
+        axis2=axis2,
+        omega_s=omega_s,
+        omega_link=omega_link,
+        omega_p=omega_p,
+        r_OP=r_OP,
+        v_O=v_O,
+        v_P=v_P,
+    )
 
 
 def full_3d(params: RobotParams | None = None) -> Model:
@@ -171,12 +212,32 @@ def full_3d(params: RobotParams | None = None) -> Model:
     power = ca.vertcat(tau[0] * u[3], tau[1] * u[4])
     phi, theta, psi = matrix_to_euler_xyz(k["R_s"])
     rep = dict(
-        x=q[0], y=q[1], phi=phi, theta=theta, psi=psi, lam=q[6], xi=q[7], lam_dot=u[3], xi_dot=u[4],
-        tau1=tau[0], tau2=tau[1], power1=power[0], power2=power[1], wx=u[0], wy=u[1], wz=u[2],
-        vx=k["v_O"][0], vy=k["v_O"][1], v=safe_sqrt(ca.sumsqr(k["v_O"])), energy=energy,
+        x=q[0],
+        y=q[1],
+        phi=phi,
+        theta=theta,
+        psi=psi,
+        lam=q[6],
+        xi=q[7],
+        lam_dot=u[3],
+        xi_dot=u[4],
+        tau1=tau[0],
+        tau2=tau[1],
+        power1=power[0],
+        power2=power[1],
+        wx=u[0],
+        wy=u[1],
+        wz=u[2],
+        vx=k["v_O"][0],
+        vy=k["v_O"][1],
+        v=safe_sqrt(ca.sumsqr(k["v_O"])),
+        energy=energy,
         quat_norm=ca.norm_2(q[2:6]),
-        pend_dx=k["r_OP"][0], pend_dy=k["r_OP"][1],  # mass offset from below the centre [m]
-        pend_wx=k["omega_p"][0], pend_wy=k["omega_p"][1], pend_wz=k["omega_p"][2],
+        pend_dx=k["r_OP"][0],
+        pend_dy=k["r_OP"][1],  # mass offset from below the centre [m]
+        pend_wx=k["omega_p"][0],
+        pend_wy=k["omega_p"][1],
+        pend_wz=k["omega_p"][2],
         **contact_report(*contact),
     )
     assert tuple(rep) == REPORT_NAMES
@@ -196,9 +257,11 @@ def full_3d(params: RobotParams | None = None) -> Model:
         unwrap=("phi", "psi"),
         dynamics_form="implicit",
         torque_profile="three_piece",
-        plot_groups=(PlotGroup(("xi",), "pendulum angle ξ (λ winds up: see its rate)"),
-                     PlotGroup(("lam_dot", "xi_dot"), "joint rates"),
-                     PlotGroup(("wx", "wy", "wz"), "shell angular velocity (world axes)")),
+        plot_groups=(
+            PlotGroup(("xi",), "pendulum angle ξ (λ winds up: see its rate)"),
+            PlotGroup(("lam_dot", "xi_dot"), "joint rates"),
+            PlotGroup(("wx", "wy", "wz"), "shell angular velocity (world axes)"),
+        ),
         quat_slice=slice(2, 6),
         norms={"v": ("vx", "vy")},
     )

@@ -10,6 +10,7 @@ Partial velocities are Jacobians with respect to ``u``; accelerations are obtain
 differentiating the velocity expressions along ``qdot`` (chain rule), so nothing is typed in by
 hand.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field

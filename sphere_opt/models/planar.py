@@ -17,6 +17,7 @@ conserve exactly: use it for diagnostics only.
 
 State x (4): [phi, alpha, phi_dot, alpha_dot] [rad, rad/s]. Control u (1): [M] [N m].
 """
+
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -53,8 +54,27 @@ STATE_FIELDS = (
     StateField("alpha_dot", 1, "rad/s", "pendulum rate"),
 )
 REPORT_NAMES = (
-    "x", "y", "phi", "theta", "psi", "lam", "xi", "lam_dot", "xi_dot", "tau1", "tau2",
-    "power1", "power2", "alpha", "alpha_dot", "v", "a_shell", "energy", "contact_N", "contact_Fx", "contact_Fy",
+    "x",
+    "y",
+    "phi",
+    "theta",
+    "psi",
+    "lam",
+    "xi",
+    "lam_dot",
+    "xi_dot",
+    "tau1",
+    "tau2",
+    "power1",
+    "power2",
+    "alpha",
+    "alpha_dot",
+    "v",
+    "a_shell",
+    "energy",
+    "contact_N",
+    "contact_Fx",
+    "contact_Fy",
 )
 
 
@@ -101,8 +121,9 @@ class PlanarModel(Model):
         p = self.params
         return np.array([shell_angle(p, g["x"]), g["alpha"], shell_angle(p, g["v"]), g["alpha_dot"]])
 
-    def reference_motion(self, x0: np.ndarray, T: float, terminal: Mapping[str, float],
-                         path: PathSpec | None) -> tuple[TimeFunction, TimeFunction]:
+    def reference_motion(
+        self, x0: np.ndarray, T: float, terminal: Mapping[str, float], path: PathSpec | None
+    ) -> tuple[TimeFunction, TimeFunction]:
         """Quintic X(t) from (x0, v0, 0) to the terminal (x, v, 0) (accelerations zero at both
         ends; missing targets: the uniform motion), the pendulum quasi-static; ``path`` unused."""
         p = self.params
@@ -123,8 +144,9 @@ class PlanarModel(Model):
         def x_of(t: np.ndarray) -> np.ndarray:
             X, V, Acc, Jrk = kin(t)
             phdd, phddd = shell_angle(p, Acc), shell_angle(p, Jrk)
-            return self.state_from({"x": X, "v": V, "alpha": quasi_static_lean(p, phdd),
-                                    "alpha_dot": quasi_static_lean(p, phddd)})  # alpha_ddot ~ 0
+            return self.state_from(
+                {"x": X, "v": V, "alpha": quasi_static_lean(p, phdd), "alpha_dot": quasi_static_lean(p, phddd)}
+            )  # alpha_ddot ~ 0
 
         def u_of(t: np.ndarray) -> np.ndarray:
             return np.atleast_2d(quasi_static_torque(p, shell_angle(p, kin(t)[2])))
@@ -136,8 +158,13 @@ class PlanarModel(Model):
         (= -(alpha - phi)), lam_dot = -lam_dot, wy = v / Rs, tau1 = -M, each when its column is
         given; y, phi, psi, xi, wx, wz, xi_dot and tau2 are zero."""
         zero = np.zeros(np.size(next(iter(columns.values()))))
-        sign = {"x": ("x", 1), "theta": ("phi", -1), "lam": ("lam", -1), "lam_dot": ("lam_dot", -1),
-                "tau1": ("tau1", -1)}
+        sign = {
+            "x": ("x", 1),
+            "theta": ("phi", -1),
+            "lam": ("lam", -1),
+            "lam_dot": ("lam_dot", -1),
+            "tau1": ("tau1", -1),
+        }
         out = {k: zero for k in ("y", "phi", "psi", "xi", "wx", "wz", "xi_dot", "tau2")}
         out.update({k: s * np.asarray(columns[c], dtype=float) for k, (c, s) in sign.items() if c in columns})
         if "v" in columns:
@@ -209,9 +236,25 @@ def _planar(p: RobotParams, small_angle: bool) -> Model:
     power = M * (ald - phd)
     z = ca.SX.zeros(1)
     rep = dict(
-        x=line_position(p, phi), y=z, phi=phi, theta=z, psi=z, lam=al - phi, xi=z, lam_dot=ald - phd, xi_dot=z,
-        tau1=M, tau2=z, power1=power, power2=z, alpha=al, alpha_dot=ald, v=line_position(p, phd),
-        a_shell=line_position(p, acc[0]), energy=energy, **contact_report(*contact),
+        x=line_position(p, phi),
+        y=z,
+        phi=phi,
+        theta=z,
+        psi=z,
+        lam=al - phi,
+        xi=z,
+        lam_dot=ald - phd,
+        xi_dot=z,
+        tau1=M,
+        tau2=z,
+        power1=power,
+        power2=z,
+        alpha=al,
+        alpha_dot=ald,
+        v=line_position(p, phd),
+        a_shell=line_position(p, acc[0]),
+        energy=energy,
+        **contact_report(*contact),
     )
     assert tuple(rep) == REPORT_NAMES
     return PlanarModel(
@@ -231,8 +274,10 @@ def _planar(p: RobotParams, small_angle: bool) -> Model:
         dynamics_form="explicit",
         torque_profile="cubic_spline",
         replay_method="adams",  # non-stiff: as accurate as BDF at the replay's tolerances, half the cost
-        plot_groups=(PlotGroup(("alpha",), "pendulum angle from the vertical"),
-                     PlotGroup(("phi_dot", "lam_dot"), "rates (φ winds up as the shell rolls)")),
+        plot_groups=(
+            PlotGroup(("alpha",), "pendulum angle from the vertical"),
+            PlotGroup(("phi_dot", "lam_dot"), "rates (φ winds up as the shell rolls)"),
+        ),
     )
 
 

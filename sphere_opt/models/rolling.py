@@ -5,6 +5,7 @@ attitude is integrated from the rolling velocity ``omega = (-vy/Rs, vx/Rs, wz)``
 lam, xi are chosen so that the pendulum hangs straight down. A constant attitude with lam = 0 (a
 naive guess) leaves IPOPT nowhere to go.
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -24,8 +25,14 @@ def _smoothstep(s: np.ndarray) -> np.ndarray:
     return out
 
 
-def ground_reference(p0: np.ndarray, path: PathSpec | None, T: float, t: np.ndarray,
-                     v0: np.ndarray | None = None, terminal: Mapping[str, float] | None = None) -> np.ndarray:
+def ground_reference(
+    p0: np.ndarray,
+    path: PathSpec | None,
+    T: float,
+    t: np.ndarray,
+    v0: np.ndarray | None = None,
+    terminal: Mapping[str, float] | None = None,
+) -> np.ndarray:
     """Ground positions (2, n) [m] at times t (n,) of a smooth motion from p0 (2,) over [0, T]
     [s]: onto ``path`` from rest (the speed ramps up smoothly over min(3 s, T/5), then is
     uniform, and the offset from p0 decays over the join time, T/4 when the path has none);
@@ -98,8 +105,12 @@ def rolling_states(model: Model, t: np.ndarray, pos: np.ndarray, q0: np.ndarray,
         a = np.linalg.norm(wi)  # sums and products to the bit, 6000 steps in 0.07 s instead of 0.5 s
         w1, x1, y1, z1 = [np.cos(a / 2), *(np.sin(a / 2) * wi / a)] if a > 1e-15 else [1.0, 0.0, 0.0, 0.0]
         w2, x2, y2, z2 = q
-        q = [w1 * w2 - (x1 * x2 + y1 * y2 + z1 * z2), (w1 * x2 + w2 * x1) + (y1 * z2 - z1 * y2),
-             (w1 * y2 + w2 * y1) + (z1 * x2 - x1 * z2), (w1 * z2 + w2 * z1) + (x1 * y2 - y1 * x2)]
+        q = [
+            w1 * w2 - (x1 * x2 + y1 * y2 + z1 * z2),
+            (w1 * x2 + w2 * x1) + (y1 * z2 - z1 * y2),
+            (w1 * y2 + w2 * y1) + (z1 * x2 - x1 * z2),
+            (w1 * z2 + w2 * z1) + (x1 * y2 - y1 * x2),
+        ]
         Q[:, i + 1] = q
     qw, qx, qy, qz = Q / np.array([np.linalg.norm(c) for c in Q.T])  # per column: quat_matrix_np's norm
     b = np.vstack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), qw * qw - qx * qx - qy * qy + qz * qz])

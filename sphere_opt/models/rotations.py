@@ -2,6 +2,7 @@
 
 Quaternions are (w, x, y, z), Hamilton convention, rotating body vectors into world axes.
 """
+
 from __future__ import annotations
 
 import casadi as ca
@@ -68,9 +69,13 @@ def quat_mul_np(p: np.ndarray, r: np.ndarray) -> np.ndarray:
 def quat_matrix_np(q: np.ndarray) -> np.ndarray:
     """Rotation matrix (3, 3) of the quaternion q (4,) (w, x, y, z), normalised first, NumPy."""
     w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array([[w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z]])
+    return np.array(
+        [
+            [w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z],
+        ]
+    )
 
 
 def euler_xyz_to_quat(phi: float, theta: float, psi: float) -> np.ndarray:

@@ -18,6 +18,7 @@ tens of seconds at N = 100-200 on the full model).
 Only the upper triangle of the Hessian (in global numbering) is kept: a local entry (i, j)
 lands at (idx[i], idx[j]) when idx[i] <= idx[j]; its mirror (j, i) covers the other case.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -49,8 +50,13 @@ def make_term(name: str, v: ca.SX, p: ca.SX, c: ca.SX, r: ca.SX, f, a: ca.SX, id
     """A Term from SX expressions of its local variables ``v``, parameters ``p`` and constants ``c``."""
     fn = ca.Function(name, [v, p, c], [ca.vec(r), ca.SX(f), ca.vec(a)], ["v", "p", "c"], ["r", "f", "a"])
     M = np.asarray(idx).shape[0]
-    return Term(name, fn, np.asarray(idx, dtype=int).reshape(M, v.numel()),
-                np.asarray(rows, dtype=int).reshape(M, r.numel()), np.asarray(data, dtype=float).reshape(M, c.numel()))
+    return Term(
+        name,
+        fn,
+        np.asarray(idx, dtype=int).reshape(M, v.numel()),
+        np.asarray(rows, dtype=int).reshape(M, r.numel()),
+        np.asarray(data, dtype=float).reshape(M, c.numel()),
+    )
 
 
 def _scatter(n_out: int, targets: np.ndarray) -> ca.DM:
@@ -75,8 +81,15 @@ class SumOfTerms:
     accumulators named ``acc_names`` (``na`` of them). :meth:`functions` gives the CasADi
     Functions IPOPT needs."""
 
-    def __init__(self, nv: int, n_p: int, ng: int, acc_names: tuple[str, ...], terms: list[Term],
-                 outer: ca.Function | None = None):
+    def __init__(
+        self,
+        nv: int,
+        n_p: int,
+        ng: int,
+        acc_names: tuple[str, ...],
+        terms: list[Term],
+        outer: ca.Function | None = None,
+    ):
         self.nv, self.n_p, self.ng, self.acc_names, self.na = nv, n_p, ng, tuple(acc_names), len(acc_names)
         self.terms = [t for t in terms if t.M > 0]
         self.outer = outer  # (a, p) -> f: an objective part that is a function of the sums
@@ -116,8 +129,10 @@ class SumOfTerms:
         f, g, a = self._sums(V, P)
         if self.outer is not None:
             f += self.outer(a, P)
-        return {"nlp": ca.Function("nlp", [V, P], [f, g], ["x", "p"], ["f", "g"]),
-                "acc": ca.Function("acc", [V, P], [a], ["x", "p"], ["a"])}
+        return {
+            "nlp": ca.Function("nlp", [V, P], [f, g], ["x", "p"], ["f", "g"]),
+            "acc": ca.Function("acc", [V, P], [a], ["x", "p"], ["a"]),
+        }
 
     def derivatives(self, V: ca.MX, P: ca.MX) -> dict[str, ca.Function]:
         """``grad_f``, ``jac_g`` and ``hess_lag``, with the names (:data:`DERIVATIVE_NAMES`),
@@ -146,8 +161,11 @@ class SumOfTerms:
             if self.outer is not None:
                 Jat = ca.jacobian(ak, v)
                 # CasADi's stubs: vertcat has no overload for the SXElem list nonzeros() gives
-                ja_nz.append(ca.vec(self._local(t, V, P, ca.Function(
-                    "jaca_" + t.name, [v, p, c], [ca.vertcat(*Jat.nonzeros())]))))  # type: ignore[call-overload]
+                ja_nz.append(
+                    ca.vec(
+                        self._local(t, V, P, ca.Function("jaca_" + t.name, [v, p, c], [ca.vertcat(*Jat.nonzeros())]))
+                    )
+                )  # type: ignore[call-overload]
                 lr, lc = Jat.sparsity().get_triplet()
                 ja_r.append(np.tile(np.asarray(lr, dtype=int), t.M))
                 ja_c.append(t.idx[:, lc].ravel())
@@ -162,8 +180,7 @@ class SumOfTerms:
             lf, lg = ca.SX.sym("lf"), ca.SX.sym("lg", r.numel())
             Ht = ca.hessian(lf * fa + ca.dot(lg, r), v)[0]
             # (the same stub gap)
-            hl = ca.Function("hess_" + t.name, [v, p, c, la_sx, lf, lg],
-                             [ca.vertcat(*Ht.nonzeros())])  # type: ignore[call-overload]
+            hl = ca.Function("hess_" + t.name, [v, p, c, la_sx, lf, lg], [ca.vertcat(*Ht.nonzeros())])  # type: ignore[call-overload]
             lam_loc = ca.reshape(lam_g[t.rows.ravel().tolist()], r.numel(), t.M) if t.rows.size else ca.MX(0, t.M)
             hr_, hc_ = Ht.sparsity().get_triplet()
             hr.append(t.idx[:, hr_].ravel())
@@ -175,13 +192,18 @@ class SumOfTerms:
         J = ca.MX(sp_j, ca.mtimes(K_j, ca.vertcat(*jnz))) if jnz else ca.MX(self.ng, self.nv)
         H = ca.MX(sp_h, ca.mtimes(K_h, ca.vertcat(*hnz))) if hnz else ca.MX(self.nv, self.nv)
         if self.outer is not None:  # + lam_f Ja^T phi'' Ja: dense where the sums reach
-            sp_a, K_a = _accumulate((self.na, self.nv), np.concatenate(ja_r), np.concatenate(ja_c),
-                                    np.ones(sum(z.size for z in ja_r), dtype=bool))
+            sp_a, K_a = _accumulate(
+                (self.na, self.nv),
+                np.concatenate(ja_r),
+                np.concatenate(ja_c),
+                np.ones(sum(z.size for z in ja_r), dtype=bool),
+            )
             Ja = ca.MX(sp_a, ca.mtimes(K_a, ca.vertcat(*ja_nz)))
             H = H + ca.triu(lam_f * ca.mtimes(Ja.T, ca.mtimes(d2phi, Ja)))
         return {
             "grad_f": ca.Function("nlp_grad_f", [V, P], [f, grad], ["x", "p"], ["f", "grad_f_x"]),
             "jac_g": ca.Function("nlp_jac_g", [V, P], [g, J], ["x", "p"], ["g", "jac_g_x"]),
-            "hess_lag": ca.Function("nlp_hess_l", [V, P, lam_f, lam_g], [H], ["x", "p", "lam_f", "lam_g"],
-                                    ["triu_hess_gamma_x_x"]),
+            "hess_lag": ca.Function(
+                "nlp_hess_l", [V, P, lam_f, lam_g], [H], ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]
+            ),
         }

@@ -16,6 +16,7 @@ or a parameter (:meth:`Transcription.bounds`, :meth:`Transcription.parameters`):
 built once and solved again for other numbers. :class:`IpoptSolver` is IPOPT on it, with what
 its solves accumulate (the time spent in its functions, a background compile of them).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -93,8 +94,9 @@ class Transcription:
     def parameters(self, weights: dict[str, float], scales, T_fixed: float, reg: float) -> ndarray:
         """The parameter vector p = [a weight per registered objective term (registry order),
         the scales (``scales.z``, ``scales.w``, ``scales.T``), the fixed horizon [s], reg]."""
-        return np.concatenate([[weights.get(t.name, 0.0) for t in objectives.TERMS], scales.z, scales.w,
-                               [scales.T, T_fixed, reg]])
+        return np.concatenate(
+            [[weights.get(t.name, 0.0) for t in objectives.TERMS], scales.z, scales.w, [scales.T, T_fixed, reg]]
+        )
 
     def bounds(self, problem: Problem, scales, T: float, angles: dict[str, tuple[float, float]]) -> Bounds:
         """The bounds of a solve of ``problem`` in ``scales``. Variables: the torque bound (and slew
@@ -125,10 +127,12 @@ class Transcription:
         x0 = problem.model.normalize_state(np.asarray(problem.x0, dtype=float))
         Zkl[:nx, 0] = Zku[:nx, 0] = x0 / sz[:nx]
         Tl, Tu = (h.T_min, h.T_max) if h.free else (0.0, 0.0)  # a fixed T is a parameter
-        parts_l = dict(Zk=Zkl, Zc=np.tile(zl, (1, N * st.degree)), W=np.tile(np.reshape(wl, (-1, 1)), (1, N)),
-                       T=Tl / scales.T)
-        parts_u = dict(Zk=Zku, Zc=np.tile(zu, (1, N * st.degree)), W=np.tile(np.reshape(wu, (-1, 1)), (1, N)),
-                       T=Tu / scales.T)
+        parts_l = dict(
+            Zk=Zkl, Zc=np.tile(zl, (1, N * st.degree)), W=np.tile(np.reshape(wl, (-1, 1)), (1, N)), T=Tl / scales.T
+        )
+        parts_u = dict(
+            Zk=Zku, Zc=np.tile(zu, (1, N * st.degree)), W=np.tile(np.reshape(wu, (-1, 1)), (1, N)), T=Tu / scales.T
+        )
         for part in [st.peak_part(t) for t in st.peak_terms] + [st.slack_part(t) for t in st.slack_terms]:
             parts_l[part], parts_u[part] = 0.0, INF
 
@@ -156,7 +160,7 @@ class Transcription:
         names = list(self.model.state_names) + [f"{n}(state)" for n in self.model.control_names][: st.nz - st.nx]
         t_con = st.point_t * T
         for b in self.blocks:
-            vb = v[b.start:b.start + b.n]
+            vb = v[b.start : b.start + b.n]
             if vb.size == 0 or not np.max(vb) > 0:
                 continue
             i = int(np.argmax(vb))
@@ -195,8 +199,9 @@ def transcribe(st: Structure, model: Model, spec) -> Transcription:
     values = {t.name: _term_value(st, t, V, T, acc) for t in objectives.TERMS}
     term_names = tuple(k for k, v in values.items() if v is not None)
     terms_fn = ca.Function("terms", [V, P], [ca.vertcat(*[values[k] for k in term_names]), acc["regsq"]])
-    return Transcription(st, model, tuple(blocks), {"x": V, "p": P, "f": f, "g": g}, assembled, functions,
-                         term_names, terms_fn)
+    return Transcription(
+        st, model, tuple(blocks), {"x": V, "p": P, "f": f, "g": g}, assembled, functions, term_names, terms_fn
+    )
 
 
 def _term_value(st: Structure, t, V, T, acc):
@@ -251,8 +256,13 @@ class IpoptSolver:
     def _make(self) -> None:
         ipopt, build, progress = self._args
         tr = self.tr
-        opts: dict[str, Any] = {"ipopt": dict(ipopt), "print_time": False, "error_on_fail": False,
-                                "calc_lam_p": False, "iteration_callback": self.iterations}
+        opts: dict[str, Any] = {
+            "ipopt": dict(ipopt),
+            "print_time": False,
+            "error_on_fail": False,
+            "calc_lam_p": False,
+            "iteration_callback": self.iterations,
+        }
         self.build = build
         # under build: auto running local derivatives: where their compiled library is to appear,
         # and (name, key, derivatives) of the background compile not yet started
@@ -268,8 +278,9 @@ class IpoptSolver:
         self.build = build
         if build == "codegen":  # the derivatives compiled (or loaded: then not even built); f and g
             # (cheap) stay in the VM, where IPOPT's interface can differentiate them
-            fns = compile_functions(tr.derivatives, DERIVATIVE_NAMES, name, key or tr.assembled.fingerprint(),
-                                    progress=progress)
+            fns = compile_functions(
+                tr.derivatives, DERIVATIVE_NAMES, name, key or tr.assembled.fingerprint(), progress=progress
+            )
         elif build == "local":
             fns = tr.derivatives()
             if so is not None:  # auto without a cached library: compile_in_background may make it
@@ -296,9 +307,12 @@ class IpoptSolver:
             return None
         if self._warm is None:  # it shares the cold solver's functions (its cache): 1 ms instead of 7
             nlp, opts = self._restart
-            self._warm = ca.nlpsol("collocation_warm", "ipopt", nlp,
-                                   {**opts, "cache": self.solver.cache(),
-                                    "ipopt": {**opts["ipopt"], "warm_start_init_point": "yes"}})
+            self._warm = ca.nlpsol(
+                "collocation_warm",
+                "ipopt",
+                nlp,
+                {**opts, "cache": self.solver.cache(), "ipopt": {**opts["ipopt"], "warm_start_init_point": "yes"}},
+            )
         return self._warm
 
     def compile_in_background(self) -> bool | str:

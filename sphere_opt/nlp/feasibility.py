@@ -12,6 +12,7 @@ own starting point (IPOPT's infeasibility verdicts are local: from one start it 
 feasible problem infeasible). The groups whose removal alone restores feasibility are the ones
 that cannot be met together with the rest.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -44,16 +45,22 @@ def groups(tr: Transcription, problem: Problem) -> list[tuple[str, np.ndarray, n
     def quantities(at):
         return ", ".join(blk.owner.quantity for blk in tr.blocks if blk.owner is not None and conditions(at)(blk.owner))
 
-    out = [(f"the terminal conditions ({quantities('T')})", none, rows(conditions("T"))),
-           (f"the initial conditions ({quantities('0')})", none, rows(conditions("0")))]
+    out = [
+        (f"the terminal conditions ({quantities('T')})", none, rows(conditions("T"))),
+        (f"the initial conditions ({quantities('0')})", none, rows(conditions("0"))),
+    ]
     tau = f"the torque bound [{b.tau[0]:g}, {b.tau[1]:g}] N m"
     if st.continuous:
         torque = np.concatenate([idx["Zk"][nx:].ravel(), idx["Zc"][nx:].ravel()])
         out += [(tau, torque, none), (f"the torque slew limit {b.tau_rate:g} N m/s", idx["W"].ravel(), none)]
     else:
         out.append((tau, idx["W"].ravel(), none))
-    for name, label in (("power", f"the power cap {b.power} W"), ("power_sum", f"the summed power cap {b.power_sum} W"),
-                        ("path_tolerance", "the path tolerance"), ("sweep", "the swept angle (laps)")):
+    for name, label in (
+        ("power", f"the power cap {b.power} W"),
+        ("power_sum", f"the summed power cap {b.power_sum} W"),
+        ("path_tolerance", "the path tolerance"),
+        ("sweep", "the swept angle (laps)"),
+    ):
         out.append((label, none, rows(lambda c, name=name: c.name == name)))
     out.append(("the angle bounds", none, rows(lambda c: isinstance(c, AngleBound))))
     if problem.horizon.free:
@@ -76,17 +83,22 @@ def diagnose(solver, tr: Transcription, problem: Problem, starts, p_feas, bounds
         lx[xi], ux[xi], lg[gi], ug[gi] = -np.inf, np.inf, -np.inf, np.inf
         checked += 1
         for v0 in starts:
-            _, interrupted = interrupts.call_ipopt(solver, ITERATIONS, x0=np.clip(v0, lx, ux), p=p_feas,
-                                                   lbx=lx, ubx=ux, lbg=lg, ubg=ug)
+            _, interrupted = interrupts.call_ipopt(
+                solver, ITERATIONS, x0=np.clip(v0, lx, ux), p=p_feas, lbx=lx, ubx=ux, lbg=lg, ubg=ug
+            )
             if interrupted:
                 return "the feasibility checks were interrupted"
             if str(solver.stats().get("return_status")) in IPOPT_CONVERGED:
                 culprits.append(label)
                 break
     if not culprits:
-        return (f"no single constraint group is to blame: the problem stays infeasible without any one of "
-                f"the {checked} groups (feasibility checks of {ITERATIONS} iterations)")
+        return (
+            f"no single constraint group is to blame: the problem stays infeasible without any one of "
+            f"the {checked} groups (feasibility checks of {ITERATIONS} iterations)"
+        )
     if len(culprits) == 1:
         return f"{culprits[0]} cannot be met: without it the problem is feasible"
-    return (f"{', '.join(culprits[:-1])} and {culprits[-1]} cannot all be met: without any one of them the "
-            f"problem is feasible")
+    return (
+        f"{', '.join(culprits[:-1])} and {culprits[-1]} cannot all be met: without any one of them the "
+        f"problem is feasible"
+    )

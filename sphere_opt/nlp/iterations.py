@@ -6,6 +6,7 @@ iteration or GA generation; a callback returning True stops the solver (its resu
 ``Callback`` installed once per NLP as IPOPT's ``iteration_callback``; the solve in progress
 names its listener with :meth:`IpoptIterations.listening`.
 """
+
 from __future__ import annotations
 
 import sys
@@ -62,8 +63,15 @@ class IpoptIterations(ca.Callback):
 
     def get_sparsity_in(self, i):
         n = ca.nlpsol_out(i)
-        size = {"f": 1, "x": self.nx, "lam_x": self.nx, "g": self.ng, "lam_g": self.ng, "p": self.np_,
-                "lam_p": self.np_}.get(n, 0)
+        size = {
+            "f": 1,
+            "x": self.nx,
+            "lam_x": self.nx,
+            "g": self.ng,
+            "lam_g": self.ng,
+            "p": self.np_,
+            "lam_p": self.np_,
+        }.get(n, 0)
         return ca.Sparsity.dense(size, 1) if size else ca.Sparsity(0, 0)
 
     def eval(self, arg):
@@ -140,8 +148,10 @@ class LiveIterations:
 
     def __call__(self, out) -> bool:
         self.k += 1
-        line = (f"IPOPT iteration {self.k}, objective {float(out['f']):.6g}, "
-                f"infeasibility {violation(out['g'], self.lbg, self.ubg):.2e}")
+        line = (
+            f"IPOPT iteration {self.k}, objective {float(out['f']):.6g}, "
+            f"infeasibility {violation(out['g'], self.lbg, self.ubg):.2e}"
+        )
         if self.tty:
             print("\r" + line, end="", file=sys.stderr, flush=True)
         elif self.k % self.EVERY == 0:
@@ -177,8 +187,9 @@ def ga_callback(callback):
     def on_generation(algorithm, h):
         count["gen"] += 1
         row = {k: v[-1] for k, v in h.items() if v}
-        if callback(Progress("ga", count["gen"], float(h["best"][-1]), float(h["best_cv"][-1]),
-                             int(h["n_evals"][-1]), row)):
+        if callback(
+            Progress("ga", count["gen"], float(h["best"][-1]), float(h["best_cv"][-1]), int(h["n_evals"][-1]), row)
+        ):
             raise KeyboardInterrupt
 
     return on_generation
@@ -194,8 +205,11 @@ def verbose_table(callback=None):
             print("=" * 58, flush=True)
             state["header"] = True
         feas = p.data.get("feasible_fraction")
-        print(f"{p.iteration:>6} | {p.evaluations if p.evaluations is not None else '-':>8} | {p.objective:>13.6e} | "
-              f"{p.violation:>11.4e} | {'-' if feas is None else f'{feas:.0%}':>8}", flush=True)
+        print(
+            f"{p.iteration:>6} | {p.evaluations if p.evaluations is not None else '-':>8} | {p.objective:>13.6e} | "
+            f"{p.violation:>11.4e} | {'-' if feas is None else f'{feas:.0%}':>8}",
+            flush=True,
+        )
         return callback(p) if callback is not None else False
 
     return show

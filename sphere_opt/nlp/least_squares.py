@@ -17,6 +17,7 @@ solution, until the largest violation is within ``viol_tol`` (at most ``rounds``
 a solution the violation falls ~10x a round, measured). With ``compiled`` (RK4) the residual and
 its Jacobian run as native code (compiled once, cached).
 """
+
 from __future__ import annotations
 
 import casadi as ca
@@ -26,8 +27,14 @@ from scipy.optimize import least_squares
 from ..core import interrupts
 from .shooting import ShootingNLP, compiled_functions
 
-STATUS = {-1: "Least_Squares_Failed", 0: "Maximum_Evaluations_Exceeded", 1: "Least_Squares_Converged",
-          2: "Least_Squares_Converged", 3: "Least_Squares_Converged", 4: "Least_Squares_Converged"}
+STATUS = {
+    -1: "Least_Squares_Failed",
+    0: "Maximum_Evaluations_Exceeded",
+    1: "Least_Squares_Converged",
+    2: "Least_Squares_Converged",
+    3: "Least_Squares_Converged",
+    4: "Least_Squares_Converged",
+}
 
 
 class PenalisedLeastSquares:
@@ -35,8 +42,10 @@ class PenalisedLeastSquares:
 
     def __init__(self, nlp: ShootingNLP):
         if nlp.squares_fn is None:
-            raise ValueError("method least_squares needs an objective that is one sum of squares "
-                             "(path_error with path_measure rms, or effort)")
+            raise ValueError(
+                "method least_squares needs an objective that is one sum of squares "
+                "(path_error with path_measure rms, or effort)"
+            )
         if nlp.M != 1:
             raise ValueError("method least_squares is single shooting: set segments: 1")
         self.nlp = nlp
@@ -54,8 +63,15 @@ class PenalisedLeastSquares:
                 self.r_fn, self.j_fn = fns
                 self.compiled = True
 
-    def solve(self, z0: np.ndarray, rho0: float = 1.0, rounds: int = 8, viol_tol: float = 1e-6,
-              max_nfev: int = 300, tol: float = 1e-10) -> dict:
+    def solve(
+        self,
+        z0: np.ndarray,
+        rho0: float = 1.0,
+        rounds: int = 8,
+        viol_tol: float = 1e-6,
+        max_nfev: int = 300,
+        tol: float = 1e-10,
+    ) -> dict:
         """From genes z0: {z, status, violation (largest, in the rows' units), nfev, njev,
         rounds, penalty}; ``max_nfev`` residual evaluations in all (the rounds share them, so a
         start's cost is bounded), ``tol`` scipy's ftol = xtol = gtol. The status
@@ -73,8 +89,15 @@ class PenalisedLeastSquares:
         nfev = njev = 0
         rho, status, viol = rho0, -1, np.inf
         if not np.all(np.isfinite(np.asarray(self.r_fn(z, rho)[0]))):  # the rollout of z0 diverges
-            return {"z": z, "status": "Invalid_Number_Detected", "violation": viol, "nfev": 1, "njev": 0,
-                    "rounds": 0, "penalty": rho}
+            return {
+                "z": z,
+                "status": "Invalid_Number_Detected",
+                "violation": viol,
+                "nfev": 1,
+                "njev": 0,
+                "rounds": 0,
+                "penalty": rho,
+            }
         best = [np.inf, z]  # the round's least cost so far and its point
         calls = [0, 0]  # residual and Jacobian evaluations
 
@@ -95,13 +118,30 @@ class PenalisedLeastSquares:
         for k in range(rounds):
             best[0] = np.inf
             try:
-                fit = least_squares(residuals, z, jac=jacobian, bounds=(nlp.enc.lower, nlp.enc.upper),
-                                    method="trf", x_scale="jac", ftol=tol, xtol=tol, gtol=tol, max_nfev=max_nfev - nfev)
+                fit = least_squares(
+                    residuals,
+                    z,
+                    jac=jacobian,
+                    bounds=(nlp.enc.lower, nlp.enc.upper),
+                    method="trf",
+                    x_scale="jac",
+                    ftol=tol,
+                    xtol=tol,
+                    gtol=tol,
+                    max_nfev=max_nfev - nfev,
+                )
             except KeyboardInterrupt:
                 z = best[1] if np.isfinite(best[0]) else z
                 viol = float(np.max(np.abs(np.asarray(self.r_fn(z, rho)[1])), initial=0.0))
-                return {"z": z, "status": "interrupted", "violation": viol, "nfev": calls[0], "njev": calls[1],
-                        "rounds": k + 1, "penalty": rho}
+                return {
+                    "z": z,
+                    "status": "interrupted",
+                    "violation": viol,
+                    "nfev": calls[0],
+                    "njev": calls[1],
+                    "rounds": k + 1,
+                    "penalty": rho,
+                }
             nfev, njev = nfev + fit.nfev, njev + fit.njev
             if np.all(np.isfinite(fit.fun)):
                 z, status = fit.x, fit.status
@@ -110,5 +150,12 @@ class PenalisedLeastSquares:
                 break
             if k < rounds - 1:
                 rho *= 10.0
-        return {"z": z, "status": STATUS[status] if viol <= viol_tol else "Infeasible_Penalty_Solution",
-                "violation": viol, "nfev": nfev, "njev": njev, "rounds": k + 1, "penalty": rho}
+        return {
+            "z": z,
+            "status": STATUS[status] if viol <= viol_tol else "Infeasible_Penalty_Solution",
+            "violation": viol,
+            "nfev": nfev,
+            "njev": njev,
+            "rounds": k + 1,
+            "penalty": rho,
+        }

@@ -4,6 +4,7 @@ integrated at a point.
 Each is a small SX Function, evaluated at many points at once through ``Function.map``, so the
 NLP graph (and its derivatives) is built from a handful of small pieces.
 """
+
 from __future__ import annotations
 
 import casadi as ca
@@ -42,8 +43,13 @@ def point_function(model: Model, spec: PathSpec | None, angle_names: tuple[str, 
     angles = ca.vertcat(*[rep[n] for n in angle_names]) if angle_names else ca.SX(0, 1)
     xy = ca.vertcat(rep["x"], rep["y"])
     err2, errs = (ca.SX(0), ca.SX(0)) if spec is None else path_error_sx(spec, rep["x"], rep["y"], t, T)
-    return ca.Function("point", [x, u, t, T], [power, angles, xy, err2, errs],
-                       ["x", "u", "t", "T"], ["power", "angles", "xy", "err2", "errs"])
+    return ca.Function(
+        "point",
+        [x, u, t, T],
+        [power, angles, xy, err2, errs],
+        ["x", "u", "t", "T"],
+        ["power", "angles", "xy", "err2", "errs"],
+    )
 
 
 def report_function(model: Model, names: tuple[str, ...]) -> ca.Function:

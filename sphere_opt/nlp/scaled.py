@@ -22,6 +22,7 @@ multipliers estimated again.
 them (piecewise linear through the mesh values when the torque is a state under a slew limit,
 piecewise constant per interval otherwise), and integrated by CVODES from the initial state.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -130,25 +131,27 @@ def _sampled(st: Structure, problem: Problem, g: guesses.Guess, floor: float) ->
     if st.continuous:
         assert b.tau_rate is not None  # torque states: there is a slew limit
         Z = np.vstack([X, tau]) / s.z[:, None]
-        mesh_tau = tau[:, :N + 1]
+        mesh_tau = tau[:, : N + 1]
         W = np.clip(np.diff(mesh_tau, axis=1) / (g.T / N), -b.tau_rate, b.tau_rate)
     else:
         Z = X / s.z[:, None]
         W = np.clip(g.u((np.arange(N) + 0.5) / N * g.T), *b.tau)
-    parts = {"Zk": Z[:, :N + 1], "Zc": Z[:, N + 1:], "W": W / s.w[:, None], "T": 1.0}
+    parts = {"Zk": Z[:, : N + 1], "Zc": Z[:, N + 1 :], "W": W / s.w[:, None], "T": 1.0}
     if st.peak_terms or st.slack_terms:  # each objective term's variables at the guess' value
         P = np.asarray(problem.model.power.map(t_cols.size)(X, tau))
         for t in st.peak_terms:
             parts[st.peak_part(t)] = t.epigraph_start(problem.objective, P)
         for t in st.slack_terms:
-            parts[st.slack_part(t)] = t.slack_start(problem.objective, P[:, N + 1:])
+            parts[st.slack_part(t)] = t.slack_start(problem.objective, P[:, N + 1 :])
     return st.pack(**parts), s
 
 
 def rest_point(st: Structure, problem: Problem, scales: Scales) -> np.ndarray:
     """The scaled NLP point (nv,) of the robot resting at its initial state, torques zero."""
-    z0 = np.concatenate([problem.model.normalize_state(np.asarray(problem.x0, dtype=float)),
-                         np.zeros(st.nz - st.nx)]) / scales.z
+    z0 = (
+        np.concatenate([problem.model.normalize_state(np.asarray(problem.x0, dtype=float)), np.zeros(st.nz - st.nx)])
+        / scales.z
+    )
     return st.pack(Zk=z0[:, None], Zc=z0[:, None], T=1.0)
 
 
@@ -176,14 +179,14 @@ class Solution:
         W = parts["W"] * np.asarray(scales.w)[:, None]
         mesh = st.t_mesh * T
         if st.continuous:
-            times, vals, hold = mesh, X[st.nx:, :st.N + 1], "linear"
+            times, vals, hold = mesh, X[st.nx :, : st.N + 1], "linear"
         else:
             times, vals, hold = mesh[:-1], W, "previous"
         law = ControlLaw(tuple(Samples(times, hold) for _ in range(st.nu)))
         desc = {"type": "samples", "hold": hold, "times": times.tolist(), "values": vals.tolist()}
         cols = st.traj_cols
-        x = model.normalize_state(X[:st.nx, cols])
-        u = X[st.nx:, cols] if st.continuous else W[:, st.traj_ctrl]
+        x = model.normalize_state(X[: st.nx, cols])
+        u = X[st.nx :, cols] if st.continuous else W[:, st.traj_ctrl]
         t = st.t_cols[cols] * T
         P = np.asarray(model.power.map(t.size)(x, u)).sum(axis=0)
         work = np.concatenate([[0.0], np.cumsum(0.5 * (P[1:] + P[:-1]) * np.diff(t))])
@@ -192,5 +195,15 @@ class Solution:
     def replay(self, problem: Problem, dt_out: float, rtol: float, atol: float, method: str = "bdf") -> Trajectory:
         """The torques through CVODES (``method``: ``bdf`` or ``adams``) from the problem's
         initial state, sampled every ``dt_out`` [s]."""
-        return simulate_cvodes(problem.model, self.law, self.law_params, self.T, problem.x0, dt_out=dt_out,
-                               rtol=rtol, atol=atol, max_num_steps=200000, method=method)
+        return simulate_cvodes(
+            problem.model,
+            self.law,
+            self.law_params,
+            self.T,
+            problem.x0,
+            dt_out=dt_out,
+            rtol=rtol,
+            atol=atol,
+            max_num_steps=200000,
+            method=method,
+        )

@@ -25,6 +25,7 @@ T, ``peak`` its epigraph variable, ``integral`` and ``rms`` the trapezoid rule o
 on the grid (``rms``: the root of its mean); an ``abs_integral`` term, and the friction cone
 (whose rows need the contact force per point), are refused with a one-line error.
 """
+
 from __future__ import annotations
 
 import os
@@ -86,6 +87,7 @@ def compiled_dependencies(solver: ca.Function, flags: tuple[str, ...] = ("-O1",)
     A full-model NLP's Jacobian runs ~10x faster compiled than in CasADi's virtual machine
     (0.23 s against 2.7 s at N = 1500, measured), but its C is 50-60 MB: gcc -O1 took 80 s for
     single shooting and over 12 minutes for 10 segments on a loaded machine."""
+
     def generate(folder: str) -> None:  # generate_dependencies writes into the current folder
         cwd = os.getcwd()
         try:
@@ -179,8 +181,9 @@ class ShootingNLP:
         self._bounds_and_conditions(add, X, U, tgrid, T, w)
         angles = effective_angles(problem, s.xi_guard)
         spec, signed = problem.path, signed_error(problem.path)
-        power, ang, xy, err2, errs = point_function(model, spec, tuple(angles)).map(N + 1)(X, U, tgrid,
-                                                                                      ca.repmat(T, 1, N + 1))
+        power, ang, xy, err2, errs = point_function(model, spec, tuple(angles)).map(N + 1)(
+            X, U, tgrid, ca.repmat(T, 1, N + 1)
+        )
         q = PointQuantities(power, U, err2, errs, signed, X, {n: ang[i, :] for i, n in enumerate(angles)})
         cons = problem_constraints(problem, angles)
         ctx = BoundsContext(problem, np.linspace(0, T_ref, N + 1), signed)
@@ -192,7 +195,7 @@ class ShootingNLP:
         sweep = by_name(cons).get("sweep")
         if isinstance(sweep, Sweep):
             assert spec is not None  # a sweep is about a circle's centre
-            (lo, hi), = sweep.nlp_bounds(ctx, s.sweep_tol)
+            ((lo, hi),) = sweep.nlp_bounds(ctx, s.sweep_tol)
             add(sweep.name, sweep_function(spec, N + 1)(xy), lo, hi)
         values = {}
         for k, t in enumerate(peak):
@@ -223,8 +226,11 @@ class ShootingNLP:
         self.g_fn = ca.Function("constraints", [w], [gx], ["w"], ["g"])
         # residuals and constraints from one rollout, so that their Jacobian integrates the
         # sensitivities once (two Functions of w, differentiated together, integrate them twice)
-        self.squares_fn = None if squares is None else ca.Function(
-            "squares_and_constraints", [w], [ca.vec(squares), gx], ["w"], ["r", "g"])
+        self.squares_fn = (
+            None
+            if squares is None
+            else ca.Function("squares_and_constraints", [w], [ca.vec(squares), gx], ["w"], ["r", "g"])
+        )
         self.f_fn = ca.Function("objective", [w], [f], ["w"], ["f"])
         self._nlp, self._ipopt = {"x": w, "f": f, "g": gx}, ipopt
         self._solver: ca.Function | None = None
@@ -251,7 +257,7 @@ class ShootingNLP:
         c_k the trapezoid weights of the grid; None for any other objective."""
         if len(terms) != 1:
             return None
-        (name, wt), = terms.items()
+        ((name, wt),) = terms.items()
         c = ca.horzcat(0.5 * dt[:, :1], 0.5 * (dt[:, 1:] + dt[:, :-1]), 0.5 * dt[:, -1:])
         if name == "path_error" and objectives.get(name).form(self.problem.objective) == "rms":
             # unsigned: sqrt(e^2 + eps^2) - eps (eps = 1 nm), differentiable where e = 0 (the start)
@@ -276,7 +282,7 @@ class ShootingNLP:
             vals = report_function(problem.model, names)(X[:, k], U[:, k])
             for i, n in enumerate(names):
                 if ca.depends_on(vals[i], w):
-                    (lo, hi), = conds[n].nlp_bounds(None, self.settings.eq_tol)
+                    ((lo, hi),) = conds[n].nlp_bounds(None, self.settings.eq_tol)
                     add(conds[n].name, vals[i], lo, hi)
         by = by_name(cons)
         tau, slew = by["tau"], by.get("tau_rate")
@@ -298,8 +304,9 @@ class ShootingNLP:
         xs, s0, pm, Tm = ca.MX.sym("x", model.nx), ca.MX.sym("s0"), ca.MX.sym("p", law.n_params), ca.MX.sym("T")
         hs = 1.0 / N
         if self.settings.integrator == "rk4":
-            step = ca.Function("rk4_step", [x, sv, p, T], [rk4_step(f, x, sv, p, T, hs)], ["x", "s", "p", "T"],
-                               ["xnext"])
+            step = ca.Function(
+                "rk4_step", [x, sv, p, T], [rk4_step(f, x, sv, p, T, hs)], ["x", "s", "p", "T"], ["xnext"]
+            )
             srow = s0 + ca.DM(np.arange(n_seg) * hs).T
             X = step.mapaccum("rk4_segment", n_seg)(xs, srow, ca.repmat(pm, 1, n_seg), ca.repmat(Tm, 1, n_seg))
         else:  # local time r = s - s0 in [0, n_seg / N], s0 a parameter
@@ -319,19 +326,22 @@ class ShootingNLP:
         if self.M > 1 and states is not None:
             T = float(np.asarray(self.param_fn(z0)[1]).ravel()[0])
             ts = np.arange(1, self.M) * self.n_seg * T / self.N
-            w[self.n_z:self.n_z + self.n_S] = self.problem.model.normalize_state(states(ts)).T.ravel()
+            w[self.n_z : self.n_z + self.n_S] = self.problem.model.normalize_state(states(ts)).T.ravel()
         elif self.M > 1:  # the starts of segments 2..M from a rollout (segments chained)
             for _ in range(self.M - 1):
                 X = np.asarray(self.motion(w)[0])
-                w[self.n_z:self.n_z + self.n_S] = X[:, self.n_seg:self.N:self.n_seg].T.ravel()
+                w[self.n_z : self.n_z + self.n_S] = X[:, self.n_seg : self.N : self.n_seg].T.ravel()
         if self.peak:
             g = np.asarray(self.g_fn(w)).ravel()
             names = np.array(self.g_names)
             for k, t in enumerate(self.peak):
                 rows = names == f"epigraph:{t.name}"
                 excess = np.maximum(g[rows] - self.ubg[rows], self.lbg[rows] - g[rows])
-                val = t.epigraph_level(self.problem.objective, signed_error(self.problem.path),
-                                       float(np.max(excess)) if excess.size else 0.0)
+                val = t.epigraph_level(
+                    self.problem.objective,
+                    signed_error(self.problem.path),
+                    float(np.max(excess)) if excess.size else 0.0,
+                )
                 w[self.n_z + self.n_S + k] = max(val, 0.0) * 1.01 + 1e-6
         return w
 
@@ -342,8 +352,10 @@ def _add_grid(add, name: str, rows, lo, hi, per_row: bool = False) -> None:
     peak term's ``peak_rows``); rows free on both sides (a path tolerance before its join time)
     are left out."""
     shape = rows.shape
-    lo, hi = ((np.broadcast_to(np.reshape(b, (-1, 1)) if per_row and np.ndim(b) else b, shape).ravel(order="F"))
-              for b in (lo, hi))
+    lo, hi = (
+        (np.broadcast_to(np.reshape(b, (-1, 1)) if per_row and np.ndim(b) else b, shape).ravel(order="F"))
+        for b in (lo, hi)
+    )
     keep = ~(np.isneginf(lo) & np.isposinf(hi))
     if keep.all():
         add(name, rows, lo, hi)
@@ -357,5 +369,6 @@ def _integrand_function(term, objective, model, spec) -> ca.Function:
     t, T = ca.SX.sym("t"), ca.SX.sym("T")
     power, _, _, err2, errs = point_function(model, spec, ())(x, u, t, T)
     q = PointQuantities(power, u, err2, errs, signed_error(spec), x)
-    return ca.Function(f"integrand_{term.name}", [x, u, t, T], [term.integrand(objective, q)],
-                       ["x", "u", "t", "T"], ["a"])
+    return ca.Function(
+        f"integrand_{term.name}", [x, u, t, T], [term.integrand(objective, q)], ["x", "u", "t", "T"], ["a"]
+    )

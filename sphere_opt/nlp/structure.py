@@ -33,6 +33,7 @@ itself (``continuous``: the torque is a state, its rate the control, under a sle
 (nz, N d) at the collocation points, W (nw, N), T (1, N) when free, ``e_<term>`` (1, N) per
 peak objective term and ``s_<term>`` (n, N d) per abs-integral term; each part column-major.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -120,8 +121,12 @@ class Structure:
     def _coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         tau = ca.collocation_points(self.degree, self.scheme)
         C, D, B = ca.collocation_coeff(tau)
-        return (np.asarray(tau, dtype=float), np.asarray(C, dtype=float), np.asarray(D, dtype=float).ravel(),
-                np.asarray(B, dtype=float).ravel())
+        return (
+            np.asarray(tau, dtype=float),
+            np.asarray(C, dtype=float),
+            np.asarray(D, dtype=float).ravel(),
+            np.asarray(B, dtype=float).ravel(),
+        )
 
     @property
     def tau(self) -> np.ndarray:
@@ -300,12 +305,23 @@ class Structure:
     def unpack(self, v) -> dict[str, np.ndarray]:
         """Named parts of a variable vector (inverse of :meth:`pack`)."""
         v = np.asarray(v, dtype=float).ravel()
-        return {name: v[self.offset[name]:self.offset[name] + r * c].reshape((r, c), order="F")
-                for name, (r, c) in self.shapes.items()}
+        return {
+            name: v[self.offset[name] : self.offset[name] + r * c].reshape((r, c), order="F")
+            for name, (r, c) in self.shapes.items()
+        }
 
 
-def structure_of(problem: Problem, scheme: str, degree: int, N: int, dynamics: str, build: str,
-                 ipopt: dict, xi_guard: float | None = None, extra_points: int = 0) -> Structure:
+def structure_of(
+    problem: Problem,
+    scheme: str,
+    degree: int,
+    N: int,
+    dynamics: str,
+    build: str,
+    ipopt: dict,
+    xi_guard: float | None = None,
+    extra_points: int = 0,
+) -> Structure:
     """The structure of ``problem`` under the given transcription settings."""
     if scheme not in SCHEMES:
         raise ValueError(f"unknown collocation scheme {scheme!r}; choose 'legendre' or 'radau'")
@@ -321,16 +337,34 @@ def structure_of(problem: Problem, scheme: str, degree: int, N: int, dynamics: s
     shapes = tuple(c.shape() for c in path_constraints(problem_constraints(problem, angles)))
     objective = dataclasses.replace(problem.objective, **{t.name: 0.0 for t in objectives.TERMS})
     q = PointQuantities(ca.SX.sym("P", m.nu), ca.SX.sym("u", m.nu), ca.SX(0), ca.SX(0), False)
-    slack_rows = tuple(objectives.get(t).abs_rows(objective, q).numel() for t in terms
-                       if objectives.get(t).form(objective) == "abs_integral")
+    slack_rows = tuple(
+        objectives.get(t).abs_rows(objective, q).numel()
+        for t in terms
+        if objectives.get(t).form(objective) == "abs_integral"
+    )
     return Structure(
-        model=m.name, params=tuple(sorted(m.params.as_dict().items())), nx=m.nx, nu=m.nu, scheme=scheme,
-        degree=degree, N=N, dynamics=dynamics, extra_points=extra_points, build=build, free_T=problem.horizon.free,
-        continuous=b.tau_rate is not None, angle_names=tuple(sorted(angles)), path_constraints=shapes,
+        model=m.name,
+        params=tuple(sorted(m.params.as_dict().items())),
+        nx=m.nx,
+        nu=m.nu,
+        scheme=scheme,
+        degree=degree,
+        N=N,
+        dynamics=dynamics,
+        extra_points=extra_points,
+        build=build,
+        free_T=problem.horizon.free,
+        continuous=b.tau_rate is not None,
+        angle_names=tuple(sorted(angles)),
+        path_constraints=shapes,
         bc0=tuple(n for n in problem.initial if depends_on_control(m, n)),
         bcT=tuple(problem.terminal_conditions()),
-        path=None if spec is None else spec.path, path_error=None if spec is None else spec.error,
+        path=None if spec is None else spec.path,
+        path_error=None if spec is None else spec.error,
         signed_error=spec is not None and signed_error(spec),
-        sweep=sweeps(problem), terms=terms, slack_rows=slack_rows,
-        objective=objective, ipopt=tuple(sorted(ipopt.items())),
+        sweep=sweeps(problem),
+        terms=terms,
+        slack_rows=slack_rows,
+        objective=objective,
+        ipopt=tuple(sorted(ipopt.items())),
     )

@@ -22,6 +22,7 @@ The rows keep the order of the :class:`Block` list returned with the terms; a bl
 constraint (or carries fixed bounds), which the bounds and the diagnostics read. Parameters
 p = [a weight per registered objective term, sz, sw, sT, pT, reg] (:func:`n_parameters`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -162,8 +163,9 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     for at in ("0", "T"):
         for bc in bcs[at]:
             block(bc.name, 1, owner=bc)
-    probe = rows_at(quantities(ca.SX.sym("x", nx), ca.SX.sym("u", st.nu), ca.SX.sym("t"), ca.SX.sym("T")),
-                    lambda t: ca.SX.sym("e"))
+    probe = rows_at(
+        quantities(ca.SX.sym("x", nx), ca.SX.sym("u", st.nu), ca.SX.sym("t"), ca.SX.sym("T")), lambda t: ca.SX.sym("e")
+    )
     for name, r, owner, part, lo, hi in probe:
         n = r.numel()
         if owner is not None:
@@ -180,7 +182,7 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     p = ca.SX.sym("p", n_parameters(st))
     n_terms = len(objectives.TERMS)
     w_of = {t.name: p[i] for i, t in enumerate(objectives.TERMS)}
-    sz, sw = p[n_terms:n_terms + nz], p[n_terms + nz:n_terms + nz + nw]
+    sz, sw = p[n_terms : n_terms + nz], p[n_terms + nz : n_terms + nz + nw]
     sT, pT, reg = p[-3], p[-2], p[-1]
     na = len(accumulators())
     col = np.array([st.column_index(c) for c in range(st.n_cols)])  # (n_cols, nz)
@@ -204,11 +206,27 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     w = loc.add("w", wi[ks])
     T = horizon(loc, ks)
     res = interval_residuals(st, model, zk, ca.reshape(zc, nz, d), zn, w, T, sz, sw)
-    rows = np.hstack([start["dynamics"] + ks[:, None] * nz * d + np.arange(nz * d),
-                      start["continuity"] + ks[:, None] * nz + np.arange(nz)])
+    rows = np.hstack(
+        [
+            start["dynamics"] + ks[:, None] * nz * d + np.arange(nz * d),
+            start["continuity"] + ks[:, None] * nz + np.arange(nz),
+        ]
+    )
     regsq = ca.sumsqr(w) / (N * nw)
-    terms.append(make_term("interval", loc.v(), p, none, res, reg * regsq, ca.vertcat(*([0] * (na - 1)), regsq),
-                           loc.index(), rows, np.zeros((N, 0))))
+    terms.append(
+        make_term(
+            "interval",
+            loc.v(),
+            p,
+            none,
+            res,
+            reg * regsq,
+            ca.vertcat(*([0] * (na - 1)), regsq),
+            loc.index(),
+            rows,
+            np.zeros((N, 0)),
+        )
+    )
 
     # --- chains of the per-interval copies ------------------------------------------------------
     for k, chain in [("T", "chain:T")] + [(st.peak_part(t), f"chain:{t.name}") for t in st.peak_terms]:
@@ -216,8 +234,20 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
             loc = _Vars(N - 1)
             a = loc.add("a", one[k][:-1])
             b = loc.add("b", one[k][1:])
-            terms.append(make_term(f"chain_{k}", loc.v(), p, none, b - a, 0, ca.SX.zeros(na),
-                                   loc.index(), start[chain] + np.arange(N - 1), np.zeros((N - 1, 0))))
+            terms.append(
+                make_term(
+                    f"chain_{k}",
+                    loc.v(),
+                    p,
+                    none,
+                    b - a,
+                    0,
+                    ca.SX.zeros(na),
+                    loc.index(),
+                    start[chain] + np.arange(N - 1),
+                    np.zeros((N - 1, 0)),
+                )
+            )
 
     # --- boundary conditions --------------------------------------------------------------------
     for names, i_col, i_ctrl, at in ((st.bc0, 0, 0, "0"), (st.bcT, N, N - 1, "T")):
@@ -225,8 +255,20 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
             loc = _Vars(1)
             xs = sz * loc.add("z", col[[i_col]])
             r = report_function(model, names)(xs[:nx], control(loc, xs, [i_ctrl]))
-            terms.append(make_term(f"bc{at}", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
-                                   [[start[b.name] for b in bcs[at]]], np.zeros((1, 0))))
+            terms.append(
+                make_term(
+                    f"bc{at}",
+                    loc.v(),
+                    p,
+                    none,
+                    r,
+                    0,
+                    ca.SX.zeros(na),
+                    loc.index(),
+                    [[start[b.name] for b in bcs[at]]],
+                    np.zeros((1, 0)),
+                )
+            )
 
     # --- path points (constraint points, then check points) -------------------------------------
     i_pts = np.arange(M)
@@ -236,8 +278,10 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
         kk = st.point_ctrl[Mc:]
         cols_e = np.hstack([kk[:, None], N + 1 + kk[:, None] * d + np.arange(d)])
         wts_e = st.selection[cols_e, Mc + np.arange(n_extra)[:, None]]
-    for name, sel, cols, weights in (("point", slice(0, Mc), cols_c, np.ones((Mc, 1))),
-                                     ("check", slice(Mc, M), cols_e if n_extra else None, wts_e if n_extra else None)):
+    for name, sel, cols, weights in (
+        ("point", slice(0, Mc), cols_c, np.ones((Mc, 1))),
+        ("check", slice(Mc, M), cols_e if n_extra else None, wts_e if n_extra else None),
+    ):
         ii = i_pts[sel]
         if ii.size == 0:
             continue
@@ -249,14 +293,17 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
         xs = sz * ca.mtimes(Zs, c[1:])
         u = control(loc, xs, ctrl)
         T = horizon(loc, ctrl)
-        at_point = rows_at(quantities(xs[:nx], u, c[0] * T, T),
-                           lambda t, loc=loc, ctrl=ctrl: loc.add(st.peak_part(t), one[st.peak_part(t)][ctrl]))
+        at_point = rows_at(
+            quantities(xs[:nx], u, c[0] * T, T),
+            lambda t, loc=loc, ctrl=ctrl: loc.add(st.peak_part(t), one[st.peak_part(t)][ctrl]),
+        )
         r = [rk for _, rk, *_ in at_point]
         rr = [start[b] + ii[:, None] * rk.numel() + np.arange(rk.numel()) for b, rk, *_ in at_point]
         if r:
             data = np.hstack([st.point_t[sel][:, None], weights])
-            terms.append(make_term(name, loc.v(), p, c, ca.vertcat(*r), 0, ca.SX.zeros(na), loc.index(),
-                                   np.hstack(rr), data))
+            terms.append(
+                make_term(name, loc.v(), p, c, ca.vertcat(*r), 0, ca.SX.zeros(na), loc.index(), np.hstack(rr), data)
+            )
 
     # --- swept angle: one atan2 increment per pair of consecutive trajectory points -------------
     if st.sweep:
@@ -268,8 +315,20 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
             _, _, q, _, _ = pt_quad(xs[:nx], control(loc, xs, st.traj_ctrl[sl]), 0, 1)
             xy.append(q)
         r = spec.path.swept_angle(ca.vertcat(xy[0][0], xy[1][0]), ca.vertcat(xy[0][1], xy[1][1]))
-        terms.append(make_term("sweep", loc.v(), p, none, r, 0, ca.SX.zeros(na), loc.index(),
-                               np.full((Mt - 1, 1), start["sweep"]), np.zeros((Mt - 1, 0))))
+        terms.append(
+            make_term(
+                "sweep",
+                loc.v(),
+                p,
+                none,
+                r,
+                0,
+                ca.SX.zeros(na),
+                loc.index(),
+                np.full((Mt - 1, 1), start["sweep"]),
+                np.zeros((Mt - 1, 0)),
+            )
+        )
 
     # --- quadrature over the collocation points: the integral terms, and the slack rows ---------
     q_idx = np.arange(N * d)
@@ -298,10 +357,20 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
         r_slack.append(ca.vertcat(sigma - a, sigma + a))
         n = 2 * n_abs[t.name]
         rr_slack.append(start[t.name] + q_idx[:, None] * n + np.arange(n))
-    terms.append(make_term("quad", loc.v(), p, c, ca.vertcat(*r_slack) if r_slack else none, f,
-                           ca.vertcat(*acc, 0), loc.index(),
-                           np.hstack(rr_slack) if rr_slack else np.zeros((q_idx.size, 0)),
-                           np.column_stack([st.t_coll, np.tile(st.B, N)])))
+    terms.append(
+        make_term(
+            "quad",
+            loc.v(),
+            p,
+            c,
+            ca.vertcat(*r_slack) if r_slack else none,
+            f,
+            ca.vertcat(*acc, 0),
+            loc.index(),
+            np.hstack(rr_slack) if rr_slack else np.zeros((q_idx.size, 0)),
+            np.column_stack([st.t_coll, np.tile(st.B, N)]),
+        )
+    )
 
     # --- terms read off one variable ------------------------------------------------------------
     loc = _Vars(1)
@@ -313,8 +382,11 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
             f = f + w_of[t.name] * loc.add(st.peak_part(t), one[st.peak_part(t)][:1])
         elif t.form(obj) == "time":
             f = f + w_of[t.name] * horizon(loc, [0])
-    terms.append(make_term("objective", loc.v(), p, none, none, f, ca.SX.zeros(na), loc.index(),
-                           np.zeros((1, 0)), np.zeros((1, 0))))
+    terms.append(
+        make_term(
+            "objective", loc.v(), p, none, none, f, ca.SX.zeros(na), loc.index(), np.zeros((1, 0)), np.zeros((1, 0))
+        )
+    )
 
     outer = None
     rms = [t for t in objectives.TERMS if t.name in st.terms and t.form(obj) == "rms"]

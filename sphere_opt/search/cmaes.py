@@ -8,6 +8,7 @@ the scalar changes nothing else. Genes are normalised to [0, 1] by pymoo (``norm
 ``sigma`` is the initial step in those units. ``restarts`` are IPOP restarts (population doubled
 each time) or, with ``bipop``, BIPOP restarts, all inside the one evaluation budget.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -24,5 +25,13 @@ def make_cmaes(opts, fitness: BatchFitness, seed: int, seeds: np.ndarray | None)
         x0 = np.clip(np.asarray(seeds, dtype=float)[0], enc.lower, enc.upper)
     else:
         x0 = enc.lower + np.random.default_rng(seed).uniform(size=enc.n_var) * (enc.upper - enc.lower)
-    return CMAES(x0=x0, sigma=opts.sigma, normalize=True, restarts=opts.restarts, bipop=opts.bipop,
-                 pop_size=opts.pop_size, tolfun=1e-12, tolx=1e-12)
+    return CMAES(
+        x0=x0,
+        sigma=opts.sigma,
+        normalize=True,
+        restarts=opts.restarts,
+        bipop=opts.bipop,
+        pop_size=opts.pop_size,
+        tolfun=1e-12,
+        tolx=1e-12,
+    )

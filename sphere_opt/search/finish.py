@@ -8,6 +8,7 @@ candidate is feasible on the RK4 grid and the replay keeps every normalised cons
 ``replay_slack`` (a replay differs from RK4 by the integration error; the slack is in units of
 each constraint's scale, see :mod:`.fitness`).
 """
+
 from __future__ import annotations
 
 import time
@@ -28,8 +29,16 @@ from .fitness import BatchFitness
 def replay(problem: Problem, fitness: BatchFitness, p, T: float, opts) -> tuple[Trajectory | None, str]:
     """CVODES replay of one candidate; (None, reason) when CVODES fails or is interrupted."""
     try:
-        return simulate_cvodes(problem.model, fitness.encoding.law, p, float(T), problem.x0, opts.output_dt,
-                               opts.replay_rtol, opts.replay_atol), ""
+        return simulate_cvodes(
+            problem.model,
+            fitness.encoding.law,
+            p,
+            float(T),
+            problem.x0,
+            opts.output_dt,
+            opts.replay_rtol,
+            opts.replay_atol,
+        ), ""
     except RuntimeError as exc:
         return None, str(exc)
     except KeyboardInterrupt:
@@ -46,9 +55,22 @@ def scalar_metrics(problem: Problem, traj: Trajectory, names) -> dict:
     return {k: float(m[k]) for k in names if k in m}
 
 
-def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, *, t_start: float, t_ga: float,
-                 generations: int, runs: list, best_run: int, interrupted: bool, history: dict,
-                 algorithm: str, extra: dict | None = None) -> Result:
+def build_result(
+    problem: Problem,
+    opts,
+    fitness: BatchFitness,
+    z: np.ndarray,
+    *,
+    t_start: float,
+    t_ga: float,
+    generations: int,
+    runs: list,
+    best_run: int,
+    interrupted: bool,
+    history: dict,
+    algorithm: str,
+    extra: dict | None = None,
+) -> Result:
     """Replay the chosen genes ``z`` and assemble the Result (status, message, stats, settings).
 
     ``stats.compile_and_setup_time_s`` is the run's time outside the search (``t_ga``) before
@@ -65,7 +87,7 @@ def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, *
     t_rep = time.perf_counter() - t_rep
     G_rep = fitness.replay_constraints(rep) if rep is not None and rep.finite else None
     rep_ok = G_rep is not None and bool(np.all(G_rep <= opts.replay_slack))
-    worst = (fitness.constraints.keys[int(np.argmax(G_rk4))] if len(G_rk4) and not feasible else None)
+    worst = fitness.constraints.keys[int(np.argmax(G_rk4))] if len(G_rk4) and not feasible else None
     if interrupted:
         status, msg = Status.INTERRUPTED, f"interrupted after {generations} generations: best found so far"
     elif not feasible:
@@ -82,27 +104,65 @@ def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, *
     wall = time.perf_counter() - t_start
     n_ev = fitness.n_evals
     stats = {
-        "evaluations": int(n_ev), "iterations": int(generations), "generations": int(generations), "wall_time_s": wall, "ga_time_s": t_ga,
-        "evals_per_s": n_ev / t_ga if t_ga > 0 else None, "compile_and_setup_time_s": t_setup,
-        "replay_time_s": t_rep, "seed": int(opts.seed),
-        "seeds": [int(r.seed) for r in runs], "n_runs": len(runs), "best_run": int(best_run),
-        "failed_fraction": fitness.failed_fraction, "failed_rollouts": int(fitness.n_failed),
+        "evaluations": int(n_ev),
+        "iterations": int(generations),
+        "generations": int(generations),
+        "wall_time_s": wall,
+        "ga_time_s": t_ga,
+        "evals_per_s": n_ev / t_ga if t_ga > 0 else None,
+        "compile_and_setup_time_s": t_setup,
+        "replay_time_s": t_rep,
+        "seed": int(opts.seed),
+        "seeds": [int(r.seed) for r in runs],
+        "n_runs": len(runs),
+        "best_run": int(best_run),
+        "failed_fraction": fitness.failed_fraction,
+        "failed_rollouts": int(fitness.n_failed),
         "repair_rollouts": int(fitness.n_repair_rollouts),
         "rollouts": int(n_ev + fitness.n_repair_rollouts),
         "rollouts_by_kind": {"evaluations": int(n_ev), "repair_and_repair_jacobians": int(fitness.n_repair_rollouts)},
-        "rk4_steps": fitness.rollout.n_steps, "rk4_dt_s": Tf / fitness.rollout.n_steps,
-        "feasible_rk4": feasible, "replay_within_slack": rep_ok,
+        "rk4_steps": fitness.rollout.n_steps,
+        "rk4_dt_s": Tf / fitness.rollout.n_steps,
+        "feasible_rk4": feasible,
+        "replay_within_slack": rep_ok,
     }
-    settings = {**opts.model_dump(), "algorithm": algorithm,
-                "encoding": fitness.encoding.describe(), "constraints": fitness.constraints.describe()}
-    keys = ("objective", "final_time", "path_error", *peak_power_names(problem.model), "peak_power_sum",
-            "boundary_error", "constraint_violation", "max_path_error")
-    ex = {"rk4": {"metrics": scalar_metrics(problem, traj, keys) if traj.finite else None,
-                  "constraints": constraint_dict(fitness, G_rk4)},
-          "replay_constraints": None if G_rep is None else constraint_dict(fitness, G_rep),
-          "final_time": Tf, "genes": [float(v) for v in np.ravel(z)],
-          "param_names": list(fitness.encoding.law.param_names)}
+    settings = {
+        **opts.model_dump(),
+        "algorithm": algorithm,
+        "encoding": fitness.encoding.describe(),
+        "constraints": fitness.constraints.describe(),
+    }
+    keys = (
+        "objective",
+        "final_time",
+        "path_error",
+        *peak_power_names(problem.model),
+        "peak_power_sum",
+        "boundary_error",
+        "constraint_violation",
+        "max_path_error",
+    )
+    ex = {
+        "rk4": {
+            "metrics": scalar_metrics(problem, traj, keys) if traj.finite else None,
+            "constraints": constraint_dict(fitness, G_rk4),
+        },
+        "replay_constraints": None if G_rep is None else constraint_dict(fitness, G_rep),
+        "final_time": Tf,
+        "genes": [float(v) for v in np.ravel(z)],
+        "param_names": list(fitness.encoding.law.param_names),
+    }
     ex.update(extra or {})
-    return Result(problem=problem, solver="ga", message=msg, status=status,
-                  trajectory=traj, replay=rep, control_params=p, stats=jsonable(stats), settings=jsonable(settings),
-                  history=jsonable(history), extra=jsonable(ex))
+    return Result(
+        problem=problem,
+        solver="ga",
+        message=msg,
+        status=status,
+        trajectory=traj,
+        replay=rep,
+        control_params=p,
+        stats=jsonable(stats),
+        settings=jsonable(settings),
+        history=jsonable(history),
+        extra=jsonable(ex),
+    )

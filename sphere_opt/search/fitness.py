@@ -24,6 +24,7 @@ solver reports.
   quantity ``bc_tol``) and ``sweep_tol`` [rad]. Each constraint object says which
   (``Constraint.ga_scale``, :mod:`sphere_opt.core.constraints`).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -108,8 +109,13 @@ class BatchRollout:
         self.law = encoding.law
         # the rollout (RK4Rollout's mapaccum), then the report on its grid, compiled as ONE
         # native Function: a thread map of that parallelises (one calling two externals did not)
-        self.rollout = RK4Rollout(guarded_model(model, s.max_rate, s.max_position), self.law, self.n_steps,
-                                  compiled=False, n_threads=s.n_threads)
+        self.rollout = RK4Rollout(
+            guarded_model(model, s.max_rate, s.max_position),
+            self.law,
+            self.n_steps,
+            compiled=False,
+            n_threads=s.n_threads,
+        )
         self.names = needed_report(problem)
         x, u = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu)
         out = model.report.call({"x": x, "u": u})
@@ -120,8 +126,13 @@ class BatchRollout:
         X, U, _ = self.rollout.fn(x0, p, T)
         R = point.map(n)(X, U)
         amax = ca.vertcat(*[ca.mmax(ca.fabs(X[i, :])) for i in range(model.nx)])
-        fn = ca.Function(f"ga_{model.name}_{self.law.n_params}_{self.n_steps}_{len(self.names)}", [x0, p, T],
-                         [R.T, amax], ["x0", "p", "T"], ["R", "amax"])
+        fn = ca.Function(
+            f"ga_{model.name}_{self.law.n_params}_{self.n_steps}_{len(self.names)}",
+            [x0, p, T],
+            [R.T, amax],
+            ["x0", "p", "T"],
+            ["R", "amax"],
+        )
         self.fn = compile_function(fn) if s.compiled else fn
         self.x0 = model.normalize_state(problem.x0)
         self._buffers: dict[int, tuple] = {}
@@ -131,8 +142,13 @@ class BatchRollout:
             F = self.fn.map(B, "thread", self.settings.n_threads)
             fb, call = F.buffer()
             nx, npar, n, nr = self.problem.model.nx, self.law.n_params, self.n_steps + 1, len(self.names)
-            arrs = {"x0": np.tile(self.x0, B), "p": np.zeros(npar * B), "T": np.zeros(B),
-                    "R": np.zeros(n * nr * B), "amax": np.zeros(nx * B)}
+            arrs = {
+                "x0": np.tile(self.x0, B),
+                "p": np.zeros(npar * B),
+                "T": np.zeros(B),
+                "R": np.zeros(n * nr * B),
+                "amax": np.zeros(nx * B),
+            }
             # CasADi's stubs want set_arg(i, buffer, size); it takes the buffer alone, as its examples do
             for i, k in enumerate(("x0", "p", "T")):
                 fb.set_arg(i, memoryview(arrs[k]))  # type: ignore[call-arg, arg-type]
@@ -160,8 +176,9 @@ class BatchRollout:
         """One RK4 rollout (CasADi's VM) as a Trajectory of the problem's model. The guard does not
         act inside the range box, so for a valid candidate this is the plain RK4 rollout."""
         X, U, W = self.rollout.fn(self.x0, np.asarray(p, dtype=float), T)
-        return Trajectory(self.problem.model, np.linspace(0, T, self.n_steps + 1), np.asarray(X), np.asarray(U),
-                          np.asarray(W).ravel())
+        return Trajectory(
+            self.problem.model, np.linspace(0, T, self.n_steps + 1), np.asarray(X), np.asarray(U), np.asarray(W).ravel()
+        )
 
 
 class Constraints:
@@ -180,8 +197,9 @@ class Constraints:
         return V / self.scale - self.offset
 
     def describe(self) -> dict:
-        return {k: {"scale": float(s), "equality_tolerance": bool(o)}
-                for k, s, o in zip(self.keys, self.scale, self.offset)}
+        return {
+            k: {"scale": float(s), "equality_tolerance": bool(o)} for k, s, o in zip(self.keys, self.scale, self.offset)
+        }
 
 
 @dataclass
@@ -209,8 +227,14 @@ class BatchFitness:
     the rollout succeeded).
     """
 
-    def __init__(self, problem: Problem, encoding: Encoding, s: FitnessSettings, objectives=("objective",),
-                 rollout: BatchRollout | None = None):
+    def __init__(
+        self,
+        problem: Problem,
+        encoding: Encoding,
+        s: FitnessSettings,
+        objectives=("objective",),
+        rollout: BatchRollout | None = None,
+    ):
         self.problem, self.encoding, self.settings = problem, encoding, s
         self.objectives = tuple(objectives)
         self.metric_names = frozenset(self.objectives) | {"objective"}  # what the search reads
@@ -219,8 +243,10 @@ class BatchFitness:
         have = compute_metrics(problem, dummy, np.linspace(1, 2, n)[None, :])
         missing = [k for k in self.objectives if k not in have]
         if missing:
-            raise ValueError(f"objective {missing[0]!r} is not a metric of problem {problem.name!r}"
-                             f"{' (it has no path)' if problem.path is None else ''}")
+            raise ValueError(
+                f"objective {missing[0]!r} is not a metric of problem {problem.name!r}"
+                f"{' (it has no path)' if problem.path is None else ''}"
+            )
         self.rollout = rollout or BatchRollout(problem, encoding, s)
         self.constraints = Constraints(problem, s)
         self.limits = state_limits(problem.model, s.max_rate, s.max_position)
@@ -259,8 +285,9 @@ class BatchFitness:
 
     def lookup(self, Z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(problem objective, cv, failed) of already evaluated genes (NaN where unknown)."""
-        rows = [self._seen.get(np.asarray(z, dtype=float).tobytes(), (np.nan, np.nan, False))[:3]
-                for z in np.atleast_2d(Z)]
+        rows = [
+            self._seen.get(np.asarray(z, dtype=float).tobytes(), (np.nan, np.nan, False))[:3] for z in np.atleast_2d(Z)
+        ]
         a = np.array(rows, dtype=float).reshape(-1, 3)
         return a[:, 0], a[:, 1], a[:, 2].astype(bool)
 

@@ -20,6 +20,7 @@ infeasible candidate. Rollouts spent on repairs are counted apart (``repair_roll
 Terminal conditions already met by pinned genes (tau at T) are left out. With a free horizon
 the T gene is not moved: the GA chooses T, the repair fits the torque to it.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -75,8 +76,9 @@ class TerminalRepair(Repair):
             step[ok] = -np.einsum("bnm,bm->bn", np.linalg.pinv(J[ok]), r[ok])
             Znew = np.clip(Z + step, lo, hi)
             rnew = self.residuals(Znew)
-            better = np.nan_to_num(np.abs(rnew).max(axis=1), nan=np.inf) < np.nan_to_num(np.abs(r).max(axis=1),
-                                                                                          nan=np.inf)
+            better = np.nan_to_num(np.abs(rnew).max(axis=1), nan=np.inf) < np.nan_to_num(
+                np.abs(r).max(axis=1), nan=np.inf
+            )
             Z = np.where(better[:, None], Znew, Z)
             r = np.where(better[:, None], rnew, r)
         return Z

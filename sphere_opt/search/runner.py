@@ -8,6 +8,7 @@ Selection is pymoo's feasibility first: a feasible candidate beats an infeasible
 infeasible ones compare by total constraint violation, two feasible ones by objective (GA) or
 by non-domination rank and crowding (NSGA-II).
 """
+
 from __future__ import annotations
 
 import time
@@ -33,8 +34,9 @@ class RolloutProblem(PymooProblem):
 
     def __init__(self, fitness: BatchFitness):
         enc = fitness.encoding
-        super().__init__(n_var=enc.n_var, n_obj=len(fitness.objectives), n_ieq_constr=fitness.n_constr,
-                         xl=enc.lower, xu=enc.upper)
+        super().__init__(
+            n_var=enc.n_var, n_obj=len(fitness.objectives), n_ieq_constr=fitness.n_constr, xl=enc.lower, xu=enc.upper
+        )
         self.fitness = fitness
 
     def _evaluate(self, x, out, *args, **kwargs):
@@ -65,8 +67,14 @@ def make_algorithm(opts, n_obj: int, sampling, repair=None):
     crossover = SBX(prob=opts.crossover_prob, prob_var=opts.crossover_prob_var, eta=opts.crossover_eta)
     mutation = PM(prob=opts.mutation_prob, prob_var=opts.mutation_prob_var, eta=opts.mutation_eta)
     cls = GA if n_obj == 1 else NSGA2
-    return cls(pop_size=opts.pop_size, sampling=sampling, crossover=crossover, mutation=mutation,
-               eliminate_duplicates=True, repair=repair)
+    return cls(
+        pop_size=opts.pop_size,
+        sampling=sampling,
+        crossover=crossover,
+        mutation=mutation,
+        eliminate_duplicates=True,
+        repair=repair,
+    )
 
 
 class _Recorder(Callback):
@@ -76,8 +84,9 @@ class _Recorder(Callback):
         super().__init__()
         self.fitness, self.bar, self.label, self.user_callback, self.t0 = fitness, bar, label, user_callback, t0
         self.ev0 = fitness.n_evals
-        self.hist: dict[str, list] = {k: [] for k in ("best", "mean", "best_cv", "feasible_fraction", "n_evals",
-                                                      "wall_time_s")}
+        self.hist: dict[str, list] = {
+            k: [] for k in ("best", "mean", "best_cv", "feasible_fraction", "n_evals", "wall_time_s")
+        }
         # scalarised search: (X (1, n_var), F, G) of its best feasible candidate
         self.best_feasible: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
@@ -89,7 +98,7 @@ class _Recorder(Callback):
         F, G = self.fitness.recall(X)
         i = int(np.argmin(F[:, 0]))
         if self.best_feasible is None or F[i, 0] < self.best_feasible[1][0, 0]:
-            self.best_feasible = (X[i:i + 1].copy(), F[i:i + 1], G[i:i + 1])
+            self.best_feasible = (X[i : i + 1].copy(), F[i : i + 1], G[i : i + 1])
 
     def notify(self, algorithm):
         pop = algorithm.pop
@@ -129,15 +138,25 @@ class _Recorder(Callback):
         if self.bar is not None:
             el = time.perf_counter() - self.t0
             self.bar.update(1)
-            self.bar.set_postfix_str(f"{self.label} gen {algorithm.n_gen} best {best_F:.5g}"
-                                     f"{'' if best_cv <= 0 else f' (cv {best_cv:.3g})'} "
-                                     f"{(self.fitness.n_evals - self.ev0) / max(el, 1e-9):.0f} evals/s")
+            self.bar.set_postfix_str(
+                f"{self.label} gen {algorithm.n_gen} best {best_F:.5g}"
+                f"{'' if best_cv <= 0 else f' (cv {best_cv:.3g})'} "
+                f"{(self.fitness.n_evals - self.ev0) / max(el, 1e-9):.0f} evals/s"
+            )
         if self.user_callback is not None:
             self.user_callback(algorithm, h)
 
 
-def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarray | None = None,
-             bar=None, label: str = "", callback=None) -> RunOutput:
+def run_once(
+    fitness: BatchFitness,
+    opts,
+    seed: int,
+    n_gen: int,
+    seeds: np.ndarray | None = None,
+    bar=None,
+    label: str = "",
+    callback=None,
+) -> RunOutput:
     """One seeded run of ``n_gen`` generations. A KeyboardInterrupt (Ctrl-C, or raised by
     ``callback(algorithm, history)``) ends the run early with ``interrupted=True``; it propagates
     only when not even the initial population had been evaluated."""
@@ -145,8 +164,9 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
     cmaes = getattr(opts, "algorithm", "ga") == "cmaes"
     handling = getattr(opts, "constraint_handling", "feasibility_first")
     scalar = cmaes or handling == "penalty"  # the search sees one scalar (search.scalar)
-    problem = (ScalarProblem(fitness, handling, getattr(opts, "penalty_weight", 0.0)) if scalar
-               else RolloutProblem(fitness))
+    problem = (
+        ScalarProblem(fitness, handling, getattr(opts, "penalty_weight", 0.0)) if scalar else RolloutProblem(fitness)
+    )
     if cmaes:  # the budget pop_size x n_gen as a cap on evaluations: pymoo scores x0, then whole
         # generations of pop_size until n_evals reaches the limit, so the limit budget - pop_size + 1
         # stops at the last generation that fits (IPOP's doubled generations excepted)
@@ -188,8 +208,17 @@ def run_once(fitness: BatchFitness, opts, seed: int, n_gen: int, seeds: np.ndarr
             ev = fitness.evaluate(X)
             F, G = ev.F, ev.G
     cv = np.sum(np.maximum(G, 0), axis=1)
-    return RunOutput(X=X, F=F, G=G, cv=cv, pop_X=algorithm.pop.get("X"), seed=seed,
-                     generations=len(rec.hist["best"]), interrupted=interrupted, history=rec.hist)
+    return RunOutput(
+        X=X,
+        F=F,
+        G=G,
+        cv=cv,
+        pop_X=algorithm.pop.get("X"),
+        seed=seed,
+        generations=len(rec.hist["best"]),
+        interrupted=interrupted,
+        history=rec.hist,
+    )
 
 
 CHOSEN_RULE = "least problem objective among the feasible non-dominated points of all runs"
@@ -226,7 +255,16 @@ def choose_from_front(fitness: BatchFitness, runs) -> tuple[np.ndarray, int, lis
     obj = np.asarray(ev.metrics["objective"], dtype=float)
     j = int(idx[np.argmin(obj[idx])])
     order = idx[np.argsort(ev.F[idx, 0], kind="stable")]
-    pareto = [{**{k: float(ev.F[i, n]) for n, k in enumerate(fitness.objectives)}, "objective": float(obj[i]),
-               "feasible": bool(feas[i]), "chosen": bool(i == j), "run": int(src[i]), "params": ev.P[i].tolist(),
-               "T": float(ev.T[i])} for i in order]
+    pareto = [
+        {
+            **{k: float(ev.F[i, n]) for n, k in enumerate(fitness.objectives)},
+            "objective": float(obj[i]),
+            "feasible": bool(feas[i]),
+            "chosen": bool(i == j),
+            "run": int(src[i]),
+            "params": ev.P[i].tolist(),
+            "T": float(ev.T[i]),
+        }
+        for i in order
+    ]
     return Z[j], int(src[j]), pareto

@@ -11,6 +11,7 @@ z_ref (the shooting solver's ``start_radius`` convention), clipped to the gene b
 given, still come first. Every draw comes from ``numpy.random.default_rng(seed)``: the same seed
 gives the same population.
 """
+
 from __future__ import annotations
 
 import numpy as np

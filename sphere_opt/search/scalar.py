@@ -21,6 +21,7 @@ unit, CMA-ES from the reference fit) comes within the paper's 3.14 % of the radi
 benchmarks/results/spline_ceiling.json, rows ga_paper (the penalty), ga_paper_operators
 (feasibility first), ga_penalty_half / ga_penalty_double, and the seed spread.
 """
+
 from __future__ import annotations
 
 import numpy as np

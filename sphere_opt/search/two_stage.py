@@ -12,6 +12,7 @@
   Table 4 compares stage 1's best ("before") with the chosen point ("after"), both replayed
   with CVODES.
 """
+
 from __future__ import annotations
 
 import time
@@ -58,31 +59,57 @@ def solve_two_stage(problem, opts, enc, fset, seeds, progress, callback, t_start
     if s2:
         z, best, extra["pareto"] = choose_from_front(fit2, s2)
         extra["chosen_rule"] = "least peak_power_sum (the problem objective) among the feasible Pareto points"
-        hist = {**s2[best].history, "objective_name": "objective (stage 2)", "best_run": best,
-                "stage1": s1[best].history, "runs": [{"stage1": a.history, "stage2": c.history}
-                                                     for a, c in zip(s1, s2)]}
+        hist = {
+            **s2[best].history,
+            "objective_name": "objective (stage 2)",
+            "best_run": best,
+            "stage1": s1[best].history,
+            "runs": [{"stage1": a.history, "stage2": c.history} for a, c in zip(s1, s2)],
+        }
     else:  # interrupted in stage 1
         z, best = z_before, b1
-        hist = {**s1[b1].history, "objective_name": "path_error (stage 1)", "best_run": b1,
-                "runs": [{"stage1": a.history} for a in s1]}
+        hist = {
+            **s1[b1].history,
+            "objective_name": "path_error (stage 1)",
+            "best_run": b1,
+            "runs": [{"stage1": a.history} for a in s1],
+        }
     extra["table4"] = table4(problem, opts, fit1, z_before, z)
     evals = fit1.n_evals + fit2.n_evals
-    res = build_result(problem, opts, fit2, z, t_start=t_start, t_ga=t_ga,
-                       generations=sum(o.generations for o in s1 + s2), runs=s1, best_run=best,
-                       interrupted=interrupted, history=hist,
-                       algorithm="GA (stage 1) + NSGA-II (stage 2)", extra=extra)
+    res = build_result(
+        problem,
+        opts,
+        fit2,
+        z,
+        t_start=t_start,
+        t_ga=t_ga,
+        generations=sum(o.generations for o in s1 + s2),
+        runs=s1,
+        best_run=best,
+        interrupted=interrupted,
+        history=hist,
+        algorithm="GA (stage 1) + NSGA-II (stage 2)",
+        extra=extra,
+    )
     nf = fit1.n_failed + fit2.n_failed
-    res.stats.update(evaluations=evals, evals_per_s=evals / t_ga if t_ga > 0 else None,
-                     failed_rollouts=nf, failed_fraction=nf / evals if evals else 0.0,
-                     evaluations_stage1=fit1.n_evals, evaluations_stage2=fit2.n_evals)
+    res.stats.update(
+        evaluations=evals,
+        evals_per_s=evals / t_ga if t_ga > 0 else None,
+        failed_rollouts=nf,
+        failed_fraction=nf / evals if evals else 0.0,
+        evaluations_stage1=fit1.n_evals,
+        evaluations_stage2=fit2.n_evals,
+    )
     return res
 
 
 def table4(problem, opts, fitness, z_before, z_after) -> dict:
     """Peak powers before (stage 1's best) and after (the chosen point), replayed with CVODES,
     next to the paper's Table 4."""
-    paper = {"motor1": {"before": 5.3260, "after": 5.2535, "reduction_pct": 1.36},
-             "motor2": {"before": 1.4507, "after": 1.3502, "reduction_pct": 6.93}}
+    paper = {
+        "motor1": {"before": 5.3260, "after": 5.2535, "reduction_pct": 1.36},
+        "motor2": {"before": 1.4507, "after": 1.3502, "reduction_pct": 6.93},
+    }
     ours: dict = {}  # label -> its metrics, or None
     for label, z in (("before", z_before), ("after", z_after)):
         P, T = fitness.encoding.decode(np.asarray(z)[None, :])
@@ -91,18 +118,29 @@ def table4(problem, opts, fitness, z_before, z_after) -> dict:
             ours[label] = None
             continue
         m = compute_metrics(problem, tr.measured.report, tr.measured.t)
-        ours[label] = {k: float(m[k]) for k in (*peak_power_names(problem.model), "peak_power_sum", "max_path_error",
-                                                "max_path_error_after_join", "rms_path_error")}
+        ours[label] = {
+            k: float(m[k])
+            for k in (
+                *peak_power_names(problem.model),
+                "peak_power_sum",
+                "max_path_error",
+                "max_path_error_after_join",
+                "rms_path_error",
+            )
+        }
         G = fitness.replay_constraints(tr)
         ours[label]["feasible"] = bool(np.all(G <= opts.replay_slack))
         ours[label]["worst_constraint"] = fitness.constraints.keys[int(np.argmax(G))]
-    out: dict = {"paper": paper, "ours_replayed": ours,
-           "note": "before = stage 1's best (least path error), after = the chosen stage-2 point; a reduction "
-                   "means something only when both are feasible"}
+    out: dict = {
+        "paper": paper,
+        "ours_replayed": ours,
+        "note": "before = stage 1's best (least path error), after = the chosen stage-2 point; a reduction "
+        "means something only when both are feasible",
+    }
     if ours.get("before") and ours.get("after"):
         out["ours_reduction_pct"] = {
-            f"motor{k}": 100 * (1 - ours["after"][f"peak_power{k}"] / ours["before"][f"peak_power{k}"])
-            for k in (1, 2)}
+            f"motor{k}": 100 * (1 - ours["after"][f"peak_power{k}"] / ours["before"][f"peak_power{k}"]) for k in (1, 2)
+        }
         b, a = ours["before"]["peak_power_sum"], ours["after"]["peak_power_sum"]
         out["ours_reduction_pct"]["sum"] = 100 * (1 - a / b)
     return out

@@ -7,6 +7,7 @@ entry point, in the manner of scipy's ``solve_ivp(method=...)``::
     result = sphere_opt.solve(problem)          # the file's solver and settings
     result = sphere_opt.solve(problem, "ga")    # the file's ga section
 """
+
 from __future__ import annotations
 
 from pydantic import BaseModel, ValidationError
@@ -28,10 +29,14 @@ def options_for(problem, name: str, options=None):
     if isinstance(options, spec.Options):
         return options
     if isinstance(options, BaseModel):
-        owner = next((f"{s.module.__name__.rsplit('.', 1)[-1]}.Options" for s in registry.specs()
-                      if type(options) is s.Options), type(options).__name__)
-        raise TypeError(f"options: got {owner}, but solver {name!r} takes "
-                        f"{spec.module.__name__.rsplit('.', 1)[-1]}.Options, a dict of its fields, or None")
+        owner = next(
+            (f"{s.module.__name__.rsplit('.', 1)[-1]}.Options" for s in registry.specs() if type(options) is s.Options),
+            type(options).__name__,
+        )
+        raise TypeError(
+            f"options: got {owner}, but solver {name!r} takes "
+            f"{spec.module.__name__.rsplit('.', 1)[-1]}.Options, a dict of its fields, or None"
+        )
     if options is not None and not isinstance(options, dict):
         raise TypeError(f"options: expected None, a dict or solver {name!r}'s Options, not {type(options).__name__}")
     base = problem.solver_options.get(name)
@@ -71,8 +76,10 @@ def _check_arguments(problem, solver, guess, callback) -> str:
         hint = " (to solve a file: problem, _ = sphere_opt.load_problem(path))" if isinstance(problem, str) else ""
         raise TypeError(f"problem: expected a sphere_opt.Problem, not {type(problem).__name__}{hint}")
     if solver is not None and not isinstance(solver, str):
-        raise TypeError(f"solver: expected one solver name ({', '.join(registry.names())}), not "
-                        f"{type(solver).__name__}; to run several, call solve() once each or use compare")
+        raise TypeError(
+            f"solver: expected one solver name ({', '.join(registry.names())}), not "
+            f"{type(solver).__name__}; to run several, call solve() once each or use compare"
+        )
     name = solver or default_solver(problem)
     spec = registry.get(name)
     if guess is not None and not isinstance(guess, (Result, Trajectory)):
@@ -86,8 +93,15 @@ def _check_arguments(problem, solver, guess, callback) -> str:
     return name
 
 
-def solve(problem, solver: str | None = None, options=None, guess=None, progress: bool = False,
-          callback=None, verbose: bool = False):
+def solve(
+    problem,
+    solver: str | None = None,
+    options=None,
+    guess=None,
+    progress: bool = False,
+    callback=None,
+    verbose: bool = False,
+):
     """Solve ``problem`` with ``solver``.
 
     Args:

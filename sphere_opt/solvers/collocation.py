@@ -19,6 +19,7 @@ are off by more than 1e-3 (in their own units), whose objective differs by more 
 ``replay_objective_rtol``: the floor keeps a near-zero objective, a path error of 0.1 mm, from
 being judged by its relative change alone), or whose largest path error differs by more than 2 cm.
 """
+
 from __future__ import annotations
 
 import time
@@ -60,13 +61,22 @@ class TranscriptionCache:
         self.maxsize, self.builds = maxsize, 0
         self._entries: dict[Structure, IpoptSolver] = {}
 
-    def get_or_build(self, problem: Problem, options: Options,
-                     progress: bool = False) -> tuple[IpoptSolver, bool, float]:
+    def get_or_build(
+        self, problem: Problem, options: Options, progress: bool = False
+    ) -> tuple[IpoptSolver, bool, float]:
         """(IPOPT on the NLP, built now?, build time [s]) for ``problem``; with ``progress``, a
         build longer than a second is announced on stderr."""
-        st = structure_of(problem, options.scheme, options.degree, options.intervals,
-                          options.dynamics_form(problem), options.build, options.ipopt_options(), options.xi_guard,
-                          options.check_points)
+        st = structure_of(
+            problem,
+            options.scheme,
+            options.degree,
+            options.intervals,
+            options.dynamics_form(problem),
+            options.build,
+            options.ipopt_options(),
+            options.xi_guard,
+            options.check_points,
+        )
         if st in self._entries:
             ip = self._entries[st]
             if not ip.compiled_since():
@@ -76,8 +86,10 @@ class TranscriptionCache:
                 ip.upgrade()
             return ip, False, time.perf_counter() - t0
         t0 = time.perf_counter()
-        with interrupts.phase("build"), announce(f"the collocation NLP ({problem.model.name}, "
-                                                 f"N = {options.intervals}, {options.build})", progress):
+        with (
+            interrupts.phase("build"),
+            announce(f"the collocation NLP ({problem.model.name}, N = {options.intervals}, {options.build})", progress),
+        ):
             ip = IpoptSolver(st, problem.model, problem.path, options.ipopt_options(), options.build, progress)
         self.builds += 1
         if len(self._entries) >= self.maxsize:
@@ -104,8 +116,10 @@ def _check_state_conditions(problem: Problem, st: Structure) -> None:
     vals = np.asarray(report_function(problem.model, names)(problem.x0, np.zeros(problem.model.nu))).ravel()
     for n, v in zip(names, vals):
         if abs(v - problem.initial[n]) > 1e-9:
-            raise ValueError(f"problem {problem.name!r}: initial condition {n} = {problem.initial[n]} "
-                             f"contradicts the initial state, where {n} = {v:.6g}")
+            raise ValueError(
+                f"problem {problem.name!r}: initial condition {n} = {problem.initial[n]} "
+                f"contradicts the initial state, where {n} = {v:.6g}"
+            )
 
 
 def _silent(msg: str) -> None:
@@ -118,8 +132,9 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     if problem.law is not None:
         raise ValueError(f"problem {problem.name!r} prescribes its torques: use the simulate solver")
     if options.tau_bounds is not None:
-        raise ValueError("collocation: tau_bounds is for warm_up stages only (the result is judged under the "
-                         "problem's own bounds)")
+        raise ValueError(
+            "collocation: tau_bounds is for warm_up stages only (the result is judged under the problem's own bounds)"
+        )
     say = (lambda msg: print(msg, flush=True)) if progress else _silent
     t_start = time.perf_counter()
     stages, n_wu = [], len(options.warm_up)
@@ -174,15 +189,22 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
             break
         r = _solve_nlp(planned, options, coarse, say, callback)
         res = _finish(problem, options, r, t_start, say, where)  # judged under the problem's own constraints
-        rounds[kind].append({"intervals": coarse.settings["intervals"], "margins": dict(margins),
-                             "status": coarse.status.value, "message": coarse.message,
-                             **{k: coarse.stats[k] for k in ("iterations", "build_time_s", "solve_time_s",
-                                                              "replay_time_s")}})
+        rounds[kind].append(
+            {
+                "intervals": coarse.settings["intervals"],
+                "margins": dict(margins),
+                "status": coarse.status.value,
+                "message": coarse.message,
+                **{k: coarse.stats[k] for k in ("iterations", "build_time_s", "solve_time_s", "replay_time_s")},
+            }
+        )
     notes = []
     if rounds["refinements"]:
         n = len(rounds["refinements"])
-        notes.append(f"on N = {options.intervals}, after {n} mesh refinement{'s' if n > 1 else ''} from "
-                     f"N = {rounds['refinements'][0]['intervals']}")
+        notes.append(
+            f"on N = {options.intervals}, after {n} mesh refinement{'s' if n > 1 else ''} from "
+            f"N = {rounds['refinements'][0]['intervals']}"
+        )
     if rounds["back_off"]:
         notes.append("planned with margins " + ", ".join(f"{k} {v:.3g}" for k, v in margins.items()))
     for kind, done in rounds.items():
@@ -223,12 +245,22 @@ class _Solve:
 
     def stats(self) -> dict:
         """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
-        return {"build_time_s": self.t_build, "setup_time_s": self.t_setup, "solve_time_s": self.t_solve,
-                "iterations": self.iters, "evaluations": int(self.ist.get("n_call_nlp_f", -1)),
-                "nlp_built": self.built, "n_variables": self.tr.nv, "n_constraints": self.tr.ng,
-                "nlp_objective": self.nlp_obj, "regularization_term": self.reg, "guess": self.start.source,
-                "ipopt_t_wall_total": float(self.ist.get("t_wall_total", np.nan)),
-                "function_evaluations_time_s": self.t_eval, "nlp_background_compile": self.compiling}
+        return {
+            "build_time_s": self.t_build,
+            "setup_time_s": self.t_setup,
+            "solve_time_s": self.t_solve,
+            "iterations": self.iters,
+            "evaluations": int(self.ist.get("n_call_nlp_f", -1)),
+            "nlp_built": self.built,
+            "n_variables": self.tr.nv,
+            "n_constraints": self.tr.ng,
+            "nlp_objective": self.nlp_obj,
+            "regularization_term": self.reg,
+            "guess": self.start.source,
+            "ipopt_t_wall_total": float(self.ist.get("t_wall_total", np.nan)),
+            "function_evaluations_time_s": self.t_eval,
+            "nlp_background_compile": self.compiling,
+        }
 
 
 def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
@@ -239,8 +271,10 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     ip, built, t_build = CACHE.get_or_build(problem, options, say is not _silent)
     tr = ip.tr
     t_setup = time.perf_counter()
-    say(f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
-        f"{f', {t_build:.2f} s' if built else ''})")
+    say(
+        f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
+        f"{f', {t_build:.2f} s' if built else ''})"
+    )
     _check_state_conditions(problem, tr.st)
     s0 = starting_point(tr.st, problem, guess, options.scale_floor, warm=ip.can_warm_start)
     solver = ip.warm_solver() if s0.warm else ip.solver
@@ -253,8 +287,9 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     t0 = time.perf_counter()
     t_setup = t0 - t_setup
     with ip.iterations.reporting(callback, bounds.lbg, bounds.ubg, live=say is not _silent) as user:
-        out, interrupted = interrupts.call_ipopt(solver, x0=v0, p=p, lbx=bounds.lbx, ubx=bounds.ubx,
-                                                 lbg=bounds.lbg, ubg=bounds.ubg, **s0.duals)
+        out, interrupted = interrupts.call_ipopt(
+            solver, x0=v0, p=p, lbx=bounds.lbx, ubx=bounds.ubx, lbg=bounds.lbg, ubg=bounds.ubg, **s0.duals
+        )
     if user is not None and user.error is not None:
         raise user.error
     t_solve = time.perf_counter() - t0
@@ -264,29 +299,61 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
     ip.eval_time += t_eval
-    started = (ip.eval_time >= BACKGROUND_MIN_EVAL_S and not interrupted and not interrupts.requested()
-               and ip.compile_in_background())
+    started = (
+        ip.eval_time >= BACKGROUND_MIN_EVAL_S
+        and not interrupted
+        and not interrupts.requested()
+        and ip.compile_in_background()
+    )
     if started is True:
-        say(f"collocation: compiling the NLP's derivatives in the background (its solves have spent "
-            f"{ip.eval_time:.1f} s evaluating them in CasADi's virtual machine); later solves of it load them")
+        say(
+            f"collocation: compiling the NLP's derivatives in the background (its solves have spent "
+            f"{ip.eval_time:.1f} s evaluating them in CasADi's virtual machine); later solves of it load them"
+        )
     elif started:  # the reason a background compile of them failed, less than a day ago
-        say(f"collocation: not compiling the NLP's derivatives in the background: the last attempt failed "
-            f"({started[:160]}); build: codegen shows the compiler's output")
+        say(
+            f"collocation: not compiling the NLP's derivatives in the background: the last attempt failed "
+            f"({started[:160]}); build: codegen shows the compiler's output"
+        )
     diagnosis = ""
     if status in feasibility.INFEASIBLE:
         say("collocation: feasibility checks, one constraint group removed at a time")
-        diagnosis = feasibility.diagnose(ip.solver, tr, problem, (rest_point(tr.st, problem, s0.scales), v0),
-                                         tr.parameters({}, s0.scales, problem.horizon.T, 0.0), bounds)
+        diagnosis = feasibility.diagnose(
+            ip.solver,
+            tr,
+            problem,
+            (rest_point(tr.st, problem, s0.scales), v0),
+            tr.parameters({}, s0.scales, problem.horizon.T, 0.0),
+            bounds,
+        )
     v = np.asarray(out["x"]).ravel()
     sol = Solution.of(tr.st, tr.model, v, s0.scales, problem.horizon.T)
     terms_v, reg_v = tr.terms_fn(v, p)
     term_vals = dict(zip(tr.term_names, np.asarray(terms_v).ravel().tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
     point = NlpPoint(tr.st, v, np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), s0.scales)
-    return _Solve(tr=tr, build=ip.build, start=s0, bounds=bounds, ist=ist, sol=sol, status=status, iters=iters,
-                  g=out["g"], nlp_obj=nlp_obj, term_vals=term_vals, reg=float(options.regularization * float(reg_v)),
-                  built=built, t_build=t_build, t_setup=t_setup, t_solve=t_solve, t_eval=t_eval, diagnosis=diagnosis,
-                  point=point, compiling=started is True)
+    return _Solve(
+        tr=tr,
+        build=ip.build,
+        start=s0,
+        bounds=bounds,
+        ist=ist,
+        sol=sol,
+        status=status,
+        iters=iters,
+        g=out["g"],
+        nlp_obj=nlp_obj,
+        term_vals=term_vals,
+        reg=float(options.regularization * float(reg_v)),
+        built=built,
+        t_build=t_build,
+        t_setup=t_setup,
+        t_solve=t_solve,
+        t_eval=t_eval,
+        diagnosis=diagnosis,
+        point=point,
+        compiling=started is True,
+    )
 
 
 def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, stage: str = "") -> Result:
@@ -315,9 +382,12 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     verdict = Status.INTERRUPTED if interrupted else Status.of_ipopt(status)
     details: dict[str, dict[str, Any]] = {}
     if interrupted:
-        message = (f"interrupted ({why}): " + (
-            rep_msg or f"the last iterate after {iters} IPOPT iterations{stage}, not replayed (it need not satisfy the "
-                       f"dynamics); " + tr.worst_message(r.g, r.bounds, sol.T)))
+        message = f"interrupted ({why}): " + (
+            rep_msg
+            or f"the last iterate after {iters} IPOPT iterations{stage}, not replayed (it need not satisfy the "
+            f"dynamics); "
+            + tr.worst_message(r.g, r.bounds, sol.T)
+        )
     elif ok:
         message = f"IPOPT: {status} in {iters} iterations"
     else:
@@ -327,38 +397,69 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     if rep_traj is not None:
         nlp_m = {**trajectory_metrics(problem, traj), "objective": r.nlp_obj}
         rep_m = trajectory_metrics(problem, rep_traj)
-        agree, amsg, details = agreement(nlp_m, rep_m, options.replay_boundary_tol,
-                                         options.replay_objective_rtol, options.replay_path_tol,
-                                         options.replay_objective_atol)
+        agree, amsg, details = agreement(
+            nlp_m,
+            rep_m,
+            options.replay_boundary_tol,
+            options.replay_objective_rtol,
+            options.replay_path_tol,
+            options.replay_objective_atol,
+        )
         if ok and not agree:
             ok, message, verdict = False, f"{message}, but {amsg}", Status.REPLAY_DISAGREES
-        breaks = replay_breaks(problem, Motion(problem, rep_traj.measured.report, rep_traj.measured.t),
-                               options.replay_bound_tol)
+        breaks = replay_breaks(
+            problem, Motion(problem, rep_traj.measured.report, rep_traj.measured.t), options.replay_bound_tol
+        )
         if ok and breaks:
             ok, verdict = False, Status.REPLAY_DISAGREES
-            message = (f"{message}, but the CVODES replay breaks " + "; ".join(
-                f"{k} by {v:.3g}" for k, v in breaks.items()) + f" (tolerance {options.replay_bound_tol:g})")
+            message = (
+                f"{message}, but the CVODES replay breaks "
+                + "; ".join(f"{k} by {v:.3g}" for k, v in breaks.items())
+                + f" (tolerance {options.replay_bound_tol:g})"
+            )
     elif ok:
         ok, message, verdict = False, f"{message}, but the {rep_msg}", Status.REPLAY_FAILED
     t_check = time.perf_counter() - t_check
     say(f"collocation: {message}")
 
-    stats = Stats.from_dict({"wall_time_s": time.perf_counter() - t_start, **r.stats(), "replay_time_s": t_replay,
-                             "check_time_s": t_check})
+    stats = Stats.from_dict(
+        {"wall_time_s": time.perf_counter() - t_start, **r.stats(), "replay_time_s": t_replay, "check_time_s": t_check}
+    )
     controls = "torque rate (torque as state)" if tr.st.continuous else "torque, piecewise constant"
-    settings = {**options.model_dump(), "ipopt_options": options.ipopt_options(), "dynamics_form": tr.st.dynamics,
-                "nlp_build": r.build, "controls": controls,
-                "replay_integrator": {"method": "cvodes", "rtol": options.replay_rtol, "atol": options.replay_atol,
-                                      "scheme": cvodes}}
+    settings = {
+        **options.model_dump(),
+        "ipopt_options": options.ipopt_options(),
+        "dynamics_form": tr.st.dynamics,
+        "nlp_build": r.build,
+        "controls": controls,
+        "replay_integrator": {
+            "method": "cvodes",
+            "rtol": options.replay_rtol,
+            "atol": options.replay_atol,
+            "scheme": cvodes,
+        },
+    }
     extra: dict[str, Any] = {"nlp_terms": r.term_vals, "control_law": sol.law_desc, "replay_check": details}
     if rep_traj is not None:
         extra["replay_breaks"] = breaks
     if not problem.horizon.free:
         extra["horizon"] = "fixed"
     converged = status in IPOPT_CONVERGED and not interrupted  # a re-solve of the same NLP starts at its point
-    return Result(problem=problem, solver="collocation", message=message, status=verdict, solver_status=status,
-                  trajectory=traj, replay=rep_traj, control_params=sol.law_params, stats=stats, settings=settings,
-                  extra=extra, metrics_override={"objective": r.nlp_obj}, nlp_point=r.point if converged else None)
+    return Result(
+        problem=problem,
+        solver="collocation",
+        message=message,
+        status=verdict,
+        solver_status=status,
+        trajectory=traj,
+        replay=rep_traj,
+        control_params=sol.law_params,
+        stats=stats,
+        settings=settings,
+        extra=extra,
+        metrics_override={"objective": r.nlp_obj},
+        nlp_point=r.point if converged else None,
+    )
 
 
 def costs(problem: Problem, options: Options) -> list[Cost]:
@@ -371,8 +472,14 @@ def costs(problem: Problem, options: Options) -> list[Cost]:
         finest = finest.refined()
     for o in (finest, *(options.stage(k) for k in range(len(options.warm_up)))):
         pts = o.intervals * (o.degree + 1 + o.check_points)
-        out.append(Cost(f"an NLP of {o.intervals} intervals x {o.degree + 1 + o.check_points} points x {nz} states "
-                        f"(about 4 kB each built)", values=pts * nz, bytes_per_value=4000.0))
+        out.append(
+            Cost(
+                f"an NLP of {o.intervals} intervals x {o.degree + 1 + o.check_points} points x {nz} states "
+                f"(about 4 kB each built)",
+                values=pts * nz,
+                bytes_per_value=4000.0,
+            )
+        )
     return out
 
 
@@ -382,5 +489,8 @@ def phase_times(res: Result) -> dict:
     st = res.stats
     stages = st.get("warm_up") or []
     stages = [*stages, *(st.get("refinements") or []), *(st.get("back_off") or [])]
-    return {"build_s": st.get("build_time_s", 0.0) + sum(s.get("build_time_s", 0.0) for s in stages),
-            "solve_s": st.get("solve_time_total_s", st.get("solve_time_s")), "replay_s": st.get("replay_time_s")}
+    return {
+        "build_s": st.get("build_time_s", 0.0) + sum(s.get("build_time_s", 0.0) for s in stages),
+        "solve_s": st.get("solve_time_total_s", st.get("solve_time_s")),
+        "replay_s": st.get("replay_time_s"),
+    }

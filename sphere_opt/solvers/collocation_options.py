@@ -1,5 +1,6 @@
 """The collocation solver's options (:class:`Options`, the problem file's ``collocation:``
 section) and the IPOPT settings every collocation solve fixes (:data:`IPOPT_FIXED`)."""
+
 from __future__ import annotations
 
 from typing import Annotated, Any, Literal
@@ -41,76 +42,107 @@ class Options(SolverOptions):
     model_config = ConfigDict(extra="forbid", frozen=True)
     scheme: Literal["radau", "legendre"] = Field("radau", description="collocation points: Radau IIA or Legendre")
     degree: Annotated[int, Field(ge=1, le=9, strict=True)] = Field(3, description="collocation degree d [-]")
-    intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(60, description="uniform mesh intervals "
-                                                                                         "N [-]")
+    intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(60, description="uniform mesh intervals N [-]")
     dynamics: Literal["auto", "implicit", "explicit"] = Field(
-        "auto", description="implicit: collocate the model's implicit form (Kane's M(q) udot = f, no symbolic solve); "
-                            "explicit: the model's ode; auto: the model's dynamics_form, the faster measured form "
-                            "(implicit on the full model, explicit on planar ones)")
+        "auto",
+        description="implicit: collocate the model's implicit form (Kane's M(q) udot = f, no symbolic solve); "
+        "explicit: the model's ode; auto: the model's dynamics_form, the faster measured form "
+        "(implicit on the full model, explicit on planar ones)",
+    )
     build: Literal["auto", "local", "codegen", "expand", "mx"] = Field(
-        "auto", description="how IPOPT's derivatives are made: local (assembled from each interval's and point's "
-                            "own SX derivatives; the fastest build + solve from a cold cache), codegen (the same "
-                            "compiled with gcc and cached on disk: slow the first time, then the fastest), auto "
-                            "(codegen when its library is cached, else local, compiled in a background process "
-                            "once the NLP's solves have spent 0.5 s evaluating them, for later solves in this "
-                            "process or a new one; SPHERE_OPT_BACKGROUND_COMPILE=0 turns that off), expand (AD of "
-                            "the whole NLP in SX), mx (AD of the mapped MX graph)")
+        "auto",
+        description="how IPOPT's derivatives are made: local (assembled from each interval's and point's "
+        "own SX derivatives; the fastest build + solve from a cold cache), codegen (the same "
+        "compiled with gcc and cached on disk: slow the first time, then the fastest), auto "
+        "(codegen when its library is cached, else local, compiled in a background process "
+        "once the NLP's solves have spent 0.5 s evaluating them, for later solves in this "
+        "process or a new one; SPHERE_OPT_BACKGROUND_COMPILE=0 turns that off), expand (AD of "
+        "the whole NLP in SX), mx (AD of the mapped MX graph)",
+    )
     tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="IPOPT tol [scaled NLP units]")
-    acceptable_tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-6, description="IPOPT acceptable_tol [scaled NLP "
-                                                                                  "units]")
+    acceptable_tol: Annotated[float, Field(gt=0, lt=1)] = Field(
+        1e-6, description="IPOPT acceptable_tol [scaled NLP units]"
+    )
     max_iter: Annotated[int, Field(ge=1, strict=True)] = Field(3000, description="IPOPT iteration limit [-]")
     mu_strategy: Literal["adaptive", "monotone"] = Field("adaptive", description="IPOPT barrier update strategy")
-    ipopt: IpoptOptions = Field({}, description="raw IPOPT options, added last (e.g. mu_init, print_level); "
-                                                "checked with IPOPT when read")
+    ipopt: IpoptOptions = Field(
+        {}, description="raw IPOPT options, added last (e.g. mu_init, print_level); checked with IPOPT when read"
+    )
     scale_floor: Annotated[float, Field(gt=0)] = Field(1.0, description="smallest state scale [state units]")
     regularization: Annotated[float, Field(ge=0)] = Field(
-        0.0, description="weight of the mean square of the scaled control (torque / bound, or rate / slew limit) "
-                         "added to the NLP objective [objective units]; reported as stats.regularization_term")
+        0.0,
+        description="weight of the mean square of the scaled control (torque / bound, or rate / slew limit) "
+        "added to the NLP objective [objective units]; reported as stats.regularization_term",
+    )
     xi_guard: Annotated[float, Field(gt=0, lt=1.5707963)] | None = Field(
-        1.3, description="full model: keep |xi| <= xi_guard at every point [rad]; null: off. At xi = +-90 deg the "
-                         "pendulum lies along motor 1's axis and M(q) is singular: unguarded, IPOPT parks it there "
-                         "and spins lam, a motion no open-loop replay reproduces")
+        1.3,
+        description="full model: keep |xi| <= xi_guard at every point [rad]; null: off. At xi = +-90 deg the "
+        "pendulum lies along motor 1's axis and M(q) is singular: unguarded, IPOPT parks it there "
+        "and spins lam, a motion no open-loop replay reproduces",
+    )
     check_points: Annotated[int, Field(ge=0, le=20, strict=True)] = Field(
-        0, description="points per interval between the collocation points where the path constraints (power, "
-                       "angles, path tolerance, peak epigraphs) are also enforced, on the collocation polynomial, "
-                       "so that a peak cannot bulge between them [-]")
-    replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9, description="CVODES relative tolerance of the "
-                                                                               "replay [-]")
-    replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-11, description="CVODES absolute tolerance of the "
-                                                                                "replay [state units]")
+        0,
+        description="points per interval between the collocation points where the path constraints (power, "
+        "angles, path tolerance, peak epigraphs) are also enforced, on the collocation polynomial, "
+        "so that a peak cannot bulge between them [-]",
+    )
+    replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(
+        1e-9, description="CVODES relative tolerance of the replay [-]"
+    )
+    replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(
+        1e-11, description="CVODES absolute tolerance of the replay [state units]"
+    )
     replay_method: Literal["auto", "bdf", "adams"] = Field(
-        "auto", description="CVODES method of the replay: bdf, adams, or auto (the model's replay_method: adams on "
-                            "the planar models, as accurate there at half the cost; bdf on the full model)")
+        "auto",
+        description="CVODES method of the replay: bdf, adams, or auto (the model's replay_method: adams on "
+        "the planar models, as accurate there at half the cost; bdf on the full model)",
+    )
     replay_boundary_tol: Annotated[float, Field(gt=0)] = Field(
-        1e-3, description="largest replayed boundary-condition error accepted [each condition's unit]")
+        1e-3, description="largest replayed boundary-condition error accepted [each condition's unit]"
+    )
     replay_objective_rtol: Annotated[float, Field(gt=0)] = Field(
-        0.02, description="largest relative difference of the replayed objective from the NLP's: the replay "
-                          "agrees when |difference| <= replay_objective_atol + this x |objective| [-]")
+        0.02,
+        description="largest relative difference of the replayed objective from the NLP's: the replay "
+        "agrees when |difference| <= replay_objective_atol + this x |objective| [-]",
+    )
     replay_objective_atol: Annotated[float, Field(ge=0)] = Field(
-        1e-3, description="absolute floor of that difference, so that an objective near zero is judged by it "
-                          "[the objective's unit]")
+        1e-3,
+        description="absolute floor of that difference, so that an objective near zero is judged by it "
+        "[the objective's unit]",
+    )
     replay_path_tol: Annotated[float, Field(gt=0)] = Field(
-        0.02, description="largest difference of the replayed max path error from the NLP's [m]")
+        0.02, description="largest difference of the replayed max path error from the NLP's [m]"
+    )
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
     tau_bounds: tuple[float, float] | None = Field(
-        None, description="warm-up stages only: torque bounds (lo, hi) replacing the problem's [N m] (a continuation "
-                          "in the bounds, e.g. warm_up: [{tau_bounds: [-6, 6]}] before 0 <= tau <= 6); null: the "
-                          "problem's. The result is always solved, replayed and judged under the problem's bounds")
+        None,
+        description="warm-up stages only: torque bounds (lo, hi) replacing the problem's [N m] (a continuation "
+        "in the bounds, e.g. warm_up: [{tau_bounds: [-6, 6]}] before 0 <= tau <= 6); null: the "
+        "problem's. The result is always solved, replayed and judged under the problem's bounds",
+    )
     warm_up: tuple[dict[str, Any], ...] = Field(
-        (), description="mesh sequencing: stages solved first, coarse to fine, each a set of changes to these "
-                        "options (e.g. {intervals: 50}); each warm-starts the next, the last this solve. A stage's "
-                        "result is not replayed; its status, iterations and times are in stats.warm_up")
+        (),
+        description="mesh sequencing: stages solved first, coarse to fine, each a set of changes to these "
+        "options (e.g. {intervals: 50}); each warm-starts the next, the last this solve. A stage's "
+        "result is not replayed; its status, iterations and times are in stats.warm_up",
+    )
     back_off: Annotated[int, Field(ge=0, le=6, strict=True)] = Field(
-        3, description="back-off: when the replay breaks a bound, cap or path tolerance that the plan met at its "
-                       "points, solve again with that constraint tightened by twice the breach (the margins add "
-                       "up), warm-started, at most this many times [-] (0: off); each round is in stats.back_off")
+        3,
+        description="back-off: when the replay breaks a bound, cap or path tolerance that the plan met at its "
+        "points, solve again with that constraint tightened by twice the breach (the margins add "
+        "up), warm-started, at most this many times [-] (0: off); each round is in stats.back_off",
+    )
     replay_bound_tol: Annotated[float, Field(gt=0, le=1e-2)] = Field(
-        1e-6, description="how far the replay may cross a path constraint (bounds, caps, the path tolerance) and "
-                          "still keep it [each constraint's unit: rad, W, m, the friction ratio]")
+        1e-6,
+        description="how far the replay may cross a path constraint (bounds, caps, the path tolerance) and "
+        "still keep it [each constraint's unit: rad, W, m, the friction ratio]",
+    )
     refine: Annotated[int, Field(ge=0, le=4, strict=True)] = Field(
-        2, description="mesh refinement: when IPOPT converges but the replay disagrees with the plan, solve again "
-                       "on twice the intervals, warm-started from the coarser solution, at most this many times "
-                       "[-] (0: off); each round is in stats.refinements")
+        2,
+        description="mesh refinement: when IPOPT converges but the replay disagrees with the plan, solve again "
+        "on twice the intervals, warm-started from the coarser solution, at most this many times "
+        "[-] (0: off); each round is in stats.refinements",
+    )
 
     @field_validator("tau_bounds")
     @classmethod
@@ -137,8 +169,14 @@ class Options(SolverOptions):
         return Options(**{**self.model_dump(exclude={"warm_up"}), "intervals": min(5000, 2 * self.intervals)})
 
     def ipopt_options(self) -> dict:
-        return {**IPOPT_FIXED, "tol": self.tol, "acceptable_tol": self.acceptable_tol,
-                "max_iter": self.max_iter, "mu_strategy": self.mu_strategy, **self.ipopt}
+        return {
+            **IPOPT_FIXED,
+            "tol": self.tol,
+            "acceptable_tol": self.acceptable_tol,
+            "max_iter": self.max_iter,
+            "mu_strategy": self.mu_strategy,
+            **self.ipopt,
+        }
 
     def replay_cvodes_method(self, problem: Problem) -> str:
         """The replay's CVODES method (``replay_method``, ``auto`` resolved by the model)."""

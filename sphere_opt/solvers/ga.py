@@ -18,6 +18,7 @@ and the swept angle within sweep_tol = 0.05 rad; a rollout fails when a rate exc
 or a position 1000 m; CVODES replay at rtol 1e-9, atol 1e-11, accepted when every normalised
 constraint stays within replay_slack = 0.05.
 """
+
 from __future__ import annotations
 
 import re
@@ -39,9 +40,21 @@ from ..search.fitness import BatchFitness, FitnessSettings
 from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
 from .registry import Cost, SolverOptions, final_time_bound, values_per_sample
 
-METRICS = ("objective", "final_time", "distance", "peak_power_sum", "peak_power", "effort", "path_error",
-           "max_path_error", "max_path_error_pct", "rms_path_error", "max_path_error_after_join", "boundary_error",
-           "constraint_violation")
+METRICS = (
+    "objective",
+    "final_time",
+    "distance",
+    "peak_power_sum",
+    "peak_power",
+    "effort",
+    "path_error",
+    "max_path_error",
+    "max_path_error_pct",
+    "rms_path_error",
+    "max_path_error_after_join",
+    "boundary_error",
+    "constraint_violation",
+)
 
 
 def _metric(name: str) -> str:
@@ -49,8 +62,9 @@ def _metric(name: str) -> str:
     # path metrics, the problem has is checked by the GA's fitness at solve.
     if name in METRICS or re.fullmatch(r"peak_[a-z][a-z0-9_]*", name):
         return name
-    raise ValueError(f"{name!r} is not a metric: choose from {', '.join(METRICS)} or peak_<motor power>, "
-                     f"e.g. peak_power1")
+    raise ValueError(
+        f"{name!r} is not a metric: choose from {', '.join(METRICS)} or peak_<motor power>, e.g. peak_power1"
+    )
 
 
 Metric = Annotated[str, AfterValidator(_metric)]
@@ -68,86 +82,124 @@ class Options(SolverOptions):
     pop_size: Annotated[int, Field(ge=4, strict=True)] = Field(20, description="population size [-]")
     n_gen: Annotated[int, Field(ge=1, strict=True)] = Field(100, description="generations per run [-]")
     n_runs: Annotated[int, Field(ge=1, strict=True)] = Field(2, description="independent runs, best kept [-]")
-    seed: Annotated[int, Field(ge=0, strict=True)] = Field(1, description="root seed; the runs' seeds derive from it (numpy SeedSequence.spawn), so runs of different seeds never share a stream")
+    seed: Annotated[int, Field(ge=0, strict=True)] = Field(
+        1,
+        description="root seed; the runs' seeds derive from it (numpy SeedSequence.spawn), so runs of different seeds never share a stream",
+    )
     crossover_prob: Prob = Field(0.9, description="SBX crossover probability per mating [-]")
     crossover_prob_var: Prob = Field(0.5, description="SBX crossover probability per variable [-]")
     crossover_eta: Eta = Field(15.0, description="SBX distribution index [-]")
     mutation_prob: Prob = Field(0.9, description="polynomial mutation probability per individual [-]")
-    mutation_prob_var: Prob | None = Field(None, description="polynomial mutation probability per variable [-] "
-                                                             "(null: 1/n_var)")
+    mutation_prob_var: Prob | None = Field(
+        None, description="polynomial mutation probability per variable [-] (null: 1/n_var)"
+    )
     mutation_eta: Eta = Field(20.0, description="polynomial mutation distribution index [-]")
     sampling: Literal["random", "lhs", "reference"] = Field(
-        "random", description="initial population: uniform random or Latin hypercube over the gene box, or "
-                              "reference: the spline fitted to the model's reference motion plus draws within "
-                              "sampling_radius about it (sphere_opt.search.sampling; CMA-ES: its x0)")
+        "random",
+        description="initial population: uniform random or Latin hypercube over the gene box, or "
+        "reference: the spline fitted to the model's reference motion plus draws within "
+        "sampling_radius about it (sphere_opt.search.sampling; CMA-ES: its x0)",
+    )
     sampling_radius: Annotated[float, Field(gt=0, le=1)] = Field(
-        0.1, description="reference sampling: half-width of the box of draws about the reference genes, as a "
-                         "fraction of the gene box's half-widths [-]")
+        0.1,
+        description="reference sampling: half-width of the box of draws about the reference genes, as a "
+        "fraction of the gene box's half-widths [-]",
+    )
     profile: Literal["auto", "three_piece", "cubic_spline"] = Field(
-        "auto", description="torque profile per motor (auto: the model's torque_profile, three_piece on the 3-D "
-                            "model, cubic_spline on planar ones)")
+        "auto",
+        description="torque profile per motor (auto: the model's torque_profile, three_piece on the 3-D "
+        "model, cubic_spline on planar ones)",
+    )
     n_knots: Annotated[int, Field(ge=2, le=40, strict=True)] = Field(8, description="cubic-spline knots K [-]")
     knot_encoding: Literal["fractions", "sorted"] = Field(
-        "fractions", description="three_piece knot-time genes: gap-respecting fractions, or the paper's sorted "
-                                 "times")
+        "fractions", description="three_piece knot-time genes: gap-respecting fractions, or the paper's sorted times"
+    )
     min_knot_gap: Annotated[float, Field(gt=0)] = Field(0.5, description="least gap between knot times [s]")
-    tau_bounds: tuple[float, float] | None = Field(None, description="gene bounds of torque values [N m] (null: "
-                                                                     "the problem's torque bounds)")
-    knot_time_bounds: tuple[float, float] | None = Field(None, description="gene bounds of t1, t2 for the sorted "
-                                                                           "encoding [s] (null: [0, T])")
-    pin_torque_conditions: bool = Field(True, description="write, not search, the profile values fixed by torque "
-                                                          "boundary conditions")
-    keep_in_bounds: bool = Field(False, description="shrink every decoded profile toward its mid-bound anchor so "
-                                                    "that it stays within the problem's torque bounds over the "
-                                                    "whole horizon (in-bounds profiles unchanged, pins kept; "
-                                                    "sphere_opt.search.torque_range)")
-    objectives: list[Metric] | None = Field(None, description="null: minimise the problem's objective; two or "
-                                                              "more metric names: NSGA-II on them")
-    two_stage: bool = Field(False, description="the paper's section 11: stage 1 minimises the path error, stage 2 "
-                                               "runs NSGA-II on stage2_objectives")
+    tau_bounds: tuple[float, float] | None = Field(
+        None, description="gene bounds of torque values [N m] (null: the problem's torque bounds)"
+    )
+    knot_time_bounds: tuple[float, float] | None = Field(
+        None, description="gene bounds of t1, t2 for the sorted encoding [s] (null: [0, T])"
+    )
+    pin_torque_conditions: bool = Field(
+        True, description="write, not search, the profile values fixed by torque boundary conditions"
+    )
+    keep_in_bounds: bool = Field(
+        False,
+        description="shrink every decoded profile toward its mid-bound anchor so "
+        "that it stays within the problem's torque bounds over the "
+        "whole horizon (in-bounds profiles unchanged, pins kept; "
+        "sphere_opt.search.torque_range)",
+    )
+    objectives: list[Metric] | None = Field(
+        None, description="null: minimise the problem's objective; two or more metric names: NSGA-II on them"
+    )
+    two_stage: bool = Field(
+        False,
+        description="the paper's section 11: stage 1 minimises the path error, stage 2 "
+        "runs NSGA-II on stage2_objectives",
+    )
     stage2_objectives: list[Metric] = Field(["peak_power1", "peak_power2"], description="stage 2's objectives")
-    stage2_n_gen: Annotated[int, Field(ge=1, strict=True)] | None = Field(None, description="stage 2's generations "
-                                                                                           "[-] (null: n_gen)")
-    repair: Literal["none", "terminal"] = Field("none", description="terminal: Gauss-Newton steps bring each new "
-                                                                    "candidate onto the terminal conditions")
-    repair_iters: Annotated[int, Field(ge=1, le=20, strict=True)] = Field(3, description="Gauss-Newton steps of "
-                                                                                         "the repair [-]")
-    repair_jacobian: Literal["each", "shared"] = Field("each", description="the repair's Jacobian: one per "
-                                                                           "candidate, or one per batch")
-    eq_tol: Annotated[float, Field(gt=0)] = Field(0.01, description="tolerance of every boundary condition [each "
-                                                                    "quantity's unit: m, m/s, rad, rad/s, N m]")
-    bc_tol: dict[str, Annotated[float, Field(gt=0)]] = Field({}, description="per-quantity boundary tolerances "
-                                                                             "[the quantity's unit]")
+    stage2_n_gen: Annotated[int, Field(ge=1, strict=True)] | None = Field(
+        None, description="stage 2's generations [-] (null: n_gen)"
+    )
+    repair: Literal["none", "terminal"] = Field(
+        "none", description="terminal: Gauss-Newton steps bring each new candidate onto the terminal conditions"
+    )
+    repair_iters: Annotated[int, Field(ge=1, le=20, strict=True)] = Field(
+        3, description="Gauss-Newton steps of the repair [-]"
+    )
+    repair_jacobian: Literal["each", "shared"] = Field(
+        "each", description="the repair's Jacobian: one per candidate, or one per batch"
+    )
+    eq_tol: Annotated[float, Field(gt=0)] = Field(
+        0.01, description="tolerance of every boundary condition [each quantity's unit: m, m/s, rad, rad/s, N m]"
+    )
+    bc_tol: dict[str, Annotated[float, Field(gt=0)]] = Field(
+        {}, description="per-quantity boundary tolerances [the quantity's unit]"
+    )
     sweep_tol: Annotated[float, Field(gt=0)] = Field(0.05, description="tolerance of the swept angle [rad]")
     dt: Annotated[float, Field(gt=0, le=0.5)] = Field(0.02, description="RK4 step of the rollouts [s]")
     compiled: bool = Field(True, description="compile the rollouts with the system C compiler")
     n_threads: Annotated[int, Field(ge=1, strict=True)] = Field(2, description="rollout threads [-]")
-    max_rate: Annotated[float, Field(gt=0)] = Field(50.0, description="a rollout fails when a rate exceeds this "
-                                                                      "[rad/s]")
-    max_position: Annotated[float, Field(gt=0)] = Field(1000.0, description="a rollout fails when a position "
-                                                                            "exceeds this [m]")
-    replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9, description="CVODES relative tolerance of the "
-                                                                               "replay [-]")
-    replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-11, description="CVODES absolute tolerance of the "
-                                                                                "replay [state units]")
-    replay_slack: Annotated[float, Field(ge=0)] = Field(0.05, description="tolerated normalised constraint value "
-                                                                          "on the replay [-]")
+    max_rate: Annotated[float, Field(gt=0)] = Field(
+        50.0, description="a rollout fails when a rate exceeds this [rad/s]"
+    )
+    max_position: Annotated[float, Field(gt=0)] = Field(
+        1000.0, description="a rollout fails when a position exceeds this [m]"
+    )
+    replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(
+        1e-9, description="CVODES relative tolerance of the replay [-]"
+    )
+    replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(
+        1e-11, description="CVODES absolute tolerance of the replay [state units]"
+    )
+    replay_slack: Annotated[float, Field(ge=0)] = Field(
+        0.05, description="tolerated normalised constraint value on the replay [-]"
+    )
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
-    algorithm: Literal["ga", "cmaes"] = Field("ga", description="ga: pymoo's GA (SBX, polynomial mutation); "
-                                                                "cmaes: pymoo's CMAES over the cma package")
-    sigma: Annotated[float, Field(gt=0, le=1)] = Field(0.25, description="CMA-ES initial step, as a fraction of "
-                                                                         "each gene's range [-]")
-    restarts: Annotated[int, Field(ge=0, strict=True)] = Field(0, description="CMA-ES restarts (IPOP: each doubles "
-                                                                              "the population) [-]")
+    algorithm: Literal["ga", "cmaes"] = Field(
+        "ga", description="ga: pymoo's GA (SBX, polynomial mutation); cmaes: pymoo's CMAES over the cma package"
+    )
+    sigma: Annotated[float, Field(gt=0, le=1)] = Field(
+        0.25, description="CMA-ES initial step, as a fraction of each gene's range [-]"
+    )
+    restarts: Annotated[int, Field(ge=0, strict=True)] = Field(
+        0, description="CMA-ES restarts (IPOP: each doubles the population) [-]"
+    )
     bipop: bool = Field(False, description="CMA-ES: BIPOP restarts (alternating large and small populations)")
     constraint_handling: Literal["feasibility_first", "penalty"] = Field(
-        "feasibility_first", description="one objective: feasibility first (pymoo's GA; CMA-ES: Deb's order as a "
-                                         "scalar), or penalty: minimise objective + penalty_weight x total "
-                                         "normalised violation (sphere_opt.search.scalar)")
+        "feasibility_first",
+        description="one objective: feasibility first (pymoo's GA; CMA-ES: Deb's order as a "
+        "scalar), or penalty: minimise objective + penalty_weight x total "
+        "normalised violation (sphere_opt.search.scalar)",
+    )
     penalty_weight: Annotated[float, Field(gt=0)] = Field(
-        0.01, description="penalty: weight of the total normalised constraint violation [objective unit]")
-    polish: Literal["none", "shooting"] = Field("none", description="shooting: polish the best candidate by "
-                                                                    "gradient search over the same profile (memetic)")
+        0.01, description="penalty: weight of the total normalised constraint violation [objective unit]"
+    )
+    polish: Literal["none", "shooting"] = Field(
+        "none", description="shooting: polish the best candidate by gradient search over the same profile (memetic)"
+    )
     polish_options: dict = Field({}, description="options of the polishing shooting solve (its Options fields)")
 
     @model_validator(mode="after")
@@ -196,30 +248,58 @@ def costs(problem: Problem, options: Options) -> list[Cost]:
     gens = options.n_gen + (options.stage2_n_gen or options.n_gen if options.two_stage else 0)
     rollouts = pop * (gens + 1) * options.n_runs
     # a rollout batch holds states, torques, work and report arrays, each float64, ~3 copies
-    return [Cost(f"population {pop:.3g} x {steps:.3g} RK4 steps (T = {T:g} s / dt = {options.dt:g} s) x {per} values",
-                 values=pop * (steps + 1) * per, bytes_per_value=24.0),
-            Cost(f"{pop:.3g} x {gens + 1:.3g} generations x {options.n_runs} runs x {steps:.3g} RK4 steps",
-                 steps=rollouts * steps)]
+    return [
+        Cost(
+            f"population {pop:.3g} x {steps:.3g} RK4 steps (T = {T:g} s / dt = {options.dt:g} s) x {per} values",
+            values=pop * (steps + 1) * per,
+            bytes_per_value=24.0,
+        ),
+        Cost(
+            f"{pop:.3g} x {gens + 1:.3g} generations x {options.n_runs} runs x {steps:.3g} RK4 steps",
+            steps=rollouts * steps,
+        ),
+    ]
 
 
 def phase_times(res: Result) -> dict:
     """build_s (the rollout's compile, or its load from the disk cache, and the fitness set-up),
     solve_s (the search) and replay_s (the final CVODES replay) [s]."""
     st = res.stats
-    return {"build_s": st.get("compile_and_setup_time_s"), "solve_s": st.get("ga_time_s"),
-            "replay_s": st.get("replay_time_s")}
+    return {
+        "build_s": st.get("compile_and_setup_time_s"),
+        "solve_s": st.get("ga_time_s"),
+        "replay_s": st.get("replay_time_s"),
+    }
 
 
 def encoding_for(problem: Problem, opts: Options) -> Encoding:
     profile = opts.profile if opts.profile != "auto" else problem.model.torque_profile
-    return Encoding(problem, EncodingSettings(profile, opts.n_knots, opts.knot_encoding, opts.min_knot_gap,
-                                              opts.tau_bounds, opts.knot_time_bounds, opts.pin_torque_conditions,
-                                              opts.keep_in_bounds))
+    return Encoding(
+        problem,
+        EncodingSettings(
+            profile,
+            opts.n_knots,
+            opts.knot_encoding,
+            opts.min_knot_gap,
+            opts.tau_bounds,
+            opts.knot_time_bounds,
+            opts.pin_torque_conditions,
+            opts.keep_in_bounds,
+        ),
+    )
 
 
 def fitness_settings(opts: Options) -> FitnessSettings:
-    return FitnessSettings(opts.dt, opts.compiled, opts.n_threads, opts.eq_tol, dict(opts.bc_tol), opts.sweep_tol,
-                           opts.max_rate, opts.max_position)
+    return FitnessSettings(
+        opts.dt,
+        opts.compiled,
+        opts.n_threads,
+        opts.eq_tol,
+        dict(opts.bc_tol),
+        opts.sweep_tol,
+        opts.max_rate,
+        opts.max_position,
+    )
 
 
 def guess_genes(guess, enc: Encoding) -> np.ndarray | None:
@@ -239,8 +319,9 @@ def guess_genes(guess, enc: Encoding) -> np.ndarray | None:
 def run_seed(problem: Problem, options: Options, seed: int, seeds) -> tuple:
     """One run with its own rollouts (a task for an executor): (RunOutput, (evaluations,
     failed rollouts, repair rollouts))."""
-    fit = BatchFitness(problem, encoding_for(problem, options), fitness_settings(options),
-                       tuple(options.objectives or ["objective"]))
+    fit = BatchFitness(
+        problem, encoding_for(problem, options), fitness_settings(options), tuple(options.objectives or ["objective"])
+    )
     out = run_once(fit, options, seed, options.n_gen, seeds)
     return out, (fit.n_evals, fit.n_failed, fit.n_repair_rollouts)
 
@@ -254,6 +335,7 @@ def sampled_params(enc: Encoding, traj, T: float) -> np.ndarray:
 
         def tau(t, row=row):
             return np.interp(t, traj.t, row)
+
         if isinstance(prof, CubicSpline):
             out.extend(tau(np.linspace(0.0, T, prof.n_knots)))
         else:  # ThreePieceSpline
@@ -278,8 +360,9 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
     if options.two_stage:
         from ..search.two_stage import solve_two_stage
 
-        return solve_two_stage(problem, options, enc, fitness_settings(options), guess_genes(guess, enc),
-                               progress, callback, t_start)
+        return solve_two_stage(
+            problem, options, enc, fitness_settings(options), guess_genes(guess, enc), progress, callback, t_start
+        )
     objectives = tuple(options.objectives or ["objective"])
     fitness = BatchFitness(problem, enc, fitness_settings(options), objectives)
     seeds = guess_genes(guess, enc)
@@ -292,16 +375,18 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
     if options.n_runs > 1 and callback is None and not isinstance(ex, executors.SerialExecutor):
         # the runs (seeds from run_seeds) as independent tasks, each with its own rollouts;
         # a run's history then counts that run's evaluations only
-        outs = executors.run_all(run_seed, [(problem, options, s, seeds) for s in run_seeds(options.seed, options.n_runs)],
-                                 ex)
+        outs = executors.run_all(
+            run_seed, [(problem, options, s, seeds) for s in run_seeds(options.seed, options.n_runs)], ex
+        )
         runs = [o for o, _ in outs]
         for _, (n_ev, n_fail, n_rep) in outs:
             fitness.n_evals, fitness.n_failed = fitness.n_evals + n_ev, fitness.n_failed + n_fail
             fitness.n_repair_rollouts += n_rep
     try:
-        for r, seed_r in list(enumerate(run_seeds(options.seed, options.n_runs)))[len(runs):]:
-            out = run_once(fitness, options, seed_r, options.n_gen, seeds, bar,
-                           f"run {r + 1}/{options.n_runs}", callback)
+        for r, seed_r in list(enumerate(run_seeds(options.seed, options.n_runs)))[len(runs) :]:
+            out = run_once(
+                fitness, options, seed_r, options.n_gen, seeds, bar, f"run {r + 1}/{options.n_runs}", callback
+            )
             runs.append(out)
             if out.interrupted:
                 break
@@ -322,11 +407,27 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
         z, best, pareto = choose_from_front(fitness, runs)
         extra["pareto"] = pareto
         extra["chosen_rule"] = CHOSEN_RULE
-    hist = {**runs[best].history, "objective_name": objectives[0] if not multi else "objective",
-            "best_run": best, "runs": [r.history for r in runs]}
-    res = build_result(problem, options, fitness, z, t_start=t_start, t_ga=t_ga,
-                        generations=sum(r.generations for r in runs), runs=runs, best_run=best,
-                        interrupted=interrupted, history=hist, algorithm=algorithm, extra=extra)
+    hist = {
+        **runs[best].history,
+        "objective_name": objectives[0] if not multi else "objective",
+        "best_run": best,
+        "runs": [r.history for r in runs],
+    }
+    res = build_result(
+        problem,
+        options,
+        fitness,
+        z,
+        t_start=t_start,
+        t_ga=t_ga,
+        generations=sum(r.generations for r in runs),
+        runs=runs,
+        best_run=best,
+        interrupted=interrupted,
+        history=hist,
+        algorithm=algorithm,
+        extra=extra,
+    )
     if options.polish == "shooting" and not interrupted:
         from .polish import polish_with_shooting
 

@@ -10,6 +10,7 @@ option, a value of the wrong type or out of its range, or a linear solver this I
 (HSL's and Pardiso need libraries that are not installed with CasADi). IPOPT's own text about
 them is dropped.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -46,8 +47,11 @@ def c_stdout(path: str):
 def _accepted(items: tuple) -> bool:
     """IPOPT makes a solver with these options and starts solving with them."""
     x = ca.SX.sym("x")
-    opts: dict[str, Any] = {"ipopt": {"print_level": 0, "sb": "yes", **dict(items)}, "print_time": False,
-                            "error_on_fail": False}
+    opts: dict[str, Any] = {
+        "ipopt": {"print_level": 0, "sb": "yes", **dict(items)},
+        "print_time": False,
+        "error_on_fail": False,
+    }
     try:
         with c_stdout(os.devnull), redirect_stdout(io.StringIO()):  # CasADi writes IPOPT's text to Python's
             solver = ca.nlpsol("ipopt_check", "ipopt", {"x": x, "f": (x - 1) ** 2, "g": x}, opts)
@@ -63,9 +67,12 @@ def check(options: dict) -> dict:
     if not items or _accepted(items):
         return options
     bad = [(k, v) for k, v in items if not _accepted(((k, v),))] or list(items)
-    raise ValueError("IPOPT does not take " + ", ".join(f"{k} = {v!r}" for k, v in bad)
-                     + ": an unknown option, a value of the wrong type or out of its range, or a linear "
-                       "solver this IPOPT cannot load (HSL's and Pardiso need libraries not installed here)")
+    raise ValueError(
+        "IPOPT does not take "
+        + ", ".join(f"{k} = {v!r}" for k, v in bad)
+        + ": an unknown option, a value of the wrong type or out of its range, or a linear "
+        "solver this IPOPT cannot load (HSL's and Pardiso need libraries not installed here)"
+    )
 
 
 def numbers(options):
@@ -101,4 +108,4 @@ def iterations(stats: dict) -> int:
     first iteration (a problem it refused, e.g. ``Not_Enough_Degrees_Of_Freedom``), where the
     count it leaves is uninitialised memory (seen: -310100352 and 1461876352)."""
     n = int(stats.get("iter_count", 0))
-    return n if 0 <= n < 2 ** 30 and stats.get("return_status") not in REFUSED else 0
+    return n if 0 <= n < 2**30 and stats.get("return_status") not in REFUSED else 0

@@ -5,6 +5,7 @@ The starts are gene vectors of the GA's encoding (:mod:`sphere_opt.core.encoding
 collocation's, or the model's reference motion, :func:`reference_guess`), then seeded
 Latin-hypercube points over the gene box or a box about the guess (:func:`starting_genes`).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -85,5 +86,12 @@ def spread(starts: list[dict]) -> dict:
         return {"converged": 0, "n_starts": len(starts)}
     best = float(vals.min())
     tol = lambda frac: int(np.sum(vals <= best + frac * max(abs(best), 1e-12)))  # noqa: E731
-    return {"converged": int(vals.size), "n_starts": len(starts), "best": best, "median": float(np.median(vals)),
-            "worst": float(vals.max()), "within_1pct": tol(0.01), "within_5pct": tol(0.05)}
+    return {
+        "converged": int(vals.size),
+        "n_starts": len(starts),
+        "best": best,
+        "median": float(np.median(vals)),
+        "worst": float(vals.max()),
+        "within_1pct": tol(0.01),
+        "within_5pct": tol(0.05),
+    }

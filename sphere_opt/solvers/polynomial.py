@@ -17,6 +17,7 @@
    planar model and on the full model (tau2 = 0, tau1 = -M), and report the velocity actually
    reached against the desired one (the paper's Fig. 7).
 """
+
 from __future__ import annotations
 
 import time
@@ -53,11 +54,12 @@ class Options(SolverOptions):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     inversion: Literal["quasi_static", "forward"] = Field(
-        "quasi_static", description="quasi_static (the paper's, stable) or forward (integrates the unstable "
-                                    "internal dynamics: a demonstration)")
+        "quasi_static",
+        description="quasi_static (the paper's, stable) or forward (integrates the unstable "
+        "internal dynamics: a demonstration)",
+    )
     n_samples: Annotated[int, Field(ge=10, strict=True)] = Field(701, description="torque samples over [0, T] [-]")
-    rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9, description="CVODES relative tolerance of the "
-                                                                         "replays [-]")
+    rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-9, description="CVODES relative tolerance of the replays [-]")
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
 
 
@@ -117,7 +119,7 @@ def invert(problem: Problem, T: float, n: int, inversion: str) -> dict[str, np.n
             k4 = rhs(t[k] + h, y + h * k3)
             y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             if not np.all(np.isfinite(y)) or abs(y[0]) > 1e6:
-                al[k + 1:], ald[k + 1:] = np.inf, np.inf
+                al[k + 1 :], ald[k + 1 :] = np.inf, np.inf
                 break
             al[k + 1], ald[k + 1] = y
         with np.errstate(invalid="ignore"):
@@ -130,8 +132,10 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     """The quintic-plus-inversion baseline on a straight-line problem."""
     model = problem.model
     if not _straight(problem):
-        raise ValueError(f"the polynomial baseline needs a straight-line problem (planar model, terminal x and v); "
-                         f"{problem.name!r} is not one")
+        raise ValueError(
+            f"the polynomial baseline needs a straight-line problem (planar model, terminal x and v); "
+            f"{problem.name!r} is not one"
+        )
     T = problem.horizon.T
     t0 = time.perf_counter()
     inv = invert(problem, T, options.n_samples, options.inversion)
@@ -153,8 +157,10 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         msg = "forward inversion diverged: the pendulum's internal dynamics are unstable along a prescribed X(t)"
     elif not (lo - 1e-9 <= np.min(inv["M"]) and np.max(inv["M"]) <= hi + 1e-9):
         status = "infeasible"  # a replay of such a torque only ends in CVODES giving up
-        msg = (f"infeasible: the torque that the quintic X(t) needs peaks at |M| = {peak:.4g} N m, outside the "
-               f"torque bound [{lo:g}, {hi:g}] N m; not replayed")
+        msg = (
+            f"infeasible: the torque that the quintic X(t) needs peaks at |M| = {peak:.4g} N m, outside the "
+            f"torque bound [{lo:g}, {hi:g}] N m; not replayed"
+        )
     else:
         try:
             law = ControlLaw((Samples(t, "linear"),))
@@ -164,9 +170,17 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
             status, msg = "replay_failed", f"{msg}, but the replay failed: {str(exc).splitlines()[0]}"
     stats["wall_time_s"] = time.perf_counter() - t0
     stats["peak_torque"] = peak
-    return Result(problem=problem, solver="polynomial", message=msg,
-                  status=Status.SUCCESS if status == "ok" else Status(status), trajectory=planned, replay=replay,
-                  stats=Stats.from_dict(stats), settings=options.model_dump(), extra=extra)
+    return Result(
+        problem=problem,
+        solver="polynomial",
+        message=msg,
+        status=Status.SUCCESS if status == "ok" else Status(status),
+        trajectory=planned,
+        replay=replay,
+        stats=Stats.from_dict(stats),
+        settings=options.model_dump(),
+        extra=extra,
+    )
 
 
 def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options: Options) -> dict:
@@ -184,8 +198,14 @@ def _cross_replays(problem: Problem, t: np.ndarray, inv: dict, T: float, options
         rep, mt = tr.report, tr.measured  # the maxima on the measured (dense) samples, the curves on the output grid
         v_des = np.interp(tr.t, t, inv["V"])
         gap = np.abs(mt.report["v"] - np.interp(mt.t, t, inv["V"]))
-        out[name] = {"final_x": float(rep["x"][-1]), "final_v": float(rep["v"][-1]), "desired_v": float(desired_v),
-                     "max_velocity_gap": float(np.max(gap)),
-                     "peak_power1": float(np.max(np.abs(mt.report[model.motors[0].power]))),
-                     "t": tr.t[::10].tolist(), "v": rep["v"][::10].tolist(), "v_desired": v_des[::10].tolist()}
+        out[name] = {
+            "final_x": float(rep["x"][-1]),
+            "final_v": float(rep["v"][-1]),
+            "desired_v": float(desired_v),
+            "max_velocity_gap": float(np.max(gap)),
+            "peak_power1": float(np.max(np.abs(mt.report[model.motors[0].power]))),
+            "t": tr.t[::10].tolist(),
+            "v": rep["v"][::10].tolist(),
+            "v_desired": v_des[::10].tolist(),
+        }
     return out

@@ -25,6 +25,7 @@ This module is the one place that names solvers: besides :data:`MODULES`, :data:
 solver of a problem that names none), :data:`HYBRID` and :data:`GAP` (the runs ``compare`` sets
 against each other).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -122,12 +123,19 @@ class SolverSpec:
 def _spec(module_name: str) -> SolverSpec:
     mod = importlib.import_module(f"{__package__}.{module_name}")
     name = getattr(mod, "NAME", module_name)
-    return SolverSpec(name=name, section=getattr(mod, "SECTION", name), Options=mod.Options, solve=mod.solve,
-                      module=mod, warm_start=getattr(mod, "WARM_START", True),
-                      callback="callback" in inspect.signature(mod.solve).parameters,
-                      applies=getattr(mod, "applies", _optimizes), costs=getattr(mod, "costs", _no_costs),
-                      phase_times=getattr(mod, "phase_times", _no_phases),
-                      compare_runs=getattr(mod, "compare_runs", _one_run(name)))
+    return SolverSpec(
+        name=name,
+        section=getattr(mod, "SECTION", name),
+        Options=mod.Options,
+        solve=mod.solve,
+        module=mod,
+        warm_start=getattr(mod, "WARM_START", True),
+        callback="callback" in inspect.signature(mod.solve).parameters,
+        applies=getattr(mod, "applies", _optimizes),
+        costs=getattr(mod, "costs", _no_costs),
+        phase_times=getattr(mod, "phase_times", _no_phases),
+        compare_runs=getattr(mod, "compare_runs", _one_run(name)),
+    )
 
 
 def _optimizes(problem) -> bool:
@@ -145,8 +153,10 @@ def _no_phases(result: Result) -> dict[str, Any]:
 
 def _one_run(name: str) -> Callable[[Problem, dict[str, int] | None], list[tuple[str, dict[str, Any]]]]:
     """The default ``compare_runs``: one run, as the problem file configures it."""
+
     def runs(problem: Problem, large: dict[str, int] | None = None) -> list[tuple[str, dict[str, Any]]]:
         return [(name, {})]
+
     return runs
 
 

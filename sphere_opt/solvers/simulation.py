@@ -1,4 +1,5 @@
 """The `simulate` solver: prescribed torques, integrated forward (CVODES or RK4)."""
+
 from __future__ import annotations
 
 import time
@@ -27,14 +28,16 @@ class Options(SolverOptions):
     its field."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
-    method: Literal["cvodes", "rk4"] = Field("cvodes", description="integrator: CVODES (adaptive BDF/Adams) or "
-                                                                      "fixed-step RK4")
+    method: Literal["cvodes", "rk4"] = Field(
+        "cvodes", description="integrator: CVODES (adaptive BDF/Adams) or fixed-step RK4"
+    )
     rtol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="CVODES relative tolerance [-]")
     atol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-10, description="CVODES absolute tolerance [state units]")
     dt: Annotated[float, Field(gt=0)] = Field(0.02, description="RK4 step [s]")
     compiled: bool = Field(True, description="RK4: compile the rollout with the system C compiler")
-    output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="output sampling step [s] (default: the "
-                                                                        "file's output_dt)")
+    output_dt: Annotated[float, Field(gt=0)] = Field(
+        0.02, description="output sampling step [s] (default: the file's output_dt)"
+    )
 
 
 def costs(problem: Problem, options: Options) -> list[Cost]:
@@ -53,17 +56,21 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     T = problem.horizon.T
     t0 = time.perf_counter()
     if options.method == "cvodes":
-        traj = simulate_cvodes(problem.model, problem.law, problem.law_params, T, problem.x0,
-                               options.output_dt, options.rtol, options.atol)
+        traj = simulate_cvodes(
+            problem.model, problem.law, problem.law_params, T, problem.x0, options.output_dt, options.rtol, options.atol
+        )
     else:
         ro = RK4Rollout(problem.model, problem.law, max(1, round(T / options.dt)), compiled=options.compiled)
         traj = ro(problem.x0, problem.law_params, T)
     wall = time.perf_counter() - t0
     ok = traj.finite
     return Result(
-        problem=problem, solver="simulate",
+        problem=problem,
+        solver="simulate",
         message="integrated to the final time" if ok else "the state became non-finite",
-        status=Status.SUCCESS if ok else Status.DIVERGED, trajectory=traj, control_params=problem.law_params,
+        status=Status.SUCCESS if ok else Status.DIVERGED,
+        trajectory=traj,
+        control_params=problem.law_params,
         stats=Stats(wall_time_s=wall, solve_time_s=wall, solver={"n_samples": int(traj.t.size)}),
         settings=options.model_dump(),
     )

@@ -4,6 +4,7 @@ Runs the polynomial baseline (straight line only), the GA at the paper's budget 
 one, collocation, and the hybrid (collocation warm-started from the best GA result), then writes
 ``comparison.json``, ``comparison.md`` and overlay figures, each solver's result folder beside.
 """
+
 from __future__ import annotations
 
 import time
@@ -26,13 +27,29 @@ if TYPE_CHECKING:
     from ..core.result import Result
 
 
-COLUMNS = ("solver", "status", "objective", "objective_replayed", "boundary_error", "constraint_violation",
-           "build_s", "solve_s", "replay_s", "wall_time_s", "evaluations", "message")
+COLUMNS = (
+    "solver",
+    "status",
+    "objective",
+    "objective_replayed",
+    "boundary_error",
+    "constraint_violation",
+    "build_s",
+    "solve_s",
+    "replay_s",
+    "wall_time_s",
+    "evaluations",
+    "message",
+)
 # the paper's figures, by the key of a problem file's ``paper:`` section: (our metric of the
 # same quantity, its unit); compare sets the paper's figure beside our replayed metric
-PAPER_FIGURES = {"peak_power_ga": ("peak_power", "W"), "final_time_ga": ("final_time", "s"),
-                 "max_path_error_pct": ("max_path_error_pct", "%"), "peak_power1_after": ("peak_power1", "W"),
-                 "peak_power2_after": ("peak_power2", "W")}
+PAPER_FIGURES = {
+    "peak_power_ga": ("peak_power", "W"),
+    "final_time_ga": ("final_time", "s"),
+    "max_path_error_pct": ("max_path_error_pct", "%"),
+    "peak_power1_after": ("peak_power1", "W"),
+    "peak_power2_after": ("peak_power2", "W"),
+}
 
 
 @dataclass
@@ -61,11 +78,18 @@ def _row(label: str, res, cfg, error: str | None, status: str = "not run") -> di
         return {"solver": label, "success": False, "status": status, "message": error}
     m, r = res.metrics, (res.replay_metrics or res.metrics)
     row = {
-        "solver": label, "success": bool(res.success), "status": str(res.status),
-        "objective": m.get("objective"), "objective_replayed": r.get("objective"),
-        "boundary_error": r.get("boundary_error"), "constraint_violation": r.get("constraint_violation"),
-        **phase_times(res), "wall_time_s": res.stats.wall_time_s, "evaluations": res.stats.evaluations,
-        "iterations": res.stats.iterations, "message": res.message,
+        "solver": label,
+        "success": bool(res.success),
+        "status": str(res.status),
+        "objective": m.get("objective"),
+        "objective_replayed": r.get("objective"),
+        "boundary_error": r.get("boundary_error"),
+        "constraint_violation": r.get("constraint_violation"),
+        **phase_times(res),
+        "wall_time_s": res.stats.wall_time_s,
+        "evaluations": res.stats.evaluations,
+        "iterations": res.stats.iterations,
+        "message": res.message,
         "metrics_replayed": r,
     }
     for metric, _, _ in paper_figures(cfg.paper):
@@ -99,9 +123,16 @@ def select(plan: list[tuple[str, str, dict]], solvers) -> list[tuple[str, str, d
     return [p for p in plan if p[0] in solvers or (p[1] in solvers and p[0] != registry.HYBRID[0])]
 
 
-def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[str, ...] | None = None,
-                seed: int | None = None, large: dict | None = None, progress: bool = False,
-                say=None, crosscheck: bool = False) -> dict:
+def run_compare(
+    problem_path: str | Path,
+    out_dir: str | Path,
+    solvers: tuple[str, ...] | None = None,
+    seed: int | None = None,
+    large: dict | None = None,
+    progress: bool = False,
+    say=None,
+    crosscheck: bool = False,
+) -> dict:
     """Run every applicable solver on a problem file and write the comparison; returns it.
     ``say(line)`` (e.g. ``print``) reports each solver as it starts and ends. ``crosscheck``: also replay each
     solver's result in MuJoCo (its figures in its folder) and append the cross-check table to
@@ -129,7 +160,9 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
                 say(f"[{k + 1}/{len(plan)}] {label}: skipped, no {source} result to warm-start from")
                 continue
             guess = best_source
-        say(f"[{k + 1}/{len(plan)}] {label}: solving with {name}{f' from the best {source} result' if guess else ''} ...")
+        say(
+            f"[{k + 1}/{len(plan)}] {label}: solving with {name}{f' from the best {source} result' if guess else ''} ..."
+        )
         try:
             res = solve(problem, name, changes or None, guess=guess, progress=progress)
         except (ValueError, RuntimeError) as exc:
@@ -139,17 +172,25 @@ def run_compare(problem_path: str | Path, out_dir: str | Path, solvers: tuple[st
         stopped = res.status == "interrupted" or interrupts.requested()
         save_result(res, out / label, figures=not stopped)
         entries.append(Entry(label, res))
-        say(f"[{k + 1}/{len(plan)}] {label}: {'ok' if res.success else res.status.value}, objective "
-            f"{format_cell((res.replay_metrics or res.metrics).get('objective'))}, {res.stats.wall_time_s:.1f} s")
+        say(
+            f"[{k + 1}/{len(plan)}] {label}: {'ok' if res.success else res.status.value}, objective "
+            f"{format_cell((res.replay_metrics or res.metrics).get('objective'))}, {res.stats.wall_time_s:.1f} s"
+        )
         if name == source:
-            score = (res.replay_metrics or res.metrics)
+            score = res.replay_metrics or res.metrics
             if best_source is None or _better(score, best_source.replay_metrics or best_source.metrics):
                 best_source = res
     rows = [_row(e.label, e.result, cfg, e.error, e.status) for e in entries]
     _gaps(rows, entries)
-    comp: dict[str, Any] = {"problem": problem.name, "model": problem.model.name, "paper": cfg.paper,
-                            "choices": list(cfg.choices), "rows": rows, "interrupted": stopped,
-                            "wall_time_s": time.perf_counter() - t0}
+    comp: dict[str, Any] = {
+        "problem": problem.name,
+        "model": problem.model.name,
+        "paper": cfg.paper,
+        "choices": list(cfg.choices),
+        "rows": rows,
+        "interrupted": stopped,
+        "wall_time_s": time.perf_counter() - t0,
+    }
     from ..core.provenance import provenance
 
     comp.update(provenance())  # commit and versions
@@ -199,7 +240,12 @@ def _gaps(rows: list[dict], entries: list[Entry]) -> None:
         return a / b if a is not None and b else None
 
     for r, e in zip(rows, entries):
-        if e.result is None or e.result.solver != compared or not r.get("success") or r.get("objective_replayed") is None:
+        if (
+            e.result is None
+            or e.result.solver != compared
+            or not r.get("success")
+            or r.get("objective_replayed") is None
+        ):
             continue  # an infeasible result has no gap to speak of
         r["gap_pct"] = 100 * (r["objective_replayed"] - J) / abs(J) if J else None
         r["time_ratio"] = ratio(r["wall_time_s"], col["wall_time_s"])
@@ -261,12 +307,22 @@ def comparison_markdown(comp: dict) -> str:
     lines = [f"# {comp['problem']} ({comp['model']})", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for r in comp["rows"]:
         flag = marks.get(r["solver"], "")
-        cells = [format_cell(r.get(k), flag) if k != "status" else status_label(r) + (f" {flag}" if flag else "")
-                 for k in keys]
+        cells = [
+            format_cell(r.get(k), flag) if k != "status" else status_label(r) + (f" {flag}" if flag else "")
+            for k in keys
+        ]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += [""] + [f"{mark} {label}: not a result, {next(r for r in comp['rows'] if r['solver'] == label)['message']}"
-                     for label, mark in marks.items()]
-    lines += ["", "Measured on the replay: the solver's controls integrated open loop by CVODES. Times: build_s is "
-              "collocation's NLP build or the GA's compile and set-up, solve_s IPOPT or the GA's search, replay_s the "
-              "final CVODES replay.", f"Paper: {comp['paper']}", "", "Choices:"] + [f"- {c}" for c in comp["choices"]]
+    lines += [""] + [
+        f"{mark} {label}: not a result, {next(r for r in comp['rows'] if r['solver'] == label)['message']}"
+        for label, mark in marks.items()
+    ]
+    lines += [
+        "",
+        "Measured on the replay: the solver's controls integrated open loop by CVODES. Times: build_s is "
+        "collocation's NLP build or the GA's compile and set-up, solve_s IPOPT or the GA's search, replay_s the "
+        "final CVODES replay.",
+        f"Paper: {comp['paper']}",
+        "",
+        "Choices:",
+    ] + [f"- {c}" for c in comp["choices"]]
     return "\n".join(lines) + "\n"

@@ -14,6 +14,7 @@ Two ways, compared on a common hypervolume reference point:
 * :func:`nsga_front`: NSGA-II over the torque-spline parameters with T a gene
   (see :mod:`sphere_opt.solvers.ga`).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -39,10 +40,17 @@ def _with_cap(problem, cap: float | None):
 
 def _record(cap: float, res, t0: float, **extra) -> dict:
     m = res.replay_metrics or res.metrics
-    return {"cap": float(cap), "success": bool(res.success), "final_time": res.metrics["final_time"],
-            "peak_power": m["peak_power"], "peak_power_nlp": res.metrics["peak_power"],
-            "constraint_violation": m["constraint_violation"], "message": res.message,
-            "wall_time_s": time.perf_counter() - t0, **extra}
+    return {
+        "cap": float(cap),
+        "success": bool(res.success),
+        "final_time": res.metrics["final_time"],
+        "peak_power": m["peak_power"],
+        "peak_power_nlp": res.metrics["peak_power"],
+        "constraint_violation": m["constraint_violation"],
+        "message": res.message,
+        "wall_time_s": time.perf_counter() - t0,
+        **extra,
+    }
 
 
 def _load(problem_path: str, solver: str, options: dict | None):
@@ -84,8 +92,9 @@ def least_power_point(problem_path: str | Path, options: dict | None = None) -> 
     return _record(res.metrics["peak_power"], res, t0, end_point=True), res
 
 
-def collocation_front(problem_path: str | Path, caps, executor: Executor | None = None, n_chains: int = 2,
-                      options: dict | None = None) -> list[dict]:
+def collocation_front(
+    problem_path: str | Path, caps, executor: Executor | None = None, n_chains: int = 2, options: dict | None = None
+) -> list[dict]:
     """Epsilon-constraint front: one record per cap (cap, final_time, peak_power, success,
     message, ...), plus the low-power end point (``end_point: True``), sorted by cap.
 
@@ -99,16 +108,26 @@ def collocation_front(problem_path: str | Path, caps, executor: Executor | None 
         n_chains: how many independent warm-started chains to split the feasible caps into.
     """
     if isinstance(executor, ThreadPoolExecutor):
-        raise ValueError("IPOPT with MUMPS is not thread-safe: pass a process-based executor "
-                         "(ProcessPoolExecutor, a Dask Client's executor), not a ThreadPoolExecutor")
+        raise ValueError(
+            "IPOPT with MUMPS is not thread-safe: pass a process-based executor "
+            "(ProcessPoolExecutor, a Dask Client's executor), not a ThreadPoolExecutor"
+        )
     end, end_res = least_power_point(problem_path, options)
     if not end_res.success:
         raise RuntimeError(f"the least-peak-power end of the front did not solve: {end_res.message}")
     p_min = end["peak_power_nlp"]
     caps = sorted(float(c) for c in caps)
-    below = [{"cap": c, "success": False, "final_time": None, "peak_power": None,
-              "message": f"infeasible: below the least peak power {p_min:.4g} W over the allowed horizons"}
-             for c in caps if c < p_min]
+    below = [
+        {
+            "cap": c,
+            "success": False,
+            "final_time": None,
+            "peak_power": None,
+            "message": f"infeasible: below the least peak power {p_min:.4g} W over the allowed horizons",
+        }
+        for c in caps
+        if c < p_min
+    ]
     feasible = [c for c in caps if c >= p_min]
     chains = [list(c) for c in np.array_split(np.array(feasible), max(1, min(n_chains, len(feasible)))) if len(c)]
     guess = end_res.trajectory

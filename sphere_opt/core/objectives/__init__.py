@@ -5,6 +5,7 @@ The problem's ``Objective`` (a weight per term plus the terms' options), the pro
 NLP all derive from :data:`TERMS`. Adding a term: one module defining ``TERM`` (an
 :class:`~.base.ObjectiveTerm`) and one line below.
 """
+
 from __future__ import annotations
 
 from . import effort, energy, final_time, path_error, peak_power

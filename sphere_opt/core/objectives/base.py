@@ -21,6 +21,7 @@ A term is written once and read by every solver:
 point (or a row of points). ``options``: the term's own settings, fields of the problem's
 ``Objective`` next to its weight (e.g. ``peak_power_mode``), each ``(name, choices, default)``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -1,4 +1,5 @@
 """effort [N^2 m^2 s]: int of the motor torques squared, summed over the motors, dt."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
@@ -25,5 +26,4 @@ class Effort(ObjectiveTerm):
         return ca.sumsqr(q.u)
 
 
-TERM = Effort("effort", "N^2 m^2 s", "int (tau1^2 + tau2^2 + ...) dt, the motor torques squared",
-              quadrature="integral")
+TERM = Effort("effort", "N^2 m^2 s", "int (tau1^2 + tau2^2 + ...) dt, the motor torques squared", quadrature="integral")

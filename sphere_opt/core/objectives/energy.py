@@ -5,6 +5,7 @@ absolute power of each motor. The NLPs carry it exactly through slack variables 
 form, :mod:`.base`): sigma_i >= |P_i| at every quadrature point, the objective the quadrature of
 sigma_1 + sigma_2; no smoothing of |P| changes its meaning.
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING

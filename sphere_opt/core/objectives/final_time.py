@@ -1,4 +1,5 @@
 """final_time [s]: the horizon T."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING

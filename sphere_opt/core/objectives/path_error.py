@@ -1,4 +1,5 @@
 """path_error [m]: the path error's max over t (``max``) or its RMS over time (``rms``)."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
@@ -35,5 +36,12 @@ class PathError(ObjectiveTerm):
         return q.err2
 
 
-TERM = PathError("path_error", "m", "the path error's max over t (path_measure max) or its RMS over time (rms)",
-                 needs_path=True, quadrature="mean", rank=70, options=(("path_measure", ("max", "rms"), "rms"),))
+TERM = PathError(
+    "path_error",
+    "m",
+    "the path error's max over t (path_measure max) or its RMS over time (rms)",
+    needs_path=True,
+    quadrature="mean",
+    rank=70,
+    options=(("path_measure", ("max", "rms"), "rms"),),
+)

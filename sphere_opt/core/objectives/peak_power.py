@@ -1,4 +1,5 @@
 """peak_power [W]: max over t of the motor power, per motor (``each``) or summed (``sum``, paper eq 40)."""
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
@@ -32,5 +33,10 @@ class PeakPower(ObjectiveTerm):
         return rows - e, -np.inf, 0.0
 
 
-TERM = PeakPower("peak_power", "W", "max over t of |P_i| over the motors (peak_power_mode each), or of "
-                 "|P1| + |P2| (sum, paper eq 40)", rank=50, options=(("peak_power_mode", ("each", "sum"), "each"),))
+TERM = PeakPower(
+    "peak_power",
+    "W",
+    "max over t of |P_i| over the motors (peak_power_mode each), or of |P1| + |P2| (sum, paper eq 40)",
+    rank=50,
+    options=(("peak_power_mode", ("each", "sum"), "each"),),
+)

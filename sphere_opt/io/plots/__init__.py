@@ -6,6 +6,7 @@ matplotlib (Agg backend) is imported only when a figure is made. Each figure fun
 :class:`~sphere_opt.io.result.Result` and returns a matplotlib Figure, or None where it does not
 apply (no path, no replay, no GA history); :func:`save_figures` writes them all.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -34,8 +35,12 @@ def save_figures(result, out: str | Path, formats=("png",), dpi: int = DPI) -> l
     """Write every figure that applies to ``result`` into ``out`` as <name>.<fmt> for each of
     ``formats`` (``png``, ``pdf``, ``svg``; a sequence or a comma-separated string) at ``dpi``;
     returns the files written."""
-    return one_at_a_time([(stem, lambda make=make: make(result)) for stem, make in FIGURES.items()], Path(out),
-                         parse_formats(formats), dpi)
+    return one_at_a_time(
+        [(stem, lambda make=make: make(result)) for stem, make in FIGURES.items()],
+        Path(out),
+        parse_formats(formats),
+        dpi,
+    )
 
 
 def _save(fig, path: str | Path) -> Path:
@@ -44,6 +49,19 @@ def _save(fig, path: str | Path) -> Path:
     return save(fig, path.parent, path.stem, (path.suffix.lstrip(".") or "png",))[0]
 
 
-__all__ = ["FIGURES", "FORMATS", "save_figures", "overlay_figures", "path_figure", "path_error_figure",
-           "plan_replay_figure", "angles_figure", "torques_figure", "powers_figure", "convergence_figure",
-           "overlay_signal_figure", "overlay_path_figure", "parse_formats"]
+__all__ = [
+    "FIGURES",
+    "FORMATS",
+    "save_figures",
+    "overlay_figures",
+    "path_figure",
+    "path_error_figure",
+    "plan_replay_figure",
+    "angles_figure",
+    "torques_figure",
+    "powers_figure",
+    "convergence_figure",
+    "overlay_signal_figure",
+    "overlay_path_figure",
+    "parse_formats",
+]

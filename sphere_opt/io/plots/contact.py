@@ -1,4 +1,5 @@
 """The contact figure of any result: the normal force, the tangential force and their ratio."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -10,7 +11,11 @@ def contact_axes(pyplot, t, N, F, heading, mujoco=None, label="model", mu=None):
     """Three stacked axes over t: N [N], |F_t| [N] and |F_t| / N, with MuJoCo's (t, N, |F_t|) dashed."""
     fig, axes = pyplot.subplots(3, 1, figsize=(7, 7.5), sharex=True)
     with np.errstate(divide="ignore", invalid="ignore"):
-        series = [(axes[0], N, "N [N]"), (axes[1], F, "|F_t| [N]"), (axes[2], np.where(N > 0, F / N, np.nan), "|F_t| / N")]
+        series = [
+            (axes[0], N, "N [N]"),
+            (axes[1], F, "|F_t| [N]"),
+            (axes[2], np.where(N > 0, F / N, np.nan), "|F_t| / N"),
+        ]
         for k, (ax, y, lab) in enumerate(series):
             ax.plot(t, y, lw=2.5 if mujoco else 1.2, alpha=0.6 if mujoco else 1.0, label=label)
             if mujoco is not None:
@@ -34,5 +39,6 @@ def contact_figure(result):
     trajectory, with the problem's friction bound when it has one."""
     rep = result.best.report
     F = np.hypot(rep["contact_Fx"], rep["contact_Fy"])
-    return contact_axes(plt(), rep["t"], rep["contact_N"], F, title(result, "contact force"),
-                         mu=result.problem.bounds.friction)
+    return contact_axes(
+        plt(), rep["t"], rep["contact_N"], F, title(result, "contact force"), mu=result.problem.bounds.friction
+    )

@@ -1,6 +1,7 @@
 """Figures of where the robot went: the ground path against the desired one (full model) or the
 motion along the line against its targets (planar), the path error against time with its
 tolerance band, and the plan (the solver's own grid) against its CVODES replay."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -62,8 +63,15 @@ def _line_figure(result, plt):
             ax.plot(traj.report["t"], traj.report[key], **st)
         T = float(result.best.report["t"][-1])
         if key in term:
-            ax.plot([T], [term[key]], "*", color="firebrick", ms=12, zorder=6,
-                    label=f"target {style.symbol(key)}(T) = {term[key]:g} {style.SYMBOLS[key][1]}")
+            ax.plot(
+                [T],
+                [term[key]],
+                "*",
+                color="firebrick",
+                ms=12,
+                zorder=6,
+                label=f"target {style.symbol(key)}(T) = {term[key]:g} {style.SYMBOLS[key][1]}",
+            )
             ax.axhline(term[key], color="firebrick", lw=0.8, ls=":", zorder=1)
         if key in prob.initial:
             ax.plot([0.0], [prob.initial[key]], "*", color="green", ms=10, zorder=6, label=f"{style.symbol(key)}(0)")
@@ -86,7 +94,9 @@ def path_error_figure(result):
         return None
     plt = style.plt()
     reference = spec.error == "reference"
-    fig, axes = plt.subplots(2 if reference else 1, 1, figsize=(7, 5.6 if reference else 3.8), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(
+        2 if reference else 1, 1, figsize=(7, 5.6 if reference else 3.8), sharex=True, squeeze=False
+    )
     ax = axes[0, 0]
     for traj, st in curves(result):
         rep = traj.report
@@ -94,8 +104,16 @@ def path_error_figure(result):
     tol = spec.tolerance
     T = float(result.best.report["t"][-1])
     if tol is not None:
-        ax.fill_between([spec.join_time, T], 0.0, tol, color="green", alpha=0.15, lw=0,
-                        label=f"tolerance {tol:g} m from t = {spec.join_time:g} s", zorder=0)
+        ax.fill_between(
+            [spec.join_time, T],
+            0.0,
+            tol,
+            color="green",
+            alpha=0.15,
+            lw=0,
+            label=f"tolerance {tol:g} m from t = {spec.join_time:g} s",
+            zorder=0,
+        )
         ax.plot([spec.join_time, T], [tol, tol], color="green", lw=1.0)
     what = "distance to the reference point" if reference else "distance to the path"
     ax.set(ylabel="path error [m]", title=title(result, f"path error: {what}"))
@@ -146,14 +164,29 @@ def plan_replay_figure(result):
     if result.problem.path is not None:
         e_plan = path_errors(result.problem, plan, t)
         e_rep = np.interp(t, rep["t"], path_errors(result.problem, rep, rep["t"]))
-        ax.plot(t, np.maximum(np.abs(e_plan - e_rep), 1e-9), color="#d62728", lw=1.0, ls=(0, (5, 2)),
-                label="|path error: plan − replay|")
+        ax.plot(
+            t,
+            np.maximum(np.abs(e_plan - e_rep), 1e-9),
+            color="#d62728",
+            lw=1.0,
+            ls=(0, (5, 2)),
+            label="|path error: plan − replay|",
+        )
         tol = result.settings.get("replay_path_tol")
         if tol is not None and m.get("max_path_error") is not None and rm.get("max_path_error") is not None:
-            text.append(f"largest path error: plan {m['max_path_error']:.4g} m, replay {rm['max_path_error']:.4g} m "
-                        f"(to agree within {tol:g} m)")
-    ax.text(0.01, 0.04, "\n".join(text), transform=ax.transAxes,
-            fontsize=8, color="0.2", bbox=dict(fc="white", ec="0.8", alpha=0.9))
+            text.append(
+                f"largest path error: plan {m['max_path_error']:.4g} m, replay {rm['max_path_error']:.4g} m "
+                f"(to agree within {tol:g} m)"
+            )
+    ax.text(
+        0.01,
+        0.04,
+        "\n".join(text),
+        transform=ax.transAxes,
+        fontsize=8,
+        color="0.2",
+        bbox=dict(fc="white", ec="0.8", alpha=0.9),
+    )
     ax.set(yscale="log", ylabel="gap [m]", xlabel="t [s]")
     ax.legend(loc="center right")  # the text sits at the bottom left
     why = "the replay agrees" if result.success else result.message.split(", but ")[-1]

@@ -1,6 +1,7 @@
 """Overlays of several solvers' results on one problem (``compare``): torques, powers, speeds
 and ground paths of every replay, each solver in its own colour, dash pattern and marker, drawn
 widest first so that lines that coincide stay visible."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -60,8 +61,14 @@ def overlay_path_figure(entries):
     plt = style.plt()
     fig, ax = plt.subplots(figsize=(6.4, 6))
     if prob.path is not None:
-        ax.plot(*prob.path.path.reference(np.linspace(0, 1, 600), 1.0), color="0.45", ls=(0, (5, 3)), lw=1.0,
-                label="desired path", zorder=1)
+        ax.plot(
+            *prob.path.path.reference(np.linspace(0, 1, 600), 1.0),
+            color="0.45",
+            ls=(0, (5, 3)),
+            lw=1.0,
+            label="desired path",
+            zorder=1,
+        )
     for k, (lab, res) in enumerate(pairs):
         rep = res.best.report
         ok = "" if res.success else " (FAILED)"

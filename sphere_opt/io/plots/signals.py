@@ -2,6 +2,7 @@
 a GA's convergence. Bounds come from the Problem and are drawn; angles that stay bounded get
 their own axes, angles that wind up (the shell's, and lambda as the shell rolls round the
 pendulum) are shown as rates, so that alpha or xi is not flattened against them."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -40,8 +41,16 @@ def angles_figure(result):
             ax.plot(t, data[name], color=style.COLORS[k], ls=style.DASHES[k], lw=1.4, label=symbol(name))
         unit = style.SYMBOLS[names[0]][1]
         ax.set(ylabel=f"{', '.join(symbol(n) for n in names)} [{unit}]")
-        ax.text(0.01, 0.03, what, transform=ax.transAxes, va="bottom", fontsize=8, color="0.3",
-                bbox=dict(fc="white", ec="none", alpha=0.8))
+        ax.text(
+            0.01,
+            0.03,
+            what,
+            transform=ax.transAxes,
+            va="bottom",
+            fontsize=8,
+            color="0.3",
+            bbox=dict(fc="white", ec="none", alpha=0.8),
+        )
         if len(names) == 1 and names[0] in prob.bounds.angles:
             lo, hi = prob.bounds.angles[names[0]]
             hline_bounds(ax, lo, hi, f"bound [{lo:g}, {hi:g}] rad")
@@ -73,8 +82,14 @@ def torques_figure(result):
     if n == 2:
         ax = axes[1, 0]
         for k, m in enumerate(_motors(result)):
-            ax.plot(t, np.gradient(rep[m.torque], t), color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.2,
-                    label=f"d{symbol(m.torque)}/dt")
+            ax.plot(
+                t,
+                np.gradient(rep[m.torque], t),
+                color=MOTOR_COLORS[k],
+                ls=style.DASHES[k],
+                lw=1.2,
+                label=f"d{symbol(m.torque)}/dt",
+            )
         hline_bounds(ax, -b.tau_rate, b.tau_rate, f"slew limit ±{b.tau_rate:g} N·m/s")
         ax.set(ylabel="torque rate [N·m/s]")
         ax.legend(loc="best")
@@ -96,13 +111,27 @@ def powers_figure(result):
         p = rep[m.power]
         ax.plot(t, p, color=MOTOR_COLORS[k], ls=style.DASHES[k], lw=1.5, label=symbol(m.power))
         i = int(np.argmax(np.abs(p)))
-        ax.plot(t[i], p[i], "o", color=MOTOR_COLORS[k], ms=6, zorder=5,
-                label=f"peak |{symbol(m.power)}| = {abs(p[i]):.3g} W at t = {t[i]:.2f} s")
+        ax.plot(
+            t[i],
+            p[i],
+            "o",
+            color=MOTOR_COLORS[k],
+            ms=6,
+            zorder=5,
+            label=f"peak |{symbol(m.power)}| = {abs(p[i]):.3g} W at t = {t[i]:.2f} s",
+        )
     if len(motors) > 1 and (b.power_sum is not None or prob.objective.peak_power_mode == "sum"):
-        ax.plot(t, sum(np.abs(rep[m.power]) for m in motors), color="0.3", lw=1.0,
-                label=" + ".join(f"|{symbol(m.power)}|" for m in motors))
+        ax.plot(
+            t,
+            sum(np.abs(rep[m.power]) for m in motors),
+            color="0.3",
+            lw=1.0,
+            label=" + ".join(f"|{symbol(m.power)}|" for m in motors),
+        )
         if b.power_sum is not None:
-            ax.axhline(b.power_sum, color="darkorange", ls=(0, (4, 2)), lw=1.0, label=f"cap on |P₁| + |P₂|: {b.power_sum:g} W")
+            ax.axhline(
+                b.power_sum, color="darkorange", ls=(0, (4, 2)), lw=1.0, label=f"cap on |P₁| + |P₂|: {b.power_sum:g} W"
+            )
     if b.power is not None:
         hline_bounds(ax, -b.power, b.power, f"power cap ±{b.power:g} W")
     ax.axhline(0.0, color="0.4", lw=0.6)
@@ -125,10 +154,13 @@ def convergence_figure(result):
     feasible = np.asarray(hist.get("best_cv", np.zeros(best.size)), dtype=float) <= 0
     ax.plot(gen, np.where(feasible, best, np.nan), color="#1f77b4", lw=1.6, label="best (feasible)")
     if not feasible.all():
-        ax.plot(gen, np.where(feasible, np.nan, best), color="0.55", ls=(0, (1, 1.5)), lw=1.4,
-                label="best (infeasible)")
+        ax.plot(
+            gen, np.where(feasible, np.nan, best), color="0.55", ls=(0, (1, 1.5)), lw=1.4, label="best (infeasible)"
+        )
     if "mean" in hist:
-        ax.plot(gen, np.asarray(hist["mean"], dtype=float), color="#ff7f0e", ls=(0, (5, 2)), lw=1.2, label="mean", alpha=0.8)
+        ax.plot(
+            gen, np.asarray(hist["mean"], dtype=float), color="#ff7f0e", ls=(0, (5, 2)), lw=1.2, label="mean", alpha=0.8
+        )
     ax.set(xlabel="generation", ylabel="objective", title=title(result, "GA convergence"))
     if np.all(best[np.isfinite(best)] > 0):
         ax.set_yscale("log")

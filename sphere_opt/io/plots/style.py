@@ -1,6 +1,7 @@
 """Shared figure machinery: the lazily imported matplotlib (Agg), symbols and units of the
 report quantities, titles, distinct line styles for overlays, bounds drawn as bands, and saving
 in several formats."""
+
 from __future__ import annotations
 
 import os
@@ -14,12 +15,29 @@ DPI = 150  # readable on screen and in print at the default figure sizes
 # report name -> (symbol, unit) as in the paper: tau_i motor torques, lam, xi joint angles,
 # alpha the planar pendulum angle, P_i motor powers
 SYMBOLS = {
-    "x": ("x", "m"), "y": ("y", "m"), "v": ("v", "m/s"), "vx": ("ẋ", "m/s"), "vy": ("ẏ", "m/s"),
-    "tau1": ("τ₁", "N·m"), "tau2": ("τ₂", "N·m"), "power1": ("P₁", "W"), "power2": ("P₂", "W"),
-    "lam": ("λ", "rad"), "xi": ("ξ", "rad"), "lam_dot": ("λ̇", "rad/s"), "xi_dot": ("ξ̇", "rad/s"),
-    "alpha": ("α", "rad"), "alpha_dot": ("α̇", "rad/s"), "phi": ("φ", "rad"), "phi_dot": ("φ̇", "rad/s"),
-    "theta": ("θ", "rad"), "psi": ("ψ", "rad"),
-    "wx": ("$\\omega_x$", "rad/s"), "wy": ("$\\omega_y$", "rad/s"), "wz": ("$\\omega_z$", "rad/s"), "energy": ("E", "J"),
+    "x": ("x", "m"),
+    "y": ("y", "m"),
+    "v": ("v", "m/s"),
+    "vx": ("ẋ", "m/s"),
+    "vy": ("ẏ", "m/s"),
+    "tau1": ("τ₁", "N·m"),
+    "tau2": ("τ₂", "N·m"),
+    "power1": ("P₁", "W"),
+    "power2": ("P₂", "W"),
+    "lam": ("λ", "rad"),
+    "xi": ("ξ", "rad"),
+    "lam_dot": ("λ̇", "rad/s"),
+    "xi_dot": ("ξ̇", "rad/s"),
+    "alpha": ("α", "rad"),
+    "alpha_dot": ("α̇", "rad/s"),
+    "phi": ("φ", "rad"),
+    "phi_dot": ("φ̇", "rad/s"),
+    "theta": ("θ", "rad"),
+    "psi": ("ψ", "rad"),
+    "wx": ("$\\omega_x$", "rad/s"),
+    "wy": ("$\\omega_y$", "rad/s"),
+    "wz": ("$\\omega_z$", "rad/s"),
+    "energy": ("E", "J"),
 }
 
 
@@ -30,8 +48,16 @@ def plt():
     matplotlib.use("Agg")
     import matplotlib.pyplot as pyplot
 
-    pyplot.rcParams.update({"font.size": 10, "axes.titlesize": 10, "legend.fontsize": 8, "axes.grid": True,
-                            "grid.alpha": 0.3, "figure.dpi": 100})
+    pyplot.rcParams.update(
+        {
+            "font.size": 10,
+            "axes.titlesize": 10,
+            "legend.fontsize": 8,
+            "axes.grid": True,
+            "grid.alpha": 0.3,
+            "figure.dpi": 100,
+        }
+    )
     return pyplot
 
 
@@ -131,8 +157,15 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 def overlay_style(k: int, n: int, n_points: int) -> dict:
     """Line style of the k-th of n overlaid lines with n_points samples."""
     every = max(1, n_points // 12)
-    return dict(color=COLORS[k % len(COLORS)], ls=DASHES[k % len(DASHES)], lw=max(1.0, 3.2 - 2.2 * k / max(n - 1, 1)),
-                marker=MARKERS[k % len(MARKERS)], ms=4, markevery=(int(k * every / max(n, 1)), every), zorder=2 + k)
+    return dict(
+        color=COLORS[k % len(COLORS)],
+        ls=DASHES[k % len(DASHES)],
+        lw=max(1.0, 3.2 - 2.2 * k / max(n - 1, 1)),
+        marker=MARKERS[k % len(MARKERS)],
+        ms=4,
+        markevery=(int(k * every / max(n, 1)), every),
+        zorder=2 + k,
+    )
 
 
 def plan_replay_style(which: str) -> dict:

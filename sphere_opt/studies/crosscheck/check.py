@@ -13,6 +13,7 @@ The agreement figures, all maxima over the run unless said otherwise:
   the model's ``contact`` Function on the result's motion; ``slip_max`` [m/s]: MuJoCo's slip
   speed at the contact; ``friction_required_mujoco``: max |F_t| / N in MuJoCo.
 """
+
 from __future__ import annotations
 
 import time
@@ -45,7 +46,8 @@ def compare_runs(res: ResultFolder, run: MujocoRun) -> dict:
     d = np.hypot(x - c["x"], y - c.get("y", np.zeros_like(t)))
     lam, xi = res.full_columns["lam"], res.full_columns["xi"]
     out = {
-        "path_diff_max": float(d.max()), "path_diff_final": float(d[-1]),
+        "path_diff_max": float(d.max()),
+        "path_diff_final": float(d[-1]),
         "lam_diff_max": float(np.max(np.abs(_on(t, run, run.x[6]) - lam))),
         "xi_diff_max": float(np.max(np.abs(_on(t, run, run.x[7]) - xi))),
         "energy_work_residual_mujoco": run.energy_work_residual(),
@@ -64,7 +66,9 @@ def compare_runs(res: ResultFolder, run: MujocoRun) -> dict:
     return out
 
 
-def crosscheck(folder, settings: MujocoSettings | None = None, tolerance: float | None = None) -> tuple[dict, ResultFolder, MujocoRun]:
+def crosscheck(
+    folder, settings: MujocoSettings | None = None, tolerance: float | None = None
+) -> tuple[dict, ResultFolder, MujocoRun]:
     """Cross-check a result folder: (summary dict, the folder read, the MuJoCo run).
 
     The summary has the agreement figures, ``ok`` (path_diff_max <= tolerance, or None without
@@ -75,13 +79,23 @@ def crosscheck(folder, settings: MujocoSettings | None = None, tolerance: float 
     t0 = time.perf_counter()
     run = run_mujoco(res, settings)
     wall = time.perf_counter() - t0
-    summary = {"problem": res.problem, "model": res.model, "solver": res.solver,
-               "against": res.integrator,
-               **compare_runs(res, run), "tolerance": tolerance}
+    summary = {
+        "problem": res.problem,
+        "model": res.model,
+        "solver": res.solver,
+        "against": res.integrator,
+        **compare_runs(res, run),
+        "tolerance": tolerance,
+    }
     summary["ok"] = None if tolerance is None else bool(summary["path_diff_max"] <= tolerance)
     T = float(res.t[-1])
-    summary["mujoco"] = {"wall_time_s": wall, "wall_time_per_sim_s": wall / T, "steps": run.info["steps"],
-                         "step_wall_time_per_sim_s": run.info["wall_time_s"] / T,
-                         "radius": run.info["radius"], "penetration": run.info["penetration"],
-                         "settings": run.info["settings"]}
+    summary["mujoco"] = {
+        "wall_time_s": wall,
+        "wall_time_per_sim_s": wall / T,
+        "steps": run.info["steps"],
+        "step_wall_time_per_sim_s": run.info["wall_time_s"] / T,
+        "radius": run.info["radius"],
+        "penetration": run.info["penetration"],
+        "settings": run.info["settings"],
+    }
     return summary, res, run

@@ -1,20 +1,38 @@
 """The ``crosscheck`` command, and the ``--crosscheck`` step of ``solve`` and ``compare``."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 from .figures import overlay_figures
 
-LINES = ("path_diff_max", "path_diff_final", "lam_diff_max", "xi_diff_max", "energy_work_residual_mujoco",
-         "energy_work_residual_result", "slip_max", "normal_force_diff_max", "tangential_force_diff_max",
-         "friction_required_result", "friction_required_mujoco")
-UNITS = {"path_diff_max": "m", "path_diff_final": "m", "lam_diff_max": "rad", "xi_diff_max": "rad",
-         "energy_work_residual_mujoco": "J", "energy_work_residual_result": "J", "slip_max": "m/s",
-         "normal_force_diff_max": "N", "tangential_force_diff_max": "N"}
+LINES = (
+    "path_diff_max",
+    "path_diff_final",
+    "lam_diff_max",
+    "xi_diff_max",
+    "energy_work_residual_mujoco",
+    "energy_work_residual_result",
+    "slip_max",
+    "normal_force_diff_max",
+    "tangential_force_diff_max",
+    "friction_required_result",
+    "friction_required_mujoco",
+)
+UNITS = {
+    "path_diff_max": "m",
+    "path_diff_final": "m",
+    "lam_diff_max": "rad",
+    "xi_diff_max": "rad",
+    "energy_work_residual_mujoco": "J",
+    "energy_work_residual_result": "J",
+    "slip_max": "m/s",
+    "normal_force_diff_max": "N",
+    "tangential_force_diff_max": "N",
+}
 
 
-def crosscheck_folder(folder, tolerance: float | None = None, out: Path | None = None,
-                      figures: bool = True) -> dict:
+def crosscheck_folder(folder, tolerance: float | None = None, out: Path | None = None, figures: bool = True) -> dict:
     """Cross-check a result folder; writes crosscheck.json and the overlay figures into ``out``
     (default: the folder itself) and returns the summary."""
     from ...core.jsondata import strict_json
@@ -47,8 +65,15 @@ def summary_lines(summary: dict) -> list[str]:
 
 def markdown_section(summaries: dict[str, dict]) -> str:
     """A Markdown section for a comparison report: one row per solver, links to the figures."""
-    cols = ("path_diff_max", "path_diff_final", "lam_diff_max", "xi_diff_max", "slip_max",
-            "friction_required_result", "friction_required_mujoco")
+    cols = (
+        "path_diff_max",
+        "path_diff_final",
+        "lam_diff_max",
+        "xi_diff_max",
+        "slip_max",
+        "friction_required_result",
+        "friction_required_mujoco",
+    )
     lines = ["", "## MuJoCo cross-check", "", "| solver | " + " | ".join(cols) + " |", "|---" * (len(cols) + 1) + "|"]
     for label, s in summaries.items():
         lines.append(f"| {label} | " + " | ".join("—" if s.get(c) is None else f"{s[c]:.3g}" for c in cols) + " |")

@@ -3,6 +3,7 @@ Kane model's motion is drawn over Visual Nastran's).
 
 Imports matplotlib only, never MuJoCo.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -25,8 +26,9 @@ def overlay_figures(summary: dict, res, run, out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(5.5, 5))
     ax.plot(c["x"], c.get("y", np.zeros_like(t)), lw=2.5, alpha=0.6, label=lab_r)
     ax.plot(run.x[0], run.x[1], "k--", lw=1, label=lab_m)
-    ax.set(xlabel="x [m]", ylabel="y [m]",
-           title=f"{title}: path\n(largest difference {summary['path_diff_max']:.2g} m)")
+    ax.set(
+        xlabel="x [m]", ylabel="y [m]", title=f"{title}: path\n(largest difference {summary['path_diff_max']:.2g} m)"
+    )
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
@@ -45,8 +47,11 @@ def overlay_figures(summary: dict, res, run, out: Path) -> list[Path]:
     ax.plot(t, c["energy"] - c["energy"][0], lw=2.5, alpha=0.6, label=f"E - E(0), {lab_r}")
     ax.plot(run.t, run.energy - run.energy[0], "k--", lw=1, label="E - E(0), MuJoCo")
     ax.plot(run.t, run.work, "r:", lw=1.2, label="motor work W, MuJoCo")
-    ax.set(xlabel="t [s]", ylabel="[J]", title=f"{title}: energy balance\n(MuJoCo: max |E - E(0) - W| = "
-                                                 f"{summary['energy_work_residual_mujoco']:.2g} J)")
+    ax.set(
+        xlabel="t [s]",
+        ylabel="[J]",
+        title=f"{title}: energy balance\n(MuJoCo: max |E - E(0) - W| = {summary['energy_work_residual_mujoco']:.2g} J)",
+    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     files.append(_save(fig, out / "crosscheck_energy.png"))
@@ -65,6 +70,18 @@ def overlay_figures(summary: dict, res, run, out: Path) -> list[Path]:
 
     if "contact_N" in c:
         model_F = np.hypot(c["contact_Fx"], c["contact_Fy"])
-        files.append(_save(contact_axes(plt, t, c["contact_N"], model_F, f"{title}: contact force",
-                                         (run.t, run.N, np.hypot(*run.F_t)), lab_r), out / "crosscheck_contact.png"))
+        files.append(
+            _save(
+                contact_axes(
+                    plt,
+                    t,
+                    c["contact_N"],
+                    model_F,
+                    f"{title}: contact force",
+                    (run.t, run.N, np.hypot(*run.F_t)),
+                    lab_r,
+                ),
+                out / "crosscheck_contact.png",
+            )
+        )
     return files

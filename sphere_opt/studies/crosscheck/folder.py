@@ -3,6 +3,7 @@
 :func:`read_result_folder` is the one place that parses a folder; once ``Result.load`` exists
 it can be pointed there.
 """
+
 from __future__ import annotations
 
 import csv
@@ -63,7 +64,9 @@ class ResultFolder:
         """The initial state as a full-model state (13,), from :attr:`full_columns`."""
         c = {k: v[0] for k, v in self.full_columns.items()}
         quat = euler_xyz_to_quat(c["phi"], c["theta"], c["psi"])
-        return np.array([c["x"], c["y"], *quat, c["lam"], c["xi"], c["wx"], c["wy"], c["wz"], c["lam_dot"], c["xi_dot"]])
+        return np.array(
+            [c["x"], c["y"], *quat, c["lam"], c["xi"], c["wx"], c["wy"], c["wz"], c["lam_dot"], c["xi_dot"]]
+        )
 
     def torque(self):
         """``tau(t) -> (2,)``: the full model's torques [N m] as the result applied them.
@@ -119,5 +122,15 @@ def read_result_folder(folder: str | Path) -> ResultFolder:
     replayed = "replay" in meta
     integrator = "cvodes replay" if replayed else f"{solver} ({(meta.get('settings') or {}).get('method', 'own')})"
     metrics = (meta["replay"].get("metrics") if replayed else meta.get("metrics")) or {}
-    return ResultFolder(path, problem, model, solver, params, columns, replayed,
-                        (meta.get("extra") or {}).get("control_law"), integrator, metrics)
+    return ResultFolder(
+        path,
+        problem,
+        model,
+        solver,
+        params,
+        columns,
+        replayed,
+        (meta.get("extra") or {}).get("control_law"),
+        integrator,
+        metrics,
+    )

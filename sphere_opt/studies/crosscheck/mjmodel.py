@@ -20,6 +20,7 @@ Contact: condim 3 (sliding friction, no torsional or rolling friction, as the Ka
 point contact), friction ``mu`` on both geoms. The settings that matter for agreement are
 measured by ``benchmarks/crosscheck.py`` (see the README); the defaults are its choice.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -84,18 +85,26 @@ def _spec(p: RobotParams, s: MujocoSettings, radius: float):
     o.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
     contact = dict(condim=3, friction=[s.mu, 0.0, 0.0], solref=list(s.solref), solimp=list(s.solimp), margin=0.0)
     spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], **contact)
-    shell = spec.worldbody.add_body(name="shell", pos=[0, 0, 0], ipos=[0, 0, 0], mass=p.Ms, inertia=[p.Is] * 3,
-                                    explicitinertial=True)
+    shell = spec.worldbody.add_body(
+        name="shell", pos=[0, 0, 0], ipos=[0, 0, 0], mass=p.Ms, inertia=[p.Is] * 3, explicitinertial=True
+    )
     shell.add_freejoint(name="free")
     shell.add_geom(name="shell", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0, 0], **contact)
-    link = shell.add_body(name="link", ipos=[0, 0, 0], mass=s.link_mass, inertia=[s.link_mass * 1e-3] * 3, explicitinertial=True)
+    link = shell.add_body(
+        name="link", ipos=[0, 0, 0], mass=s.link_mass, inertia=[s.link_mass * 1e-3] * 3, explicitinertial=True
+    )
     link.add_joint(name="lam", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
-    pend = link.add_body(name="pendulum", mass=p.Mp, ipos=[0, 0, -p.l], inertia=[s.pendulum_inertia] * 3,
-                         explicitinertial=True)
+    pend = link.add_body(
+        name="pendulum", mass=p.Mp, ipos=[0, 0, -p.l], inertia=[s.pendulum_inertia] * 3, explicitinertial=True
+    )
     pend.add_joint(name="xi", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0])
     for name in ("lam", "xi"):
-        spec.add_actuator(name=f"tau{1 if name == 'lam' else 2}", target=name,
-                          trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1, 0, 0, 0, 0, 0])
+        spec.add_actuator(
+            name=f"tau{1 if name == 'lam' else 2}",
+            target=name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gear=[1, 0, 0, 0, 0, 0],
+        )
     return spec
 
 

@@ -7,6 +7,7 @@ step for a smooth torque; exact for a torque that is constant over each step). T
 C through ``mujoco.rollout``; the contact force and energy are then evaluated (``mj_forward``)
 at the output samples.
 """
+
 from __future__ import annotations
 
 import time
@@ -51,11 +52,11 @@ class MujocoRun:
 def _set_state(model, data, x: np.ndarray, addr: dict, z0: float) -> None:
     qf, vf = addr["free"]
     quat = x[2:6] / np.linalg.norm(x[2:6])
-    data.qpos[qf:qf + 7] = [x[0], x[1], z0, *quat]
+    data.qpos[qf : qf + 7] = [x[0], x[1], z0, *quat]
     R = mujoco_quat_matrix(quat)
     omega = x[8:11]
     v = np.cross(omega, [0.0, 0.0, z0])  # rolling: v_O = omega x (O - contact)
-    data.qvel[vf:vf + 6] = [v[0], v[1], 0.0, *(R.T @ omega)]
+    data.qvel[vf : vf + 6] = [v[0], v[1], 0.0, *(R.T @ omega)]
     for k, name in ((6, "lam"), (7, "xi")):
         qa, va = addr[name]
         data.qpos[qa] = x[k]
@@ -64,8 +65,8 @@ def _set_state(model, data, x: np.ndarray, addr: dict, z0: float) -> None:
 
 def _get_state(data, addr: dict) -> np.ndarray:
     qf, vf = addr["free"]
-    quat = np.array(data.qpos[qf + 3:qf + 7])
-    omega = mujoco_quat_matrix(quat) @ np.array(data.qvel[vf + 3:vf + 6])
+    quat = np.array(data.qpos[qf + 3 : qf + 7])
+    omega = mujoco_quat_matrix(quat) @ np.array(data.qvel[vf + 3 : vf + 6])
     lam, xi = (data.qpos[addr[n][0]] for n in ("lam", "xi"))
     lamd, xid = (data.qvel[addr[n][1]] for n in ("lam", "xi"))
     return np.array([data.qpos[qf], data.qpos[qf + 1], *quat, lam, xi, *omega, lamd, xid])
@@ -91,8 +92,14 @@ def _contact(model, data, shell_geom: int) -> tuple[float, np.ndarray, float]:
     return float(F[2]), F[:2], slip
 
 
-def mujoco_replay(params: RobotParams, x0: np.ndarray, tau: Callable[[float], np.ndarray], T: float,
-                  dt_out: float, settings: MujocoSettings | None = None) -> MujocoRun:
+def mujoco_replay(
+    params: RobotParams,
+    x0: np.ndarray,
+    tau: Callable[[float], np.ndarray],
+    T: float,
+    dt_out: float,
+    settings: MujocoSettings | None = None,
+) -> MujocoRun:
     """Replay torques ``tau(t) -> (2,)`` [N m] from the full-model state ``x0`` (13,) to ``T``.
 
     The output step ``dt_out`` must be a whole number of MuJoCo steps (the step is shortened
@@ -146,5 +153,14 @@ def mujoco_replay(params: RobotParams, x0: np.ndarray, tau: Callable[[float], np
     wall = time.perf_counter() - t0
     t = np.arange(n_out + 1) * dt_out
     info = {**info, "settings": s.__dict__, "wall_time_s": wall, "steps": n_out * k}
-    return MujocoRun(t, np.array(cols["x"]).T, np.array(cols["tau"]).T, np.array(cols["N"]),
-                     np.array(cols["F"]).T, np.array(cols["slip"]), np.array(cols["E"]), np.array(cols["W"]), info)
+    return MujocoRun(
+        t,
+        np.array(cols["x"]).T,
+        np.array(cols["tau"]).T,
+        np.array(cols["N"]),
+        np.array(cols["F"]).T,
+        np.array(cols["slip"]),
+        np.array(cols["E"]),
+        np.array(cols["W"]),
+        info,
+    )
