@@ -163,10 +163,10 @@ def main() -> None:
         fit.evaluate(Z)
         rk.batch(problem.x0, P.T, T)
         out["per_batch"][f"{n}_threads"] = {
-            "rollout_only": clocked(lambda: rk.batch(problem.x0, P.T, T), a.repeats),
-            "rollout_and_report": clocked(lambda: fit.rollout.evaluate(P, T), a.repeats),
-            "numpy_metrics": clocked(lambda: search_metrics(fit, rep, t), a.repeats),
-            "evaluate": clocked(lambda: fit.evaluate(Z), a.repeats),
+            "rollout_only": clocked(lambda rk=rk: rk.batch(problem.x0, P.T, T), a.repeats),
+            "rollout_and_report": clocked(lambda fit=fit: fit.rollout.evaluate(P, T), a.repeats),
+            "numpy_metrics": clocked(lambda fit=fit, rep=rep, t=t: search_metrics(fit, rep, t), a.repeats),
+            "evaluate": clocked(lambda fit=fit: fit.evaluate(Z), a.repeats),
         }
     budget = ga_budget(PAPER_BUDGET, opts.n_runs)
     out["paper_budget"] = [ga_breakdown(problem, opts.model_copy(update={**budget, "n_threads": n})) for n in (1, 2)]

@@ -285,10 +285,10 @@ def main(argv: list[str] | None = None) -> int:
     }
 
     res["summary"] = {
-        "batched compiled RK4, rollouts/s (dt = %g s)" % a.dt: cb,
+        f"batched compiled RK4, rollouts/s (dt = {a.dt:g} s)": cb,
         "ratio batched compiled / scipy solve_ivp RK45": res["ratios"]["compiled_batched_vs_scipy"],
         "ratio batched compiled / CasADi VM batched": res["ratios"]["compiled_batched_vs_vm_batched"],
-        "RK4 end error vs CVODES at dt = %g s [m]" % a.dt: err_c,
+        f"RK4 end error vs CVODES at dt = {a.dt:g} s [m]": err_c,
         "build full_3d() [s]": build["best"],
         "compile RK4 rollout with gcc [s]": min(compile_times),
     }

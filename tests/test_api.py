@@ -65,8 +65,8 @@ def test_cli_and_library_agree_on_straight_power(tmp_path):
 # same --set on both sides where the full solve takes a minute or more and tests nothing more
 # about the agreement: the GA files at a tenth of their generations, and the two N = 200 circles
 # on N = 50 without warm-up stage or check points (test_collocation's slow tier solves both in
-# full), and the figure-eight and waypoint paths on N = 50 (test_paths solves them in full). The answers must agree whether or not the solve succeeds (a GA at this budget may end
-# infeasible).
+# full), and the figure-eight and waypoint paths on N = 50 (test_paths solves them in full). The
+# answers must agree whether or not the solve succeeds (a GA at this budget may end infeasible).
 COARSE = ["collocation.intervals=50", "collocation.warm_up=[]", "collocation.check_points=0"]
 SLOW_SETS = {
     "circle_3p5_paper": ["ga.n_gen=10"],

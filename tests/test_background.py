@@ -108,7 +108,7 @@ def test_a_failed_compile_leaves_its_reason_and_is_not_started_again_for_a_day(c
     real = background.compile_to_library
 
     def fails(*args, **kwargs):
-        warnings.warn("C compilation failed, using CasADi's virtual machine: error: no", RuntimeWarning)
+        warnings.warn("C compilation failed, using CasADi's virtual machine: error: no", RuntimeWarning, stacklevel=2)
 
     monkeypatch.setattr(background, "compile_to_library", fails)
     assert background.run_job(job) == 1

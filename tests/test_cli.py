@@ -62,7 +62,10 @@ def _write(tmp_path, text):
 
 
 OPT = "kind: optimize\nmodel: {name: planar_exact}\nhorizon: {T: 1}\nterminal: {x: 0.5}\n"
-BASE = "kind: simulate\nmodel: {name: full_3d}\nfinal_time: 1.0\ntorques:\n  tau1: {type: constant, value: 1}\n  tau2: {type: constant, value: 1}\n"
+BASE = (
+    "kind: simulate\nmodel: {name: full_3d}\nfinal_time: 1.0\ntorques:\n"
+    "  tau1: {type: constant, value: 1}\n  tau2: {type: constant, value: 1}\n"
+)
 
 
 @pytest.mark.parametrize(

@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from pydantic import ValidationError
 
 from sphere_opt.cli import main as cli_main
 from sphere_opt.core.guess import along_path
@@ -139,7 +140,7 @@ def test_rolling_states_are_the_quaternion_helpers_step_by_step():
 
 def test_options_forbid_unknown_keys_and_accept_output_dt():
     assert colloc.Options.model_validate({"output_dt": 0.01}).output_dt == 0.01
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         colloc.Options.model_validate({"intervalz": 10})
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from pydantic import ValidationError
 
 from sphere_opt.core.encoding import Encoding, EncodingSettings
 from sphere_opt.core.metrics import compute_metrics
@@ -271,9 +272,9 @@ def test_two_stage_reports_a_pareto_set_and_table4():
 
 
 def test_options_reject_unknown_keys_and_files_validate():
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         ga.Options(popsize=20)
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         ga.Options(objectives=["not_a_metric"])
     for f in sorted(PROBLEMS.glob("*.yaml")):
         cfg = load_config(f)

@@ -45,7 +45,7 @@ def test_numpy_and_casadi_agree(name):
     t = np.concatenate([np.linspace(-1.0, 18.0, 39), [T]])
     for method in (path.reference, path.tangent):
         np_out = np.vstack(method(t, T))
-        ca_out = _casadi(lambda s: method(s, T), t)
+        ca_out = _casadi(lambda s, method=method: method(s, T), t)
         assert np.allclose(np_out, ca_out, atol=1e-9, rtol=0), method.__name__
 
 

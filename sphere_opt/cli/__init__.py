@@ -4,7 +4,8 @@ commands are in :mod:`.solve` (solve, validate, schema, plot) and :mod:`.studies
 crosscheck, animate).
 
 Bad input and solver failures end with one line on stderr and a non-zero exit status
-(:data:`sphere_opt.cli.parser.EXIT_CODES`). SIGINT (Ctrl-C) and SIGTERM are handled alike (:mod:`sphere_opt.core.interrupts`).
+(:data:`sphere_opt.cli.parser.EXIT_CODES`). SIGINT (Ctrl-C) and SIGTERM are handled alike
+(:mod:`sphere_opt.core.interrupts`).
 """
 
 from __future__ import annotations

@@ -134,8 +134,8 @@ def rk4_step(f, x, t, p, T, h):
 class RK4Rollout:
     """Fixed-step RK4 rollouts built with ``mapaccum``, optionally compiled, batchable.
 
-    ``fn``: ``(x0[nx], p[np], T) -> (X[nx, N+1], U[nu, N+1], W[1, N+1])`` (W is motor work) with N steps of T/N, so T may
-    differ per call (minimum-time problems). :meth:`batch` evaluates many (x0, p, T) columns in
+    ``fn``: ``(x0[nx], p[np], T) -> (X[nx, N+1], U[nu, N+1], W[1, N+1])`` (W is motor work) with N steps
+    of T/N, so T may differ per call (minimum-time problems). :meth:`batch` evaluates many (x0, p, T) columns in
     one call: compiled rollouts run as native code through ctypes on ``n_threads`` threads
     (no DM conversion); in the virtual machine through ``Function.map(B, "thread", n)``.
 

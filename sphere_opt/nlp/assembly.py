@@ -161,11 +161,8 @@ class SumOfTerms:
             if self.outer is not None:
                 Jat = ca.jacobian(ak, v)
                 # CasADi's stubs: vertcat has no overload for the SXElem list nonzeros() gives
-                ja_nz.append(
-                    ca.vec(
-                        self._local(t, V, P, ca.Function("jaca_" + t.name, [v, p, c], [ca.vertcat(*Jat.nonzeros())]))
-                    )
-                )  # type: ignore[call-overload]
+                nz = ca.vertcat(*Jat.nonzeros())  # type: ignore[call-overload]
+                ja_nz.append(ca.vec(self._local(t, V, P, ca.Function("jaca_" + t.name, [v, p, c], [nz]))))
                 lr, lc = Jat.sparsity().get_triplet()
                 ja_r.append(np.tile(np.asarray(lr, dtype=int), t.M))
                 ja_c.append(t.idx[:, lc].ravel())

@@ -6,5 +6,6 @@
 * :mod:`.two_stage`: the paper's section 11, path error first, then NSGA-II on peak powers.
 * :mod:`.sampling`: the initial population (random, LHS, or about the reference fit);
   :mod:`.scalar`: feasibility-first or penalty scalar (CMA-ES, penalised GA).
-* :mod:`.cmaes`: CMA-ES (pymoo over ``cma``); :mod:`.repair`: terminal repair; :mod:`.polish`: shooting from the best (memetic); :mod:`.finish`: the result.
+* :mod:`.cmaes`: CMA-ES (pymoo over ``cma``); :mod:`.repair`: terminal repair; :mod:`.finish`: the
+  result. (The GA polished by shooting, the memetic GA, is :mod:`sphere_opt.solvers.polish`.)
 """

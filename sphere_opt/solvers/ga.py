@@ -84,7 +84,8 @@ class Options(SolverOptions):
     n_runs: Annotated[int, Field(ge=1, strict=True)] = Field(2, description="independent runs, best kept [-]")
     seed: Annotated[int, Field(ge=0, strict=True)] = Field(
         1,
-        description="root seed; the runs' seeds derive from it (numpy SeedSequence.spawn), so runs of different seeds never share a stream",
+        description="root seed; the runs' seeds derive from it (numpy SeedSequence.spawn), so runs of "
+        "different seeds never share a stream",
     )
     crossover_prob: Prob = Field(0.9, description="SBX crossover probability per mating [-]")
     crossover_prob_var: Prob = Field(0.5, description="SBX crossover probability per variable [-]")

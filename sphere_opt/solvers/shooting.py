@@ -71,7 +71,8 @@ class Options(SolverOptions):
 
     profile: Literal["auto", "three_piece", "cubic_spline"] = Field(
         "auto",
-        description="torque profile per motor (auto: three_piece on the 3-D model, cubic_spline on planar ones; default: the ga section's)",
+        description="torque profile per motor (auto: three_piece on the 3-D model, cubic_spline on planar "
+        "ones; default: the ga section's)",
     )
     n_knots: Annotated[int, Field(ge=2, le=80, strict=True)] = Field(8, description="cubic-spline knots K [-]")
     min_knot_gap: Annotated[float, Field(gt=0)] = Field(
@@ -101,7 +102,8 @@ class Options(SolverOptions):
     )
     segment_states: Literal["path", "rollout"] = Field(
         "path",
-        description="initial segment states: along the path's reference (path) or from a rollout of the start (rollout)",
+        description="initial segment states: along the path's reference (path) or from a rollout of the "
+        "start (rollout)",
     )
     compiled: bool = Field(True, description="compile the NLP's functions with the system C compiler")
     eq_tol: Annotated[float, Field(ge=0)] = Field(
@@ -138,7 +140,8 @@ class Options(SolverOptions):
     )
     max_iter: Annotated[int, Field(ge=1, strict=True)] = Field(
         300,
-        description="IPOPT iteration limit per start (least_squares: residual evaluations per start, all penalty rounds) [-]",
+        description="IPOPT iteration limit per start (least_squares: residual evaluations per start, all "
+        "penalty rounds) [-]",
     )
     ipopt: IpoptOptions = Field({}, description="raw IPOPT options, added last; checked with IPOPT when read")
     replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(

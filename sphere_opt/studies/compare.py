@@ -161,7 +161,8 @@ def run_compare(
                 continue
             guess = best_source
         say(
-            f"[{k + 1}/{len(plan)}] {label}: solving with {name}{f' from the best {source} result' if guess else ''} ..."
+            f"[{k + 1}/{len(plan)}] {label}: solving with {name}"
+            f"{f' from the best {source} result' if guess else ''} ..."
         )
         try:
             res = solve(problem, name, changes or None, guess=guess, progress=progress)
