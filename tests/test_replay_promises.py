@@ -37,3 +37,12 @@ def test_planning_with_a_margin_keeps_the_cap_on_the_replay(straight_time):
     assert round_["status"] == "replay_disagrees" and round_["margins"] == {"power": margin}
     assert res.problem.bounds.power == cap  # judged under the problem's own cap
     assert res.extra["replay_breaks"] == {}  # no bound, cap or tolerance crossed (the BCs have their own tolerance)
+
+
+def test_a_margin_as_large_as_the_cap_is_refused(straight_time):
+    from sphere_opt.core.constraints import backed_off
+
+    cap = straight_time.bounds.power
+    assert backed_off(straight_time, {"power": 0.1}).bounds.power == pytest.approx(cap - 0.1)
+    with pytest.raises(ValueError, match="leaves too little"):
+        backed_off(straight_time, {"power": cap})

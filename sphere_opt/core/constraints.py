@@ -110,6 +110,13 @@ def _bounds(problem: Problem, **changes: Any) -> Problem:
     return dataclasses.replace(problem, bounds=dataclasses.replace(problem.bounds, **changes))
 
 
+def _tightened(name: str, value: float, margin: float) -> float:
+    """``value - margin``, a cap still positive; ValueError when the margin leaves nothing."""
+    if not margin < 0.5 * value:
+        raise ValueError(f"{name}: a margin of {margin:.3g} leaves too little of {value:.3g}")
+    return value - margin
+
+
 def _number() -> Any:
     """A number field of a constraint. Typed as the number it holds in a problem's constraints;
     it is None only in the copies without numbers (:meth:`Constraint.shape`, the NLP's
@@ -228,7 +235,9 @@ class AngleBound(Constraint):
         return ((self.lo, self.hi),)
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
-        angles = {**problem.bounds.angles, self.quantity: (self.lo + margin, self.hi - margin)}
+        half = _tightened(self.name, 0.5 * (self.hi - self.lo), margin)
+        mid = 0.5 * (self.hi + self.lo)
+        angles = {**problem.bounds.angles, self.quantity: (mid - half, mid + half)}
         return _bounds(problem, angles=angles)
 
 
@@ -254,7 +263,7 @@ class PowerCap(Constraint):
         return ((-self.cap, self.cap),)
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
-        return _bounds(problem, power=self.cap - margin)
+        return _bounds(problem, power=_tightened(self.name, self.cap, margin))
 
 
 @dataclass(frozen=True)
@@ -280,7 +289,9 @@ class FrictionCone(Constraint):
         return (0.0, INF), (-INF, self.mu**2)
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
-        return _bounds(problem, friction=self.mu - margin)  # the violation is about mu's (|F_t| / N, N ~ weight)
+        return _bounds(
+            problem, friction=_tightened(self.name, self.mu, margin)
+        )  # the violation is about mu's (|F_t| / N, N ~ weight)
 
 
 def _friction_ratio(N: Any, F: Any) -> Any:
@@ -309,7 +320,7 @@ class PowerSumCap(Constraint):
         return ((-INF, self.cap),)
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
-        return _bounds(problem, power_sum=self.cap - margin)
+        return _bounds(problem, power_sum=_tightened(self.name, self.cap, margin))
 
 
 @dataclass(frozen=True)
@@ -343,7 +354,9 @@ class PathTolerance(Constraint):
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
         assert problem.path is not None  # a path tolerance is a path's
-        return dataclasses.replace(problem, path=dataclasses.replace(problem.path, tolerance=self.tol - margin))
+        return dataclasses.replace(
+            problem, path=dataclasses.replace(problem.path, tolerance=_tightened(self.name, self.tol, margin))
+        )
 
 
 @dataclass(frozen=True)

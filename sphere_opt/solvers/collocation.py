@@ -178,7 +178,11 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
         agrees = all(d["ok"] for d in res.extra.get("replay_check", {}).values())
         if agrees and breaks and len(rounds["back_off"]) < options.back_off:
             margins = {k: margins.get(k, 0.0) + 2 * v for k, v in breaks.items()}
-            planned, kind = backed_off(problem, margins), "back_off"
+            try:
+                planned, kind = backed_off(problem, margins), "back_off"
+            except ValueError as exc:  # a breach as large as the bound: no margin plans inside it
+                say(f"collocation: no back-off: {exc}")
+                break
             say(f"collocation: {coarse.message}; planning with margins {margins}")
             where = f" of back-off round {len(rounds['back_off']) + 1}"
         elif not agrees and len(rounds["refinements"]) < options.refine and options.intervals < 5000:
