@@ -139,6 +139,21 @@ def ipopt_breakdown(d: dict) -> dict:
     return out
 
 
+def new_tasks(d: dict) -> dict:
+    """A user's own problems, first try, with the defaults only."""
+    s = d.get("summary", {})
+    if not s:
+        return {}
+    rate = s.get("success_rate")
+    out = {
+        "first try": f"{s['succeeded']} of {s['tasks'] - s['proven_infeasible']} tasks succeed"
+        f"{f' ({100 * rate:.0f} %)' if rate is not None else ''}, replay agreeing; {s['proven_infeasible']} proven "
+        f"infeasible; median wall time {s['median_wall_time_s']:.1f} s (limit {d.get('timeout_s', 0):g} s per task)",
+        "by kind": ", ".join(f"{k} {v}" for k, v in s.get("by_kind", {}).items()),
+    }
+    return out
+
+
 SUMMARIES = {
     "rollouts": rollouts,
     "nlp_builds": nlp_builds,
@@ -148,6 +163,7 @@ SUMMARIES = {
     "spline_ceiling": spline_ceiling,
     "ga_hot_path": ga_hot_path,
     "ipopt_breakdown": ipopt_breakdown,
+    "new_tasks": new_tasks,
 }
 
 
