@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sphere_opt import load_problem, solve
@@ -46,3 +47,17 @@ def test_a_margin_as_large_as_the_cap_is_refused(straight_time):
     assert backed_off(straight_time, {"power": 0.1}).bounds.power == pytest.approx(cap - 0.1)
     with pytest.raises(ValueError, match="leaves too little"):
         backed_off(straight_time, {"power": cap})
+
+
+def test_a_ga_replay_keeps_its_caps_exactly_and_its_equalities_within_the_slack(straight_time):
+    from sphere_opt.search.fitness import Constraints, FitnessSettings
+
+    cons = Constraints(straight_time, FitnessSettings())
+    eq = [k.startswith("bc:") for k in cons.keys]
+    cap = cons.keys.index("power")
+    G = np.full(len(cons.keys), -1.0)
+    assert cons.kept(G, 0.05)
+    G[eq.index(True)] = 0.04  # a boundary condition missed by 1.04 x its tolerance: within the slack
+    assert cons.kept(G, 0.05)
+    G[cap] = 0.001  # the power cap crossed by 0.1 %: a promise broken, whatever the slack
+    assert not cons.kept(G, 0.05)

@@ -4,9 +4,10 @@ CVODES replay, status, stats.
 The reported metrics are the replay's: ``Result.replay`` is the CVODES replay of the chosen
 control law (same :class:`~sphere_opt.core.torques.ControlLaw` and parameters, tight tolerances),
 ``Result.trajectory`` the RK4 rollout the GA scored. The run succeeds when the chosen
-candidate is feasible on the RK4 grid and the replay keeps every normalised constraint within
-``replay_slack`` (a replay differs from RK4 by the integration error; the slack is in units of
-each constraint's scale, see :mod:`.fitness`).
+candidate is feasible on the RK4 grid and the replay keeps the plan's promises: every equality
+within its tolerance plus ``replay_slack`` (a replay differs from RK4 by the integration error;
+the slack is in units of each constraint's scale, see :mod:`.fitness`), every bound, cap and
+path tolerance (measured on the replay itself, between the RK4 grid's points too).
 """
 
 from __future__ import annotations
@@ -86,7 +87,7 @@ def build_result(
     rep, why = replay(problem, fitness, p, Tf, opts)
     t_rep = time.perf_counter() - t_rep
     G_rep = fitness.replay_constraints(rep) if rep is not None and rep.finite else None
-    rep_ok = G_rep is not None and bool(np.all(G_rep <= opts.replay_slack))
+    rep_ok = G_rep is not None and bool(fitness.constraints.kept(G_rep, opts.replay_slack))
     worst = fitness.constraints.keys[int(np.argmax(G_rk4))] if len(G_rk4) and not feasible else None
     if interrupted:
         status, msg = Status.INTERRUPTED, f"interrupted after {generations} generations: best found so far"
@@ -95,7 +96,7 @@ def build_result(
     elif rep is None or G_rep is None:  # no replay, or a non-finite one
         status, msg = Status.REPLAY_FAILED, f"the CVODES replay failed: {why or 'non-finite state'}"
     elif not rep_ok:
-        bad = fitness.constraints.keys[int(np.argmax(G_rep))]
+        bad = fitness.constraints.keys[int(np.argmax(G_rep - fitness.constraints.replay_limits(opts.replay_slack)))]
         status, msg = Status.REPLAY_DISAGREES, f"feasible on RK4 but the CVODES replay violates {bad}"
     else:
         status, msg = Status.SUCCESS, f"{algorithm}: {generations} generations, feasible, replay agrees"

@@ -191,6 +191,22 @@ class Constraints:
         scale, offset = zip(*(c.ga_scale(s) for c in cons))
         self.scale, self.offset = np.array(scale, dtype=float), np.array(offset, dtype=float)
 
+    # how far a replay may cross a bound, cap or tolerance (an inequality) and keep it, in units of
+    # its scale: the plan promised it, so only the replay's integration error is allowed
+    BOUND_TOL = 1e-6
+
+    def kept(self, G: np.ndarray, slack: float) -> np.ndarray:
+        """Whether normalised constraint values ``G`` (..., n_g) of a replay keep the plan's
+        promises: every equality within its tolerance plus ``slack`` (a replay differs from the
+        RK4 grid by the integration error), every inequality within :attr:`BOUND_TOL`."""
+        limit = self.replay_limits(slack)
+        out: np.ndarray = np.all(G <= limit, axis=-1)
+        return out
+
+    def replay_limits(self, slack: float) -> np.ndarray:
+        """The largest normalised value each constraint may take on a replay (:meth:`kept`)."""
+        return np.where(self.offset != 0, slack, self.BOUND_TOL)
+
     def normalised(self, viol: dict) -> np.ndarray:
         """(B, n_g) from constraint_violations output (arrays of shape (B,) or ())."""
         V = np.stack([np.asarray(viol[k], dtype=float) for k in self.keys], axis=-1)

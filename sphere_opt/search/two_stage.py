@@ -129,8 +129,10 @@ def table4(problem, opts, fitness, z_before, z_after) -> dict:
             )
         }
         G = fitness.replay_constraints(tr)
-        ours[label]["feasible"] = bool(np.all(G <= opts.replay_slack))
-        ours[label]["worst_constraint"] = fitness.constraints.keys[int(np.argmax(G))]
+        ours[label]["feasible"] = bool(fitness.constraints.kept(G, opts.replay_slack))
+        ours[label]["worst_constraint"] = fitness.constraints.keys[
+            int(np.argmax(G - fitness.constraints.replay_limits(opts.replay_slack)))
+        ]
     out: dict = {
         "paper": paper,
         "ours_replayed": ours,

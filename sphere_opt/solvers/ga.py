@@ -15,8 +15,8 @@ Defaults follow the paper: population 20, 100 generations, best of 2 runs. SBX c
 paper names no operators. Other defaults: RK4 step 0.02 s (compiled, 2 threads); every
 boundary condition an equality within eq_tol = 0.01 in its own unit (m, m/s, rad, rad/s, N m)
 and the swept angle within sweep_tol = 0.05 rad; a rollout fails when a rate exceeds 50 rad/s
-or a position 1000 m; CVODES replay at rtol 1e-9, atol 1e-11, accepted when every normalised
-constraint stays within replay_slack = 0.05.
+or a position 1000 m; CVODES replay at rtol 1e-9, atol 1e-11, accepted when every equality stays
+within its tolerance and replay_slack = 0.05, and every bound, cap and path tolerance holds.
 """
 
 from __future__ import annotations
@@ -176,7 +176,9 @@ class Options(SolverOptions):
         1e-11, description="CVODES absolute tolerance of the replay [state units]"
     )
     replay_slack: Annotated[float, Field(ge=0)] = Field(
-        0.05, description="tolerated normalised constraint value on the replay [-]"
+        0.05,
+        description="how far the replay may miss a boundary condition or the sweep, normalised by its tolerance "
+        "[-]; bounds, caps and path tolerances must hold on the replay",
     )
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
     algorithm: Literal["ga", "cmaes"] = Field(

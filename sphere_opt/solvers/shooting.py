@@ -151,7 +151,9 @@ class Options(SolverOptions):
         1e-11, description="CVODES absolute tolerance of the replay [state units]"
     )
     replay_slack: Annotated[float, Field(ge=0)] = Field(
-        0.05, description="tolerated normalised constraint value on the replay [-]"
+        0.05,
+        description="how far the replay may miss a boundary condition or the sweep, normalised by its tolerance "
+        "[-]; bounds, caps and path tolerances must hold on the replay",
     )
     replay_boundary_tol: Annotated[float, Field(gt=0)] = Field(
         0.01, description="largest replayed boundary-condition error accepted [each condition's unit]"
@@ -397,8 +399,8 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         status, msg = "not_converged", f"{who}: {best['status']} on every start (best start {best['start']})"
     elif rep is None or not rep.finite:
         status, msg = "replay_failed", f"the CVODES replay failed: {why or 'non-finite state'}"
-    elif G_rep is not None and not np.all(G_rep <= opts.replay_slack):  # G_rep is set with a finite replay
-        bad = cons.keys[int(np.argmax(G_rep))]
+    elif G_rep is not None and not cons.kept(G_rep, opts.replay_slack):  # G_rep is set with a finite replay
+        bad = cons.keys[int(np.argmax(G_rep - cons.replay_limits(opts.replay_slack)))]
         status, msg = "replay_infeasible", f"IPOPT converged but the CVODES replay violates {bad}"
     elif not agree:
         status, msg = "replay_disagrees", amsg
