@@ -214,8 +214,18 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
     for kind, done in rounds.items():
         if done:
             res.stats[kind] = done
+    if res.status is Status.REPLAY_DISAGREES:  # what is left to try, by the user
+        breaks = res.extra.get("replay_breaks") or {}
+        agrees = all(d["ok"] for d in res.extra.get("replay_check", {}).values())
+        notes.append(
+            "next: more back_off rounds, or a bound with room to spare"
+            if agrees and breaks
+            else f"next: more intervals than {options.intervals}, or a small collocation.regularization "
+            "to pick a gentler motion of nearly equal cost"
+        )
     if notes:
         res.message = f"{res.message} ({'; '.join(notes)})"
+    if margins:
         res.extra["back_off_margins"] = margins
     return res
 
