@@ -217,3 +217,61 @@ def test_nsga_front_is_non_dominated_and_collocation_dominates_it():
         assert r["success"]
         t_ga = G[np.isclose(np.round(G[:, 1], 4), r["cap"]), 0].min()
         assert r["final_time"] <= 1.005 * t_ga, (r, t_ga)
+
+
+def _no_solving(monkeypatch):
+    import sphere_opt.studies.compare as compare
+
+    def must_not_run(*a, **k):
+        pytest.fail("compare solved before its checks")
+
+    monkeypatch.setattr(compare, "solve", must_not_run)
+
+
+def test_compare_checks_sizes_before_solving(tmp_path, capsys, monkeypatch):
+    from sphere_opt.cli import main
+
+    _no_solving(monkeypatch)
+    p = tmp_path / "p.yaml"
+    p.write_text((PROBLEMS / "straight_power.yaml").read_text() + "\noutput_dt: 1.0e-6\n")
+    assert main(["compare", str(p), "--out", str(tmp_path / "c"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "the limit is" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "c").exists()
+
+
+def test_compare_out_needs_force(tmp_path, capsys, monkeypatch):
+    from sphere_opt.cli import main
+
+    _no_solving(monkeypatch)
+    out = tmp_path / "c"
+    out.mkdir()
+    (out / "old.txt").write_text("x")
+    argv = ["compare", str(PROBLEMS / "straight_power.yaml"), "--out", str(out), "--quiet", "--solvers", "collocation"]
+    assert main(argv) == 2 and "--force" in capsys.readouterr().err
+    assert main([*argv, "--force"]) == 2 and "not a comparison folder" in capsys.readouterr().err
+    assert (out / "old.txt").read_text() == "x"  # never deleted
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    assert main([*argv[:3], str(f), *argv[4:]]) == 2 and "not a folder" in capsys.readouterr().err
+
+
+def test_compare_force_replaces_an_earlier_comparison(tmp_path, capsys):
+    from sphere_opt.cli import main
+
+    out = tmp_path / "c"
+    out.mkdir()
+    (out / "comparison.json").write_text("{}")
+    (out / "ga_paper").mkdir()  # a row of the earlier comparison that this one does not run
+    argv = [
+        "compare",
+        str(PROBLEMS / "straight_power_exact.yaml"),
+        "--out",
+        str(out),
+        "--quiet",
+        "--solvers",
+        "collocation",
+        "--force",
+    ]
+    assert main(argv) == 0, capsys.readouterr().err
+    assert not (out / "ga_paper").exists() and (out / "collocation" / "result.json").exists()

@@ -166,7 +166,7 @@ def test_cli_crosscheck(tmp_path, capsys):
     s = json.loads((folder / "crosscheck.json").read_text())
     assert s["ok"] is True and (folder / "crosscheck_path.png").exists()
     assert "path_diff_max" in capsys.readouterr().out
-    assert main(["crosscheck", str(tmp_path / "nothing")]) == 1
+    assert main(["crosscheck", str(tmp_path / "nothing")]) == 2  # not a result folder: bad input, as plot's
     err = capsys.readouterr().err
     assert err.startswith("error:") and len(err.strip().splitlines()) == 1
     assert main(["crosscheck", str(folder), "--tolerance", "1e-12", "--no-figures"]) == 1

@@ -99,7 +99,7 @@ def test_real_entry_point_on_a_sample(tmp_path):
         "*_final_time_inf.yaml",
         "*_duplicate_top.yaml",
         "*_deep_flow_5000.yaml",
-        "*_size_final_time_1e9.yaml",
+        "*_size_final_time_9e5.yaml",
         "*_binary_nul.yaml",
     ):
         path = next(BAD.glob(pattern))
@@ -129,10 +129,10 @@ def test_file_errors(tmp_path, capsys, monkeypatch):
     p = tmp_path / "p.yaml"
     p.write_text((PROBLEMS / "paper_fig4_forward.yaml").read_text())
 
-    def denied(self):
+    def denied(self, *a, **k):
         raise PermissionError(13, "Permission denied", str(self))
 
-    monkeypatch.setattr(Path, "read_bytes", denied)  # as an unreadable file does (root reads anything)
+    monkeypatch.setattr(Path, "open", denied)  # as an unreadable file does (root reads anything)
     assert main(["solve", str(p), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "cannot be read (permission denied)" in err and err.count("\n") == 1

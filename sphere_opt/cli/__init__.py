@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sys
 
-from ..core.errors import ConfigError, RunFailed, RunRefused
+from ..core.errors import ConfigError, RunFailed, RunRefused, one_line
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,9 +50,7 @@ def _run(argv: list[str] | None) -> int:
 
 
 def _fail(exc, code: int) -> int:
-    text = str(exc).strip()
-    line = text.splitlines()[0] if text else type(exc).__name__
-    print(f"error: {line}", file=sys.stderr)
+    print(f"error: {one_line(exc)}", file=sys.stderr)
     return code
 
 

@@ -31,6 +31,24 @@ def _add_set(p) -> None:
     )
 
 
+def _add_limits(p) -> None:
+    """The size guard's ``--max-memory`` and ``--max-work`` (solve, and every run of compare)."""
+    p.add_argument(
+        "--max-memory",
+        type=positive,
+        default=4.0,
+        metavar="GB",
+        help="refuse a run estimated to hold more than this (default 4 GB)",
+    )
+    p.add_argument(
+        "--max-work",
+        type=positive,
+        default=2e10,
+        metavar="STEPS",
+        help="refuse a run estimated to take more model steps than this (default 2e10)",
+    )
+
+
 def add_executor_arguments(parser) -> None:
     """The ``--jobs N`` / ``--dask ADDRESS`` options of a command, one or the other."""
     where = parser.add_mutually_exclusive_group()
@@ -101,20 +119,7 @@ def add_solve_command(sub) -> None:
     )
     s.add_argument("--crosscheck", action="store_true", help="also replay the result in MuJoCo (sphere_opt[mujoco])")
     s.add_argument("--force", action="store_true", help="replace an existing result folder whole")
-    s.add_argument(
-        "--max-memory",
-        type=positive,
-        default=4.0,
-        metavar="GB",
-        help="refuse a run estimated to hold more than this (default 4 GB)",
-    )
-    s.add_argument(
-        "--max-work",
-        type=positive,
-        default=2e10,
-        metavar="STEPS",
-        help="refuse a run estimated to take more model steps than this (default 2e10)",
-    )
+    _add_limits(s)
     add_executor_arguments(s)
     s.set_defaults(func=solve.cmd_solve)
 
@@ -151,6 +156,8 @@ def add_compare_command(sub) -> None:
     c.add_argument("--seed", type=seed, help="GA seed override")
     c.add_argument("--quiet", action="store_true", help="no progress lines")
     c.add_argument("--crosscheck", action="store_true", help="also replay every result in MuJoCo")
+    c.add_argument("--force", action="store_true", help="replace an existing comparison folder whole")
+    _add_limits(c)
     add_executor_arguments(c)
     c.set_defaults(func=studies.cmd_compare)
 

@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
-from ..core.errors import ConfigError, RunFailed
+from ..core.errors import ConfigError, RunFailed, one_line
 from ..core.metrics import peak_power_names
 
 
@@ -30,7 +30,7 @@ def load_guess(folder: str | None, problem=None, solver: str | None = None):
     try:
         guess = load_result(folder)
     except (ValueError, OSError) as exc:
-        raise ConfigError(f"--guess {folder}: {str(exc).splitlines()[0]}") from None
+        raise ConfigError(f"--guess {folder}: {one_line(exc)}") from None
     if problem is not None and guess.problem.model.name != problem.model.name:
         raise ConfigError(
             f"--guess {folder}: a result of model {guess.problem.model.name}, but {problem.name} "
@@ -49,7 +49,7 @@ def executor_of(args) -> Iterator[None]:
         try:
             stack.enter_context(executors.for_command(args))
         except ValueError as exc:
-            raise ConfigError(str(exc).splitlines()[0]) from None
+            raise ConfigError(one_line(exc)) from None
         yield
 
 
@@ -216,7 +216,7 @@ def cmd_plot(args) -> int:
     try:
         result = load_result(args.folder)
     except ValueError as exc:
-        raise ConfigError(str(exc).splitlines()[0]) from None
+        raise ConfigError(one_line(exc)) from None
     out = Path(args.out) if args.out else Path(args.folder)
     out.mkdir(parents=True, exist_ok=True)
     files = save_figures(result, out)

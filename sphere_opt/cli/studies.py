@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..core.errors import ConfigError, RunFailed
+from ..core.errors import ConfigError, RunFailed, one_line
 
 
 def cmd_compare(args) -> int:
@@ -12,11 +12,21 @@ def cmd_compare(args) -> int:
     out = Path(args.out) if args.out else Path("out") / f"{Path(args.problem).stem}_compare"
     solvers = tuple(s.strip() for s in args.solvers.split(",")) if args.solvers else None
     say = None if args.quiet else (lambda line: print(line, flush=True))
+    from ..io.guard import Limits
     from ..studies.compare import comparison_markdown, run_compare
     from .solve import executor_of
 
     with executor_of(args):
-        comp = run_compare(args.problem, out, solvers, args.seed, say=say, crosscheck=args.crosscheck)
+        comp = run_compare(
+            args.problem,
+            out,
+            solvers,
+            args.seed,
+            say=say,
+            crosscheck=args.crosscheck,
+            limits=Limits(args.max_memory, args.max_work),
+            force=args.force,
+        )
     print(comparison_markdown(comp))
     print(f"written to {out}/")
     if comp["interrupted"]:
@@ -51,6 +61,6 @@ def cmd_animate(args) -> int:
     try:
         path = animate(args.folder, args.out, fps=args.fps, duration=args.duration, problem=args.problem)
     except ValueError as exc:  # a damaged folder, a film too long: bad input, as plot's
-        raise ConfigError(str(exc).splitlines()[0]) from None
+        raise ConfigError(one_line(exc)) from None
     print(f"written {path}")
     return 0

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import os
+import re
 
 
 class ConfigError(ValueError):
@@ -31,3 +32,29 @@ def os_error_message(path: str | os.PathLike[str], exc: OSError) -> str:
     if isinstance(exc, PermissionError):
         return f"{path}: cannot be read (permission denied)"
     return f"{path}: cannot be read ({exc.strerror or type(exc).__name__})"
+
+
+# CasADi's wrapping lines: "Error in Function::call for 'f' [Ipopt...] at .../function.cpp:1655:" and the
+# source location that prefixes its assertion ("…/nlpsol.cpp:731: Assertion "lb <= ub" failed:")
+_CASADI_CALL = re.compile(r"^Error in Function::call for '([^']*)' \[\w+\] at \S+:\d+:$")
+_CASADI_WHERE = re.compile(r"^\S+\.(?:cpp|hpp|c|h):\d+: ")
+
+
+def one_line(exc: BaseException | str) -> str:
+    """The line of an error message that says what went wrong: the first line, except for CasADi's
+    errors, whose first lines only say where (``Error in Function::call for 'collocation' ...``):
+    then their last line, the cause ("LBX[0] <= UBX[0] was violated"), named by the function."""
+    text = str(exc).strip()
+    if not text:
+        return type(exc).__name__ if isinstance(exc, BaseException) else ""
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    call = _CASADI_CALL.match(lines[0])
+    if call is None:
+        return lines[0]
+    causes = [ln for ln in lines if not _CASADI_CALL.match(ln)]
+    if not causes:
+        return lines[0]
+    cause = _CASADI_WHERE.sub("", causes[-1])
+    if cause.startswith("Assertion ") and cause.endswith("failed:") and len(causes) == 1:
+        cause = cause.removesuffix(":")
+    return f"{call.group(1)}: {cause}"

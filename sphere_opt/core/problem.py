@@ -17,11 +17,71 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import objectives
+from .errors import ConfigError
 from .paths import Path
 from .torques import ControlLaw
 
 if TYPE_CHECKING:
     from ..models.base import Model
+
+# Limits on a problem's numbers, in SI units, checked before any NLP is built (ill-posed numbers
+# otherwise surface as CasADi's "LBX <= UBX violated", a singular matrix or an OverflowError).
+LIMIT = 1e6  # largest |value|: a metre-sized robot needs no more, and squares of it (1e12) keep float64 sane
+LEAST = 1e-6  # least length, mass, inertia or gravity: smaller ones make the mass matrix numerically singular
+T_LEAST = 1e-3  # least horizon [s]: a twentieth of the default grid step (0.02 s), below it no grid fits
+
+
+def within(value: float) -> float:
+    """``value`` when finite and within :data:`LIMIT`; ValueError saying why otherwise."""
+    if not np.isfinite(value):
+        raise ValueError(f"must be a finite number, got {value}")
+    if abs(value) > LIMIT:
+        raise ValueError(f"must be within +-{LIMIT:g} (SI units): larger values overflow the solvers' arithmetic")
+    return value
+
+
+def physical(value: float) -> float:
+    """A length, mass, inertia or gravity: within :data:`LIMIT` and at least :data:`LEAST`."""
+    within(value)
+    if not value >= LEAST:
+        raise ValueError(f"must be at least {LEAST:g} (SI units): a smaller one makes the dynamics singular")
+    return value
+
+
+def duration(value: float) -> float:
+    """A horizon [s]: within :data:`LIMIT` and at least :data:`T_LEAST`."""
+    within(value)
+    if not value >= T_LEAST:
+        raise ValueError(f"must be at least {T_LEAST:g} s: a shorter horizon holds no step of any solver's grid")
+    return value
+
+
+def _number(value: Any, where: str, *, positive: bool = False, least: float | None = None) -> float:
+    """``value`` as a float within the limits, else a ConfigError naming ``where`` (a problem file's key)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{where}: expected a number, got {value!r}") from None
+    try:
+        within(v)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+    if positive and not v > 0:
+        raise ConfigError(f"{where}: must be positive, got {v:g}")
+    if least is not None and not v >= least:
+        raise ConfigError(f"{where}: must be at least {least:g}, got {v:g}")
+    return v
+
+
+def _interval(pair: Any, where: str) -> None:
+    """A (lo, hi) of finite numbers with lo < hi, else a ConfigError naming ``where``."""
+    try:
+        lo, hi = pair
+    except (TypeError, ValueError):
+        raise ConfigError(f"{where}: expected (lo, hi), got {pair!r}") from None
+    lo, hi = _number(lo, f"{where}.0"), _number(hi, f"{where}.1")
+    if not lo < hi:
+        raise ConfigError(f"{where}: must satisfy lo < hi, got [{lo:g}, {hi:g}]")
 
 
 @dataclass(frozen=True)
@@ -33,6 +93,16 @@ class Horizon:
     free: bool = False
     T_min: float = 0.0
     T_max: float = 0.0
+
+    def __post_init__(self) -> None:
+        _number(self.T, "horizon.T", least=T_LEAST)
+        if self.free:
+            lo = _number(self.T_min, "horizon.T_min", least=T_LEAST)
+            hi = _number(self.T_max, "horizon.T_max", least=T_LEAST)
+            if not lo < hi:
+                raise ConfigError(f"horizon: a free horizon needs T_min < T_max, got {lo:g} and {hi:g}")
+            if not lo <= self.T <= hi:
+                raise ConfigError(f"horizon.guess: {self.T:g} s is outside [T_min, T_max] = [{lo:g}, {hi:g}] s")
 
 
 @dataclass(frozen=True)
@@ -53,6 +123,16 @@ class Bounds:
     power_sum: float | None = None
     friction: float | None = None
 
+    def __post_init__(self) -> None:
+        _interval(self.tau, "bounds.tau")
+        for name in ("tau_rate", "power", "power_sum", "friction"):
+            if getattr(self, name) is not None:
+                _number(getattr(self, name), f"bounds.{name}", positive=True)
+        if not isinstance(self.angles, Mapping):
+            raise ConfigError(f"bounds.angles: expected a mapping name -> (lo, hi), got {type(self.angles).__name__}")
+        for name, pair in self.angles.items():
+            _interval(pair, f"bounds.angles.{name}")
+
 
 @dataclass(frozen=True)
 class PathSpec:
@@ -70,6 +150,13 @@ class PathSpec:
     join_time: float = 0.0
     sweep: bool = True
 
+    def __post_init__(self) -> None:
+        if self.error not in ("radial", "reference"):
+            raise ConfigError(f"path.error: must be radial or reference, got {self.error!r}")
+        if self.tolerance is not None:
+            _number(self.tolerance, "path.tolerance", positive=True)
+        _number(self.join_time, "path.join_time", least=0.0)
+
 
 def _objective_type() -> type:
     """The Objective dataclass, from the objective-term registry (``sphere_opt.core.objectives``): a
@@ -81,11 +168,18 @@ def _objective_type() -> type:
         """The active terms: name -> weight (nonzero), in registry order."""
         return {t.name: getattr(self, t.name) for t in objectives.TERMS if getattr(self, t.name)}
 
+    def check(self: Any) -> None:
+        for t in objectives.TERMS:
+            _number(getattr(self, t.name), f"objective.{t.name}", least=0.0)
+
     doc = "Weighted sum of terms; weights of 0 switch a term off.\n\n" + "\n".join(
         f"{t.name} [{t.unit}]: {t.description}." for t in objectives.TERMS
     )
     return make_dataclass(
-        "Objective", fields, frozen=True, namespace={"terms": terms, "__doc__": doc, "__module__": __name__}
+        "Objective",
+        fields,
+        frozen=True,
+        namespace={"terms": terms, "__post_init__": check, "__doc__": doc, "__module__": __name__},
     )
 
 
@@ -160,6 +254,40 @@ class Problem:
     source: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
+        """Check what a problem file's schema checks, for a Problem built in Python: ConfigErrors
+        in the file's vocabulary (keys such as ``horizon.T``, ``terminal.x``)."""
+        m = self.model
+        if m is None or not hasattr(m, "report_names") or not hasattr(m, "nx"):
+            raise ConfigError(f"model: expected a sphere_opt model (sphere_opt.models.build_model), got {m!r}")
+        for name, kind in (("horizon", Horizon), ("bounds", Bounds), ("objective", Objective)):
+            if not isinstance(getattr(self, name), kind):
+                raise ConfigError(f"{name}: expected a {kind.__name__}, got {type(getattr(self, name)).__name__}")
+        if self.path is not None and not isinstance(self.path, PathSpec):
+            raise ConfigError(f"path: expected a PathSpec or None, got {type(self.path).__name__}")
+        try:
+            x0 = np.asarray(self.x0, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigError(f"x0: expected {m.nx} numbers (the model's state), got {self.x0!r}") from None
+        if x0.shape != (m.nx,):
+            raise ConfigError(f"x0: expected {m.nx} numbers (model {m.name}'s state), got shape {x0.shape}")
+        if not np.all(np.isfinite(x0)) or np.any(np.abs(x0) > LIMIT):
+            raise ConfigError(f"x0: every state value must be finite and within +-{LIMIT:g}, got {x0.tolist()}")
+        object.__setattr__(self, "x0", x0)  # a list given in Python is the array the solvers index
+        valid = set(m.report_names)
+        for sect in ("initial", "terminal"):
+            conds = getattr(self, sect)
+            if not isinstance(conds, Mapping):
+                raise ConfigError(f"{sect}: expected a mapping quantity -> value, got {type(conds).__name__}")
+            bad = sorted(set(conds) - valid, key=str)
+            if bad:
+                raise ConfigError(
+                    f"{sect}: unknown quantity {bad[0]!r} for model {m.name}; choose from {sorted(valid)}"
+                )
+            for k, v in conds.items():
+                _number(v, f"{sect}.{k}")
+        for name in self.bounds.angles:
+            if name not in valid:
+                raise ConfigError(f"bounds.angles: {name!r} does not exist in model {m.name}")
         for name in ("initial", "terminal"):
             conds = getattr(self, name)
             regular = zero_norms_as_components(self.model, conds)

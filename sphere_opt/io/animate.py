@@ -18,12 +18,12 @@ animation writers (Pillow for GIF, ffmpeg for MP4), at ``fps`` frames per second
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..core.errors import ConfigError, one_line
 from ..core.params import RobotParams
 from ..models import build_model
 
@@ -63,25 +63,23 @@ def _rot(axis: int, a: np.ndarray) -> np.ndarray:
 def read_motion(folder: str | Path) -> Motion:
     """A :class:`Motion` from a result folder's trajectory.csv and result.json. Raises
     ValueError (one line) when the folder is not a result folder."""
+    from .files import finite_columns, read_result_json, read_table
+
     folder = Path(folder)
-    csv, js = folder / "trajectory.csv", folder / "result.json"
-    if not csv.is_file() or not js.is_file():
-        raise ValueError(f"{folder}: not a result folder (needs trajectory.csv and result.json)")
-    try:
-        meta = json.loads(js.read_text())
-        rows = np.genfromtxt(csv, delimiter=",", names=True)
-    except (ValueError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{folder}: unreadable result: {str(exc).splitlines()[0]}") from None
-    need = {"t", "x", "y", "phi", "theta", "psi", "lam", "xi"}
-    if rows.size < 2 or not need <= set(rows.dtype.names or ()):
-        raise ValueError(f"{folder}/trajectory.csv: needs columns {sorted(need)} and two rows at least")
+    meta = read_result_json(folder)  # the checks every reader of a folder makes (ConfigError, one line)
+    csv = folder / "trajectory.csv"
+    head, data = read_table(csv)
+    need = ("t", "x", "y", "phi", "theta", "psi", "lam", "xi")
+    if not set(need) <= set(head):
+        raise ConfigError(f"{csv}: needs columns {sorted(need)}")
+    finite_columns(csv, head, data, need)
     p = meta.get("params_robot", {})
     model = str(meta.get("model", "full_3d"))
-    col = {k: np.asarray(rows[k], dtype=float) for k in need}
+    col = {k: data[:, head.index(k)] for k in need}
     try:  # in the full model's terms (a planar motion: theta = -phi, lam = -(alpha - phi))
         full = build_model(model, RobotParams(**p)).to_full_3d(col)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{folder}/result.json: {str(exc).splitlines()[0]}") from None
+    except (TypeError, ValueError, KeyError) as exc:
+        raise ConfigError(f"{folder}/result.json: {one_line(exc)}") from None
     phi, theta, psi, lam, xi = (full[k] for k in ("phi", "theta", "psi", "lam", "xi"))
     R = _rot(0, phi) @ _rot(1, theta) @ _rot(2, psi)  # R_s = Rx(phi) Ry(theta) Rz(psi)
     Rp = R @ _rot(1, lam) @ _rot(0, xi)  # R_p = R_s Ry(lam) Rx(xi); the mass along -z7

@@ -20,9 +20,18 @@ from ..core.paths import Circle, Lemniscate, Polyline, Spline, read_points_csv
 from ..core.problem import Bounds, Horizon, Objective, PathSpec, Problem
 from ..core.torques import Constant, ControlLaw, CubicSpline, Samples, Sine, ThreePieceSpline
 from ..models import build_model
-from .document import read_document
+from .document import check_document, read_document
+from .files import check_csv
 from .overrides import OverrideError, apply_overrides
 from .schema import ConstantCfg, CubicSplineCfg, PathCfg, ProblemCfg, SineCfg, ThreePieceCfg
+
+
+def _number(value) -> str:
+    """A non-finite input as the document check writes it (``inf``, ``nan``), whatever its spelling."""
+    try:
+        return str(float(value))
+    except (TypeError, ValueError):
+        return repr(value)
 
 
 def _format(exc: ValidationError) -> str:
@@ -31,6 +40,8 @@ def _format(exc: ValidationError) -> str:
     msg = err["msg"].removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":
         msg = "unknown key"
+    elif err["type"] == "finite_number":  # as the document check says it of .inf and .nan
+        msg = f"must be a finite number, got {_number(err['input'])}"
     more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
     return f"{loc}: {msg}{more}" if loc else f"{msg}{more}"
 
@@ -46,6 +57,8 @@ def load_config(path: str | Path, overrides=()) -> ProblemCfg:
         data = apply_overrides(data, overrides)
     except OverrideError as exc:
         raise ConfigError(str(exc)) from None
+    if overrides:  # a --set value gets the file's document check (non-finite numbers, depth, size)
+        check_document(data, f"{path} with --set")
     try:
         cfg = ProblemCfg.model_validate(data)
     except ValidationError as exc:
@@ -120,7 +133,7 @@ def _profile(spec, base_dir: Path) -> tuple:
     if isinstance(spec, CubicSplineCfg):
         return CubicSpline(len(spec.values)), list(spec.values)
     if spec.csv is not None:
-        times, values = Samples.read_csv(base_dir / spec.csv)
+        times, values = Samples.read_csv(check_csv(base_dir / spec.csv))
     else:
         times, values = spec.times, spec.values
     return Samples(times, spec.hold), list(values)
@@ -153,7 +166,9 @@ def _path(cfg: PathCfg, x0_xy: tuple[float, float], base_dir: Path = Path(".")) 
                 pts = tuple(cfg.points)
             else:
                 assert cfg.csv is not None
-                pts = read_points_csv(base_dir / cfg.csv)
+                pts = read_points_csv(check_csv(base_dir / cfg.csv))
+                if len(set(pts)) < 2:
+                    raise ValueError(f"{base_dir / cfg.csv}: the points all coincide: a path of zero length")
             path = Spline(pts) if cfg.type == "spline" or cfg.smooth else Polyline(pts)
         except ValueError as exc:
             raise ConfigError(f"path: {exc}") from None
@@ -184,16 +199,7 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
         x0 = model.state_from(cfg.initial_state.model_dump(exclude_none=True))
     except ValueError as exc:
         raise ConfigError(f"initial_state: {exc}") from None
-    valid = set(model.report_names)
-    for sect in ("initial", "terminal"):
-        bad = sorted(set(getattr(cfg, sect)) - valid)
-        if bad:
-            raise ConfigError(
-                f"{sect}: unknown quantity {bad[0]!r} for model {model.name}; choose from {sorted(valid)}"
-            )
-    for name in cfg.bounds.angles:
-        if name not in valid:
-            raise ConfigError(f"bounds.angles: {name!r} does not exist in model {model.name}")
+    # unknown initial / terminal quantities and angle names: Problem's own check (core.problem), the one path
     law, law_params = None, None
     if cfg.kind == "simulate":
         assert cfg.torques is not None and cfg.final_time is not None  # checked by the schema (as the horizon)

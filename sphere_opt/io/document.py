@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..core.errors import ConfigError, os_error_message
+from ..core.errors import ConfigError
 
 
 def _error(msg: str) -> ConfigError:
@@ -55,12 +55,10 @@ class UniqueKeyLoader(yaml.SafeLoader):
 
 def _read_text(path: Path) -> str:
     """The file's text, or a one-line ConfigError naming it."""
-    try:
-        if path.stat().st_size > MAX_BYTES:
-            raise _error(f"{path}: larger than {MAX_BYTES // 1_000_000} MB: not a problem file")
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise _error(os_error_message(path, exc)) from None
+    from .files import read_bytes
+
+    # a regular file only (a FIFO would block, /dev/zero never ends), read no further than MAX_BYTES
+    raw = read_bytes(path, MAX_BYTES)
     if b"\0" in raw:
         raise _error(f"{path}: a binary file, not a YAML problem file")
     try:

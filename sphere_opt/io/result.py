@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import interrupts
-from ..core.errors import ConfigError
+from ..core.errors import ConfigError, one_line
 from ..core.jsondata import strict_json
 from ..core.result import Result
 from ..core.trajectory import Trajectory
@@ -223,18 +223,19 @@ def _rename_into_place(tmp: Path, out: Path, replace: bool) -> Path:
 
 def trajectory_from_csv(path: Path, model) -> Trajectory:
     """The trajectory written to ``path`` by :func:`trajectory_csv`."""
-    with open(path, newline="") as fh:
-        rows = list(csv.reader(fh))
-    head = rows[0]
+    from .files import finite_columns, read_table
+
+    head, data = read_table(path)  # a regular file, bounded, >= 2 numeric rows; else a ConfigError
     if f"{RAW}t" not in head:
-        raise ValueError(f"{path}: no {RAW}* columns (written by an older sphere_opt); cannot reload it")
-    data = np.array(rows[1:], dtype=float).reshape(-1, len(head))
+        raise ConfigError(f"{path}: no {RAW}* columns (written by an older sphere_opt); cannot reload it")
     col = {name: data[:, i] for i, name in enumerate(head)}
-    try:
-        x = np.vstack([col[f"{RAW}{n}"] for n in model.state_names]) if model.nx else np.zeros((0, len(data)))
-        u = np.vstack([col[f"{RAW}{n}"] for n in model.control_names])
-    except KeyError as exc:
-        raise ValueError(f"{path}: column {exc.args[0]} missing for model {model.name}") from None
+    names = [f"{RAW}{n}" for n in ("t", *model.state_names, *model.control_names, "work")]
+    missing = [n for n in names if n not in col]
+    if missing:
+        raise ConfigError(f"{path}: column {missing[0]} missing for model {model.name}")
+    finite_columns(path, head, data, names[:-1])  # the work may be NaN where a solver did not compute it
+    x = np.vstack([col[f"{RAW}{n}"] for n in model.state_names]) if model.nx else np.zeros((0, len(data)))
+    u = np.vstack([col[f"{RAW}{n}"] for n in model.control_names])
     return Trajectory(model, col[f"{RAW}t"], x, u, col[f"{RAW}work"])
 
 
@@ -250,6 +251,18 @@ def problem_from_source(source: dict):
     except ValidationError as exc:
         raise ConfigError(f"problem_source: {_format(exc)}") from None
     return build_problem(cfg, source.get("base_dir", "."))
+
+
+def _history(path: Path):
+    """history.json, or None when there is none; a ConfigError naming it when it is damaged."""
+    if not path.exists():
+        return None
+    from .files import RESULT_MAX_BYTES, read_text
+
+    try:
+        return json.loads(read_text(path, RESULT_MAX_BYTES))
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: invalid JSON ({exc.msg})") from None
 
 
 def same_numbers(a, b, rtol: float = 1e-9, atol: float = 1e-12) -> bool:
@@ -272,21 +285,31 @@ def load_result(folder: str | Path, problem=None) -> Result:
     problem it solved, when it is not the one its ``problem_source`` rebuilds (a problem changed
     in Python after loading, or built in Python). The metrics recomputed on the reloaded motion
     must equal the saved ones, else ValueError: the rebuilt problem is not the one solved."""
+    from .files import read_result_json
+
     folder = Path(folder)
     path = folder / "result.json"
+    d = read_result_json(folder)  # a JSON object with the keys read below, of their types; else a ConfigError
     try:
-        d = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ValueError(f"{folder}: no result.json (not a result folder)") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: invalid JSON: {exc}") from None
+        return _result_from(folder, d, problem)
+    except ConfigError:
+        raise
+    except (KeyError, TypeError, IndexError, AttributeError, ValueError) as exc:  # damage the checks did not foresee
+        raise ConfigError(f"{path}: a damaged result ({type(exc).__name__}: {one_line(exc)})") from None
+
+
+def _result_from(folder: Path, d: dict, problem) -> Result:
+    path = folder / "result.json"
     if problem is None:
         if "problem_source" not in d:
-            raise ValueError(
+            raise ConfigError(
                 f"{path}: no problem_source (a problem built in Python, or an older sphere_opt); "
                 f"pass the problem: load_result(folder, problem)"
             )
-        problem = problem_from_source(d["problem_source"])
+        try:
+            problem = problem_from_source(d["problem_source"])
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: {exc}") from None
     best = trajectory_from_csv(folder / "trajectory.csv", problem.model)
     best.dense = read_dense(folder / "trajectory.csv", problem.model)
     solver_csv = folder / "trajectory_solver.csv"
@@ -295,6 +318,10 @@ def load_result(folder: str | Path, problem=None) -> Result:
         trajectory.dense = read_dense(solver_csv, problem.model)
     hist = folder / "history.json"
     control_params = d.get("control_params")
+    try:
+        control_params = None if control_params is None else np.asarray(control_params, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{path}: control_params must be a list of numbers") from None
     res = Result(
         problem=problem,
         solver=d["solver"],
@@ -303,15 +330,15 @@ def load_result(folder: str | Path, problem=None) -> Result:
         solver_status=d.get("solver_status", ""),
         trajectory=trajectory,
         replay=replay,
-        control_params=None if control_params is None else np.asarray(control_params, dtype=float),
+        control_params=control_params,
         stats=d.get("stats", {}),
         settings=d.get("settings", {}),
-        history=json.loads(hist.read_text()) if hist.exists() else None,
+        history=_history(hist),
         extra=d.get("extra", {}),
         metrics_override=d.get("metrics_override", {}),
     )
     if not same_numbers(json.loads(json.dumps(res.metrics)), d["metrics"]):
-        raise ValueError(
+        raise ConfigError(
             f"{path}: its metrics differ when recomputed on the problem "
             f"{'given' if 'problem_source' not in d else 'rebuilt from problem_source'}: not the "
             f"problem solved (changed in Python after loading?); pass it: load_result(folder, problem)"

@@ -12,18 +12,23 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, create_model, model_validator
 
 from ..core import objectives
+from ..core.problem import duration, physical, within
 from ..models import MODELS, ModelEntry, StateField
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+# every number of a file within the problem's limits (sphere_opt.core.problem: LIMIT, LEAST, T_LEAST)
+Finite = Annotated[float, Field(allow_inf_nan=False), AfterValidator(within)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False), AfterValidator(within)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False), AfterValidator(within)]
+Physical = Annotated[float, Field(gt=0, allow_inf_nan=False), AfterValidator(physical)]  # a length, mass, ...
+Duration = Annotated[float, Field(gt=0, allow_inf_nan=False), AfterValidator(duration)]  # a horizon [s]
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan: every float of the file finite, also one a field declares as a plain float
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class ModelCfg(Strict):
@@ -31,7 +36,7 @@ class ModelCfg(Strict):
     name: Literal[tuple(MODELS)] = Field(  # type: ignore[valid-type]
         description="the model (the model registry is the one list of names)"
     )
-    params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Positive] = Field(
+    params: dict[Literal["Ms", "Mp", "Is", "Rs", "l", "g"], Physical] = Field(
         {},
         description="robot parameters replacing Table 1's: masses Ms, Mp [kg], inertia Is [kg m^2], shell radius "
         "Rs and pendulum length l [m], gravity g [m/s^2] (units per key)",
@@ -131,11 +136,11 @@ TorqueCfg = Annotated[ConstantCfg | SineCfg | ThreePieceCfg | CubicSplineCfg | S
 
 
 class HorizonCfg(Strict):
-    T: Positive | None = Field(None, description="the final time of a fixed horizon [s]")
+    T: Duration | None = Field(None, description="the final time of a fixed horizon [s]")
     free: bool = Field(False, description="the final time is a decision variable in [T_min, T_max]")
-    T_min: Positive | None = Field(None, description="free horizon: least final time [s]")
-    T_max: Positive | None = Field(None, description="free horizon: largest final time [s]")
-    guess: Positive | None = Field(None, description="free horizon: the final time of the initial guess [s]")
+    T_min: Duration | None = Field(None, description="free horizon: least final time [s]")
+    T_max: Duration | None = Field(None, description="free horizon: largest final time [s]")
+    guess: Duration | None = Field(None, description="free horizon: the final time of the initial guess [s]")
 
     @model_validator(mode="after")
     def _check(self):
@@ -180,8 +185,8 @@ class PathCfg(Strict):
     center: tuple[Finite, Finite] | None = Field(
         None, description="circle: its centre; figure8: its crossing point (default: the robot's start) [m]"
     )
-    radius: Positive | None = Field(None, description="circle: its radius [m]")
-    a: Positive | None = Field(None, description="figure8: half-width a; it spans 2a by a / sqrt 2 [m]")
+    radius: Physical | None = Field(None, description="circle: its radius [m]")
+    a: Physical | None = Field(None, description="figure8: half-width a; it spans 2a by a / sqrt 2 [m]")
     rotation: Finite = Field(0.0, description="figure8: turned by this angle [rad]")
     csv: str | None = Field(None, description="csv: the file of x, y samples in m, relative to the problem file")
     smooth: bool = Field(False, description="csv: join the samples by a C2 spline, not straight segments")
@@ -218,6 +223,8 @@ class PathCfg(Strict):
             raise ValueError("a figure8 needs a (its half-width)")
         if self.type == "spline" and (self.points is None or len(self.points) < 4):
             raise ValueError("a spline needs at least four points")
+        if self.points is not None and len(set(self.points)) < 2:  # zero length: no direction to follow
+            raise ValueError(f"the points of a {self.type} all coincide: a path of zero length")
         if self.type == "csv" and self.csv is None:
             raise ValueError("a csv path needs csv (the file of x, y samples)")
         if self.laps != 1.0 and self.type not in ("circle", "figure8"):
@@ -272,7 +279,7 @@ class _ProblemFields(Strict):
         description="simulate: a torque profile per motor, by the model's torque names (tau1, tau2 on the "
         "full model), by type",
     )
-    final_time: Positive | None = Field(None, description="simulate: the simulated time [s]")
+    final_time: Duration | None = Field(None, description="simulate: the simulated time [s]")
     # optimize
     horizon: HorizonCfg | None = Field(None, description="optimize: the horizon, fixed or free")
     initial: dict[str, Finite] = Field(
@@ -300,11 +307,19 @@ class _ProblemFields(Strict):
         if self.kind == "simulate":
             if self.torques is None or self.final_time is None:
                 raise ValueError("a simulate problem needs torques and final_time")
+            shortest, key = self.final_time, "final_time"
         else:
             if self.horizon is None:
                 raise ValueError("an optimize problem needs a horizon")
             if self.torques is not None:
                 raise ValueError("an optimize problem chooses its own torques: remove 'torques'")
+            h = self.horizon
+            shortest, key = (h.T_min, "horizon.T_min") if h.free else (h.T, "horizon.T")
+        if shortest is not None and shortest < self.output_dt:  # a trajectory needs two samples
+            raise ValueError(
+                f"{key} = {shortest:g} s is shorter than output_dt = {self.output_dt:g} s: "
+                f"too short for the output grid"
+            )
         return self
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ValidationError
 
+from ..core.errors import ConfigError
 from ..nlp.iterations import Progress, verbose_table
 from . import registry
 
@@ -47,7 +48,7 @@ def options_for(problem, name: str, options=None):
         return spec.Options.model_validate({**data, **options})
     except ValidationError as exc:
         err = exc.errors()[0]
-        raise ValueError(f"options: {'.'.join(map(str, err['loc']))}: {err['msg']}") from None
+        raise ConfigError(f"options: {'.'.join(map(str, err['loc']))}: {err['msg']}") from None
 
 
 def default_solver(problem) -> str:

@@ -9,7 +9,7 @@ from pydantic import ConfigDict, Field, field_validator
 
 from ..core.problem import Problem
 from .ipopt_interface import IpoptOptions
-from .registry import SolverOptions
+from .registry import Interval, SolverOptions
 
 # IPOPT options fixed for reproducible iteration counts: no time limits, a fixed linear solver
 # and its pivoting/scaling, exact Hessians, and a fixed barrier strategy. MUMPS's pivot tolerance
@@ -114,7 +114,7 @@ class Options(SolverOptions):
         0.02, description="largest difference of the replayed max path error from the NLP's [m]"
     )
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
-    tau_bounds: tuple[float, float] | None = Field(
+    tau_bounds: Interval | None = Field(
         None,
         description="warm-up stages only: torque bounds (lo, hi) replacing the problem's [N m] (a continuation "
         "in the bounds, e.g. warm_up: [{tau_bounds: [-6, 6]}] before 0 <= tau <= 6); null: the "
@@ -143,13 +143,6 @@ class Options(SolverOptions):
         "on twice the intervals, warm-started from the coarser solution, at most this many times "
         "[-] (0: off); each round is in stats.refinements",
     )
-
-    @field_validator("tau_bounds")
-    @classmethod
-    def _ordered(cls, b):
-        if b is not None and not b[0] < b[1]:
-            raise ValueError(f"tau_bounds must be (lo, hi) with lo < hi, got {list(b)}")
-        return b
 
     @field_validator("warm_up")
     @classmethod

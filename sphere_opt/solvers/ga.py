@@ -38,7 +38,7 @@ from ..nlp.iterations import ga_callback
 from ..search.finish import build_result
 from ..search.fitness import BatchFitness, FitnessSettings
 from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
-from .registry import Cost, SolverOptions, final_time_bound, values_per_sample
+from .registry import Cost, Interval, SolverOptions, final_time_bound, values_per_sample
 
 METRICS = (
     "objective",
@@ -116,10 +116,10 @@ class Options(SolverOptions):
         "fractions", description="three_piece knot-time genes: gap-respecting fractions, or the paper's sorted times"
     )
     min_knot_gap: Annotated[float, Field(gt=0)] = Field(0.5, description="least gap between knot times [s]")
-    tau_bounds: tuple[float, float] | None = Field(
+    tau_bounds: Interval | None = Field(
         None, description="gene bounds of torque values [N m] (null: the problem's torque bounds)"
     )
-    knot_time_bounds: tuple[float, float] | None = Field(
+    knot_time_bounds: Interval | None = Field(
         None, description="gene bounds of t1, t2 for the sorted encoding [s] (null: [0, T])"
     )
     pin_torque_conditions: bool = Field(
@@ -207,9 +207,6 @@ class Options(SolverOptions):
 
     @model_validator(mode="after")
     def _check(self):
-        for name, b in (("tau_bounds", self.tau_bounds), ("knot_time_bounds", self.knot_time_bounds)):
-            if b is not None and not b[0] < b[1]:
-                raise ValueError(f"{name} must satisfy lo < hi, got {list(b)}")
         if self.objectives is not None and len(self.objectives) == 0:
             raise ValueError("objectives must name at least one metric (or be omitted)")
         if self.two_stage and len(self.stage2_objectives) < 2:

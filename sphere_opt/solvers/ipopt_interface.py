@@ -16,6 +16,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import io
+import math
 import os
 from contextlib import contextmanager, redirect_stdout
 from typing import Annotated, Any
@@ -92,6 +93,8 @@ def numbers(options):
                     break
                 except ValueError:
                     pass
+        if isinstance(v, float) and not math.isfinite(v):  # IPOPT takes tol = nan and never converges
+            raise ValueError(f"{k}: must be a finite number, got {v}")
         out[k] = v
     return out
 

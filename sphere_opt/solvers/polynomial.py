@@ -26,6 +26,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import ConfigDict, Field
 
+from ..core.errors import one_line
 from ..core.problem import Problem
 from ..core.result import Result
 from ..core.stats import Stats, Status
@@ -167,7 +168,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
             replay = simulate_cvodes(model, law, inv["M"], T, problem.x0, options.output_dt, options.rtol, 1e-11)
             extra["replays"] = _cross_replays(problem, t, inv, T, options)
         except RuntimeError as exc:
-            status, msg = "replay_failed", f"{msg}, but the replay failed: {str(exc).splitlines()[0]}"
+            status, msg = "replay_failed", f"{msg}, but the replay failed: {one_line(exc)}"
     stats["wall_time_s"] = time.perf_counter() - t0
     stats["peak_torque"] = peak
     return Result(

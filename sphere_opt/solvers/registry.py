@@ -34,9 +34,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from types import ModuleType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import AfterValidator, BaseModel, ConfigDict
 
 if TYPE_CHECKING:
     from ..core.problem import Problem
@@ -57,6 +57,16 @@ DEFAULTS = {"simulate": "simulate", "optimize": "collocation"}
 HYBRID = ("hybrid", "collocation", "ga")
 # compare's gap: the rows of the first solver measured against the optimum of the second.
 GAP = ("ga", "collocation")
+
+
+def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
+    if not bounds[0] < bounds[1]:  # crossed bounds reach IPOPT as "LBX <= UBX violated"
+        raise ValueError(f"must be (lo, hi) with lo < hi, got {list(bounds)}")
+    return bounds
+
+
+# The type of an option that is a range (lo, hi): finite (the Options' config), lo < hi.
+Interval = Annotated[tuple[float, float], AfterValidator(_ordered)]
 
 
 @dataclass(frozen=True)
@@ -85,9 +95,11 @@ def final_time_bound(problem) -> float:
 class SolverOptions(BaseModel):
     """Base of the solvers' ``Options``: frozen, unknown keys are errors. As a mapping (``**opts``,
     ``dict(opts)``) it gives the fields set explicitly, i.e. the problem file's section as
-    written, so that ``{**cfg.ga, "n_gen": 5}`` is a section with one change."""
+    written, so that ``{**cfg.ga, "n_gen": 5}`` is a section with one change. Every float of every
+    solver's options is finite (``allow_inf_nan=False``, inherited): YAML reads ``inf`` or ``nan``
+    without a dot as a string, which pydantic would otherwise turn into a non-finite float."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     def keys(self):
         return self.model_fields_set

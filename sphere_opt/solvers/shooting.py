@@ -57,7 +57,7 @@ from ..nlp.shooting import NLPSettings, ShootingNLP
 from ..search.fitness import Constraints, FitnessSettings
 from .ipopt_interface import IpoptOptions, iterations
 from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes
-from .registry import SolverOptions
+from .registry import Interval, SolverOptions
 
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
 EVAL_KINDS = ("n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_jac_g", "n_call_nlp_hess_l")
@@ -78,7 +78,7 @@ class Options(SolverOptions):
     min_knot_gap: Annotated[float, Field(gt=0)] = Field(
         0.5, description="least gap between the three-piece spline's knot times [s]"
     )
-    tau_bounds: tuple[float, float] | None = Field(
+    tau_bounds: Interval | None = Field(
         None, description="bounds of the torque values [N m] (null: the problem's torque bounds)"
     )
     pin_torque_conditions: bool = Field(

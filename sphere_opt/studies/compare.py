@@ -7,6 +7,7 @@ one, collocation, and the hybrid (collocation warm-started from the best GA resu
 
 from __future__ import annotations
 
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,13 +16,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..core import interrupts
-from ..core.errors import ConfigError
+from ..core.errors import ConfigError, RunRefused, one_line
 from ..core.jsondata import strict_json
 from ..core.stats import IPOPT_CONVERGED
 from ..io.config import load_problem
+from ..io.guard import Limits, check_output, check_size
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write, save_result
-from ..solvers import registry, solve
+from ..solvers import options_for, registry, solve
 
 if TYPE_CHECKING:
     from ..core.result import Result
@@ -132,17 +134,30 @@ def run_compare(
     progress: bool = False,
     say=None,
     crosscheck: bool = False,
+    limits: Limits | None = None,
+    force: bool | None = None,
 ) -> dict:
     """Run every applicable solver on a problem file and write the comparison; returns it.
     ``say(line)`` (e.g. ``print``) reports each solver as it starts and ends. ``crosscheck``: also replay each
     solver's result in MuJoCo (its figures in its folder) and append the cross-check table to
     comparison.md. After a Ctrl-C (a solver's result ``interrupted``) the solvers after it are
     not run (rows ``not run``), the comparison of those run is written without the overlay
-    figures, and ``comp["interrupted"]`` is True."""
+    figures, and ``comp["interrupted"]`` is True.
+
+    Checks before any solve, as ``solve`` makes them: ``limits``, the size guard of every planned
+    run (:func:`~sphere_opt.io.guard.check_size`); ``force`` (not None: the command line's), the
+    output folder: an existing non-empty one is refused, unless ``force`` and it is a comparison
+    folder (it holds comparison.json), which is then replaced whole. RunRefused otherwise."""
     problem, cfg = load_problem(problem_path)
     plan = select(solver_plan(problem, large), solvers)
     say = say or (lambda line: None)
     out = Path(out_dir)
+    if limits is not None:
+        for _, name, overrides in plan:
+            changes = {**overrides, **({"seed": seed} if seed is not None and registry.get(name).seeded else {})}
+            check_size(problem, name, options_for(problem, name, changes or None), limits)
+    if force is not None:
+        _check_compare_out(out, force)
     out.mkdir(parents=True, exist_ok=True)
     entries: list[Entry] = []
     hybrid, _, source = registry.HYBRID
@@ -167,7 +182,7 @@ def run_compare(
         try:
             res = solve(problem, name, changes or None, guess=guess, progress=progress)
         except (ValueError, RuntimeError) as exc:
-            entries.append(Entry(label, None, str(exc).splitlines()[0], "error"))
+            entries.append(Entry(label, None, one_line(exc), "error"))
             say(f"[{k + 1}/{len(plan)}] {label}: error: {entries[-1].error}")
             continue
         stopped = res.status == "interrupted" or interrupts.requested()
@@ -207,6 +222,23 @@ def run_compare(
     if not stopped:
         overlay_figures([e for e in entries if e.result is not None], out)
     return comp
+
+
+def _check_compare_out(out: Path, force: bool) -> None:
+    """Refuse an unusable output folder before solving (solve's rules, :func:`check_output`, for a
+    comparison folder: one holding comparison.json); with ``force`` an earlier comparison there is
+    deleted whole, so that no row of it survives into this one."""
+    if out.is_dir() and any(out.iterdir()):
+        if not force:
+            raise RunRefused(f"--out {out}: exists and is not empty; use --force to replace it whole")
+        if not (out / "comparison.json").exists():
+            raise RunRefused(f"--out {out}: not a comparison folder (no comparison.json); --force replaces only those")
+        if Path.cwd().resolve().is_relative_to(out.resolve()):
+            raise RunRefused(f"--out {out}: holds the current folder; --force would delete it")
+        check_output(out.parent / f".{out.name}.check", False)  # the parent writable
+        shutil.rmtree(out)
+        return
+    check_output(out, False)
 
 
 def evaluations_to_within(history: dict | None, target: float, frac: float) -> int | None:

@@ -5,6 +5,7 @@ in several formats."""
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -131,9 +132,15 @@ def save(fig, out: Path, stem: str, formats=("png",), dpi: int = DPI) -> list[Pa
         for fmt in formats:
             checkpoint()
             path = Path(out) / f"{stem}.{fmt}"
-            tmp = path.with_name(f".{stem}.tmp.{fmt}")
-            fig.savefig(tmp, dpi=dpi, format=fmt)
-            os.replace(tmp, path)
+            # a name unique to this call: two plots of one folder at once must not write one file
+            fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{stem}.", suffix=f".tmp.{fmt}")
+            os.close(fd)
+            try:
+                fig.savefig(name, dpi=dpi, format=fmt)
+                os.replace(name, path)
+            except BaseException:
+                Path(name).unlink(missing_ok=True)
+                raise
             files.append(path)
     finally:
         plt().close(fig)

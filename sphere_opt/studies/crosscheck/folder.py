@@ -6,8 +6,6 @@ it can be pointed there.
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -15,7 +13,9 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ...core.errors import ConfigError, one_line
 from ...core.params import RobotParams
+from ...io.files import finite_columns, read_result_json, read_table
 from ...models import Model, build_model
 from ...models.rotations import euler_xyz_to_quat
 
@@ -102,23 +102,21 @@ def read_result_folder(folder: str | Path) -> ResultFolder:
         ValueError: a one-line message when the folder is not a result folder.
     """
     path = Path(folder)
-    try:
-        meta = json.loads((path / "result.json").read_text())
-        with open(path / "trajectory.csv", newline="") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError as exc:
-        raise ValueError(f"{path}: not a result folder ({Path(exc.filename).name} is missing)") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}/result.json: invalid JSON ({exc.msg})") from None
-    if len(rows) < 3:
-        raise ValueError(f"{path}/trajectory.csv: fewer than two samples")
-    data = np.array(rows[1:], dtype=float)
-    columns = {name: data[:, i] for i, name in enumerate(rows[0])}
+    meta = read_result_json(path)  # the checks every reader of a folder makes (ConfigError, one line)
+    head, data = read_table(path / "trajectory.csv")
+    columns = {name: data[:, i] for i, name in enumerate(head)}
     try:
         params = RobotParams(**meta["params_robot"])
-        model, problem, solver = meta["model"], meta["problem"], meta["solver"]
-    except (KeyError, TypeError) as exc:
-        raise ValueError(f"{path}/result.json: missing {exc}") from None
+        model, problem, solver = str(meta["model"]), str(meta["problem"]), meta["solver"]
+        build_model(model, params)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(
+            f"{path}/result.json: {'missing ' if isinstance(exc, KeyError) else ''}{one_line(exc)}"
+        ) from None
+    need = [n for n in ("t", *build_model(model, params).state_names) if n in head]
+    finite_columns(path / "trajectory.csv", head, data, need)
+    if "replay" in meta and not isinstance(meta["replay"], dict):
+        raise ConfigError(f"{path}/result.json: replay must be a mapping")
     replayed = "replay" in meta
     integrator = "cvodes replay" if replayed else f"{solver} ({(meta.get('settings') or {}).get('method', 'own')})"
     metrics = (meta["replay"].get("metrics") if replayed else meta.get("metrics")) or {}

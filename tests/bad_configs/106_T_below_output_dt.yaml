@@ -1,5 +1,5 @@
-# expect 2: the limit is 4 GB
+# expect 2: shorter than output_dt
 kind: optimize
 model: {name: planar_exact}
-horizon: {T: 1e12}
+horizon: {T: 0.01}
 terminal: {x: 0.5}
