@@ -61,3 +61,17 @@ def test_a_ga_replay_keeps_its_caps_exactly_and_its_equalities_within_the_slack(
     assert cons.kept(G, 0.05)
     G[cap] = 0.001  # the power cap crossed by 0.1 %: a promise broken, whatever the slack
     assert not cons.kept(G, 0.05)
+
+
+def test_an_interrupt_in_a_back_off_round_keeps_the_replayed_result_before_it(straight_time):
+    seen: list[int] = []
+
+    def stop_once_the_second_solve_starts(progress) -> bool:
+        # IPOPT's iteration count starts again at 0 in the back-off round's solve
+        seen.append(progress.iteration)
+        return len(seen) > 1 and seen[-1] < seen[-2]
+
+    res = solve(straight_time, callback=stop_once_the_second_solve_starts)
+    assert res.status == "interrupted"
+    assert res.replay is not None  # the first round's replayed plan, not the second's unreplayed iterate
+    assert "the result before it" in res.message and "breaks power" in res.message

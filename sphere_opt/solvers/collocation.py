@@ -193,6 +193,10 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
             break
         r = _solve_nlp(planned, options, coarse, say, callback)
         res = _finish(problem, options, r, t_start, say, where)  # judged under the problem's own constraints
+        if res.status is Status.INTERRUPTED:  # the last round's replayed solution is the best so far
+            coarse.status = Status.INTERRUPTED
+            coarse.message = f"interrupted during {where.removeprefix(' of ')}; the result before it: {coarse.message}"
+            return coarse
         rounds[kind].append(
             {
                 "intervals": coarse.settings["intervals"],
