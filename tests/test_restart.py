@@ -47,13 +47,6 @@ def test_resolve_starts_from_the_results_own_point(name, change):
     assert abs(J - J_motion) <= 1e-6 * abs(J_motion), (J, J_motion)
     assert exact.stats["iterations"] < motion.stats["iterations"]
     again = colloc.solve(changed, opts, guess=exact)  # from its own solution
-    print(
-        name,
-        first.stats["iterations"],
-        exact.stats["iterations"],
-        motion.stats["iterations"],
-        again.stats["iterations"],
-    )
     assert again.stats["guess"] == "solution" and abs(again.metrics["objective"] - J) <= 1e-6 * abs(J)
 
 
