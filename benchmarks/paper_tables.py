@@ -205,6 +205,16 @@ def direct_table(direct: dict, notes: Footnotes) -> list[str]:
 DOCS_PAGES = {"results": "results.md", "catalogue": "reference/catalogue.md", "benchmarks": "benchmarks.md"}
 
 
+def new_tasks_section(d: dict) -> str:
+    """The README's lines on a user's own problems (``benchmarks/new_tasks.py``)."""
+    s = summaries.new_tasks(d)
+    return (
+        "### A user's own problems, first try\n\n"
+        f"`python benchmarks/new_tasks.py` (seed {d.get('seed')}, commit and load in `benchmarks/results/new_tasks.json`): "
+        f"seeded tasks no problem file resembles, each solved with the defaults only: {s['first try']}.\n"
+    )
+
+
 def replace_section(text: str, name: str, body: str, where: str = "README.md") -> str:
     pat = re.compile(rf"(<!-- {name}:start -->\n).*?(<!-- {name}:end -->)", re.S)
     if not pat.search(text):
@@ -711,7 +721,12 @@ def main() -> int:
     if stored_path.exists():
         stored = json.loads(stored_path.read_text())
         bodies["results"] = results_table(stored["runs"], stored.get("direct"))
-    targets = [(readme, ("results",))] + [(Path(args.docs) / page, (name,)) for name, page in DOCS_PAGES.items()]
+    tasks_path = RESULTS / "new_tasks.json"
+    if tasks_path.exists():
+        bodies["newtasks"] = new_tasks_section(json.loads(tasks_path.read_text()))
+    targets = [(readme, ("results", "newtasks"))] + [
+        (Path(args.docs) / page, (name,)) for name, page in DOCS_PAGES.items()
+    ]
     for path, names in targets:
         text = path.read_text()  # read late: keep edits made meanwhile
         for name in names:
