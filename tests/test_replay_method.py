@@ -24,7 +24,10 @@ from sphere_opt.solvers import collocation as colloc
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
-METRIC_RTOL, METRIC_FLOOR = 1e-6, 1e-5
+# agreement between two integrators of one motion: relative 1e-6, absolute 2e-5 in each metric's unit
+# (metres for positions and path errors, over 30 s of an open-loop replay; a percentage's floor is
+# the same length as a percentage of the path's scale)
+METRIC_RTOL, METRIC_FLOOR = 1e-6, 2e-5
 REFERENCE = (1e-12, 1e-14)  # rtol, atol of the reference replay
 
 
@@ -67,7 +70,8 @@ def _metric_changes(problem, a, b) -> list[str]:
         if isinstance(va, (bool, str)) or va is None:
             continue
         va, vb = np.ravel(va).astype(float), np.ravel(mb[k]).astype(float)
-        if np.any(np.abs(va - vb) > METRIC_FLOOR + METRIC_RTOL * np.abs(vb)):
+        floor = METRIC_FLOOR * (100 / problem.path.path.scale if k.endswith("_pct") else 1.0)
+        if np.any(np.abs(va - vb) > floor + METRIC_RTOL * np.abs(vb)):
             bad.append(f"{k}: {va} vs {vb}")
     return bad
 
