@@ -38,7 +38,7 @@ from ..nlp.iterations import ga_callback
 from ..search.finish import build_result
 from ..search.fitness import BatchFitness, FitnessSettings
 from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
-from .registry import Cost, Interval, SolverOptions, final_time_bound, values_per_sample
+from .registry import Cost, Interval, ReplayCheckOptions, final_time_bound, values_per_sample
 
 METRICS = (
     "objective",
@@ -72,7 +72,7 @@ Prob = Annotated[float, Field(ge=0, le=1)]
 Eta = Annotated[float, Field(gt=0)]
 
 
-class Options(SolverOptions):
+class Options(ReplayCheckOptions):
     """The GA solver's options, the problem file's ``ga:`` section: budget and seeds, operators
     and sampling, the torque encoding, objectives and stages, constraints and repair, rollouts,
     the algorithm (GA or CMA-ES), polish and replay. Each option is described in its field
@@ -168,17 +168,6 @@ class Options(SolverOptions):
     )
     max_position: Annotated[float, Field(gt=0)] = Field(
         1000.0, description="a rollout fails when a position exceeds this [m]"
-    )
-    replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(
-        1e-9, description="CVODES relative tolerance of the replay [-]"
-    )
-    replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(
-        1e-11, description="CVODES absolute tolerance of the replay [state units]"
-    )
-    replay_slack: Annotated[float, Field(ge=0)] = Field(
-        0.05,
-        description="how far the replay may miss a boundary condition or the sweep, normalised by its tolerance "
-        "[-]; bounds, caps and path tolerances must hold on the replay",
     )
     output_dt: Annotated[float, Field(gt=0)] = Field(0.02, description="replay output step [s]")
     algorithm: Literal["ga", "cmaes"] = Field(

@@ -36,7 +36,7 @@ from functools import cache
 from types import ModuleType
 from typing import TYPE_CHECKING, Annotated, Any
 
-from pydantic import AfterValidator, BaseModel, ConfigDict
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 if TYPE_CHECKING:
     from ..core.problem import Problem
@@ -106,6 +106,23 @@ class SolverOptions(BaseModel):
 
     def __getitem__(self, key: str):
         return getattr(self, key)
+
+
+class ReplayCheckOptions(SolverOptions):
+    """The CVODES replay and its check, shared by the solvers over the GA's torque family (the GA,
+    shooting): the replay's tolerances, and the slack its equalities get."""
+
+    replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(
+        1e-9, description="CVODES relative tolerance of the replay [-]"
+    )
+    replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(
+        1e-11, description="CVODES absolute tolerance of the replay [state units]"
+    )
+    replay_slack: Annotated[float, Field(ge=0)] = Field(
+        0.05,
+        description="how far the replay may miss a boundary condition or the sweep, normalised by its tolerance "
+        "[-]; bounds, caps and path tolerances must hold on the replay",
+    )
 
 
 @dataclass(frozen=True)

@@ -57,13 +57,13 @@ from ..nlp.shooting import NLPSettings, ShootingNLP
 from ..search.fitness import Constraints, FitnessSettings
 from .ipopt_interface import IpoptOptions, iterations
 from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes
-from .registry import Interval, SolverOptions
+from .registry import Interval, ReplayCheckOptions
 
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
 EVAL_KINDS = ("n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_jac_g", "n_call_nlp_hess_l")
 
 
-class Options(SolverOptions):
+class Options(ReplayCheckOptions):
     """The shooting solver's options, the problem file's ``shooting:`` section: the torque
     family (by default the file's ``ga`` section's, see :func:`defaults_from`), integration,
     multi-start, the method and IPOPT's settings, and the replay. Each option is described in its
@@ -144,17 +144,6 @@ class Options(SolverOptions):
         "penalty rounds) [-]",
     )
     ipopt: IpoptOptions = Field({}, description="raw IPOPT options, added last; checked with IPOPT when read")
-    replay_rtol: Annotated[float, Field(gt=0, lt=1)] = Field(
-        1e-9, description="CVODES relative tolerance of the replay [-]"
-    )
-    replay_atol: Annotated[float, Field(gt=0, lt=1)] = Field(
-        1e-11, description="CVODES absolute tolerance of the replay [state units]"
-    )
-    replay_slack: Annotated[float, Field(ge=0)] = Field(
-        0.05,
-        description="how far the replay may miss a boundary condition or the sweep, normalised by its tolerance "
-        "[-]; bounds, caps and path tolerances must hold on the replay",
-    )
     replay_boundary_tol: Annotated[float, Field(gt=0)] = Field(
         0.01, description="largest replayed boundary-condition error accepted [each condition's unit]"
     )
