@@ -26,6 +26,7 @@ import numpy as np
 from sphere_opt.core.params import RobotParams
 from sphere_opt.models import MODELS, Model, ModelEntry, Motor, PlotGroup, StateField
 from sphere_opt.models.base import check_state_keys, contact_forces, contact_report, model_functions
+from sphere_opt.models.rolling import quintic_coefficients
 
 NAME = "toy_three_wheels"
 WHEEL_INERTIA = (0.2, 0.3, 0.5)  # Jw_k [kg m^2]: unequal, so that the motors are not interchangeable
@@ -61,8 +62,7 @@ class ToyModel(Model):
         J = _rolling_inertia(p)
         X0, V0 = -Rs * x0[0], -Rs * x0[1]
         XT, VT = terminal.get("x", X0 + V0 * T), terminal.get("v", V0)
-        A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
-        c3, c4, c5 = np.linalg.solve(A, [XT - X0 - V0 * T, VT - V0, 0.0])
+        c3, c4, c5 = quintic_coefficients(X0, V0, XT, VT, T)
 
         def kin(t):
             t = np.asarray(t, dtype=float)

@@ -175,15 +175,15 @@ def _fmt(v) -> str:
 def notes(problem, cfg) -> list[str]:
     """What the file says that the problem means otherwise than it reads: a norm held at zero
     (the full model's ``v: 0``), which the problem writes on the norm's components."""
+    from ..core.problem import zero_norms
+
     out = []
     for where, conds in (("initial", cfg.initial), ("terminal", cfg.terminal)):
-        for q, v in conds.items():
-            parts = problem.model.norms.get(q)
-            if parts and v == 0:
-                out.append(
-                    f"{where} {q}: 0 is solved as {', '.join(f'{c}: 0' for c in parts)}: on model "
-                    f"{problem.model.name} {q} is the norm of ({', '.join(parts)}), singular at 0"
-                )
+        for q, parts in zero_norms(problem.model, conds).items():
+            out.append(
+                f"{where} {q}: 0 is solved as {', '.join(f'{c}: 0' for c in parts)}: on model "
+                f"{problem.model.name} {q} is the norm of ({', '.join(parts)}), singular at 0"
+            )
     return out
 
 

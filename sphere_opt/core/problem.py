@@ -197,16 +197,23 @@ else:
     Objective = _objective_type()
 
 
+def zero_norms(model: Model, conds: Mapping[str, float]) -> dict[str, tuple[str, ...]]:
+    """The conditions of ``conds`` that hold a norm at zero (the full model's speed ``v``:
+    ``model.norms``), each with the components it is the norm of."""
+    norms: Mapping[str, tuple[str, ...]] = getattr(model, "norms", {})
+    return {q: norms[q] for q, v in conds.items() if q in norms and v == 0}
+
+
 def zero_norms_as_components(model: Model, conds: Mapping[str, float]) -> dict[str, float]:
-    """``conds`` with each condition "a norm = 0" (the full model's speed ``v``: ``model.norms``)
-    written as its components = 0 (``vx``, ``vy``): the same motions, but the norm's gradient is
-    singular at zero (IPOPT stops at its first iteration on a NaN, or crawls on a degenerate row),
-    its components' are not. Other conditions are kept, in their order."""
-    norms = getattr(model, "norms", {})
+    """``conds`` with each condition "a norm = 0" (:func:`zero_norms`) written as its components
+    = 0 (``vx``, ``vy``): the same motions, but the norm's gradient is singular at zero (IPOPT
+    stops at its first iteration on a NaN, or crawls on a degenerate row), its components' are
+    not. Other conditions are kept, in their order."""
+    zeros = zero_norms(model, conds)
     out: dict[str, float] = {}
     for q, v in conds.items():
-        if q in norms and v == 0:
-            out.update({c: 0.0 for c in norms[q] if c not in conds})
+        if q in zeros:
+            out.update({c: 0.0 for c in zeros[q] if c not in conds})
         else:
             out[q] = v
     return out

@@ -41,6 +41,7 @@ from .base import (
     model_functions,
 )
 from .kane import KaneSystem
+from .rolling import quintic_coefficients
 
 if TYPE_CHECKING:
     from ..core.problem import PathSpec
@@ -129,9 +130,7 @@ class PlanarModel(Model):
         p = self.params
         X0, V0 = line_position(p, x0[0]), line_position(p, x0[2])
         XT, VT = terminal.get("x", X0 + V0 * T), terminal.get("v", V0)
-        # quintic with X, X', X'' given at both ends (accelerations zero)
-        A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
-        c3, c4, c5 = np.linalg.solve(A, [XT - X0 - V0 * T, VT - V0, 0.0])
+        c3, c4, c5 = quintic_coefficients(X0, V0, XT, VT, T)  # accelerations zero at both ends
 
         def kin(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
             t = np.asarray(t, dtype=float)

@@ -63,10 +63,17 @@ def ground_reference(
     return out
 
 
-def _quintic(X0: float, V0: float, XT: float, VT: float, T: float, t: np.ndarray) -> np.ndarray:
-    """X(t) of the quintic with X, X' given and X'' = 0 at t = 0 and T."""
+def quintic_coefficients(X0: float, V0: float, XT: float, VT: float, T: float) -> tuple[float, float, float]:
+    """(c3, c4, c5) of X(t) = X0 + V0 t + c3 t^3 + c4 t^4 + c5 t^5, the quintic from (X0, V0) to
+    (XT, VT) over [0, T] [s] with X'' = 0 at both ends (any one unit of length)."""
     A = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
     c3, c4, c5 = np.linalg.solve(A, [XT - X0 - V0 * T, VT - V0, 0.0])
+    return float(c3), float(c4), float(c5)
+
+
+def _quintic(X0: float, V0: float, XT: float, VT: float, T: float, t: np.ndarray) -> np.ndarray:
+    """X(t) of :func:`quintic_coefficients`' quintic."""
+    c3, c4, c5 = quintic_coefficients(X0, V0, XT, VT, T)
     out: np.ndarray = X0 + V0 * t + c3 * t**3 + c4 * t**4 + c5 * t**5
     return out
 

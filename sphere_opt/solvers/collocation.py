@@ -162,6 +162,12 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
     return res
 
 
+def _replay_verdict(res: Result) -> tuple[bool, dict[str, float]]:
+    """(whether the replay agrees with the plan, the path constraints it breaks) of a result made
+    by :func:`_finish`."""
+    return all(d["ok"] for d in res.extra.get("replay_check", {}).values()), res.extra.get("replay_breaks") or {}
+
+
 def _refine(problem: Problem, options: Options, res: Result, t_start: float, say, callback) -> Result:
     """While IPOPT converged but the replay does not keep the plan's promises, solve again from
     the last solution: where the replay breaks a path constraint the plan met at its points
@@ -174,15 +180,16 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
     margins: dict[str, float] = {}
     planned = problem  # the problem the NLP is solved on: the problem, its path constraints backed off
     while res.status is Status.REPLAY_DISAGREES and not interrupts.requested():
-        coarse, breaks = res, res.extra.get("replay_breaks") or {}
-        agrees = all(d["ok"] for d in res.extra.get("replay_check", {}).values())
+        coarse = res
+        agrees, breaks = _replay_verdict(res)
         if agrees and breaks and len(rounds["back_off"]) < options.back_off:
-            margins = {k: margins.get(k, 0.0) + 2 * v for k, v in breaks.items()}
+            wider = {k: margins.get(k, 0.0) + 2 * v for k, v in breaks.items()}
             try:
-                planned, kind = backed_off(problem, margins), "back_off"
+                planned, kind = backed_off(problem, wider), "back_off"
             except ValueError as exc:  # a breach as large as the bound: no margin plans inside it
                 say(f"collocation: no back-off: {exc}")
                 break
+            margins = wider
             say(f"collocation: {coarse.message}; planning with margins {margins}")
             where = f" of back-off round {len(rounds['back_off']) + 1}"
         elif not agrees and len(rounds["refinements"]) < options.refine and options.intervals < 5000:
@@ -219,8 +226,7 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
         if done:
             res.stats[kind] = done
     if res.status is Status.REPLAY_DISAGREES:  # what is left to try, by the user
-        breaks = res.extra.get("replay_breaks") or {}
-        agrees = all(d["ok"] for d in res.extra.get("replay_check", {}).values())
+        agrees, breaks = _replay_verdict(res)
         notes.append(
             "next: more back_off rounds, or a bound with room to spare"
             if agrees and breaks
