@@ -36,9 +36,10 @@ collocation: {scheme: radau, degree: 3, intervals: 200, check_points: 2, xi_guar
               ipopt: {mu_init: 1.0e-5, bound_push: 1.0e-6, bound_frac: 1.0e-6, mumps_pivot_order: 0},
               warm_up: [{intervals: 50, check_points: 0, mu_strategy: adaptive, ipopt: {mumps_pivot_order: 0}}]}
 paper: {peak_power1_before: 5.3260, peak_power1_after: 5.2535, peak_power2_before: 1.4507, peak_power2_after: 1.3502, table: "Table 4"}
-# solver: ga -- the paper's section 11 in two stages, each run: a GA on the path error, then NSGA-II
-# (seeded with stage 1's population) on (peak_power1, peak_power2) with the tolerance as a constraint;
-# the least peak_power_sum among the feasible Pareto points is kept. M0 pinned to 0, the other torque
-# genes in [-2, 2] N m as in circle_4p5_offpath; 20 x 100 per stage, best of 2 runs.
-ga: {profile: three_piece, two_stage: true, stage2_objectives: [peak_power1, peak_power2], tau_bounds: [-2.0, 2.0],
-     sweep_tol: 0.05, pop_size: 20, n_gen: 100, n_runs: 2}
+# solver: ga -- the paper's section 11: stage 1 CMA-ES on the path error from the reference fit
+# (feasibility first), then NSGA-II from its population on (peak_power1, peak_power2); the least
+# peak_power_sum feasible Pareto point is kept. Torque genes in the problem's bounds, each profile
+# kept within them between knots; 4,000 rollouts in all: 20 x 100 per stage, one run (docs/log.md).
+ga: {profile: three_piece, two_stage: true, stage2_objectives: [peak_power1, peak_power2], algorithm: cmaes,
+     sampling: reference, sigma: 0.1, keep_in_bounds: true, sweep_tol: 0.05, pop_size: 20, n_gen: 100,
+     stage2_n_gen: 100, n_runs: 1}

@@ -71,7 +71,7 @@ COARSE = ["collocation.intervals=50", "collocation.warm_up=[]", "collocation.che
 SLOW_SETS = {
     "circle_3p5_paper": ["ga.n_gen=10"],
     "circle_4p5_offpath_paper": ["ga.n_gen=10"],
-    "circle_4p5_power_paper": ["ga.n_gen=10"],
+    "circle_4p5_power_paper": ["ga.n_gen=10", "ga.stage2_n_gen=10"],
     "circle_4p5_offpath": COARSE,
     "circle_4p5_power": COARSE,
     "figure8": ["collocation.intervals=50"],

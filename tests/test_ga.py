@@ -254,7 +254,7 @@ def test_minimum_time_has_a_T_gene():
 
 def test_two_stage_reports_a_pareto_set_and_table4():
     problem, cfg = load_problem(PROBLEMS / "circle_4p5_power.yaml")
-    opts = ga.Options(**{**(cfg.ga or {}), "pop_size": 8, "n_gen": 2, "n_runs": 1})
+    opts = ga.Options(**{**(cfg.ga or {}), "pop_size": 8, "n_gen": 2, "stage2_n_gen": 2, "n_runs": 1})
     assert opts.two_stage
     res = ga.run(problem, opts)
     assert res.stats["generations"] == 4  # 2 per stage
@@ -323,7 +323,7 @@ GA_EXPECT = {
     ),  # measured RMS radial error 0.00769 m (the file's CMA-ES from the reference fit, penalty)
     "circle_4p5_offpath": (True, 3.35),  # measured RMS radial error 3.033 m
     "circle_4p5_power": (False, None),  # never holds the 0.05 m tolerance after 10 s at this budget
-    "circle_3p5_paper": (False, None),  # no feasible motion under [0, 6] (the spline overshoots tau >= 0)
+    "circle_3p5_paper": (True, 0.0125),  # measured RMS radial error 0.01135 m (max 0.84 % of r), CMA-ES in [0, 6]
     "circle_4p5_offpath_paper": (True, 18.0),  # measured RMS radial error 16.34 m: feasible, far off the circle
     "circle_4p5_power_paper": (False, None),
 }
@@ -340,7 +340,8 @@ GA_PROBLEMS = [
 def test_paper_budget_on_problem(name, tmp_path):
     problem, cfg = load_problem(PROBLEMS / f"{name}.yaml")
     opts = ga.Options.model_validate({**(cfg.ga or {}), "output_dt": cfg.output_dt})
-    assert opts.pop_size * opts.n_gen * opts.n_runs == 20 * 100 * 2  # the paper's budget, however the file splits it
+    gens = opts.n_gen + ((opts.stage2_n_gen or opts.n_gen) if opts.two_stage else 0)  # both stages' generations
+    assert opts.pop_size * gens * opts.n_runs == 20 * 100 * 2  # the paper's budget, however the file splits it
     res = ga.solve(problem, opts)
     assert isinstance(res, Result) and res.replay is not None
     # every generation's rollouts spent (CMA-ES stops at the last whole generation within the budget)

@@ -9,6 +9,7 @@ import pytest
 
 from sphere_opt.cli import main
 from sphere_opt.io.config import load_problem, solver_options
+from sphere_opt.solvers import ga
 from sphere_opt.solvers.ga import encoding_for
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -22,7 +23,8 @@ CASES = ["circle_3p5_paper", "circle_3p5", "circle_4p5_power_paper", "straight_p
 def _encodings(name):
     p, cfg = load_problem(ROOT / "problems" / f"{name}.yaml")
     _, opts = solver_options(cfg, "ga")
-    return p, opts, encoding_for(p, opts), encoding_for(p, opts.model_copy(update={"keep_in_bounds": True}))
+    off, on = (encoding_for(p, opts.model_copy(update={"keep_in_bounds": k})) for k in (False, True))
+    return p, opts, off, on
 
 
 def _genes(enc, n=16, seed=0):
@@ -89,7 +91,7 @@ def test_a_profile_within_bounds_decodes_unchanged(name):
 def test_the_option_off_is_the_plain_decode(name):
     """Off (the default), the knot values are the genes themselves, out of bounds or not."""
     p, opts, off, _ = _encodings(name)
-    assert opts.keep_in_bounds is False and off.settings.keep_in_bounds is False
+    assert ga.Options().keep_in_bounds is False and off.settings.keep_in_bounds is False
     Z = _genes(off, seed=2)
     P, _ = off.decode(Z)
     ng = len(off._param_of_gene)

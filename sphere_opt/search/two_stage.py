@@ -1,11 +1,14 @@
 """The paper's section 11: two stages on the circle, then a Pareto set and a chosen point.
 
-* **Stage 1** (GA): minimise the path error (the problem's path metric, ``path_error``) under
-  every constraint of the problem, the 0.05 m path tolerance after ``join_time`` included.
+* **Stage 1** (the GA's ``algorithm``: pymoo's GA, or CMA-ES; its ``sampling`` and
+  ``constraint_handling``): minimise the path error (the problem's path metric, ``path_error``)
+  under every constraint of the problem, the 0.05 m path tolerance after ``join_time`` included.
   Feasibility first makes the GA bring the late error within the tolerance before it polishes
-  the RMS error.
-* **Stage 2** (NSGA-II): minimise ``stage2_objectives`` (default: peak power of motor 1, peak
-  power of motor 2) under the same constraints, starting from stage 1's final population.
+  the RMS error; a penalty lets the path error guide the search while it is infeasible.
+* **Stage 2** (NSGA-II, SBX and polynomial mutation, feasibility first, whatever stage 1 used):
+  minimise ``stage2_objectives`` (default: peak power of motor 1, peak power of motor 2) under
+  the same constraints, starting from stage 1's final population with stage 1's best first (a
+  CMA-ES population is its last generation: its best so far need not be in it).
 * Each of ``n_runs`` runs does both stages (seeds: ``run_seeds``). The Pareto set reported is the
   non-dominated set of the feasible stage-2 optima of all runs; the **chosen point** is its
   least problem objective (peak of |P1| + |P2|, paper eq 40). The table against the paper's
@@ -31,7 +34,9 @@ def solve_two_stage(problem, opts, enc, fset, seeds, progress, callback, t_start
     fit1 = BatchFitness(problem, enc, fset, ("path_error",))
     fit2 = BatchFitness(problem, enc, fset, tuple(opts.stage2_objectives), rollout=fit1.rollout)
     n2 = opts.stage2_n_gen or opts.n_gen
-    bar = progress_bar(opts.n_runs * (opts.n_gen + n2), progress, f"{problem.name} GA + NSGA-II")
+    opts2 = opts.model_copy(update={"algorithm": "ga", "constraint_handling": "feasibility_first"})
+    stage1 = "CMA-ES" if opts.algorithm == "cmaes" else "GA"
+    bar = progress_bar(opts.n_runs * (opts.n_gen + n2), progress, f"{problem.name} {stage1} + NSGA-II")
     s1, s2 = [], []
     t_ga = time.perf_counter()
     try:
@@ -40,7 +45,8 @@ def solve_two_stage(problem, opts, enc, fset, seeds, progress, callback, t_start
             s1.append(o1)
             if o1.interrupted:
                 break
-            o2 = run_once(fit2, opts, run_seed, n2, o1.pop_X, bar, f"run {r + 1} stage 2", callback)
+            start = np.vstack([o1.X[:1], o1.pop_X])[: opts.pop_size]
+            o2 = run_once(fit2, opts2, run_seed, n2, start, bar, f"run {r + 1} stage 2", callback)
             s2.append(o2)
             if o2.interrupted:
                 break
@@ -88,12 +94,16 @@ def solve_two_stage(problem, opts, enc, fset, seeds, progress, callback, t_start
         best_run=best,
         interrupted=interrupted,
         history=hist,
-        algorithm="GA (stage 1) + NSGA-II (stage 2)",
+        algorithm=f"{stage1} (stage 1) + NSGA-II (stage 2)",
         extra=extra,
     )
     nf = fit1.n_failed + fit2.n_failed
+    rep = fit1.n_repair_rollouts + fit2.n_repair_rollouts
     res.stats.update(
         evaluations=evals,
+        rollouts=evals + rep,  # every rollout of both stages, repairs included
+        rollouts_by_kind={"evaluations": evals, "repair_and_repair_jacobians": rep},
+        repair_rollouts=rep,
         evals_per_s=evals / t_ga if t_ga > 0 else None,
         failed_rollouts=nf,
         failed_fraction=nf / evals if evals else 0.0,
@@ -140,9 +150,11 @@ def table4(problem, opts, fitness, z_before, z_after) -> dict:
         "means something only when both are feasible",
     }
     if ours.get("before") and ours.get("after"):
-        out["ours_reduction_pct"] = {
-            f"motor{k}": 100 * (1 - ours["after"][f"peak_power{k}"] / ours["before"][f"peak_power{k}"]) for k in (1, 2)
-        }
-        b, a = ours["before"]["peak_power_sum"], ours["after"]["peak_power_sum"]
-        out["ours_reduction_pct"]["sum"] = 100 * (1 - a / b)
+
+        def reduction(key: str) -> float | None:  # None where stage 1's best has no power (at rest)
+            b, a = ours["before"][key], ours["after"][key]
+            return 100 * (1 - a / b) if b > 0 else None
+
+        out["ours_reduction_pct"] = {f"motor{k}": reduction(f"peak_power{k}") for k in (1, 2)}
+        out["ours_reduction_pct"]["sum"] = reduction("peak_power_sum")
     return out

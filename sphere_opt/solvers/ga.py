@@ -137,8 +137,8 @@ class Options(ReplayCheckOptions):
     )
     two_stage: bool = Field(
         False,
-        description="the paper's section 11: stage 1 minimises the path error, stage 2 "
-        "runs NSGA-II on stage2_objectives",
+        description="the paper's section 11: stage 1 minimises the path error (with algorithm, sampling "
+        "and constraint_handling), stage 2 runs NSGA-II on stage2_objectives from stage 1's population",
     )
     stage2_objectives: list[Metric] = Field(["peak_power1", "peak_power2"], description="stage 2's objectives")
     stage2_n_gen: Annotated[int, Field(ge=1, strict=True)] | None = Field(
@@ -200,11 +200,13 @@ class Options(ReplayCheckOptions):
             raise ValueError("objectives must name at least one metric (or be omitted)")
         if self.two_stage and len(self.stage2_objectives) < 2:
             raise ValueError("stage2_objectives needs at least two metrics")
-        multi = self.objectives is not None and len(self.objectives) > 1 or self.two_stage
+        # two_stage: stage 1 has one objective (algorithm and constraint_handling apply to it);
+        # stage 2 is always NSGA-II with feasibility first
+        multi = self.objectives is not None and len(self.objectives) > 1
         if self.algorithm == "cmaes" and multi:
-            raise ValueError("algorithm cmaes minimises one objective: drop objectives/two_stage")
+            raise ValueError("algorithm cmaes minimises one objective: drop objectives")
         if self.constraint_handling == "penalty" and multi:
-            raise ValueError("constraint_handling penalty takes one objective: drop objectives/two_stage")
+            raise ValueError("constraint_handling penalty takes one objective: drop objectives")
         return self
 
 
@@ -212,22 +214,32 @@ PAPER_BUDGET = {"pop_size": 20, "n_gen": 100, "n_runs": 2}
 LARGE_BUDGET = {"pop_size": 40, "n_gen": 150, "n_runs": 2}  # 3x the paper's evaluations
 
 
-def ga_budget(budget: dict, n_runs: int) -> dict:
+def ga_budget(budget: dict, n_runs: int, stages: int = 1) -> dict:
     """The GA options that spend ``budget`` (pop_size x n_gen x n_runs rollouts: the paper's 20 x
     100 x 2) at its population size over a problem file's own ``n_runs`` independent runs: the
     generations are the budget's rollouts shared among the file's runs (rounded down, at least 1),
     so a file that runs once (e.g. one CMA-ES run of 200 generations) gets the same 4,000 rollouts
-    as the paper's two runs of 100; a file with the budget's runs gets the budget unchanged."""
+    as the paper's two runs of 100; a file with the budget's runs gets the budget unchanged. With
+    ``stages`` = 2 (two_stage) the rollouts are shared between the stages too (n_gen and
+    stage2_n_gen each half): the whole run, both stages, spends the budget."""
     total = budget["pop_size"] * budget["n_gen"] * budget["n_runs"]
-    return {"pop_size": budget["pop_size"], "n_runs": n_runs, "n_gen": max(1, total // (budget["pop_size"] * n_runs))}
+    n_gen = max(1, total // (budget["pop_size"] * n_runs * stages))
+    out = {"pop_size": budget["pop_size"], "n_runs": n_runs, "n_gen": n_gen}
+    if stages > 1:
+        out["stage2_n_gen"] = n_gen
+    return out
 
 
 def compare_runs(problem: Problem, large: dict | None = None) -> list[tuple[str, dict]]:
     """``compare``'s two GA runs: the paper's budget and a larger one (:func:`ga_budget`)."""
     from . import options_for
 
-    runs = options_for(problem, "ga", None).n_runs
-    return [("ga_paper", ga_budget(PAPER_BUDGET, runs)), ("ga_large", ga_budget(large or LARGE_BUDGET, runs))]
+    o = options_for(problem, "ga", None)
+    runs, stages = o.n_runs, 2 if o.two_stage else 1
+    return [
+        ("ga_paper", ga_budget(PAPER_BUDGET, runs, stages)),
+        ("ga_large", ga_budget(large or LARGE_BUDGET, runs, stages)),
+    ]
 
 
 def costs(problem: Problem, options: Options) -> list[Cost]:
