@@ -288,7 +288,11 @@ class IpoptSolver:
                 self.auto_library, self._job = so, (name, key, fns)
         else:
             raise ValueError(f"unknown NLP build {build!r}; choose one of {', '.join(BUILDS)}")
-        nlp = tr.functions["nlp"]
+        self._with_derivatives(fns, opts)
+
+    def _with_derivatives(self, fns: dict[str, ca.Function], opts: dict[str, Any]) -> None:
+        """Make :attr:`solver` from the derivatives ``fns`` (``grad_f``, ``jac_g``, ``hess_lag``)."""
+        nlp = self.tr.functions["nlp"]
         opts = {**opts, "grad_f": fns["grad_f"], "jac_g": fns["jac_g"], "hess_lag": fns["hess_lag"]}
         self.solver = ca.nlpsol("collocation", "ipopt", nlp, opts)
         self._restart = (nlp, opts)

@@ -81,6 +81,11 @@ class Structure:
     objective: Objective  # the terms' options (weights zeroed: they are parameters)
     slack_rows: tuple[int, ...]  # rows at a point of each abs-integral term (:attr:`slack_terms`)
     ipopt: tuple[tuple[str, object], ...]
+    # every row reads only its own interval's variables (a stage of ``nlp.stages``, as fatrop needs):
+    # a point at an interval's end (the left limit at the next mesh point, the final point, the
+    # terminal conditions) is read off the interval's polynomial, sum_r D[r] X_r, not the next mesh
+    # state (equal at a solution, by continuity)
+    staged: bool = False
 
     # --- sizes and objective terms ---------------------------------------------------------
     @property
@@ -240,6 +245,19 @@ class Structure:
         return np.concatenate([self._con[1], self._extra[1]]).astype(int)
 
     @cached_property
+    def interval_reads(self) -> tuple[np.ndarray, np.ndarray]:
+        """(cols (Mc, d+1), weights (Mc, d+1)): each constraint point as a combination of its
+        interval's columns [mesh k, coll (k, 1..d)] (:attr:`staged`): itself, or the interval's end
+        sum_r D[r] X_r for the next mesh point."""
+        nc, d = self.con_cols.size, self.d
+        k = self.point_ctrl[:nc]
+        cols = np.hstack([k[:, None], self.N + 1 + k[:, None] * d + np.arange(d)])
+        W = (cols == self.con_cols[:, None]).astype(float)
+        end = self.con_cols == k + 1
+        W[end] = self.D
+        return cols, W
+
+    @cached_property
     def selection(self) -> np.ndarray:
         """(n_cols, n_points): state columns -> path points (X_points = X_cols @ selection)."""
         nc, ne = self.con_cols.size, self._extra[0].size
@@ -321,6 +339,7 @@ def structure_of(
     ipopt: dict,
     xi_guard: float | None = None,
     extra_points: int = 0,
+    staged: bool = False,
 ) -> Structure:
     """The structure of ``problem`` under the given transcription settings."""
     if scheme not in SCHEMES:
@@ -367,4 +386,5 @@ def structure_of(
         slack_rows=slack_rows,
         objective=objective,
         ipopt=tuple(sorted(ipopt.items())),
+        staged=staged,
     )

@@ -253,7 +253,11 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     for names, i_col, i_ctrl, at in ((st.bc0, 0, 0, "0"), (st.bcT, N, N - 1, "T")):
         if names:
             loc = _Vars(1)
-            xs = sz * loc.add("z", col[[i_col]])
+            if at == "T" and st.staged:  # the last interval's end, sum_r D[r] X_r (``Structure.staged``)
+                ends = [N - 1] + [st.coll_col(N - 1, j) for j in range(d)]
+                xs = sz * ca.mtimes(ca.reshape(loc.add("z", col[ends].reshape(1, -1)), nz, d + 1), ca.DM(st.D))
+            else:
+                xs = sz * loc.add("z", col[[i_col]])
             r = report_function(model, names)(xs[:nx], control(loc, xs, [i_ctrl]))
             terms.append(
                 make_term(
@@ -272,14 +276,14 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
 
     # --- path points (constraint points, then check points) -------------------------------------
     i_pts = np.arange(M)
-    cols_c = st.con_cols[:, None]
+    cols_c, wts_c = st.interval_reads if st.staged else (st.con_cols[:, None], np.ones((Mc, 1)))
     n_extra = M - Mc
     if n_extra:
         kk = st.point_ctrl[Mc:]
         cols_e = np.hstack([kk[:, None], N + 1 + kk[:, None] * d + np.arange(d)])
         wts_e = st.selection[cols_e, Mc + np.arange(n_extra)[:, None]]
     for name, sel, cols, weights in (
-        ("point", slice(0, Mc), cols_c, np.ones((Mc, 1))),
+        ("point", slice(0, Mc), cols_c, wts_c),
         ("check", slice(Mc, M), cols_e if n_extra else None, wts_e if n_extra else None),
     ):
         ii = i_pts[sel]

@@ -37,6 +37,7 @@ from ..core.stats import IPOPT_CONVERGED, Stats, Status
 from ..dynamics.compile import announce
 from ..nlp import feasibility
 from ..nlp.collocation import Bounds, IpoptSolver, Transcription
+from ..nlp.fatrop import FatropSolver, NotStageable
 from ..nlp.point_functions import report_function
 from ..nlp.scaled import NlpPoint, Solution, Start, rest_point, starting_point
 from ..nlp.structure import Structure, structure_of
@@ -59,13 +60,17 @@ class TranscriptionCache:
 
     def __init__(self, maxsize: int = 16):
         self.maxsize, self.builds = maxsize, 0
-        self._entries: dict[Structure, IpoptSolver] = {}
+        self._entries: dict[tuple[Structure, str], IpoptSolver] = {}
+        self.refused: dict[Structure, str] = {}  # why fatrop cannot take a structure's NLP
 
     def get_or_build(
-        self, problem: Problem, options: Options, progress: bool = False
+        self, problem: Problem, options: Options, progress: bool = False, nlpsol: str | None = None
     ) -> tuple[IpoptSolver, bool, float]:
-        """(IPOPT on the NLP, built now?, build time [s]) for ``problem``; with ``progress``, a
-        build longer than a second is announced on stderr."""
+        """(the NLP's solver, built now?, build time [s]) for ``problem``; with ``progress``, a
+        build longer than a second is announced on stderr. ``nlpsol`` (default the options'):
+        ``ipopt``, ``fatrop`` (:class:`~sphere_opt.nlp.fatrop.NotStageable` when it cannot take the
+        NLP) or ``auto`` (fatrop, else IPOPT on the same stage-ordered NLP: :attr:`refused` says why)."""
+        nlpsol = nlpsol or options.nlpsol
         st = structure_of(
             problem,
             options.scheme,
@@ -76,9 +81,13 @@ class TranscriptionCache:
             options.ipopt_options(),
             options.xi_guard,
             options.check_points,
+            staged=options.nlpsol != "ipopt",
         )
-        if st in self._entries:
-            ip = self._entries[st]
+        if nlpsol == "auto":
+            nlpsol = "ipopt" if st in self.refused else "fatrop"
+        key = (st, nlpsol)
+        if key in self._entries:
+            ip = self._entries[key]
             if not ip.compiled_since():
                 return ip, False, 0.0
             t0 = time.perf_counter()  # a background compile has ended since: load its library
@@ -90,11 +99,18 @@ class TranscriptionCache:
             interrupts.phase("build"),
             announce(f"the collocation NLP ({problem.model.name}, N = {options.intervals}, {options.build})", progress),
         ):
-            ip = IpoptSolver(st, problem.model, problem.path, options.ipopt_options(), options.build, progress)
+            kind = FatropSolver if nlpsol == "fatrop" else IpoptSolver
+            try:
+                ip = kind(st, problem.model, problem.path, options.ipopt_options(), options.build, progress)
+            except NotStageable as e:
+                if options.nlpsol != "auto":
+                    raise ValueError(f"collocation: nlpsol fatrop cannot take this NLP: {e}") from None
+                self.refused[st] = str(e)
+                return self.get_or_build(problem, options, progress, "auto")
         self.builds += 1
         if len(self._entries) >= self.maxsize:
             self._entries.pop(next(iter(self._entries)))
-        self._entries[st] = ip
+        self._entries[key] = ip
         return ip, True, time.perf_counter() - t0
 
     def solvers(self) -> list[IpoptSolver]:
@@ -287,13 +303,17 @@ class _Solve:
         }
 
 
-def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
-    """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
+def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None, nlpsol: str | None = None) -> _Solve:
+    """One IPOPT (or fatrop) solve: the transcription (cached), the guess, the bounds, the solution.
+    Under ``nlpsol: auto`` a fatrop solve that does not converge is solved again by IPOPT."""
     if options.tau_bounds is not None:  # a warm-up stage's continuation in the torque bounds
         lo, hi = options.tau_bounds
         problem = replace(problem, bounds=replace(problem.bounds, tau=(lo, hi)))
-    ip, built, t_build = CACHE.get_or_build(problem, options, say is not _silent)
+    ip, built, t_build = CACHE.get_or_build(problem, options, say is not _silent, nlpsol)
     tr = ip.tr
+    name = "fatrop" if isinstance(ip, FatropSolver) else "IPOPT"
+    if options.nlpsol == "auto" and tr.st in CACHE.refused and nlpsol is None:
+        say(f"collocation: nlpsol auto: IPOPT, as fatrop cannot take this NLP: {CACHE.refused[tr.st]}")
     t_setup = time.perf_counter()
     say(
         f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
@@ -320,7 +340,10 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     ist = solver.stats()
     status = "interrupted" if interrupted else str(ist.get("return_status", "unknown"))
     iters = iterations(ist)
-    say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
+    say(f"collocation: {name} {status} after {iters} iterations in {t_solve:.2f} s")
+    if name == "fatrop" and options.nlpsol == "auto" and status not in IPOPT_CONVERGED and not interrupted:
+        say(f"collocation: nlpsol auto: fatrop ended {ist.get('fatrop_return_status')}; IPOPT on the same NLP")
+        return _solve_nlp(problem, options, guess, say, callback, "ipopt")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
     ip.eval_time += t_eval
     started = (

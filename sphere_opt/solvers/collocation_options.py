@@ -59,6 +59,13 @@ class Options(SolverOptions):
         "process or a new one; SPHERE_OPT_BACKGROUND_COMPILE=0 turns that off), expand (AD of "
         "the whole NLP in SX), mx (AD of the mapped MX graph)",
     )
+    nlpsol: Literal["ipopt", "fatrop", "auto"] = Field(
+        "ipopt",
+        description="the NLP solver: ipopt (IPOPT + MUMPS), fatrop (an interior-point method with a Riccati "
+        "recursion over the stages, on the stage-ordered NLP: nlp/stages.py; bad input where the NLP has "
+        "no stage order), auto (fatrop where the NLP has a stage order and fatrop converges, else IPOPT "
+        "on the same NLP, saying so). tol, acceptable_tol and max_iter apply to both",
+    )
     tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="IPOPT tol [scaled NLP units]")
     acceptable_tol: Annotated[float, Field(gt=0, lt=1)] = Field(
         1e-6, description="IPOPT acceptable_tol [scaled NLP units]"
