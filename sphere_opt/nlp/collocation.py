@@ -135,6 +135,8 @@ class Transcription:
         )
         for part in [st.peak_part(t) for t in st.peak_terms] + [st.slack_part(t) for t in st.slack_terms]:
             parts_l[part], parts_u[part] = 0.0, INF
+        if "sweep" in st.shapes:  # the swept angle as a stage state (``Structure.staged``): 0 at the start
+            parts_l["sweep"], parts_u["sweep"] = np.r_[0.0, np.full(N, -INF)], np.r_[0.0, np.full(N, INF)]
 
         cons = by_name(problem_constraints(problem, angles))
         ctx = BoundsContext(problem, st.point_t * T, st.signed_error)

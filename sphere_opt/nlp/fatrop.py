@@ -44,7 +44,7 @@ class InStageOrder:
         self._pos, self._rpos = layout.position, layout.row_position
 
     def __call__(self, **kw) -> dict[str, Any]:
-        lay, args = self.lay, {}
+        lay, args = self.lay, dict[str, Any]()
         nv, ng = lay.perm.size, lay.rows.size
         for k in ("x0", "lbx", "ubx", "lam_x0"):
             if k in kw:
@@ -76,17 +76,15 @@ class InStageOrder:
 
 class FatropSolver(IpoptSolver):
     """fatrop on the NLP of a structure (module docstring); raises :class:`NotStageable` when
-    the NLP has no stage order, and ``ValueError`` for builds that give no derivative functions
-    (``expand``, ``mx``). No warm start from a primal-dual point and no iteration callback: an
-    interrupt stops it only when it returns."""
+    the NLP has no stage order or the build gives no derivative functions (``expand``, ``mx``).
+    No warm start from a primal-dual point and no iteration callback: an interrupt stops it only
+    when it returns."""
 
     layout: StageLayout
 
     def __init__(self, st: Structure, model, spec, ipopt: dict, build: str, progress: bool = False):
         if build in ("expand", "mx"):
-            raise ValueError(
-                f"nlpsol fatrop needs the assembled derivatives (build local, codegen or auto), not {build}"
-            )
+            raise NotStageable(f"fatrop needs the assembled derivatives (build local, codegen or auto), not {build}")
         self.tr = tr = transcribe(st, model, spec)
         layout = stage_layout(tr)
         if isinstance(layout, str):
@@ -129,7 +127,7 @@ class FatropSolver(IpoptSolver):
             ["grad_gamma_x", "hess_gamma_x_x"],
         )
         ipopt = self._args[0]
-        fopts = {
+        fopts: dict[str, Any] = {
             "print_time": False,
             "error_on_fail": False,
             "calc_lam_p": False,

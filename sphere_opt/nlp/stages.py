@@ -58,11 +58,11 @@ def _variable_stages(tr: Transcription) -> tuple[list[np.ndarray], list[np.ndarr
     st = tr.st
     N, d, nw = st.N, st.d, st.nw
     copies = (["T"] if st.free_T else []) + [st.peak_part(t) for t in st.peak_terms]
-    known = {"Zk", "Zc", "W", "T"} | set(copies) | {st.slack_part(t) for t in st.slack_terms}
+    known = {"Zk", "Zc", "W", "T", "sweep"} | set(copies) | {st.slack_part(t) for t in st.slack_terms}
     unknown = [p for p in st.shapes if p not in known and st.size(p) > 0]
     xs, us = [], []
     for k in range(N + 1):
-        x = [st.column_index(k)]
+        x = [st.column_index(k)] + ([st.index("sweep")[k : k + 1]] if "sweep" in st.shapes else [])
         u: list[np.ndarray] = []
         if k < N:
             x += [st.index(p)[k : k + 1] for p in copies]
@@ -86,7 +86,7 @@ def _gap_targets(tr: Transcription) -> dict[int, tuple[int, float]]:
                 out[b.start + i] = (int(st.column_index(k + 1)[r]), -1.0)
         elif b.name.startswith("chain:"):
             name = b.name.split(":", 1)[1]
-            part = "T" if name == "T" else f"e_{name}"
+            part = name if name in ("T", "sweep") else f"e_{name}"
             for i in range(b.n):
                 out[b.start + i] = (int(st.index(part)[i + 1]), 1.0)
     return out

@@ -31,7 +31,8 @@ itself (``continuous``: the torque is a state, its rate the control, under a sle
 
 **Variables** (all scaled, ``x = s * z``), in this order: Zk (nz, N+1) at the mesh points, Zc
 (nz, N d) at the collocation points, W (nw, N), T (1, N) when free, ``e_<term>`` (1, N) per
-peak objective term and ``s_<term>`` (n, N d) per abs-integral term; each part column-major.
+peak objective term and ``s_<term>`` (n, N d) per abs-integral term, and, when :attr:`Structure.staged`
+with a sweep, ``sweep`` (1, N+1), the angle swept up to each mesh point; each part column-major.
 """
 
 from __future__ import annotations
@@ -279,6 +280,8 @@ class Structure:
         shapes = [("Zk", (nz, N + 1)), ("Zc", (nz, N * d)), ("W", (self.nw, N)), ("T", (1, N if self.free_T else 0))]
         shapes += [(self.peak_part(t), (1, N)) for t in self.peak_terms]
         shapes += [(self.slack_part(t), (n, N * d)) for t, n in zip(self.slack_terms, self.slack_rows)]
+        if self.staged and self.sweep:  # the angle swept up to each mesh point [rad], a stage state
+            shapes.append(("sweep", (1, N + 1)))
         return dict(shapes)
 
     @cached_property

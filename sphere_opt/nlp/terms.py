@@ -173,6 +173,9 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
         else:
             block(name, M * n, n, lo=np.tile(np.broadcast_to(lo, (n,)), M), hi=np.tile(np.broadcast_to(hi, (n,)), M))
             block(f"chain:{name}", N - 1, lo=0.0, hi=0.0)
+    staged_sweep = st.sweep and st.staged
+    if staged_sweep:  # sigma_{k+1} - sigma_k - (interval k's increments) = 0, then sigma_N is the sweep
+        block("chain:sweep", N, lo=0.0, hi=0.0)
     if st.sweep:
         block("sweep", 1, owner=Sweep())
     n_abs = {t.name: n for t, n in zip(st.slack_terms, st.slack_rows)}
@@ -310,7 +313,42 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
             )
 
     # --- swept angle: one atan2 increment per pair of consecutive trajectory points -------------
-    if st.sweep:
+    if staged_sweep:  # per interval: its points, then its end off the polynomial (``Structure.staged``)
+        loc = _Vars(N)
+        Z = ca.reshape(loc.add("z", col[np.hstack([ks[:, None], N + 1 + ks[:, None] * d + np.arange(d)])]), nz, d + 1)
+        sig = st.index("sweep")
+        s0, s1 = loc.add("s0", sig[:-1]), loc.add("s1", sig[1:])
+        inner = [j + 1 for j in range(d) if st.tau[j] < 1 - 1e-12]
+        pts = [Z[:, j] for j in [0] + inner] + [ca.mtimes(Z, ca.DM(st.D))]
+        xy = []
+        for z in pts:
+            xs = sz * z
+            xy.append(pt_quad(xs[:nx], control(loc, xs, ks), 0, 1)[2])
+        inc = sum(
+            spec.path.swept_angle(ca.vertcat(a[0], b[0]), ca.vertcat(a[1], b[1])) for a, b in zip(xy[:-1], xy[1:])
+        )
+        terms.append(
+            make_term(
+                "sweep_chain",
+                loc.v(),
+                p,
+                none,
+                s1 - s0 - inc,
+                0,
+                ca.SX.zeros(na),
+                loc.index(),
+                start["chain:sweep"] + ks[:, None],
+                np.zeros((N, 0)),
+            )
+        )
+        loc = _Vars(1)
+        end = loc.add("s", sig[[-1]])
+        terms.append(
+            make_term(
+                "sweep", loc.v(), p, none, end, 0, ca.SX.zeros(na), loc.index(), [[start["sweep"]]], np.zeros((1, 0))
+            )
+        )
+    elif st.sweep:
         Mt = st.traj_cols.size
         loc = _Vars(Mt - 1)
         xy = []

@@ -282,6 +282,7 @@ class _Solve:
     diagnosis: str = ""  # for an infeasible problem: the constraint groups to blame
     point: NlpPoint | None = None  # the solution's NLP point, for an exact restart
     compiling: bool = False  # this solve started compiling the NLP's derivatives in the background
+    nlpsol: str = "IPOPT"  # the NLP solver that ran: IPOPT or fatrop
 
     def stats(self) -> dict:
         """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
@@ -300,6 +301,7 @@ class _Solve:
             "ipopt_t_wall_total": float(self.ist.get("t_wall_total", np.nan)),
             "function_evaluations_time_s": self.t_eval,
             "nlp_background_compile": self.compiling,
+            "nlpsol": self.nlpsol,
         }
 
 
@@ -400,6 +402,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None, nl
         diagnosis=diagnosis,
         point=point,
         compiling=started is True,
+        nlpsol=name,
     )
 
 
@@ -422,7 +425,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     except RuntimeError as exc:
         rep_msg = f"replay failed: {exc}"
     except KeyboardInterrupt:  # IPOPT's answer stands, not replayed
-        rep_msg, interrupted = f"IPOPT: {status} in {iters} iterations, interrupted during the CVODES replay", True
+        rep_msg, interrupted = f"{r.nlpsol}: {status} in {iters} iterations, interrupted during the CVODES replay", True
     t_replay = time.perf_counter() - t0
 
     ok = status in IPOPT_CONVERGED and not interrupted
@@ -436,10 +439,10 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
             + tr.worst_message(r.g, r.bounds, sol.T)
         )
     elif ok:
-        message = f"IPOPT: {status} in {iters} iterations"
+        message = f"{r.nlpsol}: {status} in {iters} iterations"
     else:
         why_not = r.diagnosis or tr.worst_message(r.g, r.bounds, sol.T)
-        message = f"IPOPT: {status} after {iters} iterations; {why_not}"
+        message = f"{r.nlpsol}: {status} after {iters} iterations; {why_not}"
     t_check = time.perf_counter()
     if rep_traj is not None:
         nlp_m = {**trajectory_metrics(problem, traj), "objective": r.nlp_obj}
