@@ -31,12 +31,13 @@ from sphere_opt.solvers import collocation
 
 ROOT = Path(__file__).resolve().parents[1]
 CONTENDERS = {"ipopt": "ipopt", "ipopt_staged": "auto", "fatrop": "fatrop"}
+BUILD = ["codegen"]  # compiled derivatives for every contender (--build)
 SCALING = (("straight_power", (50, 100, 200, 400, 800)), ("circle_4p5_power", (50, 100, 200, 400, 800)))
 
 
 def _row(problem, settings: dict, kind: str) -> dict:
     """Two solves of ``problem`` by contender ``kind`` with the file's settings changed by ``settings``."""
-    opts = {**settings, "refine": 0, "back_off": 0, "nlpsol": CONTENDERS[kind]}
+    opts = {**settings, "refine": 0, "back_off": 0, "nlpsol": CONTENDERS[kind], "build": BUILD[0]}
     out: dict = {}
     for rep in ("first", "second"):
         o = dict(opts)
@@ -117,12 +118,18 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", default="", help="comma-separated problem names")
     ap.add_argument("--scaling", action="store_true", help="also time against N")
+    ap.add_argument("--scaling-only", default="", help="comma-separated problems of the N sweep, nothing else")
+    ap.add_argument("--build", default="codegen", help="the derivatives of every contender (collocation.build)")
     ap.add_argument("--out", default=str(RESULTS / "fatrop.json"))
     a = ap.parse_args(argv)
+    BUILD[0] = a.build
     t_start = time.perf_counter()
     res = {**header(), "seed": 0, "contenders": CONTENDERS, "problems": {}, "scaling": {}}
+    res["build"] = a.build
     names = sorted(p.stem for p in (ROOT / "problems").glob("*.yaml"))
-    if a.only:
+    if a.scaling_only:
+        names = []
+    elif a.only:
         names = [n for n in names if n in a.only.split(",")]
     for name in names:
         problem, _ = load_problem(ROOT / "problems" / f"{name}.yaml")
@@ -131,9 +138,12 @@ def main(argv=None) -> int:
         res["problems"][name] = {k: _row(problem, {}, k) for k in CONTENDERS}
         print(name, json.dumps(res["problems"][name])[:400], flush=True)
         Path(a.out).write_text(json.dumps(finish(dict(res), time.perf_counter() - t_start), indent=1))
-    res["rockit_fatrop"] = _rockit_fatrop(70)
-    if a.scaling:
+    if not a.scaling_only:
+        res["rockit_fatrop"] = _rockit_fatrop(70)
+    if a.scaling or a.scaling_only:
         for name, Ns in SCALING:
+            if a.scaling_only and name not in a.scaling_only.split(","):
+                continue
             problem, _ = load_problem(ROOT / "problems" / f"{name}.yaml")
             res["scaling"][name] = {
                 str(N): {k: _row(problem, {"intervals": N, "warm_up": ()}, k) for k in ("ipopt", "fatrop")} for N in Ns

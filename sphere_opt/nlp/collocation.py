@@ -147,6 +147,21 @@ class Transcription:
             lbg[s], ubg[s] = lo, hi
         return Bounds(st.pack(**parts_l), st.pack(**parts_u), lbg, ubg)
 
+    def with_sweep_state(self, v: ndarray, p: ndarray) -> ndarray:
+        """``v`` with the swept-angle states (``Structure.staged``, part ``sweep``) made consistent
+        with its motion: sigma_0 = 0 and each interval's increments added up, so a start from a
+        guess does not begin 2 pi off its own chain rows. Other NLPs: ``v`` unchanged."""
+        st = self.st
+        if "sweep" not in st.shapes:
+            return v
+        v = np.array(v, dtype=float)
+        idx = st.index("sweep")
+        v[idx] = 0.0
+        blk = next(b for b in self.blocks if b.name == "chain:sweep")
+        g = np.asarray(self.functions["nlp"](v, p)[1]).ravel()
+        v[idx] = np.concatenate([[0.0], np.cumsum(-g[blk.start : blk.start + blk.n])])
+        return v
+
     # --- naming what a point violates ----------------------------------------------------
     def violations(self, g, bounds: Bounds, T: float) -> list[tuple[float, str]]:
         """(violation, description) for every block with a violated row, worst first.

@@ -27,9 +27,12 @@ class NotStageable(ValueError):
 
 
 def fatrop_options(ipopt: dict) -> dict:
-    """fatrop's options from the collocation solver's IPOPT ones: its tolerances and iteration limit."""
+    """fatrop's options from the collocation solver's IPOPT ones that fatrop has (CasADi 3.8.2's
+    build refuses acceptable_tol): the tolerance, the iteration limit and how far the start is
+    pushed inside its bounds (IPOPT's fixed 1e-2, ``collocation_options``). Not mu_init: a file
+    sets it for IPOPT's primal-dual warm start, which fatrop does not have (it starts cold)."""
     out: dict[str, Any] = {"print_level": 0}
-    for k in ("tol", "max_iter"):
+    for k in ("tol", "max_iter", "bound_push", "bound_frac"):
         if k in ipopt:
             out[k] = ipopt[k]
     return out

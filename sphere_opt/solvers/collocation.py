@@ -326,9 +326,11 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None, nl
     solver = ip.warm_solver() if s0.warm else ip.solver
     assert solver is not None  # s0 is warm only where the NLP can warm-start (ip.can_warm_start)
     bounds = tr.bounds(problem, s0.scales, s0.T, effective_angles(problem, options.xi_guard))
-    v0 = np.clip(s0.v, bounds.lbx, bounds.ubx)
     weights = problem.objective.terms()
     p = tr.parameters(weights, s0.scales, problem.horizon.T, options.regularization)
+    v0 = np.clip(s0.v, bounds.lbx, bounds.ubx)
+    if not s0.warm:
+        v0 = tr.with_sweep_state(v0, p)
 
     t0 = time.perf_counter()
     t_setup = t0 - t_setup
