@@ -114,6 +114,28 @@ def _structure(problem, o: dict):
     )
 
 
+def plot(scaling: dict, path: Path) -> None:
+    """NLP solve time of the re-solve against N, IPOPT and fatrop, one line per problem."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, rows in scaling.items():
+        for kind, style in (("ipopt", "o-"), ("fatrop", "s--")):
+            pts = [(int(N), r[kind]["second"]["solve_s"]) for N, r in rows.items() if "second" in r.get(kind, {})]
+            if pts:
+                ax.loglog(*zip(*sorted(pts)), style, label=f"{name}: {kind}")
+    ax.set_xlabel("intervals N [-]")
+    ax.set_ylabel("NLP solve, re-solve [s]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", default="", help="comma-separated problem names")
@@ -149,6 +171,7 @@ def main(argv=None) -> int:
                 str(N): {k: _row(problem, {"intervals": N, "warm_up": ()}, k) for k in ("ipopt", "fatrop")} for N in Ns
             }
             Path(a.out).write_text(json.dumps(finish(dict(res), time.perf_counter() - t_start), indent=1))
+        plot(res["scaling"], ROOT / "docs" / "figures" / "fatrop_scaling.png")
     Path(a.out).write_text(json.dumps(finish(res, time.perf_counter() - t_start), indent=1))
     return 0
 

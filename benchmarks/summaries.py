@@ -154,7 +154,28 @@ def new_tasks(d: dict) -> dict:
     return out
 
 
+def fatrop(d: dict) -> dict:
+    """fatrop beside IPOPT (issue #30): per problem, the re-solve's iterations and NLP solve time of
+    fatrop over IPOPT's on the same stage-ordered NLP, and the objectives' gap."""
+    out = {}
+    for name, row in d.get("problems", {}).items():
+        ip, fa = row.get("ipopt_staged", {}).get("second"), row.get("fatrop", {}).get("second")
+        if not ip or not fa:
+            out[name] = "fatrop: " + str(row.get("fatrop", {}).get("error", "no result"))[:120]
+            continue
+        gap = (fa["objective"] - ip["objective"]) / max(1e-12, abs(ip["objective"]))
+        out[name] = (
+            f"fatrop {fa['iterations']} it., {fa['solve_s']:.2f} s ({fa['status']}); IPOPT {ip['iterations']} it., "
+            f"{ip['solve_s']:.2f} s; solve ratio fatrop / IPOPT {fa['solve_s'] / max(1e-9, ip['solve_s']):.2f}; "
+            f"objective gap {gap:.1e}"
+        )
+    for method, r in d.get("rockit_fatrop", {}).items():
+        out[f"rockit + fatrop ({method})"] = r.get("error", "")[:120] or f"{r['resolve_s']:.3f} s re-solve"
+    return out
+
+
 SUMMARIES = {
+    "fatrop": fatrop,
     "rollouts": rollouts,
     "nlp_builds": nlp_builds,
     "peers": peers,

@@ -85,3 +85,14 @@ def test_auto_never_worse_than_ipopt_every_problem(name):
     ref = _solve(name)
     a, b = ref.stats["nlp_objective"], auto.stats["nlp_objective"]
     assert b <= a + 1e-5 * max(1.0, abs(a)), (name, a, b)
+
+
+def test_auto_runs_ipopt_on_the_full_model():
+    """auto's measured choice: on the full model IPOPT (fatrop stopped at worse local optima there),
+    on the same stage-ordered NLP, and the reason is kept."""
+    problem, cfg = load_problem(PROBLEMS / "csv_path.yaml")
+    _, opts = solver_options(cfg, "collocation")
+    o = opts.model_copy(update={"intervals": 6, "build": "local", "nlpsol": "auto", "warm_up": ()})
+    ip, _, _ = colloc.CACHE.get_or_build(problem, o)
+    assert type(ip).__name__ == "IpoptSolver" and ip.tr.st.staged
+    assert "measured" in colloc.CACHE.refused[ip.tr.st]

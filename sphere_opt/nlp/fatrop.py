@@ -21,6 +21,11 @@ from .iterations import IpoptIterations
 from .stages import StageLayout, stage_layout
 from .structure import Structure
 
+# the models on which nlpsol auto runs fatrop, by measurement (benchmarks/fatrop.json, docs/log.md):
+# on the planar ones it reached IPOPT's optima; on the full model it stopped at a worse local
+# optimum (circle_3p5_timed) or crept with tiny steps (circle_4p5_power)
+AUTO_MODELS = ("planar_small_angle", "planar_exact")
+
 
 class NotStageable(ValueError):
     """The NLP has no stage order (``nlp.stages``): fatrop cannot take it; the message says why."""

@@ -37,7 +37,7 @@ from ..core.stats import IPOPT_CONVERGED, Stats, Status
 from ..dynamics.compile import announce
 from ..nlp import feasibility
 from ..nlp.collocation import Bounds, IpoptSolver, Transcription
-from ..nlp.fatrop import FatropSolver, NotStageable
+from ..nlp.fatrop import AUTO_MODELS, FatropSolver, NotStageable
 from ..nlp.point_functions import report_function
 from ..nlp.scaled import NlpPoint, Solution, Start, rest_point, starting_point
 from ..nlp.structure import Structure, structure_of
@@ -83,6 +83,8 @@ class TranscriptionCache:
             options.check_points,
             staged=options.nlpsol != "ipopt",
         )
+        if nlpsol == "auto" and st.model not in AUTO_MODELS:
+            self.refused.setdefault(st, f"measured on the {st.model} model: IPOPT's optima are better (nlp.fatrop)")
         if nlpsol == "auto":
             nlpsol = "ipopt" if st in self.refused else "fatrop"
         key = (st, nlpsol)
@@ -105,7 +107,7 @@ class TranscriptionCache:
             except NotStageable as e:
                 if options.nlpsol != "auto":
                     raise ValueError(f"collocation: nlpsol fatrop cannot take this NLP: {e}") from None
-                self.refused[st] = str(e)
+                self.refused[st] = f"fatrop cannot take this NLP: {e}"
                 return self.get_or_build(problem, options, progress, "auto")
         self.builds += 1
         if len(self._entries) >= self.maxsize:
@@ -315,7 +317,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None, nl
     tr = ip.tr
     name = "fatrop" if isinstance(ip, FatropSolver) else "IPOPT"
     if options.nlpsol == "auto" and tr.st in CACHE.refused and nlpsol is None:
-        say(f"collocation: nlpsol auto: IPOPT, as fatrop cannot take this NLP: {CACHE.refused[tr.st]}")
+        say(f"collocation: nlpsol auto: IPOPT ({CACHE.refused[tr.st]})")
     t_setup = time.perf_counter()
     say(
         f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
