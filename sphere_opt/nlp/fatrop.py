@@ -22,8 +22,8 @@ from .stages import StageLayout, stage_layout
 from .structure import Structure
 
 # the models on which nlpsol auto runs fatrop, by measurement (benchmarks/fatrop.json, docs/log.md):
-# on the planar ones it reached IPOPT's optima; on the full model it stopped at a worse local
-# optimum (circle_3p5_timed) or crept with tiny steps (circle_4p5_power)
+# on the planar ones it reached IPOPT's optima; on the full model its monotone barrier (its only
+# one) took IPOPT-monotone's path: more iterations, a worse local optimum on circle_3p5_timed
 AUTO_MODELS = ("planar_small_angle", "planar_exact")
 
 
