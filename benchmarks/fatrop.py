@@ -41,14 +41,19 @@ def _row(problem, settings: dict, kind: str) -> dict:
     out: dict = {}
     for rep in ("first", "second"):
         o = dict(opts)
-        if kind == "ipopt_staged":  # the staged NLP under IPOPT: auto's IPOPT path, forced
+        if kind == "ipopt_staged":  # the staged NLP under IPOPT: auto's fallback path, forced on every model
             o["nlpsol"] = "auto"
             collocation.CACHE.refused.setdefault(_structure(problem, o), "benchmark: IPOPT on the staged NLP")
+        saved = collocation.AUTO_MODELS
+        if kind == "ipopt_staged":
+            collocation.AUTO_MODELS = (problem.model.name,)
         t0 = time.perf_counter()
         try:
             r = solve(problem, "collocation", o)
         except ValueError as e:
             return {"error": str(e)[:200]}
+        finally:
+            collocation.AUTO_MODELS = saved
         wall = time.perf_counter() - t0
         s = r.stats
         out[rep] = {

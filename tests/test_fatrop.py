@@ -88,11 +88,11 @@ def test_auto_never_worse_than_ipopt_every_problem(name):
 
 
 def test_auto_runs_ipopt_on_the_full_model():
-    """auto's measured choice: on the full model IPOPT (fatrop stopped at worse local optima there),
-    on the same stage-ordered NLP, and the reason is kept."""
+    """auto's measured choice: on the full model IPOPT on its own NLP (fatrop stopped at a worse
+    local optimum there), and the reason is kept."""
     problem, cfg = load_problem(PROBLEMS / "csv_path.yaml")
     _, opts = solver_options(cfg, "collocation")
     o = opts.model_copy(update={"intervals": 6, "build": "local", "nlpsol": "auto", "warm_up": ()})
     ip, _, _ = colloc.CACHE.get_or_build(problem, o)
-    assert type(ip).__name__ == "IpoptSolver" and ip.tr.st.staged
+    assert type(ip).__name__ == "IpoptSolver" and not ip.tr.st.staged
     assert "measured" in colloc.CACHE.refused[ip.tr.st]

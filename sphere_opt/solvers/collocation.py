@@ -69,7 +69,8 @@ class TranscriptionCache:
         """(the NLP's solver, built now?, build time [s]) for ``problem``; with ``progress``, a
         build longer than a second is announced on stderr. ``nlpsol`` (default the options'):
         ``ipopt``, ``fatrop`` (:class:`~sphere_opt.nlp.fatrop.NotStageable` when it cannot take the
-        NLP) or ``auto`` (fatrop, else IPOPT on the same stage-ordered NLP: :attr:`refused` says why)."""
+        NLP) or ``auto`` (on ``AUTO_MODELS`` fatrop, or IPOPT on the same stage-ordered NLP where fatrop
+        cannot take it; elsewhere IPOPT on its own NLP: :attr:`refused` says why)."""
         nlpsol = nlpsol or options.nlpsol
         st = structure_of(
             problem,
@@ -81,7 +82,8 @@ class TranscriptionCache:
             options.ipopt_options(),
             options.xi_guard,
             options.check_points,
-            staged=options.nlpsol != "ipopt",
+            # the stage-ordered NLP only where fatrop may run: auto's IPOPT is IPOPT's own NLP
+            staged=options.nlpsol == "fatrop" or (options.nlpsol == "auto" and problem.model.name in AUTO_MODELS),
         )
         if nlpsol == "auto" and st.model not in AUTO_MODELS:
             self.refused.setdefault(st, f"measured on the {st.model} model: IPOPT's optima are better (nlp.fatrop)")

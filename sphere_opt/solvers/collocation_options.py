@@ -63,9 +63,9 @@ class Options(SolverOptions):
         "ipopt",
         description="the NLP solver: ipopt (IPOPT + MUMPS), fatrop (an interior-point method with a Riccati "
         "recursion over the stages, on the stage-ordered NLP: nlp/stages.py; bad input where the NLP has "
-        "no stage order), auto (fatrop on the planar models, where it was measured to reach IPOPT's optima, "
-        "if the NLP has a stage order and fatrop converges; else IPOPT on the same NLP, saying so). tol and "
-        "max_iter apply to both",
+        "no stage order), auto (on the planar models, where it was measured to reach IPOPT's optima, fatrop, "
+        "or IPOPT on the same NLP where fatrop cannot take it or does not converge; elsewhere IPOPT; saying "
+        "so). tol and max_iter apply to both",
     )
     tol: Annotated[float, Field(gt=0, lt=1)] = Field(1e-8, description="IPOPT tol [scaled NLP units]")
     acceptable_tol: Annotated[float, Field(gt=0, lt=1)] = Field(
