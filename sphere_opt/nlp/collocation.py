@@ -135,6 +135,8 @@ class Transcription:
         )
         for part in [st.peak_part(t) for t in st.peak_terms] + [st.slack_part(t) for t in st.slack_terms]:
             parts_l[part], parts_u[part] = 0.0, INF
+        if "sweep" in st.shapes:  # the swept angle as a stage state (``Structure.staged``): 0 at the start
+            parts_l["sweep"], parts_u["sweep"] = np.r_[0.0, np.full(N, -INF)], np.r_[0.0, np.full(N, INF)]
 
         cons = by_name(problem_constraints(problem, angles))
         ctx = BoundsContext(problem, st.point_t * T, st.signed_error)
@@ -144,6 +146,21 @@ class Transcription:
             lo, hi = (blk.lo, blk.hi) if blk.owner is None else cons[blk.owner.name].nlp_bounds(ctx)[blk.part]
             lbg[s], ubg[s] = lo, hi
         return Bounds(st.pack(**parts_l), st.pack(**parts_u), lbg, ubg)
+
+    def with_sweep_state(self, v: ndarray, p: ndarray) -> ndarray:
+        """``v`` with the swept-angle states (``Structure.staged``, part ``sweep``) made consistent
+        with its motion: sigma_0 = 0 and each interval's increments added up, so a start from a
+        guess does not begin 2 pi off its own chain rows. Other NLPs: ``v`` unchanged."""
+        st = self.st
+        if "sweep" not in st.shapes:
+            return v
+        v = np.array(v, dtype=float)
+        idx = st.index("sweep")
+        v[idx] = 0.0
+        blk = next(b for b in self.blocks if b.name == "chain:sweep")
+        g = np.asarray(self.functions["nlp"](v, p)[1]).ravel()
+        v[idx] = np.concatenate([[0.0], np.cumsum(-g[blk.start : blk.start + blk.n])])
+        return v
 
     # --- naming what a point violates ----------------------------------------------------
     def violations(self, g, bounds: Bounds, T: float) -> list[tuple[float, str]]:
@@ -288,7 +305,11 @@ class IpoptSolver:
                 self.auto_library, self._job = so, (name, key, fns)
         else:
             raise ValueError(f"unknown NLP build {build!r}; choose one of {', '.join(BUILDS)}")
-        nlp = tr.functions["nlp"]
+        self._with_derivatives(fns, opts)
+
+    def _with_derivatives(self, fns: dict[str, ca.Function], opts: dict[str, Any]) -> None:
+        """Make :attr:`solver` from the derivatives ``fns`` (``grad_f``, ``jac_g``, ``hess_lag``)."""
+        nlp = self.tr.functions["nlp"]
         opts = {**opts, "grad_f": fns["grad_f"], "jac_g": fns["jac_g"], "hess_lag": fns["hess_lag"]}
         self.solver = ca.nlpsol("collocation", "ipopt", nlp, opts)
         self._restart = (nlp, opts)

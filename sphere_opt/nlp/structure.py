@@ -31,7 +31,8 @@ itself (``continuous``: the torque is a state, its rate the control, under a sle
 
 **Variables** (all scaled, ``x = s * z``), in this order: Zk (nz, N+1) at the mesh points, Zc
 (nz, N d) at the collocation points, W (nw, N), T (1, N) when free, ``e_<term>`` (1, N) per
-peak objective term and ``s_<term>`` (n, N d) per abs-integral term; each part column-major.
+peak objective term and ``s_<term>`` (n, N d) per abs-integral term, and, when :attr:`Structure.staged`
+with a sweep, ``sweep`` (1, N+1), the angle swept up to each mesh point; each part column-major.
 """
 
 from __future__ import annotations
@@ -81,6 +82,11 @@ class Structure:
     objective: Objective  # the terms' options (weights zeroed: they are parameters)
     slack_rows: tuple[int, ...]  # rows at a point of each abs-integral term (:attr:`slack_terms`)
     ipopt: tuple[tuple[str, object], ...]
+    # every row reads only its own interval's variables (a stage of ``nlp.stages``, as fatrop needs):
+    # a point at an interval's end (the left limit at the next mesh point, the final point, the
+    # terminal conditions) is read off the interval's polynomial, sum_r D[r] X_r, not the next mesh
+    # state (equal at a solution, by continuity)
+    staged: bool = False
 
     # --- sizes and objective terms ---------------------------------------------------------
     @property
@@ -240,6 +246,19 @@ class Structure:
         return np.concatenate([self._con[1], self._extra[1]]).astype(int)
 
     @cached_property
+    def interval_reads(self) -> tuple[np.ndarray, np.ndarray]:
+        """(cols (Mc, d+1), weights (Mc, d+1)): each constraint point as a combination of its
+        interval's columns [mesh k, coll (k, 1..d)] (:attr:`staged`): itself, or the interval's end
+        sum_r D[r] X_r for the next mesh point."""
+        nc, d = self.con_cols.size, self.d
+        k = self.point_ctrl[:nc]
+        cols = np.hstack([k[:, None], self.N + 1 + k[:, None] * d + np.arange(d)])
+        W = (cols == self.con_cols[:, None]).astype(float)
+        end = self.con_cols == k + 1
+        W[end] = self.D
+        return cols, W
+
+    @cached_property
     def selection(self) -> np.ndarray:
         """(n_cols, n_points): state columns -> path points (X_points = X_cols @ selection)."""
         nc, ne = self.con_cols.size, self._extra[0].size
@@ -261,6 +280,8 @@ class Structure:
         shapes = [("Zk", (nz, N + 1)), ("Zc", (nz, N * d)), ("W", (self.nw, N)), ("T", (1, N if self.free_T else 0))]
         shapes += [(self.peak_part(t), (1, N)) for t in self.peak_terms]
         shapes += [(self.slack_part(t), (n, N * d)) for t, n in zip(self.slack_terms, self.slack_rows)]
+        if self.staged and self.sweep:  # the angle swept up to each mesh point [rad], a stage state
+            shapes.append(("sweep", (1, N + 1)))
         return dict(shapes)
 
     @cached_property
@@ -321,6 +342,7 @@ def structure_of(
     ipopt: dict,
     xi_guard: float | None = None,
     extra_points: int = 0,
+    staged: bool = False,
 ) -> Structure:
     """The structure of ``problem`` under the given transcription settings."""
     if scheme not in SCHEMES:
@@ -367,4 +389,5 @@ def structure_of(
         slack_rows=slack_rows,
         objective=objective,
         ipopt=tuple(sorted(ipopt.items())),
+        staged=staged,
     )

@@ -37,6 +37,7 @@ from ..core.stats import IPOPT_CONVERGED, Stats, Status
 from ..dynamics.compile import announce
 from ..nlp import feasibility
 from ..nlp.collocation import Bounds, IpoptSolver, Transcription
+from ..nlp.fatrop import AUTO_MODELS, FatropSolver, NotStageable
 from ..nlp.point_functions import report_function
 from ..nlp.scaled import NlpPoint, Solution, Start, rest_point, starting_point
 from ..nlp.structure import Structure, structure_of
@@ -59,13 +60,18 @@ class TranscriptionCache:
 
     def __init__(self, maxsize: int = 16):
         self.maxsize, self.builds = maxsize, 0
-        self._entries: dict[Structure, IpoptSolver] = {}
+        self._entries: dict[tuple[Structure, str], IpoptSolver] = {}
+        self.refused: dict[Structure, str] = {}  # why fatrop cannot take a structure's NLP
 
     def get_or_build(
-        self, problem: Problem, options: Options, progress: bool = False
+        self, problem: Problem, options: Options, progress: bool = False, nlpsol: str | None = None
     ) -> tuple[IpoptSolver, bool, float]:
-        """(IPOPT on the NLP, built now?, build time [s]) for ``problem``; with ``progress``, a
-        build longer than a second is announced on stderr."""
+        """(the NLP's solver, built now?, build time [s]) for ``problem``; with ``progress``, a
+        build longer than a second is announced on stderr. ``nlpsol`` (default the options'):
+        ``ipopt``, ``fatrop`` (:class:`~sphere_opt.nlp.fatrop.NotStageable` when it cannot take the
+        NLP) or ``auto`` (on ``AUTO_MODELS`` fatrop, or IPOPT on the same stage-ordered NLP where fatrop
+        cannot take it; elsewhere IPOPT on its own NLP: :attr:`refused` says why)."""
+        nlpsol = nlpsol or options.nlpsol
         st = structure_of(
             problem,
             options.scheme,
@@ -76,9 +82,16 @@ class TranscriptionCache:
             options.ipopt_options(),
             options.xi_guard,
             options.check_points,
+            # the stage-ordered NLP only where fatrop may run: auto's IPOPT is IPOPT's own NLP
+            staged=options.nlpsol == "fatrop" or (options.nlpsol == "auto" and problem.model.name in AUTO_MODELS),
         )
-        if st in self._entries:
-            ip = self._entries[st]
+        if nlpsol == "auto" and st.model not in AUTO_MODELS:
+            self.refused.setdefault(st, f"measured on the {st.model} model: IPOPT's optima are better (nlp.fatrop)")
+        if nlpsol == "auto":
+            nlpsol = "ipopt" if st in self.refused else "fatrop"
+        key = (st, nlpsol)
+        if key in self._entries:
+            ip = self._entries[key]
             if not ip.compiled_since():
                 return ip, False, 0.0
             t0 = time.perf_counter()  # a background compile has ended since: load its library
@@ -90,11 +103,18 @@ class TranscriptionCache:
             interrupts.phase("build"),
             announce(f"the collocation NLP ({problem.model.name}, N = {options.intervals}, {options.build})", progress),
         ):
-            ip = IpoptSolver(st, problem.model, problem.path, options.ipopt_options(), options.build, progress)
+            kind = FatropSolver if nlpsol == "fatrop" else IpoptSolver
+            try:
+                ip = kind(st, problem.model, problem.path, options.ipopt_options(), options.build, progress)
+            except NotStageable as e:
+                if options.nlpsol != "auto":
+                    raise ValueError(f"collocation: nlpsol fatrop cannot take this NLP: {e}") from None
+                self.refused[st] = f"fatrop cannot take this NLP: {e}"
+                return self.get_or_build(problem, options, progress, "auto")
         self.builds += 1
         if len(self._entries) >= self.maxsize:
             self._entries.pop(next(iter(self._entries)))
-        self._entries[st] = ip
+        self._entries[key] = ip
         return ip, True, time.perf_counter() - t0
 
     def solvers(self) -> list[IpoptSolver]:
@@ -266,6 +286,7 @@ class _Solve:
     diagnosis: str = ""  # for an infeasible problem: the constraint groups to blame
     point: NlpPoint | None = None  # the solution's NLP point, for an exact restart
     compiling: bool = False  # this solve started compiling the NLP's derivatives in the background
+    nlpsol: str = "IPOPT"  # the NLP solver that ran: IPOPT or fatrop
 
     def stats(self) -> dict:
         """The solve's figures under their ``stats`` names (a warm-up stage's and the final's)."""
@@ -284,16 +305,21 @@ class _Solve:
             "ipopt_t_wall_total": float(self.ist.get("t_wall_total", np.nan)),
             "function_evaluations_time_s": self.t_eval,
             "nlp_background_compile": self.compiling,
+            "nlpsol": self.nlpsol,
         }
 
 
-def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) -> _Solve:
-    """One IPOPT solve: the transcription (cached), the guess, the bounds, the solution."""
+def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None, nlpsol: str | None = None) -> _Solve:
+    """One IPOPT (or fatrop) solve: the transcription (cached), the guess, the bounds, the solution.
+    Under ``nlpsol: auto`` a fatrop solve that does not converge is solved again by IPOPT."""
     if options.tau_bounds is not None:  # a warm-up stage's continuation in the torque bounds
         lo, hi = options.tau_bounds
         problem = replace(problem, bounds=replace(problem.bounds, tau=(lo, hi)))
-    ip, built, t_build = CACHE.get_or_build(problem, options, say is not _silent)
+    ip, built, t_build = CACHE.get_or_build(problem, options, say is not _silent, nlpsol)
     tr = ip.tr
+    name = "fatrop" if isinstance(ip, FatropSolver) else "IPOPT"
+    if options.nlpsol == "auto" and tr.st in CACHE.refused and nlpsol is None:
+        say(f"collocation: nlpsol auto: IPOPT ({CACHE.refused[tr.st]})")
     t_setup = time.perf_counter()
     say(
         f"collocation: {'built' if built else 'reused'} NLP ({tr.nv} variables, {tr.ng} constraints"
@@ -304,9 +330,11 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     solver = ip.warm_solver() if s0.warm else ip.solver
     assert solver is not None  # s0 is warm only where the NLP can warm-start (ip.can_warm_start)
     bounds = tr.bounds(problem, s0.scales, s0.T, effective_angles(problem, options.xi_guard))
-    v0 = np.clip(s0.v, bounds.lbx, bounds.ubx)
     weights = problem.objective.terms()
     p = tr.parameters(weights, s0.scales, problem.horizon.T, options.regularization)
+    v0 = np.clip(s0.v, bounds.lbx, bounds.ubx)
+    if not s0.warm:
+        v0 = tr.with_sweep_state(v0, p)
 
     t0 = time.perf_counter()
     t_setup = t0 - t_setup
@@ -320,7 +348,10 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     ist = solver.stats()
     status = "interrupted" if interrupted else str(ist.get("return_status", "unknown"))
     iters = iterations(ist)
-    say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
+    say(f"collocation: {name} {status} after {iters} iterations in {t_solve:.2f} s")
+    if name == "fatrop" and options.nlpsol == "auto" and status not in IPOPT_CONVERGED and not interrupted:
+        say(f"collocation: nlpsol auto: fatrop ended {ist.get('fatrop_return_status')}; IPOPT on the same NLP")
+        return _solve_nlp(problem, options, guess, say, callback, "ipopt")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
     ip.eval_time += t_eval
     started = (
@@ -377,6 +408,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
         diagnosis=diagnosis,
         point=point,
         compiling=started is True,
+        nlpsol=name,
     )
 
 
@@ -399,7 +431,7 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
     except RuntimeError as exc:
         rep_msg = f"replay failed: {exc}"
     except KeyboardInterrupt:  # IPOPT's answer stands, not replayed
-        rep_msg, interrupted = f"IPOPT: {status} in {iters} iterations, interrupted during the CVODES replay", True
+        rep_msg, interrupted = f"{r.nlpsol}: {status} in {iters} iterations, interrupted during the CVODES replay", True
     t_replay = time.perf_counter() - t0
 
     ok = status in IPOPT_CONVERGED and not interrupted
@@ -413,10 +445,10 @@ def _finish(problem: Problem, options: Options, r: _Solve, t_start: float, say, 
             + tr.worst_message(r.g, r.bounds, sol.T)
         )
     elif ok:
-        message = f"IPOPT: {status} in {iters} iterations"
+        message = f"{r.nlpsol}: {status} in {iters} iterations"
     else:
         why_not = r.diagnosis or tr.worst_message(r.g, r.bounds, sol.T)
-        message = f"IPOPT: {status} after {iters} iterations; {why_not}"
+        message = f"{r.nlpsol}: {status} after {iters} iterations; {why_not}"
     t_check = time.perf_counter()
     if rep_traj is not None:
         nlp_m = {**trajectory_metrics(problem, traj), "objective": r.nlp_obj}
