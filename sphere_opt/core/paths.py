@@ -158,15 +158,23 @@ class Polyline:
 
     def distance(self, x: Num, y: Num) -> Num:
         """Distance to the nearest segment [m]."""
+        if not isinstance(x, (ca.SX, ca.MX, ca.DM)):
+            return _segment_distance_np(x, y, self._P[:-1], self._P[1:])
+        return safe_sqrt(self.squared_distance(x, y))
+
+    def squared_distance(self, x: Num, y: Num) -> Num:
+        """The squared distance to the nearest segment [m^2], with no square root: the NLP's
+        e^2 rows and integrands, whose derivatives of sqrt(q)^2 would cancel terms of order 1/q
+        on the path (q -> 0) and leave IPOPT a Hessian of rounding noise there."""
         A, B = self._P[:-1], self._P[1:]
         if not isinstance(x, (ca.SX, ca.MX, ca.DM)):
-            return _segment_distance_np(x, y, A, B)
+            return _segment_distance_np(x, y, A, B) ** 2
         best: Num = None
         for a, b in zip(A, B):
             d = b - a
             s = ca.fmin(ca.fmax(((x - a[0]) * d[0] + (y - a[1]) * d[1]) / max(float(d @ d), 1e-300), 0), 1)
-            e = safe_sqrt((x - a[0] - s * d[0]) ** 2 + (y - a[1] - s * d[1]) ** 2)
-            best = e if best is None else ca.fmin(best, e)
+            q = (x - a[0] - s * d[0]) ** 2 + (y - a[1] - s * d[1]) ** 2
+            best = q if best is None else ca.fmin(best, q)
         return best
 
     def _arc(self, t: Num, T: Num) -> Num:
@@ -222,6 +230,10 @@ class Sampled:
     def distance(self, x: Num, y: Num) -> Num:
         """Distance to the curve [m]."""
         return self.polyline.distance(x, y)
+
+    def squared_distance(self, x: Num, y: Num) -> Num:
+        """Squared distance to the curve [m^2] (:meth:`Polyline.squared_distance`)."""
+        return self.polyline.squared_distance(x, y)
 
     def reference(self, t: Num, T: Num) -> tuple[Num, Num]:
         """Reference point (xr, yr) [m] at times t [s], moving at uniform speed, for horizon T."""

@@ -217,8 +217,14 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
         h = cfg.horizon
         assert h is not None
         if h.free:
-            assert h.T_min is not None and h.T_max is not None
-            horizon = Horizon(h.guess or 0.5 * (h.T_min + h.T_max), True, h.T_min, h.T_max)
+            assert h.T_max is not None
+            T_min = h.T_min if h.T_min is not None else h.T_max / 10  # the schema's default
+            T0 = h.guess
+            if T0 is None:  # from the distance and the model's speed (Model.travel_time), inside the bounds
+                spec = None if cfg.path is None else _path(cfg.path, _ground_position(model, x0), Path(base_dir))
+                est = model.travel_time(x0, dict(cfg.terminal), spec, max(abs(v) for v in cfg.bounds.tau))
+                T0 = float(min(max(est, T_min), h.T_max)) if est > 0 else 0.5 * (T_min + h.T_max)
+            horizon = Horizon(T0, True, T_min, h.T_max)
         else:
             assert h.T is not None
             horizon = Horizon(h.T)

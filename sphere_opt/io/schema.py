@@ -138,9 +138,14 @@ TorqueCfg = Annotated[ConstantCfg | SineCfg | ThreePieceCfg | CubicSplineCfg | S
 class HorizonCfg(Strict):
     T: Duration | None = Field(None, description="the final time of a fixed horizon [s]")
     free: bool = Field(False, description="the final time is a decision variable in [T_min, T_max]")
-    T_min: Duration | None = Field(None, description="free horizon: least final time [s]")
+    T_min: Duration | None = Field(None, description="free horizon: least final time (null: a tenth of T_max) [s]")
     T_max: Duration | None = Field(None, description="free horizon: largest final time [s]")
-    guess: Duration | None = Field(None, description="free horizon: the final time of the initial guess [s]")
+    guess: Duration | None = Field(
+        None,
+        description="free horizon: the final time of the initial guess (null: the distance to go, to the "
+        "terminal position or along the path, at the speed of a quintic rest-to-rest motion at the "
+        "torque bound's quasi-static acceleration, within [T_min, T_max]) [s]",
+    )
 
     @model_validator(mode="after")
     def _check(self):
@@ -148,8 +153,8 @@ class HorizonCfg(Strict):
             if self.T is None:
                 raise ValueError("a fixed horizon needs T")
         else:
-            if self.T_min is None or self.T_max is None or not self.T_min < self.T_max:
-                raise ValueError("a free horizon needs T_min < T_max")
+            if self.T_max is None or (self.T_min is not None and not self.T_min < self.T_max):
+                raise ValueError("a free horizon needs T_max, and T_min < T_max")
         return self
 
 
@@ -314,7 +319,8 @@ class _ProblemFields(Strict):
             if self.torques is not None:
                 raise ValueError("an optimize problem chooses its own torques: remove 'torques'")
             h = self.horizon
-            shortest, key = (h.T_min, "horizon.T_min") if h.free else (h.T, "horizon.T")
+            lo = h.T_min if h.T_min is not None or h.T_max is None else h.T_max / 10  # T_min's default
+            shortest, key = (lo, "horizon.T_min") if h.free else (h.T, "horizon.T")
         if shortest is not None and shortest < self.output_dt:  # a trajectory needs two samples
             raise ValueError(
                 f"{key} = {shortest:g} s is shorter than output_dt = {self.output_dt:g} s: "

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import casadi as ca
@@ -22,6 +23,7 @@ import numpy as np
 
 from ..core.params import RobotParams
 from ..core.types import Sym
+from .rolling import travel_distance, travel_time
 
 if TYPE_CHECKING:
     from ..core.problem import PathSpec
@@ -192,6 +194,29 @@ class Model:
         tau2 (each (n,)) that follow from the columns given, for cross-checks against engines
         that simulate the full robot."""
         raise NotImplementedError
+
+    @cached_property
+    def fastest_mode_hz(self) -> float:
+        """The frequency [Hz] of the model's fastest oscillation about rest: the largest imaginary
+        part of the eigenvalues of d(ode)/dx at rest (:meth:`state_from` of nothing, torques
+        zero), over 2 pi; on Table 1's robot the pendulum's pitch swing, 0.94 Hz. 0 when the
+        linearisation has no oscillating mode."""
+        X, U = ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu)
+        jac = ca.Function("ode_jacobian", [X, U], [ca.jacobian(self.ode(x=X, u=U)["xdot"], X)])
+        A = np.asarray(jac(self.state_from({}), np.zeros(self.nu)), dtype=float)
+        return float(np.max(np.abs(np.linalg.eigvals(A).imag), initial=0.0) / (2 * np.pi))
+
+    def travel_time(
+        self, x0: np.ndarray, terminal: Mapping[str, float], path: PathSpec | None, tau_max: float
+    ) -> float:
+        """An estimate [s] of how long the motion from the state ``x0`` (nx,) to the ``terminal``
+        position, or along ``path``, takes with torques up to ``tau_max`` [N m]: its distance
+        (:func:`rolling.travel_distance`) at the speed of a quintic rest-to-rest time law at the
+        quasi-static rolling's acceleration (:func:`rolling.travel_time`); a free horizon's
+        starting value when the file gives none. 0 for no distance."""
+        rep = self.evaluate_report(np.asarray(x0, dtype=float)[:, None], np.zeros((self.nu, 1)))
+        start = np.array([float(rep[q][0]) if q in rep else 0.0 for q in ("x", "y")])
+        return travel_time(self.params, travel_distance(start, terminal, path), tau_max)
 
     def index(self, state: str) -> int:
         """Index of a named state."""

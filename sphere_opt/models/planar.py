@@ -41,7 +41,7 @@ from .base import (
     model_functions,
 )
 from .kane import KaneSystem
-from .rolling import quintic_coefficients
+from .rolling import quintic_coefficients, rolling_inertia
 
 if TYPE_CHECKING:
     from ..core.problem import PathSpec
@@ -77,12 +77,6 @@ REPORT_NAMES = (
     "contact_Fx",
     "contact_Fy",
 )
-
-
-def rolling_inertia(p: RobotParams) -> float:
-    """J = Mp Rs^2 + Ms Rs^2 + Is [kg m^2]: the inertia of shell and mass about the contact
-    line, the coefficient of phi_ddot in eq (34)."""
-    return p.Mp * p.Rs**2 + p.Ms * p.Rs**2 + p.Is
 
 
 def line_position(p: RobotParams, phi: Num) -> Num:

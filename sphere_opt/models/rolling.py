@@ -15,8 +15,38 @@ import numpy as np
 if TYPE_CHECKING:
     from collections.abc import Mapping
 
+    from ..core.params import RobotParams
     from ..core.problem import PathSpec
     from .base import Model
+
+# the quintic rest-to-rest motion's peak acceleration over d / T^2: 10 sqrt(3) / 3
+QUINTIC_PEAK_ACCELERATION = 10 * np.sqrt(3) / 3
+
+
+def rolling_inertia(p: RobotParams) -> float:
+    """J = Mp Rs^2 + Ms Rs^2 + Is [kg m^2]: the inertia of shell and mass about the contact
+    line, the coefficient of phi_ddot in eq (34)."""
+    return p.Mp * p.Rs**2 + p.Ms * p.Rs**2 + p.Is
+
+
+def travel_distance(start: np.ndarray, terminal: Mapping[str, float], path: PathSpec | None) -> float:
+    """How far [m] a motion from the ground position ``start`` (x, y) goes: along ``path`` its
+    length (the reference point's, sampled), else the straight line to the ``terminal`` position
+    (each coordinate it names)."""
+    if path is not None:
+        t = np.linspace(0.0, 1.0, 2001)
+        x, y = path.path.reference(t, 1.0)
+        return float(np.sum(np.hypot(np.diff(np.asarray(x)), np.diff(np.asarray(y)))))
+    d = [terminal[q] - start[k] for k, q in enumerate(("x", "y")) if q in terminal]
+    return float(np.hypot(*d)) if len(d) == 2 else float(abs(d[0])) if d else 0.0
+
+
+def travel_time(p: RobotParams, distance: float, tau_max: float) -> float:
+    """An estimate of the time [s] to roll ``distance`` [m] from rest to rest with torques up
+    to ``tau_max`` [N m]: the quintic time law whose peak acceleration is the quasi-static
+    rolling's tau_max Rs / J (eq 37), T = sqrt(QUINTIC_PEAK_ACCELERATION d / a)."""
+    a = tau_max * p.Rs / rolling_inertia(p)
+    return float(np.sqrt(QUINTIC_PEAK_ACCELERATION * distance / a))
 
 
 def _smoothstep(s: np.ndarray) -> np.ndarray:

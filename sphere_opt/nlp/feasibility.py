@@ -102,3 +102,23 @@ def diagnose(solver, tr: Transcription, problem: Problem, starts, p_feas, bounds
         f"{', '.join(culprits[:-1])} and {culprits[-1]} cannot all be met: without any one of them the "
         f"problem is feasible"
     )
+
+
+def stall_advice(tr: Transcription, g, bounds: Bounds, T: float) -> str:
+    """For a solve stopped as stalled at constraint values ``g`` (ng,) of horizon ``T`` [s]: the
+    constraint groups still violated most there (:meth:`Transcription.worst_message`) and what to
+    try, by the kind of the worst: the dynamics (the mesh or the guess cannot carry the motion)
+    or a condition, bound or cap of the problem (it cannot be met from there)."""
+    worst = tr.violations(g, bounds, T)
+    where = tr.worst_message(g, bounds, T)
+    if worst and worst[0][1].split(" ", 1)[0] in ("dynamics", "continuity"):
+        hint = (
+            "try more collocation.intervals, a guess that moves (--guess from a simulation or a coarser "
+            "solve), or a small collocation.regularization"
+        )
+    else:
+        hint = (
+            "try a longer horizon or looser bounds; `sphere-opt validate` checks the conditions, and a "
+            "solve with that group removed shows whether it is the one that cannot be met"
+        )
+    return f"{where}; {hint}"

@@ -83,15 +83,16 @@ class IpoptIterations(ca.Callback):
         return [1 if stop else 0]
 
     @contextmanager
-    def reporting(self, callback, lbg, ubg, live: bool):
+    def reporting(self, callback, lbg, ubg, live: bool, watch: StallWatch | None = None):
         """For the duration of a solve with constraint bounds ``lbg``, ``ubg`` (ng,): iterates to
-        ``callback(Progress)`` (None: nobody) and, with ``live``, the iteration count on stderr
-        (:class:`LiveIterations`). Yields the callback's listener (``.error``: an exception the
-        callback raised, to re-raise) or None."""
+        ``callback(Progress)`` (None: nobody), to ``watch`` (a :class:`StallWatch`, which stops a
+        stalled solve) and, with ``live``, the iteration count on stderr (:class:`LiveIterations`).
+        Yields the callback's listener (``.error``: an exception the callback raised, to re-raise)
+        or None."""
         user = ipopt_listener(callback, lbg, ubg)
         shown = LiveIterations(lbg, ubg) if live else None
         try:
-            with self.listening(chained(user, shown)):
+            with self.listening(chained(user, watch, shown)):
                 yield user
         finally:
             if shown is not None:
@@ -132,6 +133,39 @@ def violation(g, lbg, ubg) -> float:
     """The largest distance of the constraint values ``g`` to their bounds (0 when all hold)."""
     g = np.asarray(g, dtype=float).ravel()
     return float(np.max(np.maximum(np.maximum(lbg - g, g - ubg), 0.0), initial=0.0))
+
+
+class StallWatch:
+    """A listener of :class:`IpoptIterations` that stops a stalled solve: one whose infeasibility
+    (:func:`violation`, the largest distance of a constraint to its bounds) is still above
+    ``floor`` and whose best so far has not fallen by ``factor`` in the last ``window`` iterations.
+    After the solve, :attr:`stalled` says whether it stopped it and :meth:`describe` how.
+
+    Why the best so far: IPOPT's infeasibility rises and falls from one iterate to the next (a
+    restoration phase, a barrier update); a solve whose best stays put for ``window`` iterations
+    is crawling, not converging."""
+
+    def __init__(self, lbg, ubg, window: int, factor: float, floor: float):
+        self.lbg, self.ubg = np.asarray(lbg, dtype=float), np.asarray(ubg, dtype=float)
+        self.window, self.factor, self.floor = window, factor, floor
+        self.best: list[float] = []  # best infeasibility up to each iterate
+        self.stalled = False
+
+    def __call__(self, out) -> bool:
+        v = violation(out["g"], self.lbg, self.ubg)
+        self.best.append(min(v, self.best[-1]) if self.best else v)
+        k = len(self.best) - 1  # the iterate's number (0: the start)
+        if k >= self.window and self.best[-1] > self.floor and self.best[-1] > self.best[k - self.window] / self.factor:
+            self.stalled = True
+        return self.stalled
+
+    def describe(self) -> str:
+        """One line: the infeasibility the stalled solve stopped at and the rule that stopped it."""
+        k = len(self.best) - 1
+        return (
+            f"its infeasibility (best {self.best[-1]:.3g}, {self.best[k - self.window]:.3g} "
+            f"{self.window} iterations earlier) did not fall by a factor {self.factor:g} in {self.window} iterations"
+        )
 
 
 class LiveIterations:

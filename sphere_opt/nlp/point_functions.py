@@ -29,8 +29,8 @@ def path_error_sx(spec: PathSpec, x, y, t, T):
     if isinstance(spec.path, Circle):
         e = spec.path.signed_radial(x, y)
         return e**2, e
-    e = spec.path.distance(x, y)  # polyline: piecewise smooth (fmin over segments)
-    return e**2, ca.SX(0)
+    # polyline: piecewise smooth (fmin over segments), squared without a root (smooth on the path)
+    return spec.path.squared_distance(x, y), ca.SX(0)
 
 
 def point_function(model: Model, spec: PathSpec | None, angle_names: tuple[str, ...]) -> ca.Function:

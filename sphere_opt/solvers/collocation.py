@@ -37,6 +37,7 @@ from ..core.stats import IPOPT_CONVERGED, Stats, Status
 from ..dynamics.compile import announce
 from ..nlp import feasibility
 from ..nlp.collocation import Bounds, IpoptSolver, Transcription
+from ..nlp.iterations import StallWatch
 from ..nlp.point_functions import report_function
 from ..nlp.scaled import NlpPoint, Solution, Start, rest_point, starting_point
 from ..nlp.structure import Structure, structure_of
@@ -70,7 +71,7 @@ class TranscriptionCache:
             problem,
             options.scheme,
             options.degree,
-            options.intervals,
+            options.N,
             options.dynamics_form(problem),
             options.build,
             options.ipopt_options(),
@@ -137,6 +138,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         )
     say = (lambda msg: print(msg, flush=True)) if progress else _silent
     t_start = time.perf_counter()
+    options = options.meshed(problem)  # N from the horizon and the model's fastest mode, unless given
     stages, n_wu = [], len(options.warm_up)
     for k in range(n_wu):
         sk = options.stage(k)
@@ -192,7 +194,7 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
             margins = wider
             say(f"collocation: {coarse.message}; planning with margins {margins}")
             where = f" of back-off round {len(rounds['back_off']) + 1}"
-        elif not agrees and len(rounds["refinements"]) < options.refine and options.intervals < 5000:
+        elif not agrees and len(rounds["refinements"]) < options.refine and options.N < 5000:
             options, kind = options.refined(), "refinements"
             say(f"collocation: {coarse.message}; refining the mesh to N = {options.intervals}")
             where = f" of mesh refinement {len(rounds['refinements']) + 1} (N = {options.intervals})"
@@ -310,7 +312,10 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
 
     t0 = time.perf_counter()
     t_setup = t0 - t_setup
-    with ip.iterations.reporting(callback, bounds.lbg, bounds.ubg, live=say is not _silent) as user:
+    watch = None
+    if options.stall_iterations is not None:
+        watch = StallWatch(bounds.lbg, bounds.ubg, options.stall_iterations, options.stall_factor, options.stall_floor)
+    with ip.iterations.reporting(callback, bounds.lbg, bounds.ubg, live=say is not _silent, watch=watch) as user:
         out, interrupted = interrupts.call_ipopt(
             solver, x0=v0, p=p, lbx=bounds.lbx, ubx=bounds.ubx, lbg=bounds.lbg, ubg=bounds.ubg, **s0.duals
         )
@@ -319,6 +324,9 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     t_solve = time.perf_counter() - t0
     ist = solver.stats()
     status = "interrupted" if interrupted else str(ist.get("return_status", "unknown"))
+    stalled = watch is not None and watch.stalled and status == "User_Requested_Stop"
+    if stalled:  # stopped by the watch, not by the user: a failure that says why
+        status = "Stalled"
     iters = iterations(ist)
     say(f"collocation: IPOPT {status} after {iters} iterations in {t_solve:.2f} s")
     t_eval = sum(float(v) for k, v in ist.items() if k in EVALUATIONS and v is not None)
@@ -352,6 +360,9 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
         )
     v = np.asarray(out["x"]).ravel()
     sol = Solution.of(tr.st, tr.model, v, s0.scales, problem.horizon.T)
+    if stalled:
+        assert watch is not None
+        diagnosis = f"{watch.describe()}; {feasibility.stall_advice(tr, out['g'], bounds, sol.T)}"
     terms_v, reg_v = tr.terms_fn(v, p)
     term_vals = dict(zip(tr.term_names, np.asarray(terms_v).ravel().tolist()))
     nlp_obj = float(sum(w * term_vals[k] for k, w in weights.items()))
@@ -491,14 +502,15 @@ def costs(problem: Problem, options: Options) -> list[Cost]:
     state held while it is built."""
     nz = problem.model.nx + problem.model.nu
     out = []
+    options = options.meshed(problem)
     finest = options
     for _ in range(options.refine):  # a refinement round may double the intervals
         finest = finest.refined()
     for o in (finest, *(options.stage(k) for k in range(len(options.warm_up)))):
-        pts = o.intervals * (o.degree + 1 + o.check_points)
+        pts = o.N * (o.degree + 1 + o.check_points)
         out.append(
             Cost(
-                f"an NLP of {o.intervals} intervals x {o.degree + 1 + o.check_points} points x {nz} states "
+                f"an NLP of {o.N} intervals x {o.degree + 1 + o.check_points} points x {nz} states "
                 f"(about 4 kB each built)",
                 values=pts * nz,
                 bytes_per_value=4000.0,

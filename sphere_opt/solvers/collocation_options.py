@@ -3,6 +3,7 @@ section) and the IPOPT settings every collocation solve fixes (:data:`IPOPT_FIXE
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, field_validator
@@ -42,7 +43,18 @@ class Options(SolverOptions):
     model_config = ConfigDict(extra="forbid", frozen=True)
     scheme: Literal["radau", "legendre"] = Field("radau", description="collocation points: Radau IIA or Legendre")
     degree: Annotated[int, Field(ge=1, le=9, strict=True)] = Field(3, description="collocation degree d [-]")
-    intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(60, description="uniform mesh intervals N [-]")
+    intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] | None = Field(
+        None,
+        description="uniform mesh intervals N [-]; null: from the horizon and the model's fastest mode, "
+        "intervals_per_period per period of it over the horizon (a free one's starting value), at least "
+        "min_intervals",
+    )
+    intervals_per_period: Annotated[float, Field(gt=0)] = Field(
+        2.0, description="intervals per period of the model's fastest mode when intervals is null [-]"
+    )
+    min_intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(
+        60, description="the fewest intervals when intervals is null [-]"
+    )
     dynamics: Literal["auto", "implicit", "explicit"] = Field(
         "auto",
         description="implicit: collocate the model's implicit form (Kane's M(q) udot = f, no symbolic solve); "
@@ -144,6 +156,21 @@ class Options(SolverOptions):
         "[-] (0: off); each round is in stats.refinements",
     )
 
+    stall_iterations: Annotated[int, Field(ge=1, strict=True)] | None = Field(
+        100,
+        description="stop IPOPT as stalled when its infeasibility (the largest constraint violation) is above "
+        "stall_floor and its best so far has not fallen by stall_factor in this many iterations [-]; "
+        "null: never. The message names the constraint groups still violated and what to try",
+    )
+    stall_factor: Annotated[float, Field(gt=1)] = Field(
+        10.0, description="the factor the infeasibility must fall by in stall_iterations iterations [-]"
+    )
+    stall_floor: Annotated[float, Field(gt=0)] = Field(
+        1e-6,
+        description="an infeasibility at or below this never counts as a stall (the solve is then near "
+        "feasible and converging on optimality) [the NLP's constraint units]",
+    )
+
     @field_validator("warm_up")
     @classmethod
     def _stages_are_options(cls, stages):
@@ -157,9 +184,26 @@ class Options(SolverOptions):
         """The options of warm-up stage ``k``: these options with the stage's changes."""
         return Options(**{**self.model_dump(exclude={"warm_up"}), **self.warm_up[k]})
 
+    def meshed(self, problem: Problem) -> Options:
+        """These options with ``intervals`` set: its own, or (null) ``intervals_per_period`` per
+        period of the model's fastest mode (:attr:`Model.fastest_mode_hz`) over the horizon's
+        final time (a free horizon's starting value), at least ``min_intervals``."""
+        if self.intervals is not None:
+            return self
+        periods = problem.horizon.T * problem.model.fastest_mode_hz
+        n = min(5000, max(self.min_intervals, math.ceil(self.intervals_per_period * periods)))
+        return self.model_copy(update={"intervals": n})
+
+    @property
+    def N(self) -> int:
+        """The intervals of options already :meth:`meshed`."""
+        if self.intervals is None:
+            raise ValueError("collocation: the options are not meshed (intervals is null)")
+        return self.intervals
+
     def refined(self) -> Options:
         """These options on twice the intervals, without warm-up stages (a refinement round)."""
-        return Options(**{**self.model_dump(exclude={"warm_up"}), "intervals": min(5000, 2 * self.intervals)})
+        return Options(**{**self.model_dump(exclude={"warm_up"}), "intervals": min(5000, 2 * self.N)})
 
     def ipopt_options(self) -> dict:
         return {

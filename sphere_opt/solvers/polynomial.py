@@ -34,7 +34,8 @@ from ..core.torques import Constant, ControlLaw, Samples
 from ..core.trajectory import Trajectory
 from ..dynamics.simulate import simulate_cvodes
 from ..models import full_3d, planar_exact
-from ..models.planar import quasi_static_lean, quasi_static_torque, rolling_inertia, shell_angle
+from ..models.planar import quasi_static_lean, quasi_static_torque, shell_angle
+from ..models.rolling import rolling_inertia
 from .registry import Cost, SolverOptions, values_per_sample
 
 WARM_START = False  # a closed-form construction: nothing to warm-start
