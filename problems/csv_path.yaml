@@ -23,5 +23,3 @@ path:
 bounds:
   tau: [-6.0, 6.0]
 objective: {path_error: 1.0, path_measure: rms}
-# collocation: Radau degree 3 on N = 60 intervals (0.3 s each), from the interpolated guess.
-collocation: {scheme: radau, degree: 3, intervals: 60}

@@ -36,9 +36,17 @@ def test_fastest_mode_is_the_pendulum_swing_from_the_parameters():
 def test_intervals_from_the_horizon_unless_given():
     problem, _ = load_problem(ROOT / "problems" / "circle_3p5.yaml")  # 30 s on the full model
     f = problem.model.fastest_mode_hz
-    assert Options(intervals_per_period=4.0).meshed(problem).intervals == math.ceil(4 * 30 * f) == 114
-    assert Options(intervals_per_period=0.5).meshed(problem).intervals == 60  # the floor
-    assert Options(intervals=40).meshed(problem).intervals == 40  # a file's own N is kept
+    assert Options(intervals_per_period=4.0).resolved(problem).intervals == math.ceil(4 * 30 * f) == 114
+    assert Options(intervals_per_period=0.5).resolved(problem).intervals == 60  # the floor
+    assert Options(intervals=40).resolved(problem).intervals == 40  # a file's own N is kept
+
+
+def test_a_radial_error_to_a_sampled_curve_is_regularised_by_default():
+    s_curve, _ = load_problem(Path(__file__).parent / "first_try" / "s_curve.yaml")  # a spline, radial
+    circle, _ = load_problem(ROOT / "problems" / "circle_3p5.yaml")  # a circle, radial: smooth
+    assert Options().resolved(s_curve).regularization == 0.01
+    assert Options().resolved(circle).regularization == 0.0
+    assert Options(regularization=0.0).resolved(s_curve).regularization == 0.0  # a file's own is kept
 
 
 def test_a_free_horizon_without_a_guess_starts_from_the_distance(tmp_path):
@@ -106,3 +114,15 @@ def test_one_new_task_of_each_kind_succeeds_on_the_first_try(tmp_path):
     rows = [new_tasks.run(name, data, tmp_path, 120.0) for name, data in new_tasks.tasks(0, 1)]
     failed = {r["task"]: r.get("message") or r["error"] for r in rows if not r.get("success")}
     assert len(rows) == len(new_tasks.KINDS) and not failed, failed
+
+
+@pytest.mark.slow
+def test_the_issues_s_curve_succeeds_as_written():
+    """#26's task 2: an S-curve through five waypoints within 16 s, free horizon, radial error, no
+    solver section: success on the first try, the replay agreeing, the end on time."""
+    from sphere_opt import solve
+
+    problem, _ = load_problem(Path(__file__).parent / "first_try" / "s_curve.yaml")
+    res = solve(problem)
+    assert res.success, res.message
+    assert res.replay_metrics["final_time"] <= 16.0 + 1e-9

@@ -138,7 +138,7 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
         )
     say = (lambda msg: print(msg, flush=True)) if progress else _silent
     t_start = time.perf_counter()
-    options = options.meshed(problem)  # N from the horizon and the model's fastest mode, unless given
+    options = options.resolved(problem)  # N from the horizon and fastest mode, the regulariser, unless given
     stages, n_wu = [], len(options.warm_up)
     for k in range(n_wu):
         sk = options.stage(k)
@@ -308,7 +308,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
     bounds = tr.bounds(problem, s0.scales, s0.T, effective_angles(problem, options.xi_guard))
     v0 = np.clip(s0.v, bounds.lbx, bounds.ubx)
     weights = problem.objective.terms()
-    p = tr.parameters(weights, s0.scales, problem.horizon.T, options.regularization)
+    p = tr.parameters(weights, s0.scales, problem.horizon.T, options.weight)
 
     t0 = time.perf_counter()
     t_setup = t0 - t_setup
@@ -379,7 +379,7 @@ def _solve_nlp(problem: Problem, options: Options, guess, say, callback=None) ->
         g=out["g"],
         nlp_obj=nlp_obj,
         term_vals=term_vals,
-        reg=float(options.regularization * float(reg_v)),
+        reg=float(options.weight * float(reg_v)),
         built=built,
         t_build=t_build,
         t_setup=t_setup,
@@ -502,7 +502,7 @@ def costs(problem: Problem, options: Options) -> list[Cost]:
     state held while it is built."""
     nz = problem.model.nx + problem.model.nu
     out = []
-    options = options.meshed(problem)
+    options = options.resolved(problem)
     finest = options
     for _ in range(options.refine):  # a refinement round may double the intervals
         finest = finest.refined()

@@ -9,6 +9,7 @@ from typing import Annotated, Any, Literal
 from pydantic import ConfigDict, Field, field_validator
 
 from ..core.problem import Problem
+from ..nlp.point_functions import signed_error
 from .ipopt_interface import IpoptOptions
 from .registry import Interval, SolverOptions
 
@@ -32,6 +33,13 @@ IPOPT_FIXED = {
     "print_level": 0,
     "sb": "yes",
 }
+
+
+# The default regulariser of a radial error to a sampled curve (polyline, spline, figure-eight, csv):
+# that distance is piecewise smooth (a minimum over chords), and on a path followed to within
+# micrometres IPOPT stalls on it; the regulariser picks the gentlest of the nearly equal motions.
+# On the S-curve task 1e-4 and 1e-3 stall, 0.01 converges (docs/log.md); a circle's is smooth: 0.
+RADIAL_TIE_BREAK = 0.01
 
 
 class Options(SolverOptions):
@@ -81,10 +89,13 @@ class Options(SolverOptions):
         {}, description="raw IPOPT options, added last (e.g. mu_init, print_level); checked with IPOPT when read"
     )
     scale_floor: Annotated[float, Field(gt=0)] = Field(1.0, description="smallest state scale [state units]")
-    regularization: Annotated[float, Field(ge=0)] = Field(
-        0.0,
+    regularization: Annotated[float, Field(ge=0)] | None = Field(
+        None,
         description="weight of the mean square of the scaled control (torque / bound, or rate / slew limit) "
-        "added to the NLP objective [objective units]; reported as stats.regularization_term",
+        "added to the NLP objective [objective units]; reported as stats.regularization_term. null: "
+        "RADIAL_TIE_BREAK (0.01) when the objective weighs a radial error to a polyline, spline, figure-eight "
+        "or csv path (a distance that is piecewise smooth, a minimum over chords, on which IPOPT stalls "
+        "near the path), else 0",
     )
     xi_guard: Annotated[float, Field(gt=0, lt=1.5707963)] | None = Field(
         1.3,
@@ -184,21 +195,34 @@ class Options(SolverOptions):
         """The options of warm-up stage ``k``: these options with the stage's changes."""
         return Options(**{**self.model_dump(exclude={"warm_up"}), **self.warm_up[k]})
 
-    def meshed(self, problem: Problem) -> Options:
-        """These options with ``intervals`` set: its own, or (null) ``intervals_per_period`` per
-        period of the model's fastest mode (:attr:`Model.fastest_mode_hz`) over the horizon's
-        final time (a free horizon's starting value), at least ``min_intervals``."""
-        if self.intervals is not None:
-            return self
-        periods = problem.horizon.T * problem.model.fastest_mode_hz
-        n = min(5000, max(self.min_intervals, math.ceil(self.intervals_per_period * periods)))
-        return self.model_copy(update={"intervals": n})
+    def resolved(self, problem: Problem) -> Options:
+        """These options with ``intervals`` and ``regularization`` set for ``problem``: their own,
+        or (null) ``intervals_per_period`` per period of the model's fastest mode
+        (:attr:`Model.fastest_mode_hz`) over the horizon's final time (a free horizon's starting
+        value), at least ``min_intervals``; and :data:`RADIAL_TIE_BREAK` for an objective weighing
+        a radial error to a sampled curve, else 0."""
+        update: dict[str, Any] = {}
+        if self.intervals is None:
+            periods = problem.horizon.T * problem.model.fastest_mode_hz
+            update["intervals"] = min(5000, max(self.min_intervals, math.ceil(self.intervals_per_period * periods)))
+        if self.regularization is None:
+            chords = problem.path is not None and problem.path.error == "radial" and not signed_error(problem.path)
+            weighed = problem.objective.terms().get("path_error", 0.0) > 0
+            update["regularization"] = RADIAL_TIE_BREAK if chords and weighed else 0.0
+        return self.model_copy(update=update) if update else self
+
+    @property
+    def weight(self) -> float:
+        """The regulariser's weight of options already :meth:`resolved`."""
+        if self.regularization is None:
+            raise ValueError("collocation: the options are not resolved (regularization is null)")
+        return self.regularization
 
     @property
     def N(self) -> int:
-        """The intervals of options already :meth:`meshed`."""
+        """The intervals of options already :meth:`resolved`."""
         if self.intervals is None:
-            raise ValueError("collocation: the options are not meshed (intervals is null)")
+            raise ValueError("collocation: the options are not resolved (intervals is null)")
         return self.intervals
 
     def refined(self) -> Options:

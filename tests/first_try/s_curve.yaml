@@ -1,5 +1,5 @@
-# The issue's second new task (#26), written from the docs alone: no solver section. Not yet solved
-# on the first try (IPOPT crawls on its flat optimum); with collocation.regularization 0.01 it is.
+# The issue's second new task (#26), written from the docs alone: no solver section. It stalled
+# on the first try before the default regulariser of a radial error to a sampled curve (docs/log.md).
 kind: optimize
 description: >
   Full 3-D model. From rest at the origin, follow an S-curve through five waypoints and arrive at
