@@ -79,6 +79,8 @@ def test_stall_watch_stops_a_flat_infeasibility_only():
     assert _feed(StallWatch([0.0], [0.0], 20, 10.0, 1e-6), flat)
     falling = [10.0 ** (-k / 5) for k in range(60)]  # a factor 10 every 5 iterations
     assert not _feed(StallWatch([0.0], [0.0], 20, 10.0, 1e-6), falling)
+    jump = [0.2, 0.9] + [175.0 * 10 ** (-k / 15) for k in range(60)]  # a rest-to-rest task's start
+    assert not _feed(StallWatch([0.0], [0.0], 20, 10.0, 1e-6), jump)  # the clock starts at the peak
     tiny = [1e-7] * 60  # below the floor: converging on optimality, not stalled
     assert not _feed(StallWatch([0.0], [0.0], 20, 10.0, 1e-6), tiny)
     w = StallWatch([0.0], [0.0], 20, 10.0, 1e-6)

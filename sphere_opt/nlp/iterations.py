@@ -138,23 +138,29 @@ def violation(g, lbg, ubg) -> float:
 class StallWatch:
     """A listener of :class:`IpoptIterations` that stops a stalled solve: one whose infeasibility
     (:func:`violation`, the largest distance of a constraint to its bounds) is still above
-    ``floor`` and whose best so far has not fallen by ``factor`` in the last ``window`` iterations.
-    After the solve, :attr:`stalled` says whether it stopped it and :meth:`describe` how.
+    ``floor`` and whose best since its peak has not fallen by ``factor`` in the last ``window``
+    iterations. After the solve, :attr:`stalled` says whether it stopped it and :meth:`describe` how.
 
-    Why the best so far: IPOPT's infeasibility rises and falls from one iterate to the next (a
-    restoration phase, a barrier update); a solve whose best stays put for ``window`` iterations
-    is crawling, not converging."""
+    Why since the peak: from a nearly feasible guess IPOPT's first steps often trade feasibility
+    for the objective (a rest-to-rest task went from 0.23 at its guess to 175, then fell tenfold in
+    120 iterations and converged); the clock starts when the infeasibility is at its highest. Why
+    the best: the infeasibility rises and falls between iterates (a barrier update, a restoration
+    phase); a best that stays put for ``window`` iterations is crawling, not converging."""
 
     def __init__(self, lbg, ubg, window: int, factor: float, floor: float):
         self.lbg, self.ubg = np.asarray(lbg, dtype=float), np.asarray(ubg, dtype=float)
         self.window, self.factor, self.floor = window, factor, floor
-        self.best: list[float] = []  # best infeasibility up to each iterate
+        self.peak = -np.inf
+        self.best: list[float] = []  # best infeasibility since the peak, at each iterate since it
         self.stalled = False
 
     def __call__(self, out) -> bool:
         v = violation(out["g"], self.lbg, self.ubg)
-        self.best.append(min(v, self.best[-1]) if self.best else v)
-        k = len(self.best) - 1  # the iterate's number (0: the start)
+        if v > self.peak:  # a new highest: the clock starts again
+            self.peak, self.best = v, [v]
+        else:
+            self.best.append(min(v, self.best[-1]))
+        k = len(self.best) - 1  # iterations since the peak
         if k >= self.window and self.best[-1] > self.floor and self.best[-1] > self.best[k - self.window] / self.factor:
             self.stalled = True
         return self.stalled

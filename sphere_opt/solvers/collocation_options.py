@@ -168,9 +168,9 @@ class Options(SolverOptions):
     )
 
     stall_iterations: Annotated[int, Field(ge=1, strict=True)] | None = Field(
-        100,
+        200,
         description="stop IPOPT as stalled when its infeasibility (the largest constraint violation) is above "
-        "stall_floor and its best so far has not fallen by stall_factor in this many iterations [-]; "
+        "stall_floor and its best since its highest has not fallen by stall_factor in this many iterations [-]; "
         "null: never. The message names the constraint groups still violated and what to try",
     )
     stall_factor: Annotated[float, Field(gt=1)] = Field(
