@@ -69,11 +69,11 @@ def run(path: Path, **override) -> dict:
         "message": r.message,
         "scheme": opts.scheme,
         "degree": opts.degree,
-        "N": opts.intervals,
+        "N": opts.resolved(problem).intervals,  # a file without one: from the horizon
         "dynamics": r.settings["dynamics_form"],
         "build": opts.build,
         "nlp_build": r.settings["nlp_build"],
-        "regularization": opts.regularization,
+        "regularization": opts.resolved(problem).regularization,
         "wall_s": w,
         "cpu_s": c,
         "last_stage_eval_cpu_s": evals,

@@ -114,8 +114,9 @@ def circle(name: str, problem, opts, build: str, ordering: str = "file") -> dict
     colloc.CACHE.clear()
     extra = {"mumps_pivot_order": 7} if ordering == "automatic" else None
     r, ipopt = timed_solve(problem, with_timing(opts, build, extra))
-    names = [f"warm-up {k + 1} (N = {s.get('intervals', opts.intervals)})" for k, s in enumerate(opts.warm_up)]
-    for row, stage in zip(ipopt, names + [f"final (N = {opts.intervals})"]):
+    n = opts.resolved(problem).intervals  # a file without one: from the horizon
+    names = [f"warm-up {k + 1} (N = {s.get('intervals', n)})" for k, s in enumerate(opts.warm_up)]
+    for row, stage in zip(ipopt, names + [f"final (N = {n})"]):
         row["stage"] = stage
     s = r.stats
     return {

@@ -222,7 +222,7 @@ def try_placement(
         guess, opts = cres, opts.model_copy(update={"warm_up": ()})
     t0 = time.perf_counter()
     res = solve(problem, "collocation", opts, guess=guess)
-    rec["fine"] = {"intervals": opts.intervals, **_summary(res), "total_s": time.perf_counter() - t0}
+    rec["fine"] = {"intervals": opts.resolved(problem).intervals, **_summary(res), "total_s": time.perf_counter() - t0}
     rec["feasible"] = bool(res.success)
     if save is not None:
         _save(res, save / f"{name}_{place['label'].replace(' ', '_')}.npz")
@@ -231,7 +231,7 @@ def try_placement(
         if res.success
         else f"not shown feasible: {res.message}"
     )
-    say(f"  N = {opts.intervals}: {res.message} ({rec['fine']['total_s']:.1f} s)")
+    say(f"  N = {rec['fine']['intervals']}: {res.message} ({rec['fine']['total_s']:.1f} s)")
     return rec
 
 
