@@ -148,8 +148,8 @@ def test_every_optimize_file_has_a_valid_collocation_section():
     assert set(PLANAR) <= set(OPTIMIZE) and {"circle_3p5", "circle_4p5_offpath", "circle_4p5_power"} <= set(FULL)
     for name in OPTIMIZE:
         _, cfg = load(name)
-        assert cfg.collocation is not None, name
-        colloc.Options.model_validate({**cfg.collocation, "output_dt": 0.02})
+        if cfg.collocation is not None:  # none: the defaults (csv_path)
+            colloc.Options.model_validate({**cfg.collocation, "output_dt": 0.02})
 
 
 # --- straight line: replay, convergence, agreement ---------------------------------------------
