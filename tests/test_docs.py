@@ -109,7 +109,7 @@ def test_generated_parts_render():
     for command in ("solve", "validate", "schema", "plot", "compare", "crosscheck", "animate"):
         assert f"## sphere-opt {command}" in cli
     schema = gen.render("<!-- generated: problem-file -->")
-    assert "| `collocation.intervals` | int >= 2 <= 5000 | `60` | - |" in schema
+    assert "| `collocation.intervals` | int >= 2 <= 5000 or null | `null` | - |" in schema
     assert "| `bounds.tau_rate` |" in schema and "| N m/s |" in schema
 
 

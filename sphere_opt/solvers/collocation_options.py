@@ -53,9 +53,9 @@ class Options(SolverOptions):
     degree: Annotated[int, Field(ge=1, le=9, strict=True)] = Field(3, description="collocation degree d [-]")
     intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] | None = Field(
         None,
-        description="uniform mesh intervals N [-]; null: from the horizon and the model's fastest mode, "
+        description="uniform mesh intervals N; null: from the horizon and the model's fastest mode, "
         "intervals_per_period per period of it over the horizon (a free one's starting value), at least "
-        "min_intervals",
+        "min_intervals [-]",
     )
     intervals_per_period: Annotated[float, Field(gt=0)] = Field(
         2.0, description="intervals per period of the model's fastest mode when intervals is null [-]"
@@ -92,10 +92,10 @@ class Options(SolverOptions):
     regularization: Annotated[float, Field(ge=0)] | None = Field(
         None,
         description="weight of the mean square of the scaled control (torque / bound, or rate / slew limit) "
-        "added to the NLP objective [objective units]; reported as stats.regularization_term. null: "
-        "RADIAL_TIE_BREAK (0.01) when the objective weighs a radial error to a polyline, spline, figure-eight "
-        "or csv path (a distance that is piecewise smooth, a minimum over chords, on which IPOPT stalls "
-        "near the path), else 0",
+        "added to the NLP objective, reported as stats.regularization_term; null: RADIAL_TIE_BREAK (0.01) "
+        "when the objective weighs a radial error to a polyline, spline, figure-eight or csv path (a "
+        "distance that is piecewise smooth, a minimum over chords, on which IPOPT stalls near the path), "
+        "else 0 [objective units]",
     )
     xi_guard: Annotated[float, Field(gt=0, lt=1.5707963)] | None = Field(
         1.3,
