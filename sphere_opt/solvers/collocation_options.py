@@ -3,11 +3,13 @@ section) and the IPOPT settings every collocation solve fixes (:data:`IPOPT_FIXE
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, field_validator
 
 from ..core.problem import Problem
+from ..nlp.point_functions import signed_error
 from .ipopt_interface import IpoptOptions
 from .registry import Interval, SolverOptions
 
@@ -33,6 +35,13 @@ IPOPT_FIXED = {
 }
 
 
+# The default regulariser of a radial error to a sampled curve (polyline, spline, figure-eight, csv):
+# that distance is piecewise smooth (a minimum over chords), and on a path followed to within
+# micrometres IPOPT stalls on it; the regulariser picks the gentlest of the nearly equal motions.
+# On the S-curve task 1e-4 and 1e-3 stall, 0.01 converges (docs/log.md); a circle's is smooth: 0.
+RADIAL_TIE_BREAK = 0.01
+
+
 class Options(SolverOptions):
     """The collocation solver's options, the problem file's ``collocation:`` section: the mesh,
     the dynamics' form, how IPOPT's derivatives are built, IPOPT's settings, the guards, warm-up
@@ -42,7 +51,18 @@ class Options(SolverOptions):
     model_config = ConfigDict(extra="forbid", frozen=True)
     scheme: Literal["radau", "legendre"] = Field("radau", description="collocation points: Radau IIA or Legendre")
     degree: Annotated[int, Field(ge=1, le=9, strict=True)] = Field(3, description="collocation degree d [-]")
-    intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(60, description="uniform mesh intervals N [-]")
+    intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] | None = Field(
+        None,
+        description="uniform mesh intervals N; null: from the horizon and the model's fastest mode, "
+        "intervals_per_period per period of it over the horizon (a free one's starting value), at least "
+        "min_intervals [-]",
+    )
+    intervals_per_period: Annotated[float, Field(gt=0)] = Field(
+        2.0, description="intervals per period of the model's fastest mode when intervals is null [-]"
+    )
+    min_intervals: Annotated[int, Field(ge=2, le=5000, strict=True)] = Field(
+        60, description="the fewest intervals when intervals is null [-]"
+    )
     dynamics: Literal["auto", "implicit", "explicit"] = Field(
         "auto",
         description="implicit: collocate the model's implicit form (Kane's M(q) udot = f, no symbolic solve); "
@@ -77,10 +97,13 @@ class Options(SolverOptions):
         {}, description="raw IPOPT options, added last (e.g. mu_init, print_level); checked with IPOPT when read"
     )
     scale_floor: Annotated[float, Field(gt=0)] = Field(1.0, description="smallest state scale [state units]")
-    regularization: Annotated[float, Field(ge=0)] = Field(
-        0.0,
+    regularization: Annotated[float, Field(ge=0)] | None = Field(
+        None,
         description="weight of the mean square of the scaled control (torque / bound, or rate / slew limit) "
-        "added to the NLP objective [objective units]; reported as stats.regularization_term",
+        "added to the NLP objective, reported as stats.regularization_term; null: RADIAL_TIE_BREAK (0.01) "
+        "when the objective weighs a radial error to a polyline, spline, figure-eight or csv path (a "
+        "distance that is piecewise smooth, a minimum over chords, on which IPOPT stalls near the path), "
+        "else 0 [objective units]",
     )
     xi_guard: Annotated[float, Field(gt=0, lt=1.5707963)] | None = Field(
         1.3,
@@ -152,6 +175,21 @@ class Options(SolverOptions):
         "[-] (0: off); each round is in stats.refinements",
     )
 
+    stall_iterations: Annotated[int, Field(ge=1, strict=True)] | None = Field(
+        200,
+        description="stop IPOPT as stalled when its infeasibility (the largest constraint violation) is above "
+        "stall_floor and its best since its highest has not fallen by stall_factor in this many iterations [-]; "
+        "null: never. The message names the constraint groups still violated and what to try",
+    )
+    stall_factor: Annotated[float, Field(gt=1)] = Field(
+        10.0, description="the factor the infeasibility must fall by in stall_iterations iterations [-]"
+    )
+    stall_floor: Annotated[float, Field(gt=0)] = Field(
+        1e-6,
+        description="an infeasibility at or below this never counts as a stall (the solve is then near "
+        "feasible and converging on optimality) [the NLP's constraint units]",
+    )
+
     @field_validator("warm_up")
     @classmethod
     def _stages_are_options(cls, stages):
@@ -165,9 +203,39 @@ class Options(SolverOptions):
         """The options of warm-up stage ``k``: these options with the stage's changes."""
         return Options(**{**self.model_dump(exclude={"warm_up"}), **self.warm_up[k]})
 
+    def resolved(self, problem: Problem) -> Options:
+        """These options with ``intervals`` and ``regularization`` set for ``problem``: their own,
+        or (null) ``intervals_per_period`` per period of the model's fastest mode
+        (:attr:`Model.fastest_mode_hz`) over the horizon's final time (a free horizon's starting
+        value), at least ``min_intervals``; and :data:`RADIAL_TIE_BREAK` for an objective weighing
+        a radial error to a sampled curve, else 0."""
+        update: dict[str, Any] = {}
+        if self.intervals is None:
+            periods = problem.horizon.T * problem.model.fastest_mode_hz
+            update["intervals"] = min(5000, max(self.min_intervals, math.ceil(self.intervals_per_period * periods)))
+        if self.regularization is None:
+            chords = problem.path is not None and problem.path.error == "radial" and not signed_error(problem.path)
+            weighed = problem.objective.terms().get("path_error", 0.0) > 0
+            update["regularization"] = RADIAL_TIE_BREAK if chords and weighed else 0.0
+        return self.model_copy(update=update) if update else self
+
+    @property
+    def weight(self) -> float:
+        """The regulariser's weight of options already :meth:`resolved`."""
+        if self.regularization is None:
+            raise ValueError("collocation: the options are not resolved (regularization is null)")
+        return self.regularization
+
+    @property
+    def N(self) -> int:
+        """The intervals of options already :meth:`resolved`."""
+        if self.intervals is None:
+            raise ValueError("collocation: the options are not resolved (intervals is null)")
+        return self.intervals
+
     def refined(self) -> Options:
         """These options on twice the intervals, without warm-up stages (a refinement round)."""
-        return Options(**{**self.model_dump(exclude={"warm_up"}), "intervals": min(5000, 2 * self.intervals)})
+        return Options(**{**self.model_dump(exclude={"warm_up"}), "intervals": min(5000, 2 * self.N)})
 
     def ipopt_options(self) -> dict:
         return {
