@@ -64,6 +64,10 @@ def closed_loop(
     nmpc_options: dict | None = None,
 ) -> TrackRun:
     """Run ``controller`` on ``plant`` along ``plan`` (module docstring); ``dt`` the control period [s]."""
+    if controller == "nmpc":  # NMPC runs at its own period, one NLP interval
+        from .nmpc import NMPCOptions
+
+        dt = NMPCOptions(**(nmpc_options or {})).period
     ctrl = make_controller(controller, plan, dt, nmpc_options)
     pl = make_plant(plant, plan, dt, dict(mismatch or {}))
     rng = np.random.default_rng(seed)

@@ -1,0 +1,159 @@
+"""Nonlinear MPC over the full model: a receding horizon (default 2 s) of multiple shooting in the
+minimal error coordinates about the plan (:mod:`.errors`), the plan's torque fed forward and the
+NLP's controls its corrections du, solved by IPOPT on compiled derivatives (the project's fastest
+NLP path for the full model, :func:`sphere_opt.nlp.shooting.compiled_dependencies`).
+
+Each interval is one control period of the closed loop (``period`` [s], default 0.05 s, RK4 in 2
+substeps, :mod:`.discrete`); the stage cost is TVLQR's (:mod:`.tvlqr`'s Bryson weights, ten times
+at the horizon's end). Past the plan's end the reference holds its final state and torque.
+Warm start: the plan itself (zero error, zero correction) at the first step, then the previous
+solution shifted by one interval, with its multipliers. ``rti``: one IPOPT iteration per step
+from that warm start, a real-time-iteration-like scheme (IPOPT is an interior-point method, so
+it is not the SQP real-time iteration exactly).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import casadi as ca
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from ...models.base import Model
+from .discrete import period_map, stage_times
+from .errors import NE, local, retract
+from .plan import Plan
+from .tvlqr import ERROR_SCALES, TERMINAL_FACTOR, TORQUE_SCALE, reference_at
+
+
+class NMPCOptions(BaseModel):
+    """NMPC settings. horizon [s]; period [s] (one NLP interval, one control period); rti: one
+    IPOPT iteration per step; max_iter: IPOPT's iterations per step otherwise; compiled: C code
+    of the NLP's derivatives (CasADi's virtual machine without)."""
+
+    model_config = ConfigDict(extra="forbid")
+    horizon: float = Field(2.0, gt=0)
+    period: float = Field(0.05, gt=0)
+    rti: bool = False
+    max_iter: int = Field(10, ge=1)
+    compiled: bool = True
+    substeps: int = Field(1, ge=1)
+    hessian: Literal["gauss_newton", "exact"] = "gauss_newton"
+
+
+def _nlp(model: Model, n: int, dt: float, substeps: int) -> tuple[dict, int]:
+    """The NLP over n intervals: variables [E (12, n + 1), DU (2, n)], parameters [e0, Xr (13,
+    n + 1), U_ff (2, (2 substeps + 1) n)], g: E_0 - e0 and the n shooting gaps."""
+    Phi = period_map(model, dt, substeps)
+    e, e1, du = ca.SX.sym("e", NE), ca.SX.sym("e1", NE), ca.SX.sym("du", model.nu)
+    xr, xr1 = ca.SX.sym("xr", model.nx), ca.SX.sym("xr1", model.nx)
+    uff = ca.SX.sym("uff", model.nu, 2 * substeps + 1)
+    gap = ca.Function("gap", [e, du, e1, xr, xr1, uff], [local(xr1, Phi(retract(xr, e), du, uff)) - e1])
+    E, DU = ca.MX.sym("E", NE, n + 1), ca.MX.sym("DU", model.nu, n)
+    e0, Xr = ca.MX.sym("e0", NE), ca.MX.sym("Xr", model.nx, n + 1)
+    Uff = ca.MX.sym("Uff", model.nu, (2 * substeps + 1) * n)
+    gaps = gap.map(n)(E[:, :-1], DU, E[:, 1:], Xr[:, :-1], Xr[:, 1:], Uff)
+    w = ca.DM(1.0 / ERROR_SCALES**2)
+    f = ca.sum1(ca.sum2((E[:, :-1] ** 2) * w)) + TERMINAL_FACTOR * ca.sum1(E[:, -1] ** 2 * w)
+    f += ca.sumsqr(DU) / TORQUE_SCALE**2
+    x = ca.vertcat(ca.vec(E), ca.vec(DU))
+    p = ca.vertcat(e0, ca.vec(Xr), ca.vec(Uff))
+    g = ca.vertcat(E[:, 0] - e0, ca.vec(gaps))
+    return {"x": x, "p": p, "f": f, "g": g}, x.numel()
+
+
+def gauss_newton_hessian(nlp: dict) -> ca.Function:
+    """The Hessian of the Lagrangian without the constraints' curvature: the objective's own,
+    constant (it is quadratic). IPOPT then needs first derivatives of the dynamics only."""
+    x, p = nlp["x"], nlp["p"]
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", nlp["g"].numel())
+    H = ca.triu(lam_f * ca.hessian(nlp["f"], x)[0])
+    return ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [H], ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+
+
+@dataclass
+class NMPC:
+    """The NMPC controller (module docstring); ``step(k, x)`` -> du (2,) [N m] for the closed
+    loop's period k (the closed loop runs at this controller's ``period``)."""
+
+    plan: Plan
+    options: NMPCOptions
+    n: int
+    solver: ca.Function
+    name: str = "nmpc"
+    info: dict = field(default_factory=dict)
+    _w: np.ndarray | None = None
+    _lam_x: np.ndarray | None = None
+    _lam_g: np.ndarray | None = None
+
+    @classmethod
+    def build(cls, model: Model, plan: Plan, dt: float, options: NMPCOptions) -> NMPC:
+        from ...nlp.shooting import compiled_dependencies
+
+        n = max(1, int(round(options.horizon / dt)))
+        nlp, _ = _nlp(model, n, dt, options.substeps)
+        ipopt = {
+            "print_level": 0,
+            "max_iter": 1 if options.rti else options.max_iter,
+            "tol": 1e-6,
+            "acceptable_tol": 1e-4,
+            "warm_start_init_point": "yes",
+            "warm_start_bound_push": 1e-6,
+            "warm_start_mult_bound_push": 1e-6,
+            "mu_init": 1e-4,
+            "sb": "yes",
+        }
+        opts = {"ipopt": ipopt, "print_time": False, "error_on_fail": False}
+        if options.hessian == "gauss_newton":
+            opts["hess_lag"] = gauss_newton_hessian(nlp)
+        solver = ca.nlpsol("nmpc", "ipopt", nlp, opts)
+        compiled = False
+        if options.compiled:
+            so = compiled_dependencies(solver)
+            if so is not None:
+                solver = ca.nlpsol("nmpc", "ipopt", str(so), opts)
+                compiled = True
+        c = cls(plan, options, n, solver)
+        c.info = {"horizon": n * dt, "intervals": n, "period": dt, "rti": options.rti, "compiled": compiled}
+        c._dt = dt  # type: ignore[attr-defined]
+        return c
+
+    def _parameters(self, k: int, e0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        dt, n = self._dt, self.n  # type: ignore[attr-defined]
+        tk = np.minimum((k + np.arange(n + 1)) * dt, self.plan.T)
+        U = np.hstack(
+            [self.plan.tau_at(np.minimum(stage_times(t, dt, self.options.substeps), self.plan.T)) for t in tk[:-1]]
+        )
+        lo, hi = self.plan.tau_bounds
+        ff = self.plan.tau_at(tk[:-1])
+        p = np.concatenate([e0, reference_at(self.plan, tk).ravel(order="F"), U.ravel(order="F")])
+        nE = NE * (n + 1)
+        lbx = np.concatenate([np.full(nE, -np.inf), (lo - ff).ravel(order="F")])
+        ubx = np.concatenate([np.full(nE, np.inf), (hi - ff).ravel(order="F")])
+        return p, lbx, ubx
+
+    def step(self, k: int, x: np.ndarray) -> np.ndarray:
+        dt, n = self._dt, self.n  # type: ignore[attr-defined]
+        xr = reference_at(self.plan, np.array([min(k * dt, self.plan.T)]))[:, 0]
+        e0 = local(xr, x)
+        p, lbx, ubx = self._parameters(k, e0)
+        nE = NE * (n + 1)
+        if self._w is None:
+            w0 = np.zeros(nE + 2 * n)
+            w0[:NE] = e0
+            args = {"x0": w0}
+        else:  # the previous solution one interval on; the last interval repeated
+            E = self._w[:nE].reshape(NE, n + 1, order="F")
+            DU = self._w[nE:].reshape(2, n, order="F")
+            w0 = np.concatenate(
+                [np.hstack([E[:, 1:], E[:, -1:]]).ravel(order="F"), np.hstack([DU[:, 1:], DU[:, -1:]]).ravel(order="F")]
+            )
+            w0[:NE] = e0
+            args = {"x0": w0, "lam_x0": self._lam_x, "lam_g0": self._lam_g}
+        sol = self.solver(p=p, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, **args)
+        self._w = np.asarray(sol["x"]).ravel()
+        self._lam_x, self._lam_g = np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()
+        du = self._w[nE : nE + 2]
+        return np.clip(du, lbx[nE : nE + 2], ubx[nE : nE + 2])
