@@ -6,7 +6,7 @@ import argparse
 import math
 
 from ..solvers import registry
-from . import solve, studies
+from . import solve, studies, track
 
 EXIT_CODES = """exit status:
   0    success
@@ -181,6 +181,35 @@ def add_animate_command(sub) -> None:
     c.set_defaults(func=studies.cmd_animate)
 
 
+def add_track_command(sub) -> None:
+    from ..studies.tracking.controllers import CONTROLLERS
+
+    c = sub.add_parser("track", help="run a saved plan in closed loop (TVLQR, NMPC or open loop) on a mismatched plant")
+    c.add_argument("result_dir", help="a result folder (result.json, trajectory.csv): the plan")
+    c.add_argument("--controller", choices=CONTROLLERS, default="tvlqr", help="the controller (default tvlqr)")
+    c.add_argument("--plant", choices=("cvodes", "mujoco"), default="cvodes", help="the plant (default cvodes)")
+    c.add_argument(
+        "--mismatch",
+        type=track.mismatch_item,
+        action="append",
+        default=[],
+        metavar="NAME=FACTOR",
+        help="scale a robot parameter in the plant (Mp, Ms, Rs, l, Is; mu: MuJoCo's ground friction); repeatable",
+    )
+    c.add_argument("--noise", type=float, default=0.0, metavar="SIGMA", help="measurement noise, SI units (default 0)")
+    c.add_argument(
+        "--push",
+        type=track.push_item,
+        metavar="T,FX,FY",
+        help="a horizontal force [N] on the shell for 0.1 s from T [s]",
+    )
+    c.add_argument("--seed", type=seed, default=0, help="seed of the measurement noise (default 0)")
+    c.add_argument("--rti", action="store_true", help="NMPC: one IPOPT iteration per step (real-time iteration)")
+    c.add_argument("--out", help="folder for track.json and the figures (default RESULT_DIR/track)")
+    c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    c.set_defaults(func=track.cmd_track)
+
+
 # The subcommands, in --help order: one function each, adding its parser to ``sub``.
 COMMANDS = (
     add_solve_command,
@@ -190,6 +219,7 @@ COMMANDS = (
     add_compare_command,
     add_crosscheck_command,
     add_animate_command,
+    add_track_command,
 )
 
 

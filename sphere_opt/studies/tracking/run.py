@@ -40,7 +40,8 @@ class Push:
 @dataclass
 class TrackRun:
     """One closed-loop run: t (n,), the plant's states X (13, n), the controller's du (2, n - 1),
-    its step wall times [s] (n - 1,), the slip speed [m/s] at each period's end (n - 1,)."""
+    its step wall and CPU times [s] (n - 1,) (the machine's load inflates the wall time, less the
+    CPU time), the slip speed [m/s] at each period's end (n - 1,)."""
 
     controller: str
     plant: str
@@ -48,6 +49,7 @@ class TrackRun:
     X: np.ndarray
     du: np.ndarray
     step_times: np.ndarray
+    step_cpu_times: np.ndarray
     slip: np.ndarray
     info: dict = field(default_factory=dict)
 
@@ -73,24 +75,22 @@ def closed_loop(
     rng = np.random.default_rng(seed)
     N = int(round(plan.T / dt))
     t = np.arange(N + 1) * dt
-    Xr = reference_at(plan, t)
     X = np.empty((13, N + 1))
     X[:, 0] = plan.X[:, 0]
     pl.reset(X[:, 0])
     du = np.zeros((2, N))
-    times = np.zeros(N)
+    times, cpu = np.zeros(N), np.zeros(N)
     for k in range(N):
         x = X[:, k]
         if noise > 0:
             x = retract_np(x, local(x, x) + rng.normal(0.0, noise, NE))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         du[:, k] = ctrl.step(k, x)
-        times[k] = time.perf_counter() - t0
+        times[k], cpu[k] = time.perf_counter() - t0, time.process_time() - c0
         force = push.force(t[k], dt) if push is not None else np.zeros(2)
         X[:, k + 1] = pl.advance(t[k], du[:, k], force)
-    info = getattr(ctrl, "info", {})
-    del Xr
-    return TrackRun(controller, plant, t, X, du, times, np.asarray(pl.slip), info)
+    info = dict(getattr(ctrl, "info", {}))
+    return TrackRun(controller, plant, t, X, du, times, cpu, np.asarray(pl.slip), info)
 
 
 def applied_torque(plan: Plan, run: TrackRun, h: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
@@ -145,6 +145,8 @@ def run_metrics(plan: Plan, run: TrackRun) -> dict:
         "step_time_median": float(np.median(st)),
         "step_time_p99": float(np.percentile(st, 99)),
         "step_time_max": float(st.max()),
+        "step_cpu_time_median": float(np.median(run.step_cpu_times)),
+        "step_cpu_time_p99": float(np.percentile(run.step_cpu_times, 99)),
         "deadline": dt,
         "deadline_misses": int(np.count_nonzero(st > dt)),
         "slip_max": float(run.slip.max()) if run.slip.size else 0.0,
