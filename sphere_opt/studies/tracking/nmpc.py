@@ -5,7 +5,8 @@ NLP path for the full model, :func:`sphere_opt.nlp.shooting.compiled_dependencie
 
 Each interval is one control period of the closed loop (``period`` [s], default 0.05 s, RK4 in 2
 substeps, :mod:`.discrete`); the stage cost is TVLQR's (:mod:`.tvlqr`'s Bryson weights, ten times
-at the horizon's end). Past the plan's end the reference holds its final state and torque.
+at the horizon's end). Past the plan's end the horizon shrinks: the nodes after T weigh
+nothing and the node at T takes the terminal weight (the NLP's shape stays fixed).
 Warm start: the plan itself (zero error, zero correction) at the first step, then the previous
 solution shifted by one interval, with its multipliers. ``rti``: one IPOPT iteration per step
 from that warm start, a real-time-iteration-like scheme (IPOPT is an interior-point method, so
@@ -27,6 +28,8 @@ from .errors import NE, local, retract
 from .plan import Plan
 from .tvlqr import ERROR_SCALES, TERMINAL_FACTOR, TORQUE_SCALE, reference_at
 
+NMPC_FLAGS = ("-O2",)  # a small NLP called thousands of times: its C is worth optimising
+
 
 class NMPCOptions(BaseModel):
     """NMPC settings. horizon [s]; period [s] (one NLP interval, one control period); rti: one
@@ -45,7 +48,7 @@ class NMPCOptions(BaseModel):
 
 def _nlp(model: Model, n: int, dt: float, substeps: int) -> tuple[dict, int]:
     """The NLP over n intervals: variables [E (12, n + 1), DU (2, n)], parameters [e0, Xr (13,
-    n + 1), U_ff (2, (2 substeps + 1) n)], g: E_0 - e0 and the n shooting gaps."""
+    n + 1), U_ff (2, (2 substeps + 1) n), node weights (n + 1,)], g: E_0 - e0 and the n shooting gaps."""
     Phi = period_map(model, dt, substeps)
     e, e1, du = ca.SX.sym("e", NE), ca.SX.sym("e1", NE), ca.SX.sym("du", model.nu)
     xr, xr1 = ca.SX.sym("xr", model.nx), ca.SX.sym("xr1", model.nx)
@@ -55,11 +58,11 @@ def _nlp(model: Model, n: int, dt: float, substeps: int) -> tuple[dict, int]:
     e0, Xr = ca.MX.sym("e0", NE), ca.MX.sym("Xr", model.nx, n + 1)
     Uff = ca.MX.sym("Uff", model.nu, (2 * substeps + 1) * n)
     gaps = gap.map(n)(E[:, :-1], DU, E[:, 1:], Xr[:, :-1], Xr[:, 1:], Uff)
+    Wk = ca.MX.sym("Wk", 1, n + 1)  # each node's weight: 1, TERMINAL_FACTOR at the horizon's end or T, 0 past T
     w = ca.DM(1.0 / ERROR_SCALES**2)
-    f = ca.sum1(ca.sum2((E[:, :-1] ** 2) * w)) + TERMINAL_FACTOR * ca.sum1(E[:, -1] ** 2 * w)
-    f += ca.sumsqr(DU) / TORQUE_SCALE**2
+    f = ca.sum2(Wk * ca.sum1((E**2) * w)) + ca.sumsqr(DU) / TORQUE_SCALE**2
     x = ca.vertcat(ca.vec(E), ca.vec(DU))
-    p = ca.vertcat(e0, ca.vec(Xr), ca.vec(Uff))
+    p = ca.vertcat(e0, ca.vec(Xr), ca.vec(Uff), Wk.T)
     g = ca.vertcat(E[:, 0] - e0, ca.vec(gaps))
     return {"x": x, "p": p, "f": f, "g": g}, x.numel()
 
@@ -111,7 +114,7 @@ class NMPC:
         solver = ca.nlpsol("nmpc", "ipopt", nlp, opts)
         compiled = False
         if options.compiled:
-            so = compiled_dependencies(solver)
+            so = compiled_dependencies(solver, NMPC_FLAGS)
             if so is not None:
                 solver = ca.nlpsol("nmpc", "ipopt", str(so), opts)
                 compiled = True
@@ -122,13 +125,17 @@ class NMPC:
 
     def _parameters(self, k: int, e0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         dt, n = self._dt, self.n  # type: ignore[attr-defined]
-        tk = np.minimum((k + np.arange(n + 1)) * dt, self.plan.T)
+        t_all = (k + np.arange(n + 1)) * dt
+        tk = np.minimum(t_all, self.plan.T)
+        last = int(np.searchsorted(t_all, self.plan.T + 1e-9) - 1)  # the last node at or before T
+        wk = np.where(t_all <= self.plan.T + 1e-9, 1.0, 0.0)
+        wk[last] = TERMINAL_FACTOR
         U = np.hstack(
             [self.plan.tau_at(np.minimum(stage_times(t, dt, self.options.substeps), self.plan.T)) for t in tk[:-1]]
         )
         lo, hi = self.plan.tau_bounds
         ff = self.plan.tau_at(tk[:-1])
-        p = np.concatenate([e0, reference_at(self.plan, tk).ravel(order="F"), U.ravel(order="F")])
+        p = np.concatenate([e0, reference_at(self.plan, tk).ravel(order="F"), U.ravel(order="F"), wk])
         nE = NE * (n + 1)
         lbx = np.concatenate([np.full(nE, -np.inf), (lo - ff).ravel(order="F")])
         ubx = np.concatenate([np.full(nE, np.inf), (hi - ff).ravel(order="F")])
