@@ -3,8 +3,8 @@ minimal error coordinates about the plan (:mod:`.errors`), the plan's torque fed
 NLP's controls its corrections du, solved by IPOPT on compiled derivatives (the project's fastest
 NLP path for the full model, :func:`sphere_opt.nlp.shooting.compiled_dependencies`).
 
-Each interval is one control period of the closed loop (``period`` [s], default 0.05 s, RK4 in 2
-substeps, :mod:`.discrete`); the stage cost is TVLQR's (:mod:`.tvlqr`'s Bryson weights, ten times
+Each interval is one control period of the closed loop (``period`` [s], default 0.1 s, one RK4
+step by default, :mod:`.discrete`); the stage cost is TVLQR's (:mod:`.tvlqr`'s Bryson weights, ten times
 at the horizon's end). Past the plan's end the horizon shrinks: the nodes after T weigh
 nothing and the node at T takes the terminal weight (the NLP's shape stays fixed).
 Warm start: the plan itself (zero error, zero correction) at the first step, then the previous
@@ -38,7 +38,7 @@ class NMPCOptions(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     horizon: float = Field(2.0, gt=0)
-    period: float = Field(0.05, gt=0)
+    period: float = Field(0.1, gt=0)
     rti: bool = False
     max_iter: int = Field(10, ge=1)
     compiled: bool = True
