@@ -36,6 +36,7 @@ nav:
       - Warm starts and --guess: how-to/warm-starts.md
       - Run on a Dask cluster: how-to/dask.md
       - Add a model, a solver, an objective term: how-to/extend.md
+      - Track a plan in closed loop: how-to/track.md
   - Reference:
       - Command line: reference/cli.md
       - Problem file: reference/problem-file.md

@@ -16,7 +16,7 @@ it is not the SQP real-time iteration exactly).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import casadi as ca
 import numpy as np
@@ -83,6 +83,7 @@ class NMPC:
 
     plan: Plan
     options: NMPCOptions
+    dt: float
     n: int
     solver: ca.Function
     name: str = "nmpc"
@@ -108,7 +109,7 @@ class NMPC:
             "mu_init": 1e-4,
             "sb": "yes",
         }
-        opts = {"ipopt": ipopt, "print_time": False, "error_on_fail": False}
+        opts: dict[str, Any] = {"ipopt": ipopt, "print_time": False, "error_on_fail": False}
         if options.hessian == "gauss_newton":
             opts["hess_lag"] = gauss_newton_hessian(nlp)
         solver = ca.nlpsol("nmpc", "ipopt", nlp, opts)
@@ -118,13 +119,12 @@ class NMPC:
             if so is not None:
                 solver = ca.nlpsol("nmpc", "ipopt", str(so), opts)
                 compiled = True
-        c = cls(plan, options, n, solver)
+        c = cls(plan, options, dt, n, solver)
         c.info = {"horizon": n * dt, "intervals": n, "period": dt, "rti": options.rti, "compiled": compiled}
-        c._dt = dt  # type: ignore[attr-defined]
         return c
 
     def _parameters(self, k: int, e0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        dt, n = self._dt, self.n  # type: ignore[attr-defined]
+        dt, n = self.dt, self.n
         t_all = (k + np.arange(n + 1)) * dt
         tk = np.minimum(t_all, self.plan.T)
         last = int(np.searchsorted(t_all, self.plan.T + 1e-9) - 1)  # the last node at or before T
@@ -142,7 +142,7 @@ class NMPC:
         return p, lbx, ubx
 
     def step(self, k: int, x: np.ndarray) -> np.ndarray:
-        dt, n = self._dt, self.n  # type: ignore[attr-defined]
+        dt, n = self.dt, self.n
         xr = reference_at(self.plan, np.array([min(k * dt, self.plan.T)]))[:, 0]
         e0 = local(xr, x)
         p, lbx, ubx = self._parameters(k, e0)
@@ -150,7 +150,7 @@ class NMPC:
         if self._w is None:
             w0 = np.zeros(nE + 2 * n)
             w0[:NE] = e0
-            args = {"x0": w0}
+            args: dict[str, Any] = {"x0": w0}
         else:  # the previous solution one interval on; the last interval repeated
             E = self._w[:nE].reshape(NE, n + 1, order="F")
             DU = self._w[nE:].reshape(2, n, order="F")
