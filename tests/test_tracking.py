@@ -147,3 +147,17 @@ def test_nmpc_holds_the_plan_under_a_heavier_pendulum(plan_dir):
     ol = run_metrics(plan, closed_loop(plan, "open_loop", "cvodes", {"Mp": 1.2}, dt=0.05))
     mp = run_metrics(plan, closed_loop(plan, "nmpc", "cvodes", {"Mp": 1.2}, nmpc_options=opts))
     assert mp["max_tracking_error"] < ol["max_tracking_error"] / 5
+
+
+def test_the_feedforward_is_the_plans_torque_law(tmp_path):
+    """The plan's CasADi torque law against the cross-check's (collocation's samples, a planar
+    plan mapped onto the full model: tau1 = -M)."""
+    from sphere_opt.studies.crosscheck.folder import read_result_folder
+
+    problem, _ = load_problem(PROBLEMS / "straight_power.yaml", ["collocation.intervals=20"])
+    folder = save_result(solve(problem), tmp_path / "sp", figures=False)
+    plan, res = read_plan(folder), read_result_folder(folder)
+    t = np.linspace(-0.5, plan.T + 0.5, 377)
+    ref = np.array([res.torque()(s) for s in t]).T
+    assert np.allclose(plan.tau_at(t), ref, atol=1e-12)
+    assert np.ptp(ref[0]) > 0.1 and np.all(ref[1] == 0.0)

@@ -68,6 +68,20 @@ class ResultFolder:
             [c["x"], c["y"], *quat, c["lam"], c["xi"], c["wx"], c["wy"], c["wz"], c["lam_dot"], c["xi_dot"]]
         )
 
+    def torque_samples(self) -> tuple[np.ndarray, str, np.ndarray]:
+        """(times [s] (m,), hold rule, the full model's torques [N m] (2, m)) of :meth:`torque`:
+        collocation's samples and hold (``linear``, ``previous``), else trajectory.csv's
+        torques with the hold ``spline``."""
+        law = self.control_law
+        if law is not None and law.get("type") == "samples":
+            times, hold = np.asarray(law["times"], dtype=float), law.get("hold", "linear")
+            vals = np.atleast_2d(np.asarray(law["values"], dtype=float))
+        else:
+            times, hold = self.t, "spline"
+            vals = np.vstack([self.columns[m.torque] for m in self.robot_model.motors])
+        full = self.robot_model.to_full_3d({m.torque: v for m, v in zip(self.robot_model.motors, vals)})
+        return times, str(hold), np.vstack([full["tau1"], full["tau2"]])
+
     def torque(self):
         """``tau(t) -> (2,)``: the full model's torques [N m] as the result applied them.
 
@@ -78,15 +92,7 @@ class ResultFolder:
         cross-check 1.2 mm over 20 s. A torque with jumps between samples cannot be recovered
         from the CSV. A planar torque M is tau1 = -M, tau2 = 0.
         """
-        law = self.control_law
-        if law is not None and law.get("type") == "samples":
-            times, hold = np.asarray(law["times"], dtype=float), law.get("hold", "linear")
-            vals = np.atleast_2d(np.asarray(law["values"], dtype=float))
-        else:
-            times, hold = self.t, "spline"
-            vals = np.vstack([self.columns[m.torque] for m in self.robot_model.motors])
-        full = self.robot_model.to_full_3d({m.torque: v for m, v in zip(self.robot_model.motors, vals)})
-        vals = np.vstack([full["tau1"], full["tau2"]])
+        times, hold, vals = self.torque_samples()
         if hold == "spline":
             F = ca.interpolant("tau", "bspline", [times], vals.T.ravel().tolist())
             return lambda t: np.asarray(F(min(max(t, times[0]), times[-1]))).ravel()

@@ -66,15 +66,7 @@ def _reference_states(res: ResultFolder) -> np.ndarray:
 def _torque_function(res: ResultFolder) -> ca.Function:
     """The plan's torque law as a CasADi Function of t: collocation's samples with their hold
     rule, else a cubic spline through trajectory.csv's torques (as ``ResultFolder.torque``)."""
-    law = res.control_law
-    if law is not None and law.get("type") == "samples":
-        times, hold = np.asarray(law["times"], dtype=float), law.get("hold", "linear")
-        vals = np.atleast_2d(np.asarray(law["values"], dtype=float))
-    else:
-        times, hold = res.t, "spline"
-        vals = np.vstack([res.columns[m.torque] for m in res.robot_model.motors])
-    full = res.robot_model.to_full_3d({m.torque: v for m, v in zip(res.robot_model.motors, vals)})
-    vals = np.vstack([full["tau1"], full["tau2"]])
+    times, hold, vals = res.torque_samples()
     t = ca.MX.sym("t")
     tc = ca.fmin(ca.fmax(t, times[0]), times[-1])
     if hold == "previous":  # v0 + the sum of the jumps passed: exact zero-order hold
