@@ -2,12 +2,14 @@
 
     python benchmarks/tracking.py            # circle_3p5, straight_power, figure8; Mp x 1.0 ... 1.2
     python benchmarks/tracking.py --quick    # circle_3p5 only, Mp x 1.0 and 1.1
+    python benchmarks/tracking.py --figure   # redraw the figure from tracking.json
 
 1. **Plans.** Each problem solved once with its file's own solver (collocation) into a
    temporary folder.
 2. **Error against mismatch.** Each plan tracked in MuJoCo with the pendulum mass scaled by each
    factor, by the open loop, TVLQR (0.02 s period) and NMPC (2 s horizon, 0.1 s period,
-   real-time iterations): the largest and RMS path error, the largest distance to the plan.
+   real-time iterations): the largest and RMS path error, the largest distance to the plan
+   (the figure: a path error includes the plan's own, 0.18 m on figure8).
 3. **NMPC step times** on circle_3p5 under Mp x 1.1, real-time iterations and up to 10 IPOPT
    iterations per step: wall and CPU time per step (median, p99, max), deadline misses. The
    machine is shared: the CPU time is the step's cost, the wall time includes the wait for a core.
@@ -62,9 +64,11 @@ def figure(sweep: dict, path: Path) -> None:
     fig, axes = plt.subplots(1, len(sweep), figsize=(4.2 * len(sweep), 3.8), squeeze=False)
     for ax, (name, rows) in zip(axes[0], sweep.items()):
         for ctrl, style in (("open_loop", "r--o"), ("tvlqr", "b-s"), ("nmpc", "k-^")):
-            pts = [(r["factor"], r["max_path_error"]) for r in rows if r["controller"] == ctrl]
+            pts = [(r["factor"], r["max_tracking_error"]) for r in rows if r["controller"] == ctrl]
             ax.plot(*zip(*pts), style, ms=4, lw=1, label=ctrl)
-        ax.set(xlabel="pendulum mass factor (Mp plant / Mp plan)", ylabel="largest path error [m]", title=name)
+        ax.set(
+            xlabel="pendulum mass factor (Mp plant / Mp plan)", ylabel="largest distance to the plan [m]", title=name
+        )
         ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
@@ -75,7 +79,14 @@ def figure(sweep: dict, path: Path) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--figure", action="store_true")
     args = ap.parse_args()
+    if args.figure:
+        figure(
+            json.loads((RESULTS / "tracking.json").read_text())["sweep"],
+            ROOT / "docs" / "figures" / "tracking_mismatch.png",
+        )
+        return
     problems, factors = (PROBLEMS[:1], (1.0, 1.1)) if args.quick else (PROBLEMS, FACTORS)
     out = {**header(), "nmpc_options": NMPC, "plant": "mujoco", "seed": 0}
     t0 = time.perf_counter()

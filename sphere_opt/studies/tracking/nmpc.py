@@ -53,7 +53,10 @@ def _nlp(model: Model, n: int, dt: float, substeps: int) -> tuple[dict, int]:
     e, e1, du = ca.SX.sym("e", NE), ca.SX.sym("e1", NE), ca.SX.sym("du", model.nu)
     xr, xr1 = ca.SX.sym("xr", model.nx), ca.SX.sym("xr1", model.nx)
     uff = ca.SX.sym("uff", model.nu, 2 * substeps + 1)
-    gap = ca.Function("gap", [e, du, e1, xr, xr1, uff], [local(xr1, Phi(retract(xr, e), du, uff)) - e1])
+    # the gap less the nominal map's own miss of the plan (its RK4 error over the interval): the
+    # plan, followed exactly, is then a solution and the discretisation is no error to correct
+    bias = local(xr1, Phi(xr, ca.DM.zeros(model.nu), uff))
+    gap = ca.Function("gap", [e, du, e1, xr, xr1, uff], [local(xr1, Phi(retract(xr, e), du, uff)) - bias - e1])
     E, DU = ca.MX.sym("E", NE, n + 1), ca.MX.sym("DU", model.nu, n)
     e0, Xr = ca.MX.sym("e0", NE), ca.MX.sym("Xr", model.nx, n + 1)
     Uff = ca.MX.sym("Uff", model.nu, (2 * substeps + 1) * n)
