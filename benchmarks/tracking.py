@@ -3,6 +3,7 @@
     python benchmarks/tracking.py            # circle_3p5, straight_power, figure8; Mp x 1.0 ... 1.2
     python benchmarks/tracking.py --quick    # circle_3p5 only, Mp x 1.0 and 1.1
     python benchmarks/tracking.py --figure   # redraw the figure from tracking.json
+    python benchmarks/tracking.py --steps    # re-measure the NMPC step times (3.) alone
 
 1. **Plans.** Each problem solved once with its file's own solver (collocation) into a
    temporary folder.
@@ -76,11 +77,40 @@ def figure(sweep: dict, path: Path) -> None:
     _save(fig, path)
 
 
+def step_times(circle: Path) -> dict:
+    """NMPC's step times on circle_3p5 under Mp x 1.1 in MuJoCo (real-time iterations, and up to 10)."""
+    steps = {}
+    for label, opts in (("rti", NMPC), ("max_iter_10", {**NMPC, "rti": False, "max_iter": 10})):
+        s = track(circle, "nmpc", "mujoco", {"Mp": 1.1}, nmpc_options=opts, baseline=False, write=False).summary
+        steps[label] = {k: s[k] for k in (*STEP_KEYS, "max_path_error")}
+        print("nmpc steps", label, steps[label], flush=True)
+    return steps
+
+
+def steps_only() -> None:
+    """Re-measure the step times alone (section 3) into tracking.json, with their own commit and
+    load: a run on a quieter machine than the whole benchmark's."""
+    path = RESULTS / "tracking.json"
+    out = json.loads(path.read_text())
+    head = header()
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        steps = step_times(plan("circle_3p5", Path(tmp)))
+    finish(head, time.perf_counter() - t0)
+    out["nmpc_step_times"] = {**steps, "measured": {k: head[k] for k in ("commit", "machine", "wall_time_s")}}
+    atomic_write(path, json.dumps(jsonable(out), indent=2) + "\n")
+    print(f"written {path}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--figure", action="store_true")
+    ap.add_argument("--steps", action="store_true")
     args = ap.parse_args()
+    if args.steps:
+        steps_only()
+        return
     if args.figure:
         figure(
             json.loads((RESULTS / "tracking.json").read_text())["sweep"],
@@ -102,11 +132,7 @@ def main() -> None:
                     sweep[name].append(row)
                     print(name, ctrl, f, {k: f"{row[k]:.3g}" for k in KEYS}, flush=True)
         circle = plans["circle_3p5"]
-        steps = {}
-        for label, opts in (("rti", NMPC), ("max_iter_10", {**NMPC, "rti": False, "max_iter": 10})):
-            s = track(circle, "nmpc", "mujoco", {"Mp": 1.1}, nmpc_options=opts, baseline=False, write=False).summary
-            steps[label] = {k: s[k] for k in (*STEP_KEYS, "max_path_error")}
-            print("nmpc steps", label, steps[label], flush=True)
+        steps = step_times(circle)
         crit = {}
         for ctrl in ("tvlqr", "nmpc"):
             s = track(circle, ctrl, "mujoco", {"Mp": 1.1}, nmpc_options=NMPC, write=False).summary
