@@ -48,26 +48,37 @@ class NMPCOptions(BaseModel):
 
 def _nlp(model: Model, n: int, dt: float, substeps: int) -> tuple[dict, int]:
     """The NLP over n intervals: variables [E (12, n + 1), DU (2, n)], parameters [e0, Xr (13,
-    n + 1), U_ff (2, (2 substeps + 1) n), node weights (n + 1,)], g: E_0 - e0 and the n shooting gaps."""
+    n + 1), U_ff (2, (2 substeps + 1) n), node weights (n + 1,), the nominal misses (12, n)],
+    g: E_0 - e0 and the n shooting gaps."""
     Phi = period_map(model, dt, substeps)
     e, e1, du = ca.SX.sym("e", NE), ca.SX.sym("e1", NE), ca.SX.sym("du", model.nu)
     xr, xr1 = ca.SX.sym("xr", model.nx), ca.SX.sym("xr1", model.nx)
     uff = ca.SX.sym("uff", model.nu, 2 * substeps + 1)
-    # the gap less the nominal map's own miss of the plan (its RK4 error over the interval): the
-    # plan, followed exactly, is then a solution and the discretisation is no error to correct
-    bias = local(xr1, Phi(xr, ca.DM.zeros(model.nu), uff))
-    gap = ca.Function("gap", [e, du, e1, xr, xr1, uff], [local(xr1, Phi(retract(xr, e), du, uff)) - bias - e1])
+    # the gap less the nominal map's own miss of the plan (its RK4 error over the interval, a
+    # parameter, :func:`nominal_miss`): the plan followed exactly is then a solution
+    b = ca.SX.sym("b", NE)
+    gap = ca.Function("gap", [e, du, e1, xr, xr1, uff, b], [local(xr1, Phi(retract(xr, e), du, uff)) - b - e1])
     E, DU = ca.MX.sym("E", NE, n + 1), ca.MX.sym("DU", model.nu, n)
     e0, Xr = ca.MX.sym("e0", NE), ca.MX.sym("Xr", model.nx, n + 1)
     Uff = ca.MX.sym("Uff", model.nu, (2 * substeps + 1) * n)
-    gaps = gap.map(n)(E[:, :-1], DU, E[:, 1:], Xr[:, :-1], Xr[:, 1:], Uff)
+    Bias = ca.MX.sym("Bias", NE, n)
+    gaps = gap.map(n)(E[:, :-1], DU, E[:, 1:], Xr[:, :-1], Xr[:, 1:], Uff, Bias)
     Wk = ca.MX.sym("Wk", 1, n + 1)  # each node's weight: 1, TERMINAL_FACTOR at the horizon's end or T, 0 past T
     w = ca.DM(1.0 / ERROR_SCALES**2)
     f = ca.sum2(Wk * ca.sum1((E**2) * w)) + ca.sumsqr(DU) / TORQUE_SCALE**2
     x = ca.vertcat(ca.vec(E), ca.vec(DU))
-    p = ca.vertcat(e0, ca.vec(Xr), ca.vec(Uff), Wk.T)
+    p = ca.vertcat(e0, ca.vec(Xr), ca.vec(Uff), Wk.T, ca.vec(Bias))
     g = ca.vertcat(E[:, 0] - e0, ca.vec(gaps))
     return {"x": x, "p": p, "f": f, "g": g}, x.numel()
+
+
+def nominal_miss(model: Model, dt: float, substeps: int) -> ca.Function:
+    """``(xr, xr1, U_ff) -> b`` (12,): the error at the next reference state of the period map
+    from the reference state under the feedforward alone."""
+    Phi = period_map(model, dt, substeps)
+    xr, xr1 = ca.SX.sym("xr", model.nx), ca.SX.sym("xr1", model.nx)
+    uff = ca.SX.sym("uff", model.nu, 2 * substeps + 1)
+    return ca.Function("nominal_miss", [xr, xr1, uff], [local(xr1, Phi(xr, ca.DM.zeros(model.nu), uff))])
 
 
 def gauss_newton_hessian(nlp: dict) -> ca.Function:
@@ -91,6 +102,10 @@ class NMPC:
     solver: ca.Function
     name: str = "nmpc"
     info: dict = field(default_factory=dict)
+    _Xr: np.ndarray = field(default_factory=lambda: np.zeros((13, 0)))
+    _U: np.ndarray = field(default_factory=lambda: np.zeros((2, 0)))
+    _ff: np.ndarray = field(default_factory=lambda: np.zeros((2, 0)))
+    _B: np.ndarray = field(default_factory=lambda: np.zeros((12, 0)))
     _w: np.ndarray | None = None
     _lam_x: np.ndarray | None = None
     _lam_g: np.ndarray | None = None
@@ -123,31 +138,38 @@ class NMPC:
                 solver = ca.nlpsol("nmpc", "ipopt", str(so), opts)
                 compiled = True
         c = cls(plan, options, dt, n, solver)
+        # the reference, feedforward and nominal misses on the whole grid, sliced at each step
+        K = int(round(plan.T / dt)) + n + 1
+        t = np.minimum(np.arange(K + 1) * dt, plan.T)
+        c._Xr = reference_at(plan, t)
+        m = 2 * options.substeps + 1
+        c._U = plan.tau_at(np.minimum(np.concatenate([stage_times(ti, dt, options.substeps) for ti in t[:-1]]), plan.T))
+        c._ff = plan.tau_at(t)
+        miss = nominal_miss(model, dt, options.substeps).map(K)
+        c._B = np.asarray(miss(c._Xr[:, :-1], c._Xr[:, 1:], c._U.reshape(2, K * m)))
         c.info = {"horizon": n * dt, "intervals": n, "period": dt, "rti": options.rti, "compiled": compiled}
         return c
 
     def _parameters(self, k: int, e0: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         dt, n = self.dt, self.n
         t_all = (k + np.arange(n + 1)) * dt
-        tk = np.minimum(t_all, self.plan.T)
         last = int(np.searchsorted(t_all, self.plan.T + 1e-9) - 1)  # the last node at or before T
         wk = np.where(t_all <= self.plan.T + 1e-9, 1.0, 0.0)
         wk[last] = TERMINAL_FACTOR
-        U = np.hstack(
-            [self.plan.tau_at(np.minimum(stage_times(t, dt, self.options.substeps), self.plan.T)) for t in tk[:-1]]
-        )
+        m = 2 * self.options.substeps + 1
+        U = self._U[:, k * m : (k + n) * m]
         lo, hi = self.plan.tau_bounds
-        ff = self.plan.tau_at(tk[:-1])
-        p = np.concatenate([e0, reference_at(self.plan, tk).ravel(order="F"), U.ravel(order="F"), wk])
+        ff = self._ff[:, k : k + n]
+        Xr, B = self._Xr[:, k : k + n + 1], self._B[:, k : k + n]
+        p = np.concatenate([e0, Xr.ravel(order="F"), U.ravel(order="F"), wk, B.ravel(order="F")])
         nE = NE * (n + 1)
         lbx = np.concatenate([np.full(nE, -np.inf), (lo - ff).ravel(order="F")])
         ubx = np.concatenate([np.full(nE, np.inf), (hi - ff).ravel(order="F")])
         return p, lbx, ubx
 
     def step(self, k: int, x: np.ndarray) -> np.ndarray:
-        dt, n = self.dt, self.n
-        xr = reference_at(self.plan, np.array([min(k * dt, self.plan.T)]))[:, 0]
-        e0 = local(xr, x)
+        n = self.n
+        e0 = local(self._Xr[:, k], x)
         p, lbx, ubx = self._parameters(k, e0)
         nE = NE * (n + 1)
         if self._w is None:
