@@ -305,3 +305,44 @@ def test_memory_guard_refuses_before_allocating(path, tmp_path, capsys):
     err = capsys.readouterr().err
     assert rc == 2 and "the limit is" in err, err
     assert elapsed < 1.0 and peak < 20e6, (elapsed, peak)
+
+
+REFUSALS = r"""
+import contextlib, io, json, sys
+from sphere_opt.cli import main
+bad, damaged, problem, out = sys.argv[1:]
+codes = []
+for argv in (
+    ["solve", bad, "--out", out, "--quiet"],
+    ["validate", bad],
+    ["solve", problem, "--seed", "-1", "--out", out],
+    ["solve", problem, "--guess", damaged, "--out", out],
+    ["plot", damaged],
+    ["animate", damaged],
+    ["compare", problem, "--solvers", "nope", "--out", out],
+):
+    with contextlib.redirect_stderr(io.StringIO()), contextlib.redirect_stdout(io.StringIO()):
+        try:
+            codes.append(main(argv))
+        except SystemExit as exc:  # argparse's refusals
+            codes.append(exc.code)
+heavy = sorted({m.split(".")[0] for m in sys.modules} & {"pymoo", "scipy", "matplotlib", "mujoco", "cma", "tqdm"})
+print(json.dumps({"codes": codes, "heavy": heavy}))
+"""
+
+
+def test_refusals_import_no_heavy_module(tmp_path):
+    """A refusal (a bad file, a bad command line, a damaged folder) is decided before pymoo, SciPy,
+    matplotlib or MuJoCo is imported: those imports were most of a refusal's second."""
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    (damaged / "result.json").write_text("42")
+    args = [str(BAD / "011_param_inf.yaml"), str(damaged), str(PROBLEMS / "straight_power.yaml"), str(tmp_path / "o")]
+    proc = subprocess.run(
+        [sys.executable, "-c", REFUSALS, *args], capture_output=True, text=True, cwd=tmp_path, env=_env(), timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    got = json.loads(proc.stdout.splitlines()[-1])
+    assert got["codes"] == [2] * 7, got
+    assert got["heavy"] == [], got
+    assert not (tmp_path / "o").exists()

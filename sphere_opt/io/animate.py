@@ -18,6 +18,8 @@ animation writers (Pillow for GIF, ffmpeg for MP4), at ``fps`` frames per second
 
 from __future__ import annotations
 
+import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -149,13 +151,7 @@ def animate(
     ``duration`` [s of film] defaults to the motion's own length, kept within 2-20 s.
     ``problem`` (a Problem or a problem file) adds its desired path. Returns the file written.
     Raises ValueError (one line) on bad input."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib import animation
-
-    m = read_motion(folder)
+    m = read_motion(folder)  # the folder and the numbers checked before matplotlib's import (~0.5 s)
     m.desired = desired_path(problem)
     out = Path(out) if out is not None else Path(folder) / "animation.gif"
     fmt = out.suffix.lower()
@@ -170,6 +166,12 @@ def animate(
         raise ValueError(f"duration * fps gives no frame ({duration} s at {fps} fps)")
     if n > MAX_FRAMES:
         raise ValueError(f"duration * fps gives {n} frames ({duration:g} s at {fps:g} fps); at most {MAX_FRAMES}")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
     if fmt == ".mp4" and not _ffmpeg_available(plt):
         raise ValueError(
             "MP4 needs ffmpeg (pip install 'sphere_opt[animation]', which brings imageio-ffmpeg's, "
@@ -187,10 +189,15 @@ def animate(
     anim = animation.FuncAnimation(fig, frame, frames=n, interval=1000.0 / fps, blit=False, repeat=False)
     # matplotlib takes any positive fps; its stubs say int
     writer = animation.PillowWriter(fps=fps) if fmt == ".gif" else animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]
-    tmp = out.with_name(f".{out.stem}.tmp{fmt}")
-    anim.save(tmp, writer=writer, dpi=dpi)
-    tmp.replace(out)
-    plt.close(fig)
+    fd, name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=fmt)  # unique: two animates at once
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        anim.save(tmp, writer=writer, dpi=dpi)
+        tmp.replace(out)  # the film complete or absent
+    finally:
+        tmp.unlink(missing_ok=True)
+        plt.close(fig)
     return out
 
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..core import interrupts
 from .shooting import ShootingNLP, compiled_functions
@@ -84,6 +83,8 @@ class PenalisedLeastSquares:
             return self._solve(z0, rho0, rounds, viol_tol, max_nfev, tol)
 
     def _solve(self, z0, rho0, rounds, viol_tol, max_nfev, tol) -> dict:
+        from scipy.optimize import least_squares  # on first use: a problem file's validation does without scipy
+
         nlp = self.nlp
         z = np.clip(np.asarray(z0, dtype=float), nlp.enc.lower, nlp.enc.upper)
         nfev = njev = 0

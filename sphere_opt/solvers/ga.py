@@ -37,7 +37,6 @@ from ..core.torques import CubicSpline
 from ..nlp.iterations import ga_callback
 from ..search.finish import build_result
 from ..search.fitness import BatchFitness, FitnessSettings
-from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
 from .registry import Cost, Interval, ReplayCheckOptions, final_time_bound, values_per_sample
 
 METRICS = (
@@ -308,6 +307,8 @@ def guess_genes(guess, enc: Encoding) -> np.ndarray | None:
 def run_seed(problem: Problem, options: Options, seed: int, seeds) -> tuple:
     """One run with its own rollouts (a task for an executor): (RunOutput, (evaluations,
     failed rollouts, repair rollouts))."""
+    from ..search.runner import run_once  # pymoo, imported on first use: validation does without it
+
     fit = BatchFitness(
         problem, encoding_for(problem, options), fitness_settings(options), tuple(options.objectives or ["objective"])
     )
@@ -344,6 +345,8 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
     KeyboardInterrupt raised there acts as a Ctrl-C)."""
     if problem.law is not None:
         raise ValueError(f"problem {problem.name!r} prescribes its torques: use the simulate solver")
+    from ..search.runner import CHOSEN_RULE, choose_from_front, pick_best, progress_bar, run_once
+
     t_start = time.perf_counter()
     enc = encoding_for(problem, options)
     if options.two_stage:
