@@ -272,3 +272,38 @@ def test_signal_during_shooting_least_squares_keeps_the_best_so_far(tmp_path):
     starts = res["stats"]["starts"]
     assert starts[0]["status"] == "interrupted" and starts[0]["objective"] is not None
     assert all(s["status"] == "not_run" for s in starts[1:])
+
+
+LATE_SIGNAL = r"""
+import os, signal, sys, threading, time
+import sphere_opt.search.finish as fin
+real, sig = fin.simulate_cvodes, getattr(signal, sys.argv[1])
+def late(*a, **k):  # the signal lands inside the GA's final CVODES replay
+    threading.Thread(target=lambda: (time.sleep(0.02), os.kill(os.getpid(), sig))).start()
+    return real(*a, **k)
+fin.simulate_cvodes = late
+from sphere_opt.cli import main
+sys.exit(main(["solve", sys.argv[2], "--solver", "ga", "--out", sys.argv[3], "--quiet", "--set", "ga.n_gen=4",
+               "--set", "ga.pop_size=10", "--set", "ga.n_runs=1", "--set", "ga.output_dt=0.0005"]))
+"""
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_signal_in_the_ga_final_replay_keeps_the_best_replayed(tmp_path, sig):
+    """A signal inside the GA's final CVODES replay is acted on when the replay ends: exit 130, one
+    line, the folder complete with the best of every generation, replayed and marked interrupted
+    (it was a SystemError traceback, SUNDIALS' lines, or the best lost at the save)."""
+    out = tmp_path / "o"
+    proc = subprocess.run(
+        [sys.executable, "-c", LATE_SIGNAL, sig, str(PROBLEMS / "straight_power.yaml"), str(out)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        timeout=300,
+    )
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 130 and len(err) == 1 and "interrupted" in err[0], proc.stderr[-3000:]
+    res = check_folder(out, proc.returncode, err=proc.stderr)
+    assert res is not None and res["status"] == "interrupted" and sig in res["message"]
+    assert "final CVODES replay" in res["message"] and res["control_params"]
+    assert res["replay"]["metrics"] and (out / "history.json").exists()

@@ -30,6 +30,11 @@ does depends on the phase the run is in (:func:`phase`):
   woken through :func:`signal.set_wakeup_fd` ends the process at once with exit status 130:
   nothing of the run exists yet, so nothing is lost and no folder is written.
 * ``defer``: only a flag is set (cleaning up after an interrupt must not be interrupted).
+* ``finish``: only a flag is set, read by the code that runs the phase: the GA's end (its best
+  checked on RK4 and replayed by CVODES, :func:`sphere_opt.search.finish.build_result`), which
+  then marks its result interrupted and keeps the best of its generations, replayed.
+* ``workers``: as ``raise``; :func:`sphere_opt.core.executors.run_all` waiting for local worker
+  processes, which it then stops (their best so far kept where they return one).
 
 ``SPHERE_OPT_TRACE_PHASES=1`` prints each phase change to stderr (``phase: build``); the
 signal tests use it to aim their signals.
@@ -91,7 +96,7 @@ CHECKED = (
     "least_squares",
     "figures",
 )  # flag only, then a KeyboardInterrupt at checkpoints and at the end
-FLAG_ONLY = ("ipopt", "defer", "build", *CHECKED)  # phases in which the handler only records the signal
+FLAG_ONLY = ("ipopt", "defer", "build", "finish", *CHECKED)  # phases in which the handler only records the signal
 
 
 def _handler(signum: int, frame: FrameType | None) -> None:
@@ -132,6 +137,21 @@ def install() -> dict[Any, Any] | None:
     if os.environ.get("SPHERE_OPT_TRACE_PHASES"):
         print(f"phase: {STATE.phase}", file=sys.stderr, flush=True)
     return prev
+
+
+def _worker_handler(signum: int, frame: FrameType | None) -> None:
+    if STATE.signum is not None:  # the terminal's Ctrl-C and the parent's forward are one interrupt
+        return
+    _handler(signum, frame)
+
+
+def install_in_worker() -> None:
+    """In a worker process of :mod:`sphere_opt.core.executors`: SIGINT and SIGTERM as :func:`install`
+    handles them, the first signal only, and no watchdog (a signal during a build waits for it:
+    the parent kills a worker that does not answer in time)."""
+    for s in SIGNALS:
+        signal.signal(s, _worker_handler)
+    STATE.installed = True
 
 
 def uninstall(prev: dict[Any, Any] | None) -> None:

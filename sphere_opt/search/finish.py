@@ -28,18 +28,20 @@ from .fitness import BatchFitness
 
 
 def replay(problem: Problem, fitness: BatchFitness, p, T: float, opts) -> tuple[Trajectory | None, str]:
-    """CVODES replay of one candidate; (None, reason) when CVODES fails or is interrupted."""
+    """CVODES replay of one candidate; (None, reason) when CVODES fails or is interrupted. A signal
+    during it only sets a flag (the ``finish`` phase, :func:`build_result`), read when it is done."""
     try:
-        return simulate_cvodes(
-            problem.model,
-            fitness.encoding.law,
-            p,
-            float(T),
-            problem.x0,
-            opts.output_dt,
-            opts.replay_rtol,
-            opts.replay_atol,
-        ), ""
+        with interrupts.phase("finish"):  # a KeyboardInterrupt inside CVODES: SUNDIALS' lines, a SystemError
+            return simulate_cvodes(
+                problem.model,
+                fitness.encoding.law,
+                p,
+                float(T),
+                problem.x0,
+                opts.output_dt,
+                opts.replay_rtol,
+                opts.replay_atol,
+            ), ""
     except RuntimeError as exc:
         return None, str(exc)
     except KeyboardInterrupt:
@@ -56,7 +58,26 @@ def scalar_metrics(problem: Problem, traj: Trajectory, names) -> dict:
     return {k: float(m[k]) for k in names if k in m}
 
 
-def build_result(
+def build_result(problem: Problem, opts, fitness: BatchFitness, z: np.ndarray, **kw) -> Result:
+    """:func:`assemble` in the ``finish`` phase (:mod:`sphere_opt.core.interrupts`): a signal only
+    sets a flag, and one that came after the last generation (the RK4 check, the CVODES replay, the
+    Result's assembly) makes the result ``interrupted``, with the best of every generation run,
+    replayed: raised inside CVODES it was a SystemError or SUNDIALS' lines, and the best lost."""
+    with interrupts.phase("finish"):
+        res = assemble(problem, opts, fitness, z, **kw)
+    if interrupts.pending() and res.status != Status.INTERRUPTED:
+        interrupts.acknowledge()
+        res.message = (
+            f"interrupted ({interrupts.signal_name() or 'SIGINT'}) after the last generation, during the final "
+            f"CVODES replay: {res.message}"
+        )
+        res.status = Status.INTERRUPTED
+    elif interrupts.pending():
+        interrupts.acknowledge()
+    return res
+
+
+def assemble(
     problem: Problem,
     opts,
     fitness: BatchFitness,

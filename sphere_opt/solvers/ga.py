@@ -364,18 +364,26 @@ def run(problem: Problem, options: Options, guess=None, progress: bool = False, 
     runs = []
     t_ga = time.perf_counter()
     ex = executors.current()
+    stopped = False
     if options.n_runs > 1 and callback is None and not isinstance(ex, executors.SerialExecutor):
         # the runs (seeds from run_seeds) as independent tasks, each with its own rollouts;
         # a run's history then counts that run's evaluations only
-        outs = executors.run_all(
-            run_seed, [(problem, options, s, seeds) for s in run_seeds(options.seed, options.n_runs)], ex
-        )
+        try:
+            outs = executors.run_all(
+                run_seed, [(problem, options, s, seeds) for s in run_seeds(options.seed, options.n_runs)], ex
+            )
+        except executors.Interrupted as stop:  # the runs that came back, each its best so far
+            outs = [o for o in stop.results if o is not None]
+            if not outs:
+                raise
+            interrupts.acknowledge()
+            outs[-1][0].interrupted = stopped = True
         runs = [o for o, _ in outs]
         for _, (n_ev, n_fail, n_rep) in outs:
             fitness.n_evals, fitness.n_failed = fitness.n_evals + n_ev, fitness.n_failed + n_fail
             fitness.n_repair_rollouts += n_rep
     try:
-        for r, seed_r in list(enumerate(run_seeds(options.seed, options.n_runs)))[len(runs) :]:
+        for r, seed_r in [] if stopped else list(enumerate(run_seeds(options.seed, options.n_runs)))[len(runs) :]:
             out = run_once(
                 fitness, options, seed_r, options.n_gen, seeds, bar, f"run {r + 1}/{options.n_runs}", callback
             )
