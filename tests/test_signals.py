@@ -38,26 +38,38 @@ def variant(tmp_path: Path, name: str, **changes) -> Path:
 
 
 def run_and_signal(
-    problem: Path, out: Path, phase: str, delay: float, sig: int, *extra: str, timeout: float = 300
+    problem: Path,
+    out: Path,
+    phase: str,
+    delay: float,
+    sig: int,
+    *extra: str,
+    timeout: float = 300,
+    command: str = "solve",
+    nth: int = 1,
+    group: bool = False,
 ) -> tuple[int, float, str]:
-    """Start a solve, wait for ``phase: <phase>`` on its stderr, sleep ``delay`` s, send ``sig``.
+    """Start a ``command`` (solve, compare), wait for the ``nth`` ``phase: <phase>`` on its stderr,
+    sleep ``delay`` s, send ``sig`` (to its process group, as a terminal's Ctrl-C, with ``group``).
     Returns (exit status, seconds from the signal to the exit, stderr)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT), "SPHERE_OPT_TRACE_PHASES": "1"}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "sphere_opt", "solve", str(problem), "--out", str(out), "--quiet", *extra],
+        [sys.executable, "-m", "sphere_opt", command, str(problem), "--out", str(out), "--quiet", *extra],
         stderr=subprocess.PIPE,
         stdout=subprocess.DEVNULL,
         text=True,
         env=env,
+        start_new_session=group,
     )
-    lines, sent = [], None
+    lines, sent, seen = [], None, 0
     deadline = time.monotonic() + timeout
     for line in proc.stderr:
         lines.append(line)
-        if sent is None and line.strip() == f"phase: {phase}":
+        seen += line.strip() == f"phase: {phase}"
+        if sent is None and seen == nth:
             time.sleep(delay)
             sent = time.monotonic()
-            proc.send_signal(sig)
+            os.killpg(proc.pid, sig) if group else proc.send_signal(sig)
         if time.monotonic() > deadline:
             proc.kill()
             pytest.fail(f"no exit within {timeout} s")
@@ -307,3 +319,172 @@ def test_signal_in_the_ga_final_replay_keeps_the_best_replayed(tmp_path, sig):
     assert res is not None and res["status"] == "interrupted" and sig in res["message"]
     assert "final CVODES replay" in res["message"] and res["control_params"]
     assert res["replay"]["metrics"] and (out / "history.json").exists()
+
+
+# --- compare, --jobs and the GA's end, by phase (the slow tier: each a real process, signalled) ---
+
+
+def one_line(err: str) -> str:
+    """The run's one line on stderr (the phase trace aside), which says it was interrupted."""
+    lines = [ln for ln in err.splitlines() if ln.strip() and not ln.startswith("phase:")]
+    assert len(lines) == 1 and "interrupted" in lines[0] and "Traceback" not in err, err[-3000:]
+    return lines[0]
+
+
+def check_comparison(out: Path, rc: int, err: str) -> dict | None:
+    """A comparison folder absent or complete: strict comparison.json and .md, every row that has
+    a result folder complete and valid, no staging or temporary folder left beside it."""
+    leftovers = [p.name for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")]
+    assert not leftovers, (leftovers, err[-3000:])
+    if not out.exists():
+        return None
+    comp = json.loads(
+        (out / "comparison.json").read_text(), parse_constant=lambda c: pytest.fail(f"bare {c} in comparison.json")
+    )
+    assert (out / "comparison.md").read_text().startswith(f"# {comp['problem']}")
+    assert comp["interrupted"] is (rc == 130), (rc, comp["interrupted"], err[-2000:])
+    for r in comp["rows"]:
+        if (out / r["solver"]).exists():
+            check_folder(out / r["solver"], 130 if r["status"] == "interrupted" else 0, figures=False, err=err)
+    if comp["interrupted"]:
+        assert not list(out.glob("overlay_*"))
+    return comp
+
+
+COMPARE_CASES = {  # name: (solvers, phase, nth, delay, signal, problem changes)
+    "shooting_ipopt": ("polynomial,shooting,collocation", "ipopt", 1, 0.3, signal.SIGINT, {}),
+    "shooting_replay": ("polynomial,shooting,collocation", "replay", 1, 0.0, signal.SIGTERM, {}),
+    "first_save": ("polynomial,shooting,collocation", "save", 1, 0.0, signal.SIGTERM, {}),
+    "second_save": ("polynomial,collocation", "save", 2, 0.05, signal.SIGINT, {}),
+    "collocation_build": (
+        "polynomial,collocation",
+        "build",
+        1,
+        0.3,
+        signal.SIGTERM,
+        {"collocation": {"intervals": 1500}},
+    ),
+    "overlays": ("polynomial,collocation", "figures", 3, 0.0, signal.SIGINT, {}),
+    "ga_generations": ("polynomial,ga_paper", "solve", 1, 3.0, signal.SIGTERM, {}),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", COMPARE_CASES)
+def test_compare_interrupted_writes_the_finished_rows(tmp_path, case):
+    """Wherever the signal lands in a compare, exit 130 with one line, and the comparison of the
+    rows finished is written whole (the one under way interrupted or its best so far, the rest
+    not run), renamed into place from its staging folder."""
+    solvers, phase, nth, delay, sig, changes = COMPARE_CASES[case]
+    problem = variant(tmp_path, "straight_power", **changes)
+    out = tmp_path / "cmp"
+    rc, after, err = run_and_signal(
+        problem, out, phase, delay, sig, "--solvers", solvers, command="compare", nth=nth, timeout=900
+    )
+    assert rc == 130 and after < 5.0, (rc, after, err[-3000:])
+    one_line(err)
+    comp = check_comparison(out, rc, err)
+    assert comp is not None, err[-3000:]
+    status = [r["status"] for r in comp["rows"]]
+    assert "not run" in status or "interrupted" in status or case == "overlays", status
+    assert status[0] in ("success", "interrupted"), status  # the polynomial, finished or cut in its save
+    if case == "collocation_build":
+        assert "while building the NLP" in err and status[-1] == "interrupted"
+
+
+def test_second_compare_into_the_same_folder_is_refused(tmp_path):
+    """Two compares into one --out at once: the second is refused at once (exit 2, one line) while
+    the first holds the staging folder's lock; into another --out it runs."""
+    from sphere_opt.io.staging import Staging
+
+    first = Staging(tmp_path / "cmp")
+    first.open()
+    try:
+        proc = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "sphere_opt",
+                "compare",
+                str(PROBLEMS / "straight_power.yaml"),
+                "--out",
+                str(tmp_path / "cmp"),
+                "--solvers",
+                "polynomial",
+                "--quiet",
+            ],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "PYTHONPATH": str(ROOT)},
+            timeout=300,
+        )
+        assert proc.returncode == 2 and "another compare is writing it" in proc.stderr, proc.stderr[-2000:]
+        assert len(proc.stderr.strip().splitlines()) == 1
+        other = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "sphere_opt",
+                "compare",
+                str(PROBLEMS / "straight_power.yaml"),
+                "--out",
+                str(tmp_path / "other"),
+                "--solvers",
+                "polynomial",
+                "--quiet",
+            ],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "PYTHONPATH": str(ROOT)},
+            timeout=300,
+        )
+        assert other.returncode == 0, other.stderr[-2000:]
+        assert (tmp_path / "other" / "comparison.json").exists()
+    finally:
+        first.abandon()
+    assert not (tmp_path / "cmp").exists() and not (tmp_path / ".cmp.staging").exists()
+
+
+JOBS_CASES = {  # name: (solver, phase, nth, delay, signal, to the process group, best so far expected)
+    "ga_ctrl_c": ("ga", "task", 2, 4.0, signal.SIGINT, True, True),
+    "ga_sigterm_parent": ("ga", "task", 2, 4.0, signal.SIGTERM, False, True),
+    "ga_ctrl_c_at_start_up": ("ga", "workers", 1, 0.0, signal.SIGINT, True, False),
+    "ga_sigterm_at_start_up": ("ga", "workers", 1, 0.2, signal.SIGTERM, False, False),
+    "shooting_ctrl_c": ("shooting", "task", 2, 2.0, signal.SIGINT, True, False),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", JOBS_CASES)
+def test_jobs_interrupted_workers_are_silent(tmp_path, case):
+    """``--jobs 2``: a Ctrl-C (SIGINT to the process group, workers included) or a SIGTERM to the
+    parent alone ends the run within a second or two, exit 130 and one line (no worker's
+    traceback, no resource-tracker warning); the GA keeps the best so far of the runs that came
+    back, marked interrupted."""
+    solver, phase, nth, delay, sig, group, kept = JOBS_CASES[case]
+    p = variant(tmp_path, "straight_power", ga={"n_gen": 400, "pop_size": 20, "n_runs": 2})
+    out = tmp_path / "o"
+    rc, after, err = run_and_signal(
+        p, out, phase, delay, sig, "--solver", solver, "--jobs", "2", "--no-figures", nth=nth, group=group, timeout=900
+    )
+    assert rc == 130 and after < 2.5, (rc, after, err[-3000:])
+    one_line(err)
+    res = check_folder(out, rc, figures=False, err=err)
+    if kept:
+        assert res is not None and res["status"] == "interrupted" and "generations" in res["message"], err[-2000:]
+        assert res["control_params"] and len(res["stats"]["seeds"]) >= 1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_real_signal_in_the_ga_finish_keeps_the_best(tmp_path, sig):
+    """A real signal aimed at the GA's end (the ``finish`` phase: its RK4 check and CVODES replay):
+    exit 130, one line, the best of all generations kept and marked interrupted."""
+    p = variant(tmp_path, "straight_power", ga={"n_gen": 30, "pop_size": 20, "n_runs": 1, "output_dt": 0.0005})
+    out = tmp_path / "o"
+    rc, after, err = run_and_signal(p, out, "finish", 0.01, sig, "--solver", "ga", nth=1)
+    assert rc == 130 and after < 3.0, (rc, after, err[-3000:])
+    one_line(err)
+    res = check_folder(out, rc, err=err)
+    assert res is not None and res["status"] == "interrupted" and res["control_params"]
+    assert res["stats"]["generations"] == 30

@@ -27,6 +27,7 @@ def cmd_compare(args) -> int:
             limits=Limits(args.max_memory, args.max_work),
             force=args.force,
         )
+    out = Path(comp["folder"])
     print(comparison_markdown(comp))
     print(f"written to {out}/")
     if comp["interrupted"]:

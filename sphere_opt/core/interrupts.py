@@ -28,7 +28,8 @@ does depends on the phase the run is in (:func:`phase`):
 * ``build``: building an NLP is one long call into CasADi that runs no Python for seconds, so
   a Python handler would wait for it. CasADi releases the GIL there, so a watchdog thread
   woken through :func:`signal.set_wakeup_fd` ends the process at once with exit status 130:
-  nothing of the run exists yet, so nothing is lost and no folder is written.
+  nothing of the run exists yet, so nothing is lost and no folder is written (``compare``
+  first writes the comparison of the solvers it has finished, :func:`at_build_exit`).
 * ``defer``: only a flag is set (cleaning up after an interrupt must not be interrupted).
 * ``finish``: only a flag is set, read by the code that runs the phase: the GA's end (its best
   checked on RK4 and replayed by CVODES, :func:`sphere_opt.search.finish.build_result`), which
@@ -64,6 +65,7 @@ class _State:
     pending = False  # a signal received and not yet acted on
     installed = False
     wakeup_fd: int | None = None
+    on_build_exit: list[Any] = []  # functions run by the watchdog before it ends a build (:func:`at_build_exit`)
     iterations = 0  # IPOPT iterations of the current call_ipopt
     max_iterations: int | None = None
 
@@ -117,7 +119,15 @@ def _watchdog(fd: int) -> None:
             return
         if STATE.phase == "build":
             name = signal.Signals(data[-1]).name
-            os.write(2, f"error: interrupted ({name}) while building the NLP; nothing was written\n".encode())
+            if STATE.signum is None:
+                STATE.signum = data[-1]
+            said = "nothing was written"
+            for hook in list(STATE.on_build_exit):  # e.g. compare's rows so far, renamed into place
+                try:
+                    said = hook() or said
+                except Exception:  # noqa: BLE001 - the process ends now either way
+                    pass
+            os.write(2, f"error: interrupted ({name}) while building the NLP; {said}\n".encode())
             os._exit(EXIT_INTERRUPTED)
 
 
@@ -185,6 +195,19 @@ def phase(name: str) -> Iterator[None]:
             checkpoint()
     finally:
         STATE.phase = old
+
+
+@contextlib.contextmanager
+def at_build_exit(hook: Any) -> Iterator[None]:
+    """In the block, a signal during a ``build`` runs ``hook()`` (in the watchdog's thread, the
+    build still running in the main one) before the process ends; what it returns, a phrase, is
+    said in place of "nothing was written". ``compare`` writes the comparison of its finished
+    rows with it."""
+    STATE.on_build_exit.append(hook)
+    try:
+        yield
+    finally:
+        STATE.on_build_exit.remove(hook)
 
 
 def checkpoint() -> None:

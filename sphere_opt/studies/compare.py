@@ -2,7 +2,9 @@
 
 Runs the polynomial baseline (straight line only), the GA at the paper's budget and at a larger
 one, collocation, and the hybrid (collocation warm-started from the best GA result), then writes
-``comparison.json``, ``comparison.md`` and overlay figures, each solver's result folder beside.
+``comparison.json``, ``comparison.md`` and overlay figures, each solver's result folder beside,
+all in a locked staging folder renamed into place at the end (:mod:`sphere_opt.io.staging`), on
+an interrupt too. The table's columns and Markdown are in :mod:`.comparison_table`.
 """
 
 from __future__ import annotations
@@ -18,40 +20,26 @@ import numpy as np
 from ..core import interrupts
 from ..core.errors import ConfigError, RunRefused, one_line
 from ..core.jsondata import strict_json
-from ..core.stats import IPOPT_CONVERGED
+from ..core.stats import Status
 from ..io.config import load_problem
 from ..io.guard import Limits, check_output, check_size
 from ..io.plots import overlay_figures
 from ..io.result import atomic_write, save_result
+from ..io.staging import Staging
 from ..solvers import options_for, registry, solve
+from .comparison_table import (  # the table's names, imported from here too
+    COLUMNS,
+    PAPER_FIGURES,
+    comparison_columns,
+    comparison_markdown,
+    footnote_marks,
+    format_cell,
+    paper_figures,
+    status_label,
+)
 
 if TYPE_CHECKING:
     from ..core.result import Result
-
-
-COLUMNS = (
-    "solver",
-    "status",
-    "objective",
-    "objective_replayed",
-    "boundary_error",
-    "constraint_violation",
-    "build_s",
-    "solve_s",
-    "replay_s",
-    "wall_time_s",
-    "evaluations",
-    "message",
-)
-# the paper's figures, by the key of a problem file's ``paper:`` section: (our metric of the
-# same quantity, its unit); compare sets the paper's figure beside our replayed metric
-PAPER_FIGURES = {
-    "peak_power_ga": ("peak_power", "W"),
-    "final_time_ga": ("final_time", "s"),
-    "max_path_error_pct": ("max_path_error_pct", "%"),
-    "peak_power1_after": ("peak_power1", "W"),
-    "peak_power2_after": ("peak_power2", "W"),
-}
 
 
 @dataclass
@@ -60,12 +48,6 @@ class Entry:
     result: Result | None
     error: str | None = None
     status: str = "not run"  # of a row without a result: "not run", or "error" (the solver raised)
-
-
-def paper_figures(paper: dict) -> list[tuple[str, str, float]]:
-    """(our metric, unit, the paper's figure) for every figure of a ``paper:`` section that has
-    a metric of the same quantity (:data:`PAPER_FIGURES`)."""
-    return [(*PAPER_FIGURES[k], float(v)) for k, v in paper.items() if k in PAPER_FIGURES]
 
 
 def phase_times(res) -> dict:
@@ -137,17 +119,26 @@ def run_compare(
     limits: Limits | None = None,
     force: bool | None = None,
 ) -> dict:
-    """Run every applicable solver on a problem file and write the comparison; returns it.
-    ``say(line)`` (e.g. ``print``) reports each solver as it starts and ends. ``crosscheck``: also replay each
-    solver's result in MuJoCo (its figures in its folder) and append the cross-check table to
-    comparison.md. After a Ctrl-C (a solver's result ``interrupted``) the solvers after it are
-    not run (rows ``not run``), the comparison of those run is written without the overlay
-    figures, and ``comp["interrupted"]`` is True.
+    """Run every applicable solver on a problem file and write the comparison; returns it, with
+    ``comp["folder"]``, where it went. ``say(line)`` (e.g. ``print``) reports each solver as it
+    starts and ends. ``crosscheck``: also replay each solver's result in MuJoCo (its figures in its
+    folder) and append the cross-check table to comparison.md.
+
+    The folder is made in a locked staging folder beside ``out_dir`` and renamed into place at the
+    end (:mod:`sphere_opt.io.staging`): complete or absent; a second compare into the same folder
+    while one runs is refused (RunRefused). After a signal (SIGINT, SIGTERM), wherever it lands (a
+    solver, its NLP build, its save, the overlays) the solvers after it are not run (rows ``not
+    run``), the one under way is its interrupted result, or a row ``interrupted`` when it has none,
+    the comparison of the rows is written without the overlay figures, and ``comp["interrupted"]``
+    is True.
 
     Checks before any solve, as ``solve`` makes them: ``limits``, the size guard of every planned
     run (:func:`~sphere_opt.io.guard.check_size`); ``force`` (not None: the command line's), the
     output folder: an existing non-empty one is refused, unless ``force`` and it is a comparison
-    folder (it holds comparison.json), which is then replaced whole. RunRefused otherwise."""
+    folder (it holds comparison.json), which is then deleted whole. RunRefused otherwise. Without
+    ``force`` (library use) an earlier comparison in ``out_dir`` is replaced whole at the end; a
+    folder that is not empty and no comparison is left alone and the comparison goes to
+    ``out_dir-2``."""
     problem, cfg = load_problem(problem_path)
     plan = select(solver_plan(problem, large), solvers)
     say = say or (lambda line: None)
@@ -158,13 +149,118 @@ def run_compare(
             check_size(problem, name, options_for(problem, name, changes or None), limits)
     if force is not None:
         _check_compare_out(out, force)
-    out.mkdir(parents=True, exist_ok=True)
-    entries: list[Entry] = []
+    staging = Staging(out, replace=force is None)
+    staging.open()  # refused while another compare writes into ``out``
+    run = _Run(problem, cfg, plan, staging, time.perf_counter())
+    with interrupts.at_build_exit(run.on_build_exit):
+        try:
+            _solve_all(run, seed, progress, say)
+        except KeyboardInterrupt as exc:  # outside a solver's own handling: that solver's row says so
+            interrupts.acknowledge()
+            run.stopped = True
+            run.current_failed(f"interrupted ({interrupts.signal_name() or 'SIGINT'}){f': {exc}' if str(exc) else ''}")
+        except BaseException:
+            staging.abandon()
+            raise
+        comp = run.write(crosscheck)
+    comp["folder"] = str(run.folder)
+    return comp
+
+
+class _Run:
+    """One comparison under way: its plan, its finished entries, its staging folder."""
+
+    def __init__(self, problem, cfg, plan, staging: Staging, t0: float):
+        self.problem, self.cfg, self.plan, self.staging, self.t0 = problem, cfg, plan, staging, t0
+        self.entries: list[Entry] = []
+        self.stopped = False
+        self.current: str | None = None  # the label being solved or saved
+        self.folder: Path = staging.out
+
+    def current_failed(self, why: str) -> None:
+        """The solver under way has no result: its row says ``why``; the rest are not run."""
+        done = {e.label for e in self.entries}
+        for label, _, _ in self.plan:
+            if label == self.current and label not in done:
+                self.entries.append(Entry(label, None, why, "interrupted"))
+            elif label not in done:
+                self.entries.append(Entry(label, None, "not run: the comparison was interrupted"))
+        self.entries.sort(key=lambda e: [p[0] for p in self.plan].index(e.label))
+
+    def comparison(self) -> dict:
+        rows = [_row(e.label, e.result, self.cfg, e.error, e.status) for e in self.entries]
+        _gaps(rows, self.entries)
+        comp: dict[str, Any] = {
+            "problem": self.problem.name,
+            "model": self.problem.model.name,
+            "paper": self.cfg.paper,
+            "choices": list(self.cfg.choices),
+            "rows": rows,
+            "interrupted": self.stopped,
+            "wall_time_s": time.perf_counter() - self.t0,
+        }
+        from ..core.provenance import provenance
+
+        comp.update(provenance())  # commit and versions
+        return comp
+
+    def on_build_exit(self) -> str:
+        """The watchdog's hook (a signal during an NLP build ends the process): the comparison of
+        the rows finished, renamed into place."""
+        self.stopped = True
+        self.current_failed("interrupted while building its NLP")
+        comp = self.comparison()
+        work = self.staging.path
+        atomic_write(work / "comparison.json", strict_json(comp, indent=2))
+        atomic_write(work / "comparison.md", comparison_markdown(comp))
+        return f"the comparison of the solvers finished is in {self.staging.finish()}/"
+
+    def write(self, crosscheck: bool) -> dict:
+        """comparison.json and .md (the cross-check, the overlays unless interrupted) in the staging
+        folder, then renamed into place; an interrupt during the overlays drops them, the comparison
+        is kept and marked interrupted."""
+        work = self.staging.path
+        with interrupts.phase("defer"):
+            comp = self.comparison()
+            atomic_write(work / "comparison.json", strict_json(comp, indent=2))
+            report = comparison_markdown(comp)
+            atomic_write(work / "comparison.md", report)
+        if not self.stopped:
+            try:
+                if crosscheck:
+                    from .crosscheck.command import crosscheck_folder, markdown_section
+
+                    done = [e for e in self.entries if e.result is not None]
+                    comp["crosscheck"] = {e.label: crosscheck_folder(work / e.label) for e in done}
+                    report += markdown_section(comp["crosscheck"])
+                overlay_figures([e for e in self.entries if e.result is not None], work)
+                with interrupts.phase("defer"):
+                    atomic_write(work / "comparison.json", strict_json(comp, indent=2))
+                    atomic_write(work / "comparison.md", report)
+            except KeyboardInterrupt:
+                with interrupts.phase("defer"):
+                    interrupts.acknowledge()
+                    self.stopped = comp["interrupted"] = True
+                    comp.pop("crosscheck", None)
+                    for p in work.glob("overlay_*"):
+                        p.unlink()
+                    for e in self.entries:  # the cross-check's files in the solvers' folders
+                        for p in (work / e.label).glob("crosscheck*"):
+                            p.unlink() if p.is_file() else shutil.rmtree(p, ignore_errors=True)
+                    atomic_write(work / "comparison.json", strict_json(comp, indent=2))
+                    atomic_write(work / "comparison.md", comparison_markdown(comp))
+        self.folder = self.staging.finish()
+        return comp
+
+
+def _solve_all(run: _Run, seed, progress: bool, say) -> None:
+    """Solve every planned run into the staging folder, in order (see :func:`run_compare`)."""
+    plan, entries, work = run.plan, run.entries, run.staging.path
     hybrid, _, source = registry.HYBRID
-    best_source, stopped = None, False
-    t0 = time.perf_counter()
+    best_source = None
     for k, (label, name, overrides) in enumerate(plan):
-        if stopped:
+        run.current = label
+        if run.stopped:
             entries.append(Entry(label, None, "not run: the comparison was interrupted"))
             continue
         changes = {**overrides, **({"seed": seed} if seed is not None and registry.get(name).seeded else {})}
@@ -180,13 +276,20 @@ def run_compare(
             f"{f' from the best {source} result' if guess else ''} ..."
         )
         try:
-            res = solve(problem, name, changes or None, guess=guess, progress=progress)
+            res = solve(run.problem, name, changes or None, guess=guess, progress=progress)
         except (ValueError, RuntimeError) as exc:
             entries.append(Entry(label, None, one_line(exc), "error"))
             say(f"[{k + 1}/{len(plan)}] {label}: error: {entries[-1].error}")
             continue
-        stopped = res.status == "interrupted" or interrupts.requested()
-        save_result(res, out / label, figures=not stopped)
+        run.stopped = res.status == "interrupted" or interrupts.requested()
+        try:
+            save_result(res, work / label, figures=not run.stopped)
+        except KeyboardInterrupt:  # the result is whole in memory, its folder was not written
+            interrupts.acknowledge()
+            run.stopped = True
+            if res.status != "interrupted":
+                res.status = Status.INTERRUPTED
+                res.message = f"interrupted while saving its folder (not written): {res.message}"
         entries.append(Entry(label, res))
         say(
             f"[{k + 1}/{len(plan)}] {label}: {'ok' if res.success else res.status.value}, objective "
@@ -196,32 +299,7 @@ def run_compare(
             score = res.replay_metrics or res.metrics
             if best_source is None or _better(score, best_source.replay_metrics or best_source.metrics):
                 best_source = res
-    rows = [_row(e.label, e.result, cfg, e.error, e.status) for e in entries]
-    _gaps(rows, entries)
-    comp: dict[str, Any] = {
-        "problem": problem.name,
-        "model": problem.model.name,
-        "paper": cfg.paper,
-        "choices": list(cfg.choices),
-        "rows": rows,
-        "interrupted": stopped,
-        "wall_time_s": time.perf_counter() - t0,
-    }
-    from ..core.provenance import provenance
-
-    comp.update(provenance())  # commit and versions
-    atomic_write(out / "comparison.json", strict_json(comp, indent=2))
-    report = comparison_markdown(comp)
-    if crosscheck and not stopped:
-        from .crosscheck.command import crosscheck_folder, markdown_section
-
-        comp["crosscheck"] = {e.label: crosscheck_folder(out / e.label) for e in entries if e.result is not None}
-        report += markdown_section(comp["crosscheck"])
-        atomic_write(out / "comparison.json", strict_json(comp, indent=2))
-    atomic_write(out / "comparison.md", report)
-    if not stopped:
-        overlay_figures([e for e in entries if e.result is not None], out)
-    return comp
+    run.current = None
 
 
 def _check_compare_out(out: Path, force: bool) -> None:
@@ -295,67 +373,19 @@ def _better(a: dict, b: dict) -> bool:
     return (a.get("objective") or np.inf) < (b.get("objective") or np.inf)
 
 
-def format_cell(v, flag: str = "") -> str:
-    """A table cell: 4 significant digits, yes/no, or a dash for None; a number of a flagged
-    run carries the run's footnote mark ``flag`` (e.g. ``†1``) in its own cell."""
-    if v is None:
-        return "—"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        return f"{v:.4g}" + (f" {flag}" if flag else "")
-    if isinstance(v, int):
-        return str(v) + (f" {flag}" if flag else "")
-    return str(v)
-
-
-def status_label(row: dict) -> str:
-    """``ok`` for a run that succeeded, else its status; a solver status that reads like success
-    (IPOPT's ``Solve_Succeeded`` on a run whose replay disagrees) becomes ``flagged``."""
-    if row.get("success"):
-        return "ok"
-    status = row.get("status") or "flagged"
-    return "flagged" if status in {"ok", "success", *IPOPT_CONVERGED} else status
-
-
-def footnote_marks(rows: list[dict], start: int = 1) -> dict[str, str]:
-    """A footnote mark per flagged (or not run) row, by solver label: ``†1``, ``†2``, ..."""
-    flagged = [r["solver"] for r in rows if not r.get("success")]
-    return {label: f"†{k}" for k, label in enumerate(flagged, start)}
-
-
-def comparison_columns(comp: dict) -> list[str]:
-    """:data:`COLUMNS`, with one column per paper figure after the objectives."""
-    figs = [f"{metric} [{unit}] (paper {v:g})" for metric, unit, v in paper_figures(comp["paper"])]
-    return list(COLUMNS[:4]) + figs + list(COLUMNS[4:])
-
-
-def comparison_markdown(comp: dict) -> str:
-    """A Markdown table of a comparison, one row per solver, every column of
-    :func:`comparison_columns`; every number of a flagged run is marked, with a footnote that
-    gives the reason."""
-    cols = comparison_columns(comp)
-    keys = list(COLUMNS[:4]) + [m for m, _, _ in paper_figures(comp["paper"])] + list(COLUMNS[4:])
-    marks = footnote_marks(comp["rows"])
-    lines = [f"# {comp['problem']} ({comp['model']})", "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in comp["rows"]:
-        flag = marks.get(r["solver"], "")
-        cells = [
-            format_cell(r.get(k), flag) if k != "status" else status_label(r) + (f" {flag}" if flag else "")
-            for k in keys
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
-    lines += [""] + [
-        f"{mark} {label}: not a result, {next(r for r in comp['rows'] if r['solver'] == label)['message']}"
-        for label, mark in marks.items()
-    ]
-    lines += [
-        "",
-        "Measured on the replay: the solver's controls integrated open loop by CVODES. Times: build_s is "
-        "collocation's NLP build or the GA's compile and set-up, solve_s IPOPT or the GA's search, replay_s the "
-        "final CVODES replay.",
-        f"Paper: {comp['paper']}",
-        "",
-        "Choices:",
-    ] + [f"- {c}" for c in comp["choices"]]
-    return "\n".join(lines) + "\n"
+__all__ = [
+    "COLUMNS",
+    "PAPER_FIGURES",
+    "Entry",
+    "comparison_columns",
+    "comparison_markdown",
+    "evaluations_to_within",
+    "footnote_marks",
+    "format_cell",
+    "paper_figures",
+    "phase_times",
+    "run_compare",
+    "select",
+    "solver_plan",
+    "status_label",
+]
