@@ -365,7 +365,7 @@ COMPARE_CASES = {  # name: (solvers, phase, nth, delay, signal, problem changes)
         {"collocation": {"intervals": 1500}},
     ),
     "overlays": ("polynomial,collocation", "figures", 3, 0.0, signal.SIGINT, {}),
-    "ga_generations": ("polynomial,ga_paper", "solve", 1, 3.0, signal.SIGTERM, {}),
+    "ga_generations": ("polynomial,ga_paper", "generations", 1, 1.0, signal.SIGTERM, {}),
 }
 
 
@@ -390,6 +390,8 @@ def test_compare_interrupted_writes_the_finished_rows(tmp_path, case):
     assert status[0] in ("success", "interrupted"), status  # the polynomial, finished or cut in its save
     if case == "collocation_build":
         assert "while building the NLP" in err and status[-1] == "interrupted"
+    if case == "ga_generations":  # the GA's best so far, its folder complete
+        assert status[1] == "interrupted" and (out / "ga_paper" / "result.json").exists(), comp["rows"]
 
 
 def test_second_compare_into_the_same_folder_is_refused(tmp_path):

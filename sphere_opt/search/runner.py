@@ -188,9 +188,10 @@ def run_once(
     algorithm.setup(problem, termination=termination, seed=seed, callback=rec, verbose=False)
     interrupted = False
     try:
-        while algorithm.has_next():
-            interrupts.checkpoint()  # a signal whose KeyboardInterrupt was swallowed (interrupts' docstring)
-            algorithm.next()
+        with interrupts.phase("generations"):  # as ``raise``; named for the signal tests' aim
+            while algorithm.has_next():
+                interrupts.checkpoint()  # a signal whose KeyboardInterrupt was swallowed (interrupts' docstring)
+                algorithm.next()
     except KeyboardInterrupt:
         interrupts.acknowledge()
         interrupted = True

@@ -158,7 +158,8 @@ def run_compare(
         except KeyboardInterrupt as exc:  # outside a solver's own handling: that solver's row says so
             interrupts.acknowledge()
             run.stopped = True
-            run.current_failed(f"interrupted ({interrupts.signal_name() or 'SIGINT'}){f': {exc}' if str(exc) else ''}")
+            why = interrupts.signal_name() or "SIGINT"
+            run.current_failed(f"interrupted ({why}){f': {exc}' if str(exc) not in ('', why) else ''}")
         except BaseException:
             staging.abandon()
             raise
@@ -276,7 +277,8 @@ def _solve_all(run: _Run, seed, progress: bool, say) -> None:
             f"{f' from the best {source} result' if guess else ''} ..."
         )
         try:
-            res = solve(run.problem, name, changes or None, guess=guess, progress=progress)
+            with interrupts.phase("solve"):  # as the solve command's (the signal tests aim at it)
+                res = solve(run.problem, name, changes or None, guess=guess, progress=progress)
         except (ValueError, RuntimeError) as exc:
             entries.append(Entry(label, None, one_line(exc), "error"))
             say(f"[{k + 1}/{len(plan)}] {label}: error: {entries[-1].error}")
