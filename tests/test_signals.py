@@ -448,8 +448,8 @@ def test_second_compare_into_the_same_folder_is_refused(tmp_path):
 
 
 JOBS_CASES = {  # name: (solver, phase, nth, delay, signal, to the process group, best so far expected)
-    "ga_ctrl_c": ("ga", "task", 2, 4.0, signal.SIGINT, True, True),
-    "ga_sigterm_parent": ("ga", "task", 2, 4.0, signal.SIGTERM, False, True),
+    "ga_ctrl_c": ("ga", "generations", 2, 0.3, signal.SIGINT, True, True),
+    "ga_sigterm_parent": ("ga", "generations", 2, 0.3, signal.SIGTERM, False, True),
     "ga_ctrl_c_at_start_up": ("ga", "workers", 1, 0.0, signal.SIGINT, True, False),
     "ga_sigterm_at_start_up": ("ga", "workers", 1, 0.2, signal.SIGTERM, False, False),
     "shooting_ctrl_c": ("shooting", "task", 2, 2.0, signal.SIGINT, True, False),

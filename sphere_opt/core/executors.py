@@ -8,8 +8,8 @@
   ``Client.get_executor()`` (a ``concurrent.futures.Executor``); no scheduler is written here.
 
 Interrupts (:mod:`sphere_opt.core.interrupts`): local workers start with SIGINT and SIGTERM
-ignored (a terminal's Ctrl-C reaches the whole process group: no worker prints a traceback),
-then handle them as the command line does. A signal to the parent while :func:`run_all` waits
+blocked (a terminal's Ctrl-C reaches the whole process group: no worker prints a traceback
+from its start-up), then handle them as the command line does. A signal to the parent while :func:`run_all` waits
 is passed on to the workers, which stop their task as the serial run would (the GA after its
 generation, IPOPT after its iteration) and return their best so far; after :data:`GRACE_S` the
 workers still running are killed, and :class:`Interrupted` (a KeyboardInterrupt) carries the
@@ -32,8 +32,6 @@ import contextvars
 import multiprocessing
 import os
 import signal
-import sys
-import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
@@ -63,15 +61,21 @@ class _NoResult:
 
 def _worker_init() -> None:
     """In a local worker, once its imports are done: SIGINT and SIGTERM as the command line
-    handles them (the first one only: the terminal's and the parent's are the same interrupt)."""
+    handles them (the first one only: the terminal's and the parent's are the same interrupt),
+    then unblocked (a signal that came during the start-up acts now)."""
     interrupts.install_in_worker()
+    try:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, interrupts.SIGNALS)
+    except KeyboardInterrupt:  # it came during the start-up: still pending, the task stops at once
+        pass
 
 
 def _in_worker(fn: Callable[..., T], *args: Any) -> T | _NoResult:
-    if os.environ.get("SPHERE_OPT_TRACE_PHASES"):  # the signal tests aim at a worker's task
-        print("phase: task", file=sys.stderr, flush=True)
+    """Run a task in a worker; outside tasks (unpickling them, idling) a signal is only recorded."""
     try:
-        return fn(*args)
+        with interrupts.phase("task"):  # as ``raise``
+            interrupts.checkpoint()  # a signal that came before the task
+            return fn(*args)
     except KeyboardInterrupt:  # stopped before it had anything: silent, no traceback
         return _NoResult()
 
@@ -180,7 +184,7 @@ def run_all(fn: Callable[..., T], tasks: Sequence[tuple[Any, ...]], executor: Ex
     ex = executor or current()
     if isinstance(ex, SerialExecutor):
         return [ex.submit(fn, *t).result() for t in tasks]
-    with _signals_ignored():  # workers start (at submit) with SIGINT and SIGTERM ignored, inherited
+    with _signals_blocked():  # workers start (at submit) with SIGINT and SIGTERM blocked, inherited
         futures = [ex.submit(_in_worker, fn, *t) for t in tasks]
     try:
         with interrupts.phase("workers"):  # behaves as ``raise``: a KeyboardInterrupt here
@@ -193,18 +197,15 @@ def run_all(fn: Callable[..., T], tasks: Sequence[tuple[Any, ...]], executor: Ex
 
 
 @contextmanager
-def _signals_ignored() -> Iterator[None]:
-    """SIGINT and SIGTERM ignored in the block, in the main thread (children started in it
-    inherit SIG_IGN through exec); a signal that came meanwhile is then acted on."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = {s: signal.signal(s, signal.SIG_IGN) for s in interrupts.SIGNALS}
+def _signals_blocked() -> Iterator[None]:
+    """SIGINT and SIGTERM blocked in the calling thread in the block: the workers it starts
+    inherit the mask through exec and unblock them once their handler is in (:func:`_worker_init`);
+    the process still takes them, through its other threads, or when the block ends."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, interrupts.SIGNALS)
     try:
         yield
     finally:
-        for s, h in old.items():
-            signal.signal(s, h)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _collect(ex: Executor, futures: list[Future[Any]]) -> list[Any]:

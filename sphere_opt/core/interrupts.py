@@ -157,11 +157,13 @@ def _worker_handler(signum: int, frame: FrameType | None) -> None:
 
 def install_in_worker() -> None:
     """In a worker process of :mod:`sphere_opt.core.executors`: SIGINT and SIGTERM as :func:`install`
-    handles them, the first signal only, and no watchdog (a signal during a build waits for it:
-    the parent kills a worker that does not answer in time)."""
+    handles them, the first signal only, in its tasks (the ``task`` phase, as ``raise``; between
+    them ``defer``), and no watchdog (a signal during a build waits for it: the parent kills a
+    worker that does not answer in time)."""
     for s in SIGNALS:
         signal.signal(s, _worker_handler)
     STATE.installed = True
+    STATE.phase = "defer"  # between tasks (unpickling the next one imports modules): recorded only
 
 
 def uninstall(prev: dict[Any, Any] | None) -> None:
