@@ -11,7 +11,10 @@ not exit 2 is reported, not timed.
 each refusal run by both in turn, and reports the ratio of the medians (the machine is shared:
 only side-by-side ratios compare).
 
-Usage: ``python benchmarks/refusals.py [--reference /work/main] [--only N]``; writes
+Each refusal's wall time and its process's CPU time (user + system: on a loaded machine the wall
+time is mostly waiting for a core) are recorded.
+
+Usage: ``python benchmarks/refusals.py [--reference /work/main [--reference-every K]] [--only N]``; writes
 ``benchmarks/results/refusals.json``.
 """
 
@@ -65,52 +68,78 @@ def corpus(tmp: Path) -> list[tuple[str, list[str]]]:
     return out
 
 
-def run_one(tree: Path, argv: list[str], cwd: Path) -> tuple[int, float, str]:
+def run_one(tree: Path, argv: list[str], cwd: Path) -> tuple[int, float, float, list[str]]:
+    """(exit status, wall time [s], CPU time of the process [s], its last stderr line)."""
     env = {**os.environ, "PYTHONPATH": str(tree)}
     t0 = time.perf_counter()
-    proc = subprocess.run(
-        [sys.executable, "-m", "sphere_opt", *argv], capture_output=True, text=True, env=env, cwd=cwd, timeout=120
-    )
-    return proc.returncode, time.perf_counter() - t0, proc.stderr.strip().splitlines()[-1:]
+    with tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "sphere_opt", *argv], stdout=subprocess.DEVNULL, stderr=err, env=env, cwd=cwd
+        )
+        _, status, usage = os.wait4(proc.pid, 0)  # the child's own CPU time: less inflated by the load than wall
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.perf_counter() - t0
+        err.seek(0)
+        last = err.read().strip().splitlines()[-1:]
+    return proc.returncode, wall, usage.ru_utime + usage.ru_stime, last
 
 
-def summary(ts: list[float]) -> dict:
-    return {"median_s": statistics.median(ts), "max_s": max(ts), "n": len(ts)} if ts else {}
+def summary(ts: list[float], cs: list[float]) -> dict:
+    if not ts:
+        return {}
+    return {
+        "median_s": statistics.median(ts),
+        "max_s": max(ts),
+        "cpu_median_s": statistics.median(cs),
+        "cpu_max_s": max(cs),
+        "n": len(ts),
+    }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--reference", type=Path, help="a second source tree timed side by side")
     ap.add_argument("--only", type=int, help="the first N refusals only (a quick look)")
+    ap.add_argument("--reference-every", type=int, default=1, help="time the reference on every k-th refusal only")
     args = ap.parse_args()
     t_wall = time.perf_counter()
     out = header()
     trees = {"this": ROOT, **({"reference": args.reference.resolve()} if args.reference else {})}
     times: dict[str, list[float]] = {k: [] for k in trees}
+    cpu: dict[str, list[float]] = {k: [] for k in trees}
+    paired: list[tuple[float, float]] = []  # (this, reference) wall times of the refusals both ran
     rows, wrong = [], []
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         cases = corpus(tmp)[: args.only]
-        for name, argv in cases:
+        for k, (name, argv) in enumerate(cases):
             row: dict = {"refusal": name}
             for label, tree in trees.items():
-                rc, t, last = run_one(tree, argv, tmp)
-                row[label] = {"exit": rc, "s": round(t, 3)}
+                if label == "reference" and k % args.reference_every:
+                    continue
+                rc, t, c, last = run_one(tree, argv, tmp)
+                row[label] = {"exit": rc, "s": round(t, 3), "cpu_s": round(c, 3)}
                 if rc == 2:
                     times[label].append(t)
+                    cpu[label].append(c)
                 elif label == "this":
                     wrong.append({"refusal": name, "exit": rc, "stderr": last})
+            if row.get("reference", {}).get("exit") == 2 and row["this"]["exit"] == 2:
+                paired.append((row["this"]["s"], row["reference"]["s"]))
             rows.append(row)
-            print(name, {k: row[k] for k in trees}, flush=True)
-    out["refusals"] = {label: summary(ts) for label, ts in times.items()}
-    if args.reference and times["reference"] and times["this"]:
-        out["ratio_of_medians"] = statistics.median(times["this"]) / statistics.median(times["reference"])
+            print(name, {k: row[k] for k in trees if k in row}, flush=True)
+    out["refusals"] = {label: summary(times[label], cpu[label]) for label in trees}
+    if paired:  # side by side, the same refusals, each run by both in turn
+        out["paired"] = {
+            "n": len(paired),
+            "ratio_of_medians": statistics.median(a for a, _ in paired) / statistics.median(b for _, b in paired),
+        }
     out["slowest"] = sorted(rows, key=lambda r: -r["this"]["s"])[:5]
     out["not_exit_2"] = wrong
     out["rows"] = rows
     finish(out, time.perf_counter() - t_wall)
     (RESULTS / "refusals.json").write_text(json.dumps(out, indent=1) + "\n")
-    print(json.dumps({k: out[k] for k in ("refusals", "ratio_of_medians", "not_exit_2") if k in out}, indent=1))
+    print(json.dumps({k: out[k] for k in ("refusals", "paired", "not_exit_2") if k in out}, indent=1))
 
 
 if __name__ == "__main__":

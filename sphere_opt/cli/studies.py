@@ -33,6 +33,10 @@ def cmd_compare(args) -> int:
     if comp["interrupted"]:
         ran = sum(r["status"] != "not run" for r in comp["rows"])
         raise KeyboardInterrupt(f"after {ran} of {len(comp['rows'])} solvers; the comparison of those run is in {out}/")
+    from ..core import interrupts
+
+    if interrupts.pending():  # a signal while the folder was renamed into place: it is complete
+        raise KeyboardInterrupt(f"after the comparison was complete; it is in {out}/")
     failed = [r["solver"] for r in comp["rows"] if not r.get("success")]
     if failed:
         raise RunFailed(f"{comp['problem']}: {len(failed)} of {len(comp['rows'])} solvers failed: {', '.join(failed)}")

@@ -163,7 +163,11 @@ def run_compare(
         except BaseException:
             staging.abandon()
             raise
-        comp = run.write(crosscheck)
+        try:
+            comp = run.write(crosscheck)
+        except BaseException:  # e.g. a full disk: nothing half-written is left beside ``out``
+            staging.abandon()
+            raise
     comp["folder"] = str(run.folder)
     return comp
 
