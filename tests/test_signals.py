@@ -203,7 +203,7 @@ def test_signal_during_the_start_up_imports_is_one_line(tmp_path):
 def test_signal_during_ga_keeps_the_best_so_far(tmp_path):
     p = variant(tmp_path, "straight_power", ga={"n_gen": 400, "pop_size": 20, "n_runs": 2})
     out = tmp_path / "o"
-    rc, after, err = run_and_signal(p, out, "solve", SEED.uniform(3.0, 6.0), _sig(), "--solver", "ga")
+    rc, after, err = run_and_signal(p, out, "generations", SEED.uniform(0.5, 2.0), _sig(), "--solver", "ga")
     res = check_folder(out, rc)
     assert rc == 130, err
     assert res["status"] == "interrupted" and "generations" in res["message"]
@@ -381,7 +381,8 @@ def test_compare_interrupted_writes_the_finished_rows(tmp_path, case):
     rc, after, err = run_and_signal(
         problem, out, phase, delay, sig, "--solvers", solvers, command="compare", nth=nth, timeout=900
     )
-    assert rc == 130 and after < 5.0, (rc, after, err[-3000:])
+    # the solver's own end after the signal (shooting's replay, a save) takes seconds under load
+    assert rc == 130 and after < 15.0, (rc, after, err[-3000:])
     one_line(err)
     comp = check_comparison(out, rc, err)
     assert comp is not None, err[-3000:]

@@ -25,13 +25,20 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt as exc:  # from the first import on: a Ctrl-C is never a traceback
         why = interrupts.signal_name() or "SIGINT"
         return _fail(f"interrupted ({why}){f' {exc}' if str(exc) and str(exc) != why else ''}", 130)
+    except BaseException:  # a KeyboardInterrupt an extension turned into its own error (pyo3's PanicException)
+        if not interrupts.requested() or sys.exc_info()[0] is SystemExit:
+            raise
+        return _fail(f"interrupted ({interrupts.signal_name()})", 130)
     finally:
         interrupts.uninstall(handlers)
 
 
 def _run(argv: list[str] | None) -> int:
     """Parse the command line and run its command; an error is one line and an exit status."""
-    from .parser import build_parser
+    from ..core import interrupts
+
+    with interrupts.phase("imports"):  # flag only, then acted on: a KeyboardInterrupt inside an extension's
+        from .parser import build_parser  # import (pydantic_core's) became a Rust panic and a traceback
 
     args = build_parser().parse_args(argv)
     try:
@@ -46,6 +53,8 @@ def _run(argv: list[str] | None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         return _fail(f"{where}{exc.strerror or exc}", 1)
     except (ValueError, RuntimeError) as exc:
+        if interrupts.requested():  # raised where a signal landed inside CasADi or CVODES
+            return _fail(f"interrupted ({interrupts.signal_name()}): {one_line(exc)}", 130)
         return _fail(exc, 1)
 
 

@@ -10,7 +10,8 @@ does depends on the phase the run is in (:func:`phase`):
   SWIG calls back into Python), a KeyboardInterrupt can be swallowed, and the run would go on
   as if no signal had come. The next :func:`checkpoint` (the GA checks before every
   generation, IPOPT after every iteration) then raises it again.
-* ``replay``, ``save``, ``least_squares`` and ``figures``: the signal is recorded, and a
+* ``replay``, ``save``, ``least_squares``, ``figures`` and ``imports`` (the command line's
+  start-up imports: inside pydantic_core's a KeyboardInterrupt became a Rust panic): the signal is recorded, and a
   KeyboardInterrupt raised at the next :func:`checkpoint` and at the end of the phase
   (shooting's least squares checks before every residual and Jacobian and keeps its best point
   so far). Raised inside CVODES it would become a CVODES failure (and SUNDIALS' own lines on
@@ -97,6 +98,7 @@ CHECKED = (
     "save",
     "least_squares",
     "figures",
+    "imports",
 )  # flag only, then a KeyboardInterrupt at checkpoints and at the end
 FLAG_ONLY = ("ipopt", "defer", "build", "finish", *CHECKED)  # phases in which the handler only records the signal
 
