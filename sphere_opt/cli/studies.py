@@ -27,11 +27,16 @@ def cmd_compare(args) -> int:
             limits=Limits(args.max_memory, args.max_work),
             force=args.force,
         )
+    out = Path(comp["folder"])
     print(comparison_markdown(comp))
     print(f"written to {out}/")
     if comp["interrupted"]:
         ran = sum(r["status"] != "not run" for r in comp["rows"])
         raise KeyboardInterrupt(f"after {ran} of {len(comp['rows'])} solvers; the comparison of those run is in {out}/")
+    from ..core import interrupts
+
+    if interrupts.pending():  # a signal while the folder was renamed into place: it is complete
+        raise KeyboardInterrupt(f"after the comparison was complete; it is in {out}/")
     failed = [r["solver"] for r in comp["rows"] if not r.get("success")]
     if failed:
         raise RunFailed(f"{comp['problem']}: {len(failed)} of {len(comp['rows'])} solvers failed: {', '.join(failed)}")

@@ -10,7 +10,8 @@ does depends on the phase the run is in (:func:`phase`):
   SWIG calls back into Python), a KeyboardInterrupt can be swallowed, and the run would go on
   as if no signal had come. The next :func:`checkpoint` (the GA checks before every
   generation, IPOPT after every iteration) then raises it again.
-* ``replay``, ``save``, ``least_squares`` and ``figures``: the signal is recorded, and a
+* ``replay``, ``save``, ``least_squares``, ``figures`` and ``imports`` (the command line's
+  start-up imports: inside pydantic_core's a KeyboardInterrupt became a Rust panic): the signal is recorded, and a
   KeyboardInterrupt raised at the next :func:`checkpoint` and at the end of the phase
   (shooting's least squares checks before every residual and Jacobian and keeps its best point
   so far). Raised inside CVODES it would become a CVODES failure (and SUNDIALS' own lines on
@@ -28,8 +29,14 @@ does depends on the phase the run is in (:func:`phase`):
 * ``build``: building an NLP is one long call into CasADi that runs no Python for seconds, so
   a Python handler would wait for it. CasADi releases the GIL there, so a watchdog thread
   woken through :func:`signal.set_wakeup_fd` ends the process at once with exit status 130:
-  nothing of the run exists yet, so nothing is lost and no folder is written.
+  nothing of the run exists yet, so nothing is lost and no folder is written (``compare``
+  first writes the comparison of the solvers it has finished, :func:`at_build_exit`).
 * ``defer``: only a flag is set (cleaning up after an interrupt must not be interrupted).
+* ``finish``: only a flag is set, read by the code that runs the phase: the GA's end (its best
+  checked on RK4 and replayed by CVODES, :func:`sphere_opt.search.finish.build_result`), which
+  then marks its result interrupted and keeps the best of its generations, replayed.
+* ``workers``: as ``raise``; :func:`sphere_opt.core.executors.run_all` waiting for local worker
+  processes, which it then stops (their best so far kept where they return one).
 
 ``SPHERE_OPT_TRACE_PHASES=1`` prints each phase change to stderr (``phase: build``); the
 signal tests use it to aim their signals.
@@ -59,6 +66,7 @@ class _State:
     pending = False  # a signal received and not yet acted on
     installed = False
     wakeup_fd: int | None = None
+    on_build_exit: list[Any] = []  # functions run by the watchdog before it ends a build (:func:`at_build_exit`)
     iterations = 0  # IPOPT iterations of the current call_ipopt
     max_iterations: int | None = None
 
@@ -90,8 +98,9 @@ CHECKED = (
     "save",
     "least_squares",
     "figures",
+    "imports",
 )  # flag only, then a KeyboardInterrupt at checkpoints and at the end
-FLAG_ONLY = ("ipopt", "defer", "build", *CHECKED)  # phases in which the handler only records the signal
+FLAG_ONLY = ("ipopt", "defer", "build", "finish", *CHECKED)  # phases in which the handler only records the signal
 
 
 def _handler(signum: int, frame: FrameType | None) -> None:
@@ -112,7 +121,15 @@ def _watchdog(fd: int) -> None:
             return
         if STATE.phase == "build":
             name = signal.Signals(data[-1]).name
-            os.write(2, f"error: interrupted ({name}) while building the NLP; nothing was written\n".encode())
+            if STATE.signum is None:
+                STATE.signum = data[-1]
+            said = "nothing was written"
+            for hook in list(STATE.on_build_exit):  # e.g. compare's rows so far, renamed into place
+                try:
+                    said = hook() or said
+                except Exception:  # noqa: BLE001 - the process ends now either way
+                    pass
+            os.write(2, f"error: interrupted ({name}) while building the NLP; {said}\n".encode())
             os._exit(EXIT_INTERRUPTED)
 
 
@@ -132,6 +149,23 @@ def install() -> dict[Any, Any] | None:
     if os.environ.get("SPHERE_OPT_TRACE_PHASES"):
         print(f"phase: {STATE.phase}", file=sys.stderr, flush=True)
     return prev
+
+
+def _worker_handler(signum: int, frame: FrameType | None) -> None:
+    if STATE.signum is not None:  # the terminal's Ctrl-C and the parent's forward are one interrupt
+        return
+    _handler(signum, frame)
+
+
+def install_in_worker() -> None:
+    """In a worker process of :mod:`sphere_opt.core.executors`: SIGINT and SIGTERM as :func:`install`
+    handles them, the first signal only, in its tasks (the ``task`` phase, as ``raise``; between
+    them ``defer``), and no watchdog (a signal during a build waits for it: the parent kills a
+    worker that does not answer in time)."""
+    for s in SIGNALS:
+        signal.signal(s, _worker_handler)
+    STATE.installed = True
+    STATE.phase = "defer"  # between tasks (unpickling the next one imports modules): recorded only
 
 
 def uninstall(prev: dict[Any, Any] | None) -> None:
@@ -165,6 +199,19 @@ def phase(name: str) -> Iterator[None]:
             checkpoint()
     finally:
         STATE.phase = old
+
+
+@contextlib.contextmanager
+def at_build_exit(hook: Any) -> Iterator[None]:
+    """In the block, a signal during a ``build`` runs ``hook()`` (in the watchdog's thread, the
+    build still running in the main one) before the process ends; what it returns, a phrase, is
+    said in place of "nothing was written". ``compare`` writes the comparison of its finished
+    rows with it."""
+    STATE.on_build_exit.append(hook)
+    try:
+        yield
+    finally:
+        STATE.on_build_exit.remove(hook)
 
 
 def checkpoint() -> None:
