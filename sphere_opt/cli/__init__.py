@@ -1,7 +1,7 @@
-"""Command line: ``sphere-opt {solve,validate,schema,plot,compare,crosscheck,animate} ...`` (or
-``python -m sphere_opt``). Every argparse parser of the package is in :mod:`.parser`; the
-commands are in :mod:`.solve` (solve, validate, schema, plot) and :mod:`.studies` (compare,
-crosscheck, animate).
+"""Command line: ``sphere-opt {solve,validate,schema,plot,compare,crosscheck,animate,track} ...``
+(or ``python -m sphere_opt``). Every argparse parser of the package is in :mod:`.parser`; the
+commands are in :mod:`.solve` (solve, validate, schema, plot), :mod:`.studies` (compare,
+crosscheck, animate) and :mod:`.track` (track).
 
 Bad input and solver failures end with one line on stderr and a non-zero exit status
 (:data:`sphere_opt.cli.parser.EXIT_CODES`). SIGINT (Ctrl-C) and SIGTERM are handled alike
