@@ -174,8 +174,38 @@ def fatrop(d: dict) -> dict:
     return out
 
 
+def tracking(d: dict) -> dict:
+    """Closed-loop tracking of a saved plan (issue #31): the criterion's largest path errors against the open
+    loop's under the same mismatch, and the NMPC step times."""
+    out = {}
+    for name, c in d.get("criterion", {}).items():
+        out[f"{name}, {d.get('plant', '?')}"] = (
+            f"largest path error {1e3 * c['max_path_error']:.2f} mm; open loop {1e3 * c['open_loop_max_path_error']:.0f} "
+            f"mm ({c['open_loop_error_ratio']:.0f}x): `{c['command']}`"
+        )
+    for mode, st in d.get("nmpc_step_times", {}).items():
+        out[f"NMPC step ({mode})"] = (
+            f"wall median {1e3 * st['step_time_median']:.0f} ms, p99 {1e3 * st['step_time_p99']:.0f} ms; CPU p99 "
+            f"{1e3 * st['step_cpu_time_p99']:.0f} ms; {st['deadline_misses']} deadline misses of {st['deadline']:g} s"
+        )
+    return out
+
+
+def refusals(d: dict) -> dict:
+    """Bad input refused (exit 2): wall and CPU time per refusal, and the ratio against a reference checkout."""
+    r = d.get("refusals", {})
+    if not r:
+        return {}
+    out = {k: ", ".join(f"{m} {_f(float(v))}" for m, v in r[k].items()) for k in r if isinstance(r[k], dict)}
+    if d.get("paired"):
+        out["against the reference"] = f"ratio of medians {d['paired']['ratio_of_medians']:.2f} over {d['paired']['n']}"
+    return out
+
+
 SUMMARIES = {
     "fatrop": fatrop,
+    "tracking": tracking,
+    "refusals": refusals,
     "rollouts": rollouts,
     "nlp_builds": nlp_builds,
     "peers": peers,
