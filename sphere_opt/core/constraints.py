@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any, Protocol, TypeAlias
 import casadi as ca
 import numpy as np
 
+from . import attitude
 from .objectives.base import sum_combinations
 from .paths import Circle
 from .problem import Problem
@@ -176,6 +177,38 @@ class BoundaryCondition(Constraint):
 
     def nlp_bounds(self, ctx: BoundsContext | None, tol: float = 0.0) -> tuple[Interval, ...]:
         return ((self.value - tol, self.value + tol),)
+
+
+@dataclass(frozen=True)
+class AttitudeCondition(Constraint):
+    """The shell's attitude at T equals the unit quaternion ``target`` (w, x, y, z), either sign.
+    Violation: the geodesic angle [rad] (:func:`.attitude.geodesic_angle`); in the NLPs the three
+    rows of :func:`.attitude.error_rows` (= 0), made from the target, which is therefore part of
+    the NLP's structure (not a number field: another target is another NLP)."""
+
+    target: tuple[float, ...] = ()
+    at = "T"
+    kind, where, name, quantity = "boundary", "t = T", "attitude@T", "attitude"
+
+    def violation(self, motion: Motion) -> np.ndarray:
+        q = np.stack([motion.rep[n][..., -1] for n in attitude.QUAT_NAMES])
+        return attitude.geodesic_angle(np.asarray(self.target), q)
+
+    def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
+        return float((settings.bc_tol or {}).get(self.quantity, settings.eq_tol)), 1.0
+
+    def rows(self, quat: Any) -> Any:
+        """The NLP rows (3,) at the final state's quaternion ``quat`` (4,)."""
+        return attitude.error_rows(self.target, quat)
+
+    def nlp_bounds(self, ctx: BoundsContext | None, tol: float = 0.0) -> tuple[Interval, ...]:
+        return ((-tol, tol),)
+
+
+def attitude_conditions(problem: Problem) -> tuple[AttitudeCondition, ...]:
+    """The problem's attitude condition at T, if it has one."""
+    q = problem.terminal_attitude
+    return () if q is None else (AttitudeCondition(tuple(float(c) for c in q)),)
 
 
 @dataclass(frozen=True)
@@ -407,10 +440,10 @@ def problem_constraints(
     problem: Problem, angles: dict[str, tuple[float, float]] | None = None
 ) -> tuple[Constraint, ...]:
     """The constraints of ``problem``, in the order of its violation keys: boundary conditions,
-    tau, tau_rate, angles, power, power_sum, friction, path_tolerance, sweep. ``angles``: the
+    attitude, tau, tau_rate, angles, power, power_sum, friction, path_tolerance, sweep. ``angles``: the
     angle bounds in force, if not the problem's own (an NLP's, with its xi guard)."""
     b, spec = problem.bounds, problem.path
-    out: list[Constraint] = [*boundary_conditions(problem), TorqueBound(*b.tau)]
+    out: list[Constraint] = [*boundary_conditions(problem), *attitude_conditions(problem), TorqueBound(*b.tau)]
     if b.tau_rate is not None:
         out.append(SlewBound(b.tau_rate))
     out += [AngleBound(k, lo, hi) for k, (lo, hi) in (b.angles if angles is None else angles).items()]

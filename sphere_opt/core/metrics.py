@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 
-from . import objectives
+from . import attitude, objectives
 from .constraints import contact_weight, friction_violation, problem_constraints  # noqa: F401 (the metrics API)
 from .motion import Motion
 from .paths import Circle
@@ -86,8 +86,10 @@ def compute_metrics(
 ) -> dict[str, np.ndarray]:
     """All metrics of a motion (or a batch of them) against ``problem``.
 
-    Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)):
-    final_time, final_position, distance, peak_<power> of each motor (peak_power1, ...), peak_power_sum, every
+    Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)) and
+    ``final_attitude`` (4,) (or (B, 4)): final_time, final_position, distance, with x and y
+    terminal conditions position_error [m], with a terminal attitude final_attitude (the unit
+    quaternion (w, x, y, z) at T) and attitude_error (the geodesic angle to it) [rad], peak_<power> of each motor (peak_power1, ...), peak_power_sum, every
     objective term's value (``sphere_opt.core.objectives``: peak_power, effort, energy, and with a
     path path_error), boundary_error, constraint_violation, worst_constraint, objective, and
     with a path max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time and
@@ -130,6 +132,13 @@ def _metric_table(problem: Problem, rep: Report, t: np.ndarray, mo: Motion) -> d
         },
         "peak_power_sum": lambda get: mo.motor_peaks[1],
     }
+    goal = problem.terminal
+    if "x" in goal and "y" in goal:  # the distance from the terminal position [m]
+        f["position_error"] = lambda get: np.hypot(x[..., -1] - goal["x"], y[..., -1] - goal["y"])
+    if problem.terminal_attitude is not None:  # the geodesic angle from the terminal attitude [rad]
+        q_T = np.asarray(problem.terminal_attitude, dtype=float)
+        f["final_attitude"] = lambda get: np.stack([rep[n][..., -1] for n in attitude.QUAT_NAMES], axis=-1)
+        f["attitude_error"] = lambda get: attitude.geodesic_angle(q_T, np.moveaxis(get("final_attitude"), -1, 0))
     if spec is not None:
         tol = spec.tolerance if spec.tolerance is not None else 0.05
 

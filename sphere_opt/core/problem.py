@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import objectives
+from . import attitude, objectives
 from .errors import ConfigError
 from .paths import Path
 from .torques import ControlLaw
@@ -241,6 +241,10 @@ class Problem:
             sections); :func:`sphere_opt.solve` uses them unless given other options.
         source: the validated problem-file data this problem was built from (written into
             result.json, so that :meth:`Result.load` can rebuild the problem), or None.
+        initial_attitude: the shell's attitude at t = 0, written into x0's quaternion (a model
+            with ``quat_slice``), or None (x0's own); terminal_attitude: the attitude required at
+            T, or None. Either a unit quaternion (4,) (w, x, y, z), a rotation matrix (3, 3) or a
+            mapping (:func:`sphere_opt.core.attitude.quaternion`); kept as the unit quaternion.
     """
 
     name: str
@@ -259,6 +263,8 @@ class Problem:
     solver: str | None = None
     solver_options: Mapping[str, Any] = field(default_factory=dict)
     source: Mapping[str, Any] | None = None
+    initial_attitude: Any = None
+    terminal_attitude: Any = None
 
     def __post_init__(self) -> None:
         """Check what a problem file's schema checks, for a Problem built in Python: ConfigErrors
@@ -279,6 +285,17 @@ class Problem:
             raise ConfigError(f"x0: expected {m.nx} numbers (model {m.name}'s state), got shape {x0.shape}")
         if not np.all(np.isfinite(x0)) or np.any(np.abs(x0) > LIMIT):
             raise ConfigError(f"x0: every state value must be finite and within +-{LIMIT:g}, got {x0.tolist()}")
+        for name in ("initial_attitude", "terminal_attitude"):
+            spec = getattr(self, name)
+            if spec is None:
+                continue
+            if getattr(m, "quat_slice", None) is None:
+                raise ConfigError(f"attitude: model {m.name} has no shell attitude (only the full 3-D model has)")
+            where = "attitude." + name.split("_")[0]  # the file's key (attitude.initial, attitude.terminal)
+            object.__setattr__(self, name, attitude.quaternion(spec, where))
+        if self.initial_attitude is not None:
+            x0 = x0.copy()
+            x0[m.quat_slice] = self.initial_attitude
         object.__setattr__(self, "x0", x0)  # a list given in Python is the array the solvers index
         valid = set(m.report_names)
         for sect in ("initial", "terminal"):

@@ -191,6 +191,11 @@ def _ground_position(model, x0: np.ndarray) -> tuple[float, float]:
     return float(rep["x"][0]), float(rep["y"][0])
 
 
+def _attitude(cfg: Any) -> dict | None:
+    """An attitude section as the mapping :func:`sphere_opt.core.attitude.quaternion` reads, or None."""
+    return None if cfg is None else cfg.model_dump(exclude_none=True)
+
+
 def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
     """Turn a validated config into a :class:`Problem` (raises ConfigError on bad values)."""
     params = RobotParams().with_overrides(**cfg.model.params)
@@ -225,6 +230,13 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
     if cfg.path is not None and len(model.ground) == 1 and cfg.path.type not in ("line", "polyline"):
         raise ConfigError(f"path: {model.name} rolls along a line (a planar model cannot follow a {cfg.path.type})")
     b = cfg.bounds
+    att = cfg.attitude
+    if (
+        att is not None
+        and att.initial is not None
+        and {"phi", "theta", "psi"} & set(cfg.initial_state.model_fields_set)
+    ):
+        raise ConfigError("attitude.initial: give the initial attitude once, here or as initial_state.phi/theta/psi")
     return Problem(
         name=cfg.name or "problem",
         model=model,
@@ -239,6 +251,8 @@ def build_problem(cfg: ProblemCfg, base_dir: str | Path = ".") -> Problem:
         law=law,
         law_params=law_params,
         choices=tuple(cfg.choices),
+        initial_attitude=_attitude(att.initial if att else None),
+        terminal_attitude=_attitude(att.terminal if att else None),
         **solver_settings(cfg, base_dir),
     )
 

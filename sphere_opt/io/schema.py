@@ -253,6 +253,31 @@ else:
     )
 
 
+class AxisAngleCfg(Strict):
+    axis: tuple[Finite, Finite, Finite] = Field(description="the rotation axis, world axes (any non-zero length)")
+    angle: Finite | None = Field(None, description="the rotation angle [rad]")
+    angle_deg: Finite | None = Field(None, description="the rotation angle [deg], instead of angle")
+
+
+class AttitudeCfg(Strict):
+    """The shell's attitude, rotating body vectors into world axes: exactly one of the three forms."""
+
+    quaternion: tuple[Finite, Finite, Finite, Finite] | None = Field(
+        None, description="a unit quaternion (w, x, y, z), Hamilton convention [-]"
+    )
+    matrix: (
+        tuple[tuple[Finite, Finite, Finite], tuple[Finite, Finite, Finite], tuple[Finite, Finite, Finite]] | None
+    ) = Field(None, description="a rotation matrix, by rows [-]")
+    axis_angle: AxisAngleCfg | None = Field(None, description="a rotation about an axis")
+
+
+class AttitudeSectionCfg(Strict):
+    initial: AttitudeCfg | None = Field(None, description="the attitude at t = 0 (instead of phi, theta, psi)")
+    terminal: AttitudeCfg | None = Field(
+        None, description="the attitude required at T; its error is the geodesic angle [rad], either quaternion sign"
+    )
+
+
 class _ProblemFields(Strict):
     """A problem file. ``kind: simulate`` prescribes torques; ``kind: optimize`` asks a solver.
     ``solver`` names the solver used by default; each solver's own section (``integrator`` for
@@ -291,6 +316,9 @@ class _ProblemFields(Strict):
         {},
         description="boundary conditions at T on report quantities of the model "
         "(e.g. x: 5, v: 1.5) [each quantity's unit]",
+    )
+    attitude: AttitudeSectionCfg | None = Field(
+        None, description="the shell's attitude at t = 0 and at T (full 3-D model)"
     )
     steady_arrival: bool = Field(
         False, description="arrive rolling steadily with the motors idle: the model's steady quantities vanish at T"

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from ..core.attitude import QUAT_NAMES
 from ..core.params import RobotParams
 from ..core.paths import safe_sqrt
 from .base import (
@@ -77,6 +78,7 @@ REPORT_NAMES = (
     "contact_N",
     "contact_Fx",
     "contact_Fy",
+    *QUAT_NAMES,
 )
 STATE_FIELDS = (
     StateField("x", 1, "m", "position of the shell centre"),
@@ -239,6 +241,8 @@ def full_3d(params: RobotParams | None = None) -> Model:
         pend_wy=k["omega_p"][1],
         pend_wz=k["omega_p"][2],
         **contact_report(*contact),
+        # the unit attitude quaternion, for the attitude conditions and error (core.attitude)
+        **dict(zip(QUAT_NAMES, ca.vertsplit(q[2:6] / ca.norm_2(q[2:6])))),
     )
     assert tuple(rep) == REPORT_NAMES
     return Full3DModel(

@@ -38,6 +38,7 @@ import numpy as np
 
 from ..core import objectives
 from ..core.constraints import (
+    AttitudeCondition,
     BoundaryCondition,
     BoundsContext,
     FrictionCone,
@@ -284,6 +285,11 @@ class ShootingNLP:
                 if ca.depends_on(vals[i], w):
                     ((lo, hi),) = conds[n].nlp_bounds(None, self.settings.eq_tol)
                     add(conds[n].name, vals[i], lo, hi)
+        for c in cons:
+            if isinstance(c, AttitudeCondition):
+                assert problem.model.quat_slice is not None  # a Problem with an attitude has a quaternion
+                ((lo, hi),) = c.nlp_bounds(None, self.settings.eq_tol)
+                add(c.name, c.rows(X[problem.model.quat_slice, -1]), lo, hi)
         by = by_name(cons)
         tau, slew = by["tau"], by.get("tau_rate")
         assert isinstance(tau, TorqueBound)

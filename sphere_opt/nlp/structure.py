@@ -81,6 +81,7 @@ class Structure:
     objective: Objective  # the terms' options (weights zeroed: they are parameters)
     slack_rows: tuple[int, ...]  # rows at a point of each abs-integral term (:attr:`slack_terms`)
     ipopt: tuple[tuple[str, object], ...]
+    attitude: tuple[float, ...] = ()  # the terminal attitude's target quaternion (its rows are made from it), or ()
 
     # --- sizes and objective terms ---------------------------------------------------------
     @property
@@ -367,4 +368,5 @@ def structure_of(
         slack_rows=slack_rows,
         objective=objective,
         ipopt=tuple(sorted(ipopt.items())),
+        attitude=() if problem.terminal_attitude is None else tuple(float(c) for c in problem.terminal_attitude),
     )

@@ -8,6 +8,7 @@ One term per kind of place, each a small SX Function mapped over its instances:
 * ``chain_T`` and one ``chain_<term>`` per peak objective term (N - 1): the equalities chaining
   the per-interval copies of T and of the epigraph variables;
 * ``bc0``, ``bcT`` (1): boundary conditions on torque-dependent report quantities;
+* ``attitude`` (1): the three rows of the terminal attitude (``core.attitude.error_rows``);
 * ``point`` (constraint points) and ``check`` (check points): the rows at a path point of every
   path constraint (``sphere_opt.core.constraints``: angles, powers, friction cone, power sums, path
   tolerance) and of every peak objective term (``sphere_opt.core.objectives``: its epigraph rows),
@@ -32,7 +33,7 @@ import casadi as ca
 import numpy as np
 
 from ..core import objectives
-from ..core.constraints import BoundaryCondition, Constraint, Sweep
+from ..core.constraints import AttitudeCondition, BoundaryCondition, Constraint, Sweep
 from ..core.objectives import PointQuantities
 from ..models.base import Model
 from .assembly import SumOfTerms, make_term
@@ -163,6 +164,9 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     for at in ("0", "T"):
         for bc in bcs[at]:
             block(bc.name, 1, owner=bc)
+    attitude = AttitudeCondition(st.attitude) if st.attitude else None
+    if attitude is not None:
+        block(attitude.name, 3, owner=attitude)
     probe = rows_at(
         quantities(ca.SX.sym("x", nx), ca.SX.sym("u", st.nu), ca.SX.sym("t"), ca.SX.sym("T")), lambda t: ca.SX.sym("e")
     )
@@ -269,6 +273,25 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
                     np.zeros((1, 0)),
                 )
             )
+
+    if attitude is not None:
+        assert model.quat_slice is not None  # a Problem with an attitude has a quaternion
+        loc = _Vars(1)
+        xs = sz * loc.add("z", col[[N]])
+        terms.append(
+            make_term(
+                "attitude",
+                loc.v(),
+                p,
+                none,
+                attitude.rows(xs[model.quat_slice]),
+                0,
+                ca.SX.zeros(na),
+                loc.index(),
+                [start[attitude.name] + np.arange(3)],
+                np.zeros((1, 0)),
+            )
+        )
 
     # --- path points (constraint points, then check points) -------------------------------------
     i_pts = np.arange(M)

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..core.attitude import QUAT_NAMES
 from ..core.constraints import problem_constraints
 from ..core.encoding import Encoding
 from ..core.metrics import compute_metrics, constraint_violations
@@ -92,6 +93,7 @@ def needed_report(problem: Problem) -> tuple[str, ...]:
     need = {"x", "y", *(q for m in problem.model.motors for q in (m.torque, m.power))}
     need |= set(problem.initial) | set(problem.terminal_conditions()) | set(problem.bounds.angles)
     need |= {"contact_N", "contact_Fx", "contact_Fy"} if problem.bounds.friction is not None else set()
+    need |= set(QUAT_NAMES) if problem.terminal_attitude is not None else set()
     return tuple(n for n in problem.model.report_names if n in need)
 
 
