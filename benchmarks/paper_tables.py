@@ -260,6 +260,40 @@ class Footnotes:
         )
 
 
+# The reconfiguration problems (issue 32): rest to rest to a position and a shell attitude; every
+# solver that applies, the triangle baseline (Bai, Svinin and Yamamoto 2018) among them.
+ATTITUDE_PROBLEMS = ("reorient_z90", "reconfigure", "reorient_z90_time")
+ATTITUDE_COLUMNS = (
+    ("effort", "effort ∫τ² dt [N² m² s]"),
+    ("final_time", "time [s]"),
+    ("attitude_error", "attitude error [rad]"),
+    ("position_error", "position error [m]"),
+)
+
+
+def attitude_table(runs: dict, notes: Footnotes) -> list[str]:
+    """One row per solver run of each reconfiguration problem: effort, time, attitude and
+    position error on the CVODES replay; a flagged run's numbers marked (footnotes)."""
+    lines = [
+        "### Reconfiguration: position and shell attitude",
+        "",
+        "Rest to rest to a position and an attitude of the shell (`attitude: terminal` in the problem file; "
+        "the error is the geodesic angle). The triangle baseline rolls three straight legs along geodesics "
+        "(each planned by collocation on its line); collocation, shooting and the GA solve the whole problem.",
+        "",
+        "| problem | method | " + " | ".join(h for _, h in ATTITUDE_COLUMNS) + " | status |",
+        "|---|---|" + "---|" * (len(ATTITUDE_COLUMNS) + 1),
+    ]
+    for name in ATTITUDE_PROBLEMS:
+        comp = runs.get(name)
+        if comp is None:
+            continue
+        for row in comp["rows"]:
+            cells = [notes.cell(name, row, key) for key, _ in ATTITUDE_COLUMNS]
+            lines.append(f"| `{name}` | {row['solver']} | " + " | ".join(cells) + f" | {status_label(row)} |")
+    return lines + [""]
+
+
 def _get(row: dict | None, key: str):
     if not row:
         return None
@@ -271,7 +305,9 @@ def run_all(out: Path, seed: int, only: list[str] | None = None) -> dict:
     directly run figures; each with its own wall time."""
     runs: dict[str, dict] = {}
     times: dict[str, float] = {}
-    needed = sorted({r[1] for r in ROWS} | {r[4] for r in ROWS if r[4]} | {"paper_fig4_forward"})
+    needed = sorted(
+        {r[1] for r in ROWS} | {r[4] for r in ROWS if r[4]} | {"paper_fig4_forward"} | set(ATTITUDE_PROBLEMS)
+    )
     if only:
         needed = [n for n in needed if n in only]
     out_direct = {}
@@ -387,6 +423,7 @@ def results_table(runs: dict, direct: dict | None = None) -> str:
         "",
     ]
     lines += friction_table(runs, notes)
+    lines += attitude_table(runs, notes)
     lines += direct_table(direct or {}, notes)
     lines += notes.lines()
     lines += [

@@ -32,7 +32,8 @@ def _unit(q: np.ndarray, where: str) -> np.ndarray:
         raise ConfigError(f"{where}: a quaternion must be finite and non-zero, got {q.tolist()}")
     if abs(n - 1.0) > 1e-6:
         raise ConfigError(f"{where}: a quaternion must have norm 1 (to 1e-6), got norm {n:.9g}")
-    return q / n
+    out: np.ndarray = q / n
+    return out
 
 
 def from_matrix(R: np.ndarray, where: str = "attitude.matrix") -> np.ndarray:
@@ -57,7 +58,8 @@ def from_matrix(R: np.ndarray, where: str = "attitude.matrix") -> np.ndarray:
         q[1 + i] = 0.25 * s
         q[1 + j] = (R[j, i] + R[i, j]) / s
         q[1 + m] = (R[m, i] + R[i, m]) / s
-    return q / np.linalg.norm(q)
+    out: np.ndarray = q / np.linalg.norm(q)
+    return out
 
 
 def from_axis_angle(axis: Sequence[float], angle: float, where: str = "attitude.axis_angle") -> np.ndarray:

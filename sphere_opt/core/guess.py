@@ -50,7 +50,8 @@ def along_path(problem: Problem) -> Guess:
     """An interpolated guess: the model's reference motion (:meth:`Model.reference_motion`) over
     the horizon's final time (a free horizon's starting value), e.g. a smooth motion meeting the
     terminal conditions (planar) or following the path (full model), with a consistent attitude
-    and a hanging pendulum."""
+    and a hanging pendulum; on the way to a terminal attitude, the geodesic legs that reach it."""
     T = problem.horizon.T
-    x_of, u_of = problem.model.reference_motion(problem.x0, T, problem.terminal_conditions(), problem.path)
+    att = {} if problem.terminal_attitude is None else {"attitude": problem.terminal_attitude}  # the full model's
+    x_of, u_of = problem.model.reference_motion(problem.x0, T, problem.terminal_conditions(), problem.path, **att)
     return Guess(T, x_of, u_of, "interpolation")

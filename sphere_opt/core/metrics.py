@@ -89,10 +89,11 @@ def compute_metrics(
     Returns float arrays of shape () (or (B,)), except ``final_position`` (2,) (or (B, 2)) and
     ``final_attitude`` (4,) (or (B, 4)): final_time, final_position, distance, with x and y
     terminal conditions position_error [m], with a terminal attitude final_attitude (the unit
-    quaternion (w, x, y, z) at T) and attitude_error (the geodesic angle to it) [rad], peak_<power> of each motor (peak_power1, ...), peak_power_sum, every
-    objective term's value (``sphere_opt.core.objectives``: peak_power, effort, energy, and with a
-    path path_error), boundary_error, constraint_violation, worst_constraint, objective, and
-    with a path max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time and
+    quaternion (w, x, y, z) at T) and attitude_error (the geodesic angle to it) [rad],
+    peak_<power> of each motor (peak_power1, ...), peak_power_sum, every objective term's value
+    (``sphere_opt.core.objectives``: peak_power, effort, energy, and with a path path_error),
+    boundary_error, constraint_violation, worst_constraint, objective, and with a path
+    max_path_error, max_path_error_pct, rms_path_error, swept_angle, join_time and
     max_path_error_after_join (:func:`join_time`, with the path tolerance, 0.05 m without one);
     with the contact force in ``rep`` (``contact_N``, ...), :func:`contact_metrics`.
     ``motion``: the :class:`Motion` of (rep, t), if one is at hand (its results are shared).

@@ -2,8 +2,9 @@
 
 Two views side by side. **Top view:** the desired path (when the problem has one) and the
 robot's path drawn behind it up to now, the shell's outline, the great circle of the shell's
-body x-y plane and two markers on the body x axis (turned by the attitude, so the shell's
-rolling and spinning can be seen), and the pendulum projected onto the ground. **Side view**
+body x-y plane, two markers on the body x axis and the three body axes (x red, y green, z blue,
+from the centre to the shell: turned by the attitude, so the shell's rolling, spinning and
+reorientation can be seen), and the pendulum projected onto the ground. **Side view**
 (looking along +y, following the robot): the ground, the shell, the same great circle and
 markers, and the pendulum's link and mass swinging inside. Parts of the great circle on the far
 side of the shell are drawn faint.
@@ -23,9 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.attitude import QUAT_NAMES
 from ..core.errors import ConfigError, one_line
 from ..core.params import RobotParams
 from ..models import build_model
+from ..models.rotations import quat_matrix_np
 
 
 @dataclass
@@ -82,6 +85,8 @@ def read_motion(folder: str | Path) -> Motion:
         raise ConfigError(f"{folder}/result.json: {one_line(exc)}") from None
     phi, theta, psi, lam, xi = (full[k] for k in ("phi", "theta", "psi", "lam", "xi"))
     R = _rot(0, phi) @ _rot(1, theta) @ _rot(2, psi)  # R_s = Rx(phi) Ry(theta) Rz(psi)
+    if all(n in head for n in QUAT_NAMES):  # the quaternion itself: exact through the Euler singularity
+        R = np.stack([quat_matrix_np(data[i, [head.index(n) for n in QUAT_NAMES]]) for i in range(len(data))])
     Rp = R @ _rot(1, lam) @ _rot(0, xi)  # R_p = R_s Ry(lam) Rx(xi); the mass along -z7
     d = -Rp[:, :, 2]
     return Motion(
@@ -230,6 +235,8 @@ def _setup(fig, top, side, m: Motion) -> dict:
         a[f"mark_{view}"] = ax.plot([], [], "o", color="darkorange", ms=5, zorder=5, mec="k", mew=0.5)[0]
         a[f"arm_{view}"] = ax.plot([], [], color="0.15", lw=2.0, zorder=6)[0]
         a[f"mass_{view}"] = ax.plot([], [], "o", color="firebrick", ms=8, zorder=7, mec="k", mew=0.6)[0]
+        for k, colour in enumerate(AXIS_COLOURS):
+            a[f"axis{k}_{view}"] = ax.plot([], [], color=colour, lw=1.6, zorder=5)[0]
     a["side_trail"] = side.plot([], [], color="#1f77b4", lw=1.0, alpha=0.6)[0]
     top.legend(loc="upper left", fontsize=7)
     a["clock"] = fig.suptitle("")
@@ -241,6 +248,7 @@ def _setup(fig, top, side, m: Motion) -> dict:
 _U = np.linspace(0.0, 2 * np.pi, 73)
 GREAT_CIRCLE = np.stack([np.cos(_U), np.sin(_U), np.zeros_like(_U)], -1)  # body x-y plane, unit radius
 MARKERS = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])
+AXIS_COLOURS = ("#d62728", "#2ca02c", "#1f3fbf")  # body x, y, z
 
 
 def _split(P: np.ndarray, front: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -269,5 +277,8 @@ def _draw(a: dict, m: Motion, s: dict, k: int, tq: np.ndarray) -> None:
         a[f"mark_{view}"].set_data(mk[:, h], mk[:, v])
         a[f"arm_{view}"].set_data([O[h], mass[h]], [O[v], mass[v]])
         a[f"mass_{view}"].set_data([mass[h]], [mass[v]])
+        for k in range(3):  # the body axes, centre to shell
+            tip = O + m.Rs * R[:, k]
+            a[f"axis{k}_{view}"].set_data([O[h], tip[h]], [O[v], tip[v]])
     a["side"].set_xlim(x - 3 * m.Rs, x + 3 * m.Rs)
     a["clock"].set_text(f"{m.name} · {m.solver} · {m.model}    t = {tq[k]:6.2f} s")

@@ -28,6 +28,7 @@ import numpy as np
 from ..core.attitude import QUAT_NAMES
 from ..core.params import RobotParams
 from ..core.paths import safe_sqrt
+from . import geodesic
 from .base import (
     Model,
     Motor,
@@ -125,20 +126,34 @@ class Full3DModel(Model):
         return np.concatenate([[g("x"), g("y")], q, [g("lam"), g("xi")], omega, [g("lam_dot"), g("xi_dot")]])
 
     def reference_motion(
-        self, x0: np.ndarray, T: float, terminal: Mapping[str, float], path: PathSpec | None
+        self,
+        x0: np.ndarray,
+        T: float,
+        terminal: Mapping[str, float],
+        path: PathSpec | None,
+        attitude: np.ndarray | None = None,
     ) -> tuple[TimeFunction, TimeFunction]:
         """Rolling without slip from x0's position and attitude onto ``path``, or without one
         towards the ``terminal`` position and velocity (:func:`.rolling.ground_reference`),
         sampled every 5 ms (at least 3001 samples) and interpolated; the pendulum hangs straight
-        down, offset to x0's lam and xi; zero torques."""
+        down, offset to x0's lam and xi; zero torques. With a terminal ``attitude`` (unit
+        quaternion (4,)) and terminal x, y, no path: the three geodesic legs that reach both
+        (:mod:`.geodesic`, rest to rest, without spin), so the guess meets the attitude."""
         n = max(3001, int(T / 0.005) + 1)
         tf = np.linspace(0.0, T, n)
+        legs = attitude is not None and path is None and "x" in terminal and "y" in terminal
 
         @functools.cache  # the states, rolled on the first call of x_of (a caller that reads
         def states() -> np.ndarray:  # only the torques, e.g. the GA's reference start, does not pay)
             v0 = self.params.Rs * np.array([x0[9], -x0[8]])  # rolling: vx = Rs wy, vy = -Rs wx
-            pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf, v0, terminal)
-            X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float))
+            if legs:
+                p0, q0 = np.asarray(x0[:2], dtype=float), np.asarray(x0[2:6], dtype=float)
+                dp = np.array([terminal["x"], terminal["y"]]) - p0
+                ll = geodesic.plan_legs(dp, q0, np.asarray(attitude), self.params.Rs, 3, starts=24)
+                pos = geodesic.legs_positions(p0, ll, geodesic.leg_durations(ll, T), tf)
+            else:
+                pos = ground_reference(np.asarray(x0[:2], dtype=float), path, T, tf, v0, terminal)
+            X = rolling_states(self, tf, pos, np.asarray(x0[2:6], dtype=float), spin=not legs)
             X[6:8] += (x0[6:8] - X[6:8, 0])[:, None]  # keep the given initial joint angles
             return X
 

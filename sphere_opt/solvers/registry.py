@@ -49,6 +49,7 @@ MODULES = (
     "ga",
     "shooting",
     "collocation",
+    "triangle",
 )
 
 # The solver of a problem that names none, by the problem's kind.

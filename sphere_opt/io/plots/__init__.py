@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .attitude import attitude_figure
 from .contact import contact_figure
 from .motion import path_error_figure, path_figure, plan_replay_figure
 from .overlay import overlay_figures, overlay_path_figure, overlay_signal_figure
@@ -28,6 +29,7 @@ FIGURES = {
     "powers": powers_figure,
     "convergence": convergence_figure,
     "contact": contact_figure,
+    "attitude": attitude_figure,
 }
 
 
@@ -61,6 +63,7 @@ __all__ = [
     "torques_figure",
     "powers_figure",
     "convergence_figure",
+    "attitude_figure",
     "overlay_signal_figure",
     "overlay_path_figure",
     "parse_formats",

@@ -11,7 +11,11 @@ The agreement figures, all maxima over the run unless said otherwise:
   result: as saved in result.json, from the integrator's own work quadrature);
 * ``normal_force_diff_max``, ``tangential_force_diff_max`` [N]: MuJoCo's contact force against
   the model's ``contact`` Function on the result's motion; ``slip_max`` [m/s]: MuJoCo's slip
-  speed at the contact; ``friction_required_mujoco``: max |F_t| / N in MuJoCo.
+  speed at the contact; ``friction_required_mujoco``: max |F_t| / N in MuJoCo;
+* ``attitude_diff_max``, ``attitude_diff_final`` [rad]: the geodesic angle between the two
+  shells' attitudes (a result that reports its quaternion); ``attitude_error_mujoco`` [rad] and
+  ``position_error_mujoco`` [m]: MuJoCo's final attitude and position against the problem's
+  terminal ones, where its file sets them.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import time
 
 import numpy as np
 
+from ...core.attitude import QUAT_NAMES, geodesic_angle
 from ...core.metrics import contact_metrics
 from .folder import ResultFolder, read_result_folder
 from .mjmodel import MujocoSettings
@@ -39,6 +44,14 @@ def run_mujoco(res: ResultFolder, settings: MujocoSettings | None = None) -> Muj
     return mujoco_replay(res.params, res.full_state0(), res.torque(), float(t[-1]), dt_out, settings)
 
 
+def _angle_between(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The geodesic angle [rad] between attitudes p and q (4, n), sample by sample, either sign."""
+    p, q = p / np.linalg.norm(p, axis=0), q / np.linalg.norm(q, axis=0)
+    dot = np.abs(np.sum(p * q, axis=0))
+    out: np.ndarray = 2 * np.arctan2(np.sqrt(np.clip(1 - dot**2, 0, None)), dot)
+    return out
+
+
 def compare_runs(res: ResultFolder, run: MujocoRun) -> dict:
     """The agreement figures (module docstring) of a MuJoCo run against the result."""
     c, t = res.columns, res.t
@@ -54,6 +67,15 @@ def compare_runs(res: ResultFolder, run: MujocoRun) -> dict:
         "energy_work_residual_result": res.metrics.get("energy_work_residual"),
         "slip_max": float(run.slip.max()),
     }
+    if all(n in c for n in QUAT_NAMES):
+        q_run = np.vstack([_on(t, run, run.x[2 + k]) for k in range(4)])
+        q_res = np.vstack([c[n] for n in QUAT_NAMES])
+        ang = _angle_between(q_run, q_res)
+        out["attitude_diff_max"], out["attitude_diff_final"] = float(ang.max()), float(ang[-1])
+    if "attitude" in res.targets:
+        out["attitude_error_mujoco"] = float(geodesic_angle(res.targets["attitude"], run.x[2:6, -1]))
+    if "x" in res.targets:
+        out["position_error_mujoco"] = float(np.hypot(run.x[0, -1] - res.targets["x"], run.x[1, -1] - res.targets["y"]))
     mj = contact_metrics({"contact_N": run.N, "contact_Fx": run.F_t[0], "contact_Fy": run.F_t[1]})
     out["friction_required_mujoco"] = float(mj["friction_required"])
     if "contact_N" in c:

@@ -18,8 +18,16 @@ LINES = (
     "tangential_force_diff_max",
     "friction_required_result",
     "friction_required_mujoco",
+    "attitude_diff_max",
+    "attitude_diff_final",
+    "attitude_error_mujoco",
+    "position_error_mujoco",
 )
 UNITS = {
+    "attitude_diff_max": "rad",
+    "attitude_diff_final": "rad",
+    "attitude_error_mujoco": "rad",
+    "position_error_mujoco": "m",
     "path_diff_max": "m",
     "path_diff_final": "m",
     "lam_diff_max": "rad",

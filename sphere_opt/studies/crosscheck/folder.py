@@ -6,13 +6,15 @@ it can be pointed there.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from ...core.attitude import QUAT_NAMES, quaternion
 from ...core.errors import ConfigError, one_line
 from ...core.params import RobotParams
 from ...io.files import finite_columns, read_result_json, read_table
@@ -32,6 +34,8 @@ class ResultFolder:
         control_law: result.json's ``extra.control_law`` (collocation's torque samples), or None.
         integrator: what made trajectory.csv (``cvodes replay``, ``simulate (rk4)``, ...).
         metrics: result.json's metrics of trajectory.csv (the replay's when replayed).
+        targets: the problem's terminal position ``x``, ``y`` [m] and ``attitude`` (unit
+            quaternion (4,)) where its file sets them (result.json's problem source).
     """
 
     path: Path
@@ -44,6 +48,7 @@ class ResultFolder:
     control_law: dict | None
     integrator: str
     metrics: dict
+    targets: dict = field(default_factory=dict)
 
     @cached_property
     def robot_model(self) -> Model:
@@ -63,7 +68,10 @@ class ResultFolder:
     def full_state0(self) -> np.ndarray:
         """The initial state as a full-model state (13,), from :attr:`full_columns`."""
         c = {k: v[0] for k, v in self.full_columns.items()}
-        quat = euler_xyz_to_quat(c["phi"], c["theta"], c["psi"])
+        if all(n in self.columns for n in QUAT_NAMES):  # the quaternion itself: no Euler singularity
+            quat = np.array([self.columns[n][0] for n in QUAT_NAMES])
+        else:
+            quat = euler_xyz_to_quat(c["phi"], c["theta"], c["psi"])
         return np.array(
             [c["x"], c["y"], *quat, c["lam"], c["xi"], c["wx"], c["wy"], c["wz"], c["lam_dot"], c["xi_dot"]]
         )
@@ -131,4 +139,20 @@ def read_result_folder(folder: str | Path) -> ResultFolder:
         (meta.get("extra") or {}).get("control_law"),
         integrator,
         metrics,
+        _targets(meta, path),
     )
+
+
+def _targets(meta: dict, path: Path) -> dict:
+    """The terminal position and attitude of the problem file behind result.json, where it sets them."""
+    cfg = (meta.get("problem_source") or {}).get("config") or {}
+    term, out = cfg.get("terminal") or {}, dict[str, Any]()
+    if "x" in term and "y" in term:
+        out["x"], out["y"] = float(term["x"]), float(term["y"])
+    att = (cfg.get("attitude") or {}).get("terminal")
+    if att is not None:
+        try:
+            out["attitude"] = quaternion(att, "attitude.terminal")
+        except ConfigError as exc:
+            raise ConfigError(f"{path}/result.json: problem_source: {exc}") from None
+    return out
