@@ -273,7 +273,10 @@ ATTITUDE_COLUMNS = (
 
 def attitude_table(runs: dict, notes: Footnotes) -> list[str]:
     """One row per solver run of each reconfiguration problem: effort, time, attitude and
-    position error on the CVODES replay; a flagged run's numbers marked (footnotes)."""
+    position error on the CVODES replay; a flagged run's numbers marked (footnotes). Nothing
+    when no reconfiguration problem was run."""
+    if not any(name in runs for name in ATTITUDE_PROBLEMS):
+        return []
     lines = [
         "### Reconfiguration: position and shell attitude",
         "",

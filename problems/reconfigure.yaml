@@ -1,11 +1,11 @@
 # Complete reconfiguration (issue 32): to (3, 2) m and a given shell attitude, rest to rest.
 kind: optimize
 description: >
-  Full 3-D model. From rest at the origin to rest at (3, 2) m in 15 s, the shell ending turned by
-  120 degrees about the axis (1, 1, 1) (its body axes cycled: x to y, y to z, z to x), with the
-  least effort (the integral of tau^2 dt).
+  Full 3-D model. From rest at the origin to rest at (3, 2) m in 15 s, the shell ending pitched by
+  60 degrees about its y axis and then turned by 90 degrees about the vertical (R = Rz(90) Ry(60)),
+  with the least effort (the integral of tau^2 dt).
 choices:
-  - "Attitude: 120 deg about (1, 1, 1) / sqrt(3), a rotation no straight roll gives (its axis is not horizontal), so the path must bend; error the geodesic angle, either quaternion sign."
+  - "Attitude: R = Rz(90 deg) Ry(60 deg), given as a rotation matrix: no straight roll gives it (its axis is not horizontal), so the path must bend; the body y axis ends horizontal (along -x), where the pendulum can hang (with body y vertical it would have to lie along motor 1's axis, xi = 90 deg, where the model is singular); error the geodesic angle, either quaternion sign."
   - "At rest at both ends (every rate zero; at T the pendulum down, the motors idle)."
   - "Horizon fixed at 15 s (the paper has no such task); |tau| <= 6 N m; least effort, as Bai, Svinin and Yamamoto (2018)."
 model:
@@ -16,7 +16,8 @@ initial: {tau1: 0.0, tau2: 0.0}
 terminal: {x: 3.0, y: 2.0, wx: 0.0, wy: 0.0, wz: 0.0, lam_dot: 0.0, xi_dot: 0.0}
 steady_arrival: true
 attitude:
-  terminal: {axis_angle: {axis: [1.0, 1.0, 1.0], angle_deg: 120.0}}
+  terminal:
+    matrix: [[0.0, -1.0, 0.0], [0.5, 0.0, 0.8660254037844386], [-0.8660254037844386, 0.0, 0.5]]
 bounds:
   tau: [-6.0, 6.0]
 objective: {effort: 1.0}

@@ -133,3 +133,47 @@ def test_three_legs_reach_the_reconfiguration_targets():
         d, qs = compose(legs, problem.model.params.Rs, x0[2:6])
         assert np.allclose(d, dp, atol=1e-9)
         assert attitude.geodesic_angle(problem.terminal_attitude, qs[-1]) < 1e-9
+
+
+def test_problem_in_python_takes_every_form_and_writes_x0():
+    from sphere_opt.core.problem import Horizon, Problem
+
+    m = full_3d()
+    q = attitude.from_axis_angle([1, 0, 0], 0.4)
+    for spec in (q, quat_matrix_np(q), {"axis_angle": {"axis": [1, 0, 0], "angle": 0.4}}):
+        p = Problem("p", m, m.state_from({}), Horizon(5.0), initial_attitude=spec, terminal_attitude=spec)
+        assert attitude.geodesic_angle(q, p.x0[2:6]) < 1e-12
+        assert attitude.geodesic_angle(q, p.terminal_attitude) < 1e-12
+    from sphere_opt.models import planar_exact
+
+    pl = planar_exact()
+    with pytest.raises(ConfigError, match="no shell attitude"):
+        Problem("p", pl, pl.state_from({}), Horizon(5.0), terminal_attitude=q)
+
+
+def test_the_file_gives_the_initial_attitude_once(tmp_path):
+    text = (PROBLEMS / "reorient_z90.yaml").read_text()
+    both = tmp_path / "both.yaml"
+    both.write_text(
+        text.replace("initial_state: {x: 0.0, y: 0.0}", "initial_state: {x: 0.0, y: 0.0, psi: 0.3}").replace(
+            "attitude:\n", "attitude:\n  initial: {quaternion: [1.0, 0.0, 0.0, 0.0]}\n"
+        )
+    )
+    with pytest.raises(ConfigError, match="attitude.initial"):
+        load_problem(both)
+    one = tmp_path / "one.yaml"
+    one.write_text(text.replace("attitude:\n", "attitude:\n  initial: {axis_angle: {axis: [0, 0, 1], angle: 0.3}}\n"))
+    problem, _ = load_problem(one)
+    assert attitude.geodesic_angle(attitude.from_axis_angle([0, 0, 1], 0.3), problem.x0[2:6]) < 1e-12
+
+
+def test_the_guess_rolls_the_geodesic_legs_onto_the_target():
+    """Collocation's guess on the way to a terminal attitude ends on it (rolled, no spin)."""
+    from sphere_opt.core.guess import along_path
+
+    problem, _ = load_problem(PROBLEMS / "octant.yaml")
+    g = along_path(problem)
+    X = g.x(np.linspace(0.0, g.T, 1001))
+    assert attitude.geodesic_angle(problem.terminal_attitude, X[2:6, -1]) < 1e-6
+    assert np.hypot(X[0, -1] - problem.terminal["x"], X[1, -1] - problem.terminal["y"]) < 1e-9
+    assert np.max(np.abs(X[7])) < 1.3  # the hanging pendulum within collocation's xi guard

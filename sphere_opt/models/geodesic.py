@@ -41,12 +41,35 @@ def compose(legs: list[Leg], Rs: float, q0: np.ndarray) -> tuple[np.ndarray, lis
     return dp, out
 
 
+def hanging_xi(legs: list[Leg], Rs: float, q0: np.ndarray, per_leg: int = 25) -> float:
+    """The largest |xi| [rad] of a pendulum hanging straight down along the legs (sampled):
+    xi = -asin(R[2, 1]), the body y axis's height; at |xi| = pi / 2 (motor 1's axis vertical)
+    the full model is singular, which its NLPs guard against (collocation's ``xi_guard``)."""
+    from .rotations import quat_matrix_np
+
+    q, worst = np.asarray(q0, dtype=float), 0.0
+    for leg in legs:
+        for f in np.linspace(0.0, 1.0, per_leg):
+            R = quat_matrix_np(quat_mul_np(Leg(leg.beta, f * leg.s).quaternion(Rs), q))
+            worst = max(worst, abs(float(np.arcsin(np.clip(R[2, 1], -1.0, 1.0)))))
+        q = quat_mul_np(leg.quaternion(Rs), q)
+    return worst
+
+
 def plan_legs(
-    dp: np.ndarray, q0: np.ndarray, q_T: np.ndarray, Rs: float, n_legs: int = 3, starts: int = 64, seed: int = 0
+    dp: np.ndarray,
+    q0: np.ndarray,
+    q_T: np.ndarray,
+    Rs: float,
+    n_legs: int = 3,
+    starts: int = 64,
+    seed: int = 0,
+    xi_max: float = 1.0,
 ) -> list[Leg]:
     """The shortest sequence of ``n_legs`` geodesic legs (of those found from ``starts`` seeded
     starts) that moves the centre by ``dp`` (2,) [m] and turns the shell from q0 to q_T (either
-    sign); ValueError when none meets them to 1e-10."""
+    sign), of those whose hanging pendulum keeps |xi| <= xi_max [rad] (:func:`hanging_xi`; none:
+    the one with the least |xi|); ValueError when none meets them to 1e-10."""
     from scipy.optimize import least_squares
 
     q_T = np.asarray(q_T, dtype=float)
@@ -59,7 +82,7 @@ def plan_legs(
         return np.concatenate([d - dp, sign * q - q_T])
 
     rng = np.random.default_rng(seed)
-    best: tuple[float, np.ndarray] | None = None
+    found: list[tuple[float, float, np.ndarray]] = []
     scale = max(float(np.hypot(*dp)), np.pi * Rs / 2)
     for _ in range(starts):
         z0 = np.empty(2 * n_legs)
@@ -68,12 +91,12 @@ def plan_legs(
         lo = np.tile([-np.inf, 0.0], n_legs)
         sol = least_squares(residual, z0, bounds=(lo, np.inf), xtol=1e-13, ftol=1e-13, gtol=1e-13, max_nfev=400)
         if np.max(np.abs(sol.fun)) < 1e-10:
-            length = float(np.sum(sol.x[1::2]))
-            if best is None or length < best[0]:
-                best = (length, sol.x)
-    if best is None:
+            legs = [Leg(sol.x[2 * i], sol.x[2 * i + 1]) for i in range(n_legs)]
+            found.append((float(np.sum(sol.x[1::2])), hanging_xi(legs, Rs, q0), sol.x))
+    if not found:
         raise ValueError(f"no sequence of {n_legs} geodesic legs reaches the target position and attitude")
-    z = best[1]
+    ok = [f for f in found if f[1] <= xi_max]
+    z = min(ok, key=lambda f: f[0])[2] if ok else min(found, key=lambda f: f[1])[2]
     return [Leg(float(np.mod(z[2 * i] + np.pi, 2 * np.pi) - np.pi), float(z[2 * i + 1])) for i in range(n_legs)]
 
 
