@@ -8,14 +8,13 @@ description: >
   reaches it to 1e-6 rad along the three legs, and any solver may be asked for it here.
 choices:
   - "Target: at (0, pi Rs / 2) = (0, 0.785398163397448) m for Rs = 0.5 m, the shell turned by -90 deg about world z (the octant's holonomy, A / Rs^2 = pi / 2, clockwise seen from above for a counter-clockwise loop of the contact point on the plane)."
-  - "At rest at both ends (every rate zero; at T the pendulum down, the motors idle); 9 s, least effort (the integral of tau1^2 + tau2^2)."
+  - "At rest at both ends: every rate zero and, at T, the pendulum straight down (pend_dx = pend_dy = 0) with the motors idle (not steady_arrival: its pendulum rates would repeat the zero rates); 9 s, least effort (the integral of tau1^2 + tau2^2)."
 model:
   name: full_3d
 horizon: {T: 9.0}
 initial_state: {x: 0.0, y: 0.0}
 initial: {tau1: 0.0, tau2: 0.0}
-terminal: {x: 0.0, y: 0.785398163397448, wx: 0.0, wy: 0.0, wz: 0.0, lam_dot: 0.0, xi_dot: 0.0}
-steady_arrival: true
+terminal: {x: 0.0, y: 0.785398163397448, wx: 0.0, wy: 0.0, wz: 0.0, lam_dot: 0.0, xi_dot: 0.0, pend_dx: 0.0, pend_dy: 0.0, tau1: 0.0, tau2: 0.0}
 attitude:
   terminal: {axis_angle: {axis: [0.0, 0.0, 1.0], angle_deg: -90.0}}
 bounds:

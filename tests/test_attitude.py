@@ -177,3 +177,18 @@ def test_the_guess_rolls_the_geodesic_legs_onto_the_target():
     assert attitude.geodesic_angle(problem.terminal_attitude, X[2:6, -1]) < 1e-6
     assert np.hypot(X[0, -1] - problem.terminal["x"], X[1, -1] - problem.terminal["y"]) < 1e-9
     assert np.max(np.abs(X[7])) < 1.3  # the hanging pendulum within collocation's xi guard
+
+
+@pytest.mark.slow
+def test_collocation_reorients_within_the_tolerances_and_beats_the_triangle():
+    """Issue 32's criterion: collocation reaches reorient_z90 on the CVODES replay within 1e-3 rad
+    and 1 mm, with no more effort than the triangle baseline's (both replayed)."""
+    from sphere_opt import solve
+
+    problem, _ = load_problem(PROBLEMS / "reorient_z90.yaml")
+    tri = solve(problem, "triangle")
+    col = solve(problem, "collocation")
+    assert col.success, col.message
+    m = col.replay_metrics
+    assert m["attitude_error"] <= 1e-3 and m["position_error"] <= 1e-3
+    assert m["effort"] <= tri.replay_metrics["effort"]

@@ -182,6 +182,9 @@ class Solution:
             times, vals, hold = mesh, X[st.nx :, : st.N + 1], "linear"
         else:
             times, vals, hold = mesh[:-1], W, "previous"
+        # IPOPT can leave a torque held at 0 as a tiny number (-1e-152 measured), on which CVODES'
+        # BDF replay stalls at its first step: what is below 1e-100 N m is zero
+        vals = np.where(np.abs(vals) < 1e-100, 0.0, vals)
         law = ControlLaw(tuple(Samples(times, hold) for _ in range(st.nu)))
         desc = {"type": "samples", "hold": hold, "times": times.tolist(), "values": vals.tolist()}
         cols = st.traj_cols

@@ -26,11 +26,14 @@ from ..core.stats import Stats, Status
 from ..core.torques import ControlLaw, Samples
 from ..core.trajectory import Trajectory
 from ..dynamics.simulate import simulate_cvodes
-from ..models.geodesic import compose, leg_durations, plan_legs
+from ..models.geodesic import compose, leg_durations, legs_positions, plan_legs
+from ..models.rolling import rolling_states
 from .registry import SolverOptions
 
 WARM_START = False  # a construction from the legs: nothing to warm-start
-REST = {"wx": 0.0, "wy": 0.0, "wz": 0.0, "lam_dot": 0.0, "xi_dot": 0.0}
+# at rest at T: every rate zero, the pendulum down, the motors idle (not steady_arrival, whose
+# pendulum rates repeat the zero rates: redundant equality rows)
+REST = {k: 0.0 for k in ("wx", "wy", "wz", "lam_dot", "xi_dot", "pend_dx", "pend_dy", "tau1", "tau2")}
 
 
 def applies(problem: Problem) -> bool:
@@ -51,6 +54,16 @@ class Options(SolverOptions):
     replay_tol: Annotated[float, Field(gt=0)] = Field(
         1e-3, description="largest boundary error of the joined replay [m, rad, ...] for a success"
     )
+
+
+def _leg_guess(model, x_start: np.ndarray, leg, T: float) -> Trajectory:
+    """A leg's guess: rolled rest to rest along its line without spin (a quintic distance), the
+    pendulum hanging (offset to the start's joint angles), zero torques."""
+    t = np.linspace(0.0, T, max(601, int(T / 0.005) + 1))
+    pos = legs_positions(x_start[:2], [leg], np.array([T]), t)
+    X = rolling_states(model, t, pos, x_start[model.quat_slice], spin=False)
+    X[6:8] += (x_start[6:8] - X[6:8, 0])[:, None]
+    return Trajectory(model, t, model.normalize_state(X), np.zeros((model.nu, t.size)), np.zeros(t.size))
 
 
 def solve(problem: Problem, options: Options, guess=None, progress: bool = False) -> Result:
@@ -80,14 +93,13 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
             horizon=Horizon(float(T_i)),
             initial={"tau1": 0.0, "tau2": 0.0},
             terminal={"x": float(p_next[0]), "y": float(p_next[1]), **REST},
-            steady_arrival=True,
             bounds=problem.bounds,
             path=PathSpec(Polyline((tuple(p), tuple(p_next))), "radial", options.line_tolerance, 0.0, False),
             objective=Objective(effort=1.0),
             terminal_attitude=q_i,
         )
         opts = collocation.Options(scheme="radau", degree=3, intervals=options.intervals)
-        r = collocation.solve(sub, opts, progress=progress)
+        r = collocation.solve(sub, opts, guess=_leg_guess(m, start, leg, float(T_i)), progress=progress)
         results.append(r)
         ok = ok and r.status is Status.SUCCESS
         tr = r.trajectory
