@@ -78,7 +78,7 @@ def _hlines(fig) -> set[float]:
 def test_every_figure_function_runs(name, which, request):
     res = request.getfixturevalue(which)
     fig = plots.FIGURES[name](res)
-    applies = not (name == "path_error" and which == "planar") and not (name == "convergence" and which == "planar")
+    applies = which == "full" or name not in ("path_error", "convergence", "attitude")  # planar: no path, GA, attitude
     assert (fig is not None) == applies
     if fig is None:
         return

@@ -41,12 +41,19 @@ REPORT = {
     "contact_N": ("N", "normal force the ground supplies"),
     "contact_Fx": ("N", "tangential (friction) force the ground supplies, world x"),
     "contact_Fy": ("N", "tangential (friction) force the ground supplies, world y"),
+    "qw": ("-", "the shell's unit attitude quaternion (w, x, y, z), body to world: w"),
+    "qx": ("-", "the shell's unit attitude quaternion: x"),
+    "qy": ("-", "the shell's unit attitude quaternion: y"),
+    "qz": ("-", "the shell's unit attitude quaternion: z"),
 }
 
 METRICS = {
     "final_time": ("s", "the horizon T (a decision for a free horizon)"),
     "final_position": ("m", "(x, y) of the shell centre at T"),
     "distance": ("m", "length of the centre's ground path"),
+    "position_error": ("m", "distance of the centre at T from the terminal x, y"),
+    "final_attitude": ("-", "the shell's unit attitude quaternion (w, x, y, z) at T"),
+    "attitude_error": ("rad", "geodesic angle from the shell's attitude at T to the terminal one"),
     "peak_power1": ("W", "max over t of |power1|"),
     "peak_power2": ("W", "max over t of |power2|"),
     "peak_power_sum": ("W", "max over t of |power1| + |power2|"),
