@@ -1,5 +1,6 @@
-"""The shell's attitude (issue 32): the octant's exact holonomy on the full model, the attitude
-conversions and the geodesic error, the attitude condition in a problem file."""
+"""The shell's attitude (issue 32): the attitude conversions and the geodesic error, the attitude
+condition in a problem file and in Python, the guess, the triangle baseline's geometry and (slow)
+collocation against it. The octant's exact holonomy is in test_physics.py."""
 
 from __future__ import annotations
 
@@ -7,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from sphere_opt import load_problem
 from sphere_opt.core import attitude
@@ -15,56 +15,10 @@ from sphere_opt.core.constraints import AttitudeCondition, problem_constraints
 from sphere_opt.core.errors import ConfigError
 from sphere_opt.core.metrics import compute_metrics
 from sphere_opt.models import full_3d
-from sphere_opt.models.geodesic import Leg, compose, plan_legs
+from sphere_opt.models.geodesic import compose, plan_legs
 from sphere_opt.models.rotations import quat_matrix_np
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-
-
-def roll_legs(model, legs, x0, T_leg=1.0):
-    """The model's kinematics (its ode's first 8 rows, xdot = Rs wy, ydot = -Rs wx and the
-    quaternion rate) integrated along rest-to-rest straight rolls without spin (a quintic
-    distance in each leg), to 1e-12: the final (x, y, quaternion)."""
-    Rs = model.params.Rs
-    q = np.asarray(x0[:8], dtype=float)
-    for leg in legs:
-        d = np.array([np.cos(leg.beta), np.sin(leg.beta)])
-
-        def rhs(t, qq, leg=leg, d=d):
-            s = t / T_leg
-            v = leg.s * (30 * s**2 - 60 * s**3 + 30 * s**4) / T_leg  # speed of the quintic rest-to-rest
-            u = np.array([-v * d[1] / Rs, v * d[0] / Rs, 0.0, 0.0, 0.0])  # omega = z x v / Rs, no spin
-            return np.asarray(model.ode(np.concatenate([qq, u]), np.zeros(2))).ravel()[:8]
-
-        q = solve_ivp(rhs, (0.0, T_leg), q, method="DOP853", rtol=1e-13, atol=1e-14).y[:, -1]
-    return q[:2], q[2:6]
-
-
-def test_octant_turns_the_shell_by_a_quarter_turn_about_z():
-    """Forward, sideways, back by a quarter circumference each: the contact point closes an octant
-    (area pi Rs^2 / 2) and the shell turns by pi / 2 about the vertical, to 1e-6 rad; the
-    target of problems/octant.yaml is that geometry's."""
-    problem, _ = load_problem(PROBLEMS / "octant.yaml")
-    m = problem.model
-    a = np.pi * m.params.Rs / 2
-    legs = [Leg(0.0, a), Leg(np.pi / 2, a), Leg(np.pi, a)]
-    pos, q = roll_legs(m, legs, problem.x0)
-    assert np.hypot(pos[0] - problem.terminal["x"], pos[1] - problem.terminal["y"]) < 1e-9  # [m]
-    assert attitude.geodesic_angle(problem.terminal_attitude, q) < 1e-6  # [rad]
-    R = quat_matrix_np(q)
-    assert np.allclose(R @ [0, 0, 1], [0, 0, 1], atol=1e-9)  # a turn about the vertical only
-    assert np.isclose(np.arctan2(R[1, 0], R[0, 0]), -np.pi / 2, atol=1e-6)
-    _, qs = compose(legs, m.params.Rs, problem.x0[2:6])  # the closed form of models.geodesic agrees
-    assert attitude.geodesic_angle(qs[-1], q) < 1e-9
-
-
-def test_a_single_roll_does_not_turn_about_z():
-    """The counter-case: one leg forward, the same length, is a pure pitch (the test above fails
-    for a model that spins while it rolls)."""
-    m = full_3d()
-    x0 = m.state_from({})
-    _, q = roll_legs(m, [Leg(0.0, np.pi * m.params.Rs / 2)], x0)
-    assert attitude.geodesic_angle(attitude.from_axis_angle([0, 1, 0], np.pi / 2), q) < 1e-6
 
 
 def test_attitude_forms_agree_and_the_error_is_sign_free():
