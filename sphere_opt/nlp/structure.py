@@ -87,6 +87,7 @@ class Structure:
     # terminal conditions) is read off the interval's polynomial, sum_r D[r] X_r, not the next mesh
     # state (equal at a solution, by continuity)
     staged: bool = False
+    attitude: tuple[float, ...] = ()  # the terminal attitude's target quaternion (its rows are made from it), or ()
 
     # --- sizes and objective terms ---------------------------------------------------------
     @property
@@ -390,4 +391,5 @@ def structure_of(
         objective=objective,
         ipopt=tuple(sorted(ipopt.items())),
         staged=staged,
+        attitude=() if problem.terminal_attitude is None else tuple(float(c) for c in problem.terminal_attitude),
     )

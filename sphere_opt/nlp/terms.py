@@ -8,6 +8,7 @@ One term per kind of place, each a small SX Function mapped over its instances:
 * ``chain_T`` and one ``chain_<term>`` per peak objective term (N - 1): the equalities chaining
   the per-interval copies of T and of the epigraph variables;
 * ``bc0``, ``bcT`` (1): boundary conditions on torque-dependent report quantities;
+* ``attitude`` (1): the three rows of the terminal attitude (``core.attitude.error_rows``);
 * ``point`` (constraint points) and ``check`` (check points): the rows at a path point of every
   path constraint (``sphere_opt.core.constraints``: angles, powers, friction cone, power sums, path
   tolerance) and of every peak objective term (``sphere_opt.core.objectives``: its epigraph rows),
@@ -32,7 +33,7 @@ import casadi as ca
 import numpy as np
 
 from ..core import objectives
-from ..core.constraints import BoundaryCondition, Constraint, Sweep
+from ..core.constraints import AttitudeCondition, BoundaryCondition, Constraint, Sweep
 from ..core.objectives import PointQuantities
 from ..models.base import Model
 from .assembly import SumOfTerms, make_term
@@ -163,6 +164,9 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
     for at in ("0", "T"):
         for bc in bcs[at]:
             block(bc.name, 1, owner=bc)
+    attitude = AttitudeCondition(st.attitude) if st.attitude else None
+    if attitude is not None:
+        block(attitude.name, 3, owner=attitude)
     probe = rows_at(
         quantities(ca.SX.sym("x", nx), ca.SX.sym("u", st.nu), ca.SX.sym("t"), ca.SX.sym("T")), lambda t: ca.SX.sym("e")
     )
@@ -253,14 +257,18 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
             )
 
     # --- boundary conditions --------------------------------------------------------------------
-    for names, i_col, i_ctrl, at in ((st.bc0, 0, 0, "0"), (st.bcT, N, N - 1, "T")):
+    def state_at(loc: _Vars, at: str) -> ca.SX:
+        """The scaled-back state at t = 0 or T as local variables of ``loc``; at T under ``st.staged``
+        the last interval's end, sum_r D[r] X_r (every row then reads one stage)."""
+        if at == "T" and st.staged:
+            ends = [N - 1] + [st.coll_col(N - 1, j) for j in range(d)]
+            return sz * ca.mtimes(ca.reshape(loc.add("z", col[ends].reshape(1, -1)), nz, d + 1), ca.DM(st.D))
+        return sz * loc.add("z", col[[0 if at == "0" else N]])
+
+    for names, i_ctrl, at in ((st.bc0, 0, "0"), (st.bcT, N - 1, "T")):
         if names:
             loc = _Vars(1)
-            if at == "T" and st.staged:  # the last interval's end, sum_r D[r] X_r (``Structure.staged``)
-                ends = [N - 1] + [st.coll_col(N - 1, j) for j in range(d)]
-                xs = sz * ca.mtimes(ca.reshape(loc.add("z", col[ends].reshape(1, -1)), nz, d + 1), ca.DM(st.D))
-            else:
-                xs = sz * loc.add("z", col[[i_col]])
+            xs = state_at(loc, at)
             r = report_function(model, names)(xs[:nx], control(loc, xs, [i_ctrl]))
             terms.append(
                 make_term(
@@ -276,6 +284,25 @@ def collocation_terms(st: Structure, model: Model, spec) -> tuple[SumOfTerms, li
                     np.zeros((1, 0)),
                 )
             )
+
+    if attitude is not None:
+        assert model.quat_slice is not None  # a Problem with an attitude has a quaternion
+        loc = _Vars(1)
+        xs = state_at(loc, "T")
+        terms.append(
+            make_term(
+                "attitude",
+                loc.v(),
+                p,
+                none,
+                attitude.rows(xs[model.quat_slice]),
+                0,
+                ca.SX.zeros(na),
+                loc.index(),
+                [start[attitude.name] + np.arange(3)],
+                np.zeros((1, 0)),
+            )
+        )
 
     # --- path points (constraint points, then check points) -------------------------------------
     i_pts = np.arange(M)
