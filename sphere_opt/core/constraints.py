@@ -100,9 +100,9 @@ class Constraint:
         raise NotImplementedError
 
     def backed_off(self, problem: Problem, margin: float) -> Problem:
-        """``problem`` with this constraint tightened by ``margin`` [its own unit]: the path
-        constraints (kind ``path``), which an NLP meets at its points and an open-loop replay may
-        cross between them, can be; the others cannot."""
+        """``problem`` with this constraint tightened by ``margin`` [its own unit]: the
+        inequalities (kinds ``bound`` and ``path``), which an NLP meets at its points and an
+        open-loop replay may cross between them, can be; the others cannot."""
         raise ValueError(f"constraint {self.name} cannot be tightened")
 
 
@@ -193,6 +193,17 @@ class TorqueBound(Constraint):
     def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return max(abs(self.lo), abs(self.hi)) or 1.0, 0.0
 
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        # shooting meets it on its grid only, and a spline may overshoot between grid points; a
+        # side on which a torque boundary condition sits stays (the pinned value must hold)
+        _tightened(self.name, 0.5 * (self.hi - self.lo), margin)
+        torques = {m.torque for m in problem.model.motors}
+        conds = {**problem.initial, **problem.terminal_conditions()}
+        pinned = [v for q, v in conds.items() if q in torques]
+        lo = self.lo if any(np.isclose(v, self.lo) for v in pinned) else self.lo + margin
+        hi = self.hi if any(np.isclose(v, self.hi) for v in pinned) else self.hi - margin
+        return _bounds(problem, tau=(lo, hi))
+
 
 @dataclass(frozen=True)
 class SlewBound(Constraint):
@@ -209,6 +220,10 @@ class SlewBound(Constraint):
 
     def ga_scale(self, settings: GaTolerances) -> tuple[float, float]:
         return self.rate or 1.0, 0.0
+
+    def backed_off(self, problem: Problem, margin: float) -> Problem:
+        # shooting bounds the difference quotient on its grid; a spline's slope peaks between
+        return _bounds(problem, tau_rate=_tightened(self.name, self.rate, margin))
 
 
 @dataclass(frozen=True)
@@ -438,12 +453,14 @@ def by_name(constraints: Iterable[Constraint]) -> dict[str, Constraint]:
 
 
 def replay_breaks(problem: Problem, motion: Motion, tol: float) -> dict[str, float]:
-    """The path constraints (bounds, caps, the path tolerance) that ``motion``, a replay of a
-    plan, breaks by more than ``tol`` [each one's unit], with their violations: a plan whose
-    replay breaks one of them is no success, however well the NLP met it at its points."""
+    """The inequalities (kinds ``bound`` and ``path``: the torque and slew bounds, angle bounds,
+    caps, the path tolerance) that ``motion``, a replay of a plan, breaks by more than ``tol``
+    [each one's unit], with their violations: a plan whose replay breaks one of them is no
+    success, however well the NLP met it at its points. The one check of these promises for
+    collocation and shooting (the equalities have tolerances of their own)."""
     out = {}
     for c in problem_constraints(problem):
-        if c.kind == "path":
+        if c.kind in ("bound", "path"):
             v = float(np.max(motion.violations[c.name]))
             if v > tol:
                 out[c.name] = v
@@ -451,8 +468,19 @@ def replay_breaks(problem: Problem, motion: Motion, tol: float) -> dict[str, flo
 
 
 def backed_off(problem: Problem, margins: Mapping[str, float]) -> Problem:
-    """``problem`` with each named path constraint tightened by its margin (:meth:`Constraint.backed_off`)."""
+    """``problem`` with each named inequality tightened by its margin (:meth:`Constraint.backed_off`)."""
     by = {c.name: c for c in problem_constraints(problem)}
     for name, m in margins.items():
         problem = by[name].backed_off(problem, m)
     return problem
+
+
+def widened(
+    problem: Problem, margins: Mapping[str, float], breaks: Mapping[str, float]
+) -> tuple[Problem, dict[str, float]]:
+    """The back-off step of a plan whose replay ``breaks`` inequalities (:func:`replay_breaks`):
+    each broken one's margin grown by twice its breach (the margins add up over rounds), and
+    ``problem`` with the new margins (:func:`backed_off`); ValueError when a margin would leave
+    less than half of its bound."""
+    wider = {**margins, **{k: margins.get(k, 0.0) + 2 * v for k, v in breaks.items()}}
+    return backed_off(problem, wider), wider

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..core import interrupts
-from ..core.constraints import backed_off, effective_angles, replay_breaks
+from ..core.constraints import effective_angles, replay_breaks, widened
 from ..core.motion import Motion
 from ..core.problem import Problem
 from ..core.result import Result, agreement, trajectory_metrics
@@ -163,14 +163,14 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
 
 
 def _replay_verdict(res: Result) -> tuple[bool, dict[str, float]]:
-    """(whether the replay agrees with the plan, the path constraints it breaks) of a result made
+    """(whether the replay agrees with the plan, the inequalities it breaks) of a result made
     by :func:`_finish`."""
     return all(d["ok"] for d in res.extra.get("replay_check", {}).values()), res.extra.get("replay_breaks") or {}
 
 
 def _refine(problem: Problem, options: Options, res: Result, t_start: float, say, callback) -> Result:
     """While IPOPT converged but the replay does not keep the plan's promises, solve again from
-    the last solution: where the replay breaks a path constraint the plan met at its points
+    the last solution: where the replay breaks an inequality the plan met at its points
     (bounds, caps, the path tolerance), with that constraint tightened by twice the breach
     (back-off, at most ``options.back_off`` rounds; the margins add up); where it disagrees with
     the plan otherwise (the mesh too coarse for the motion), on twice the intervals (uniform
@@ -178,18 +178,17 @@ def _refine(problem: Problem, options: Options, res: Result, t_start: float, say
     own constraints; each round replaced is recorded in ``stats.refinements`` or ``stats.back_off``."""
     rounds: dict[str, list[dict[str, Any]]] = {"refinements": [], "back_off": []}
     margins: dict[str, float] = {}
-    planned = problem  # the problem the NLP is solved on: the problem, its path constraints backed off
+    planned = problem  # the problem the NLP is solved on: the problem, its inequalities backed off
     while res.status is Status.REPLAY_DISAGREES and not interrupts.requested():
         coarse = res
         agrees, breaks = _replay_verdict(res)
         if agrees and breaks and len(rounds["back_off"]) < options.back_off:
-            wider = {k: margins.get(k, 0.0) + 2 * v for k, v in breaks.items()}
             try:
-                planned, kind = backed_off(problem, wider), "back_off"
+                planned, margins = widened(problem, margins, breaks)
             except ValueError as exc:  # a breach as large as the bound: no margin plans inside it
                 say(f"collocation: no back-off: {exc}")
                 break
-            margins = wider
+            kind = "back_off"
             say(f"collocation: {coarse.message}; planning with margins {margins}")
             where = f" of back-off round {len(rounds['back_off']) + 1}"
         elif not agrees and len(rounds["refinements"]) < options.refine and options.intervals < 5000:

@@ -9,7 +9,7 @@ from pydantic import ConfigDict, Field, field_validator
 
 from ..core.problem import Problem
 from .ipopt_interface import IpoptOptions
-from .registry import Interval, SolverOptions
+from .registry import BackOffOptions, Interval
 
 # IPOPT options fixed for reproducible iteration counts: no time limits, a fixed linear solver
 # and its pivoting/scaling, exact Hessians, and a fixed barrier strategy. MUMPS's pivot tolerance
@@ -33,7 +33,7 @@ IPOPT_FIXED = {
 }
 
 
-class Options(SolverOptions):
+class Options(BackOffOptions):
     """The collocation solver's options, the problem file's ``collocation:`` section: the mesh,
     the dynamics' form, how IPOPT's derivatives are built, IPOPT's settings, the guards, warm-up
     stages and the replay's tolerances. Each option is described in its field (``sphere-opt
@@ -125,17 +125,6 @@ class Options(SolverOptions):
         description="mesh sequencing: stages solved first, coarse to fine, each a set of changes to these "
         "options (e.g. {intervals: 50}); each warm-starts the next, the last this solve. A stage's "
         "result is not replayed; its status, iterations and times are in stats.warm_up",
-    )
-    back_off: Annotated[int, Field(ge=0, le=6, strict=True)] = Field(
-        3,
-        description="back-off: when the replay breaks a bound, cap or path tolerance that the plan met at its "
-        "points, solve again with that constraint tightened by twice the breach (the margins add "
-        "up), warm-started, at most this many times [-] (0: off); each round is in stats.back_off",
-    )
-    replay_bound_tol: Annotated[float, Field(gt=0, le=1e-2)] = Field(
-        1e-6,
-        description="how far the replay may cross a path constraint (bounds, caps, the path tolerance) and "
-        "still keep it [each constraint's unit: rad, W, m, the friction ratio]",
     )
     refine: Annotated[int, Field(ge=0, le=4, strict=True)] = Field(
         2,

@@ -125,6 +125,25 @@ class ReplayCheckOptions(SolverOptions):
     )
 
 
+class BackOffOptions(SolverOptions):
+    """The back-off of the gradient solvers (collocation, shooting): how far a replay may cross an
+    inequality the plan met at its points, and how many times to plan again with a margin
+    (:func:`sphere_opt.core.constraints.widened`)."""
+
+    back_off: Annotated[int, Field(ge=0, le=6, strict=True)] = Field(
+        3,
+        description="back-off: when the replay breaks a bound, cap or path tolerance that the plan met at its "
+        "points, solve again with that constraint tightened by twice the breach (the margins add "
+        "up), warm-started, at most this many times [-] (0: off); each round is in stats.back_off",
+    )
+    replay_bound_tol: Annotated[float, Field(gt=0, le=1e-2)] = Field(
+        1e-6,
+        description="how far the replay may cross an inequality (torque and slew bounds, angle bounds, caps, "
+        "the path tolerance) and still keep it [each constraint's unit: N m, N m/s, rad, W, m, the friction "
+        "ratio]",
+    )
+
+
 @dataclass(frozen=True)
 class SolverSpec:
     """What the registry knows of one solver: its name, its problem-file section, its Options

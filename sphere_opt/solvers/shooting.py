@@ -24,10 +24,17 @@ the GA's own torque family, from many starts.
   independently through the current executor
   (:mod:`sphere_opt.core.executors`). The best start, IPOPT-converged and feasible first, is the
   family's ceiling; ``stats.starts`` lists every start and ``stats.spread`` their objectives.
-* **Replay**: the best parameters are replayed by CVODES and accepted when the normalised
-  constraints of the replay stay within ``replay_slack`` (as the GA's; equalities within
-  ``replay_boundary_tol`` in their units) and the objective and largest path error agree
-  (``replay_objective_rtol``, ``replay_path_tol`` [m]).
+* **Replay**: the best parameters are replayed by CVODES and accepted when the equalities of
+  the replay (boundary conditions, the sweep) stay within ``replay_slack`` of their tolerances
+  (as the GA's; ``replay_boundary_tol`` in their units), every inequality (torque and slew
+  bounds, angles, caps, the path tolerance) within ``replay_bound_tol``
+  (:func:`sphere_opt.core.constraints.replay_breaks`, collocation's check), and the objective
+  and largest path error agree (``replay_objective_rtol``, ``replay_path_tol`` [m]).
+* **Back-off** (:func:`back_off`): a replay that breaks an inequality the NLP met on its grid
+  is planned again from its genes with that constraint tightened by twice the breach, as
+  collocation's (``back_off`` rounds), and judged under the problem's own constraints.
+* **Hessian** (``hessian: auto``): exact, in CasADi's expanded form, for a peak objective (an
+  epigraph over hundreds of grid rows, whose curvature L-BFGS does not learn); L-BFGS otherwise.
 
 Counting: ``stats.rollouts`` is every integration IPOPT asked for (objective, constraints,
 gradient and Jacobian evaluations; a Jacobian is one rollout with sensitivities, kept apart in
@@ -36,8 +43,6 @@ gradient and Jacobian evaluations; a Jacobian is one rollout with sensitivities,
 
 from __future__ import annotations
 
-import hashlib
-import pickle
 import time
 from typing import Annotated, Any, Literal
 
@@ -45,25 +50,25 @@ import numpy as np
 from pydantic import Field
 
 from ..core import executors, interrupts
-from ..core.encoding import Encoding, EncodingSettings
-from ..core.metrics import constraint_violations
+from ..core.constraints import replay_breaks, widened
+from ..core.encoding import Encoding
+from ..core.motion import Motion
 from ..core.problem import Problem
 from ..core.result import Result, agreement, trajectory_metrics
 from ..core.stats import Stats, Status
 from ..core.trajectory import Trajectory
 from ..dynamics.simulate import simulate_cvodes
-from ..nlp.least_squares import PenalisedLeastSquares
-from ..nlp.shooting import NLPSettings, ShootingNLP
+from ..nlp.shooting import ShootingNLP
 from ..search.fitness import Constraints, FitnessSettings
-from .ipopt_interface import IpoptOptions, iterations
+from .ipopt_interface import IpoptOptions
 from .multistart import SUCCESS, motion_of, rank, reference_guess, spread, starting_genes
-from .registry import Interval, ReplayCheckOptions
+from .registry import BackOffOptions, Interval, ReplayCheckOptions
+from .shooting_start import EVAL_KINDS, encoding_for, ipopt_options, method_of, nlp_for, solve_start
 
 INHERITED = ("profile", "n_knots", "min_knot_gap", "tau_bounds", "pin_torque_conditions", "dt")
-EVAL_KINDS = ("n_call_nlp_f", "n_call_nlp_g", "n_call_nlp_grad_f", "n_call_nlp_jac_g", "n_call_nlp_hess_l")
 
 
-class Options(ReplayCheckOptions):
+class Options(ReplayCheckOptions, BackOffOptions):
     """The shooting solver's options, the problem file's ``shooting:`` section: the torque
     family (by default the file's ``ga`` section's, see :func:`defaults_from`), integration,
     multi-start, the method and IPOPT's settings, and the replay. Each option is described in its
@@ -132,8 +137,10 @@ class Options(ReplayCheckOptions):
     penalty: Annotated[float, Field(gt=0)] = Field(
         1.0, description="least_squares: first penalty weight on the constraint violations [1 / row unit]"
     )
-    hessian: Literal["limited-memory", "exact"] = Field(
-        "limited-memory", description="IPOPT Hessian: limited-memory (L-BFGS) or exact"
+    hessian: Literal["auto", "limited-memory", "exact"] = Field(
+        "auto",
+        description="IPOPT Hessian: limited-memory (L-BFGS), exact (then not compiled), or auto: exact for an "
+        "objective with a peak term, else limited-memory",
     )
     tol: Annotated[float, Field(gt=0)] = Field(
         1e-8, description="IPOPT tol [scaled NLP units]; least_squares: scipy ftol = xtol = gtol"
@@ -161,147 +168,6 @@ def defaults_from(cfg) -> dict:
     pins, RK4 step), the defaults a ``shooting`` section overrides."""
     ga = dict(cfg.ga or {})
     return {k: ga[k] for k in INHERITED if k in ga}
-
-
-def encoding_for(problem: Problem, opts) -> Encoding:
-    """The GA encoding of the same family, with three-piece knots in fraction coordinates."""
-    profile = opts.profile if opts.profile != "auto" else problem.model.torque_profile
-    return Encoding(
-        problem,
-        EncodingSettings(
-            profile, opts.n_knots, "fractions", opts.min_knot_gap, opts.tau_bounds, None, opts.pin_torque_conditions
-        ),
-    )
-
-
-def ipopt_options(opts: Options) -> dict:
-    base = {
-        "hessian_approximation": opts.hessian,
-        "tol": opts.tol,
-        "max_iter": opts.max_iter,
-        "linear_solver": "mumps",
-        "print_level": 0,
-        "sb": "yes",
-        "nlp_scaling_method": "gradient-based",
-    }
-    return {"ipopt": {**base, **opts.ipopt}, "print_time": False}
-
-
-_NLPS: dict[str, ShootingNLP] = {}
-
-
-def nlp_for(problem: Problem, opts: Options) -> tuple[ShootingNLP, bool, float]:
-    """The NLP of (problem, options), built once per process; (nlp, built now, build seconds)."""
-    key = hashlib.sha256(pickle.dumps(problem) + opts.model_dump_json().encode()).hexdigest()
-    if key in _NLPS:
-        return _NLPS[key], False, 0.0
-    t0 = time.perf_counter()
-    nlp = ShootingNLP(
-        problem,
-        encoding_for(problem, opts),
-        NLPSettings(
-            opts.integrator,
-            opts.dt,
-            opts.segments,
-            opts.rtol,
-            opts.atol,
-            opts.xi_guard,
-            opts.compiled,
-            opts.eq_tol,
-            opts.sweep_tol,
-        ),
-        ipopt_options(opts),
-    )
-    _NLPS.clear()  # one NLP at a time: they hold large expression graphs
-    _NLPS[key] = nlp
-    return nlp, True, time.perf_counter() - t0
-
-
-def solve_start(problem: Problem, opts: Options, z0: np.ndarray, motion: Trajectory | None = None) -> dict:
-    """One IPOPT solve from genes ``z0`` (a task for an executor: plain data in and out). With
-    multiple shooting the segment states start on ``motion`` (a guess's), else along the path
-    (``segment_states: path``, collocation's own guess) or on the rollout of ``z0``."""
-    nlp, built, t_build = nlp_for(problem, opts)
-    if interrupts.requested():  # Ctrl-C in an earlier start: the remaining ones are not run
-        return {
-            "w": nlp.initial_w(z0),
-            "z0": np.asarray(z0, dtype=float),
-            "objective": None,
-            "status": "not_run",
-            "iterations": 0,
-            "grid_violation": np.inf,
-            "solve_time_s": 0.0,
-            "build_time_s": t_build,
-            "built": built,
-            "evals": dict.fromkeys(EVAL_KINDS, 0),
-        }
-    if method_of(nlp, opts) == "least_squares":
-        return _solve_least_squares(nlp, opts, z0, built, t_build)
-    states = None
-    if opts.segments > 1 and motion is not None:
-        from ..core.guess import from_trajectory
-
-        states = from_trajectory(motion, problem).x
-    elif opts.segments > 1 and opts.segment_states == "path":
-        from ..core.guess import along_path
-
-        states = along_path(problem).x
-    w0 = nlp.initial_w(z0, states)
-    t0 = time.perf_counter()
-    out, stopped = interrupts.call_ipopt(nlp.solver, x0=w0, lbx=nlp.lbw, ubx=nlp.ubw, lbg=nlp.lbg, ubg=nlp.ubg)
-    t_solve = time.perf_counter() - t0
-    st = {**nlp.solver.stats(), **({"return_status": "interrupted"} if stopped else {})}
-    g = np.asarray(out["g"]).ravel()
-    viol = float(np.max(np.concatenate([[0.0], nlp.lbg - g, g - nlp.ubg]))) if g.size else 0.0
-    f = float(out["f"])
-    return {
-        "w": np.asarray(out["x"]).ravel(),
-        "z0": np.asarray(z0, dtype=float),
-        "objective": f if np.isfinite(f) else None,
-        "status": str(st.get("return_status", "unknown")),
-        "iterations": iterations(st),
-        "grid_violation": viol,
-        "solve_time_s": t_solve,
-        "build_time_s": t_build,
-        "built": built,
-        "evals": {k: int(st.get(k, 0)) for k in EVAL_KINDS},
-    }
-
-
-def method_of(nlp: ShootingNLP, opts: Options) -> str:
-    """The method ``auto`` stands for: least_squares when the objective is one sum of squares
-    (:meth:`ShootingNLP._squares`) and the shooting is single, else ipopt."""
-    if opts.method != "auto":
-        return opts.method
-    return "least_squares" if nlp.squares_fn is not None and nlp.M == 1 else "ipopt"
-
-
-def _solve_least_squares(nlp: ShootingNLP, opts: Options, z0: np.ndarray, built: bool, t_build: float) -> dict:
-    """One penalised least-squares solve (:mod:`sphere_opt.nlp.least_squares`), reported as
-    :func:`solve_start` reports IPOPT's: residual evaluations count as objective evaluations,
-    Jacobians as gradient evaluations (one rollout with sensitivities each)."""
-    if nlp.lsq is None:
-        nlp.lsq = PenalisedLeastSquares(nlp)
-    t0 = time.perf_counter()
-    out = nlp.lsq.solve(z0, opts.penalty, max_nfev=opts.max_iter, tol=opts.tol)
-    w = nlp.initial_w(out["z"])
-    f = float(nlp.f_fn(w))
-    g = np.asarray(nlp.g_fn(w)).ravel()
-    viol = float(np.max(np.concatenate([[0.0], nlp.lbg - g, g - nlp.ubg])))
-    evals = dict.fromkeys(EVAL_KINDS, 0)
-    evals.update(n_call_nlp_f=out["nfev"], n_call_nlp_grad_f=out["njev"])
-    return {
-        "w": w,
-        "z0": np.asarray(z0, dtype=float),
-        "objective": f if np.isfinite(f) else None,
-        "status": out["status"],
-        "iterations": out["nfev"],
-        "grid_violation": viol,
-        "solve_time_s": time.perf_counter() - t0,
-        "build_time_s": t_build,
-        "built": built,
-        "evals": evals,
-    }
 
 
 def grid_trajectory(nlp: ShootingNLP, w: np.ndarray) -> Trajectory:
@@ -334,12 +200,59 @@ def solve(problem: Problem, options: Options, guess=None, progress: bool = False
             s["start"] = i
         best = min(starts, key=rank)
         say(f"shooting: best start {best['start']}: {best['status']}, objective {best['objective']}")
-        return finish(problem, options, enc, best, starts, t_start)
+        res = finish(problem, options, enc, best, starts, t_start)
+        return back_off(problem, options, enc, res, best, starts, t_start, say)
 
 
-def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: list[dict], t_start: float) -> Result:
-    """Replay the best start's parameters with CVODES, check agreement, make the Result."""
-    nlp, _, _ = nlp_for(problem, opts)
+def back_off(
+    problem: Problem, opts: Options, enc: Encoding, res: Result, best: dict, starts: list, t_start: float, say
+) -> Result:
+    """While the replay keeps the equalities but breaks an inequality the plan met on its grid (a
+    spline's torque or slope overshoots between grid points, the power between them), solve
+    again from the last genes with that constraint tightened by twice the breach
+    (:func:`sphere_opt.core.constraints.widened`, at most ``opts.back_off`` rounds, the margins
+    adding up), each judged under the problem's own constraints; each round replaced is in
+    ``stats.back_off``. An interrupt in a round keeps the round before it, replayed."""
+    margins: dict[str, float] = {}
+    rounds: list[dict[str, Any]] = []
+    while res.extra.get("replay_verdict") == "breaks" and len(rounds) < opts.back_off and not interrupts.requested():
+        try:
+            planned, margins = widened(problem, margins, res.extra["replay_breaks"])
+        except ValueError as exc:  # a breach as large as the bound: no margin plans inside it
+            say(f"shooting: no back-off: {exc}")
+            break
+        say(f"shooting: {res.message}; planning with margins {margins}")
+        s = {**solve_start(planned, opts, best["w"][: enc.n_var]), "start": best["start"], "round": len(rounds) + 1}
+        new = finish(problem, opts, enc, s, [*starts, s], t_start, planned)
+        if new.status is Status.INTERRUPTED:
+            res.status = Status.INTERRUPTED
+            res.message = f"interrupted during back-off round {len(rounds) + 1}; the result before it: {res.message}"
+            break
+        rounds.append({"margins": dict(margins), "status": res.status.value, "message": res.message})
+        rounds[-1].update({k: res.stats[k] for k in ("iterations", "solve_time_total_s", "replay_time_s")})
+        res, best, starts = new, s, [*starts, s]
+    if rounds:
+        res.stats["back_off"] = rounds
+        res.extra["back_off_margins"] = margins
+        res.message += " (planned with margins " + ", ".join(f"{k} {v:.3g}" for k, v in margins.items()) + ")"
+    if res.extra.get("replay_verdict") == "breaks":
+        res.message += "; next: more back_off rounds, or a bound with room to spare"
+    return res
+
+
+def finish(
+    problem: Problem,
+    opts: Options,
+    enc: Encoding,
+    best: dict,
+    starts: list[dict],
+    t_start: float,
+    planned: Problem | None = None,
+) -> Result:
+    """Replay the best start's parameters with CVODES, check agreement, make the Result.
+    ``planned``: the problem the NLP was solved on (a back-off round's, its inequalities
+    tightened), if not ``problem``; the result is judged under ``problem``'s own constraints."""
+    nlp, _, _ = nlp_for(planned or problem, opts)
     w = best["w"]
     p, T_row = (np.asarray(v).ravel() for v in nlp.param_fn(w[: nlp.n_z]))
     T = float(T_row[0])
@@ -369,14 +282,19 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
     cons = Constraints(problem, FitnessSettings(eq_tol=bt, sweep_tol=0.05 + opts.sweep_tol))
     nlp_m = {**trajectory_metrics(problem, traj), "objective": best["objective"]}
     details: dict[str, Any] = {}
-    G_rep = None
+    G_rep, breaks = None, {}
     converged = best["status"] in SUCCESS
     if rep is not None and rep.finite:
-        G_rep = cons.normalised(constraint_violations(problem, rep.measured.report, rep.measured.t))
+        motion = Motion(problem, rep.measured.report, rep.measured.t)
+        G_rep = cons.normalised(motion.violations)
+        # the equalities within their tolerances (plus the slack); the inequalities as collocation's
+        breaks = replay_breaks(problem, motion, opts.replay_bound_tol)
         agree, amsg, details = agreement(
             nlp_m, trajectory_metrics(problem, rep), bt, opts.replay_objective_rtol, opts.replay_path_tol
         )
-    stopped = [s["start"] for s in starts if s["status"] == "interrupted"]
+    rounds = [s for s in starts if "round" in s]  # back-off rounds: their costs count, not as starts
+    starts = [s for s in starts if "round" not in s]
+    stopped = [s["start"] for s in starts + rounds if s["status"] in ("interrupted", "not_run")]
     if stopped:
         status = "interrupted"
         msg = (
@@ -388,14 +306,20 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         status, msg = "not_converged", f"{who}: {best['status']} on every start (best start {best['start']})"
     elif rep is None or not rep.finite:
         status, msg = "replay_failed", f"the CVODES replay failed: {why or 'non-finite state'}"
-    elif G_rep is not None and not cons.kept(G_rep, opts.replay_slack):  # G_rep is set with a finite replay
-        bad = cons.keys[int(np.argmax(G_rep - cons.replay_limits(opts.replay_slack)))]
-        status, msg = "replay_infeasible", f"IPOPT converged but the CVODES replay violates {bad}"
+    elif G_rep is not None and np.any(eq := (cons.offset != 0) & (G_rep > opts.replay_slack)):
+        status, msg = "replay_infeasible", f"IPOPT converged but the CVODES replay violates {cons.keys[np.argmax(eq)]}"
+    elif breaks:
+        status = "breaks"
+        msg = (
+            "IPOPT converged but the CVODES replay breaks "
+            + "; ".join(f"{k} by {v:.3g}" for k, v in breaks.items())
+            + f" (tolerance {opts.replay_bound_tol:g})"
+        )
     elif not agree:
         status, msg = "replay_disagrees", amsg
     else:
         status, msg = "ok", f"shooting: best of {len(starts)} starts ({best['status']}), replay agrees"
-    evals = {k.removeprefix("n_call_nlp_"): int(sum(s["evals"][k] for s in starts)) for k in EVAL_KINDS}
+    evals = {k.removeprefix("n_call_nlp_"): int(sum(s["evals"][k] for s in starts + rounds)) for k in EVAL_KINDS}
     stats = {
         "wall_time_s": time.perf_counter() - t_start,
         "replay_time_s": t_rep,
@@ -403,9 +327,9 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         "n_starts": len(starts),
         "best_start": int(best["start"]),
         "iterations": int(best["iterations"]),
-        "iterations_total": int(sum(s["iterations"] for s in starts)),
-        "solve_time_total_s": float(sum(s["solve_time_s"] for s in starts)),
-        "build_time_s": float(sum(s["build_time_s"] for s in starts)),
+        "iterations_total": int(sum(s["iterations"] for s in starts + rounds)),
+        "solve_time_total_s": float(sum(s["solve_time_s"] for s in starts + rounds)),
+        "build_time_s": float(sum(s["build_time_s"] for s in starts + rounds)),
         "rollouts": int(sum(evals.values())),
         "rollouts_by_kind": evals,
         "grid_steps": nlp.N,
@@ -420,7 +344,7 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
     settings = {
         **opts.model_dump(),
         "encoding": enc.describe(),
-        "ipopt_options": ipopt_options(opts)["ipopt"],
+        "ipopt_options": ipopt_options(opts, problem)["ipopt"],
         "replay_integrator": {"method": "cvodes", "rtol": opts.replay_rtol, "atol": opts.replay_atol},
     }
     extra = {
@@ -429,6 +353,8 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         "final_time": T,
         "replay_check": details,
         "replay_constraints": None if G_rep is None else {k: float(v) for k, v in zip(cons.keys, G_rep)},
+        "replay_breaks": breaks,
+        "replay_verdict": status,
     }
     verdict = {
         "ok": Status.SUCCESS,
@@ -436,6 +362,7 @@ def finish(problem: Problem, opts: Options, enc: Encoding, best: dict, starts: l
         "not_converged": Status.FAILED,
         "replay_failed": Status.REPLAY_FAILED,
         "replay_infeasible": Status.REPLAY_DISAGREES,
+        "breaks": Status.REPLAY_DISAGREES,
         "replay_disagrees": Status.REPLAY_DISAGREES,
     }[status]
     return Result(
