@@ -60,3 +60,21 @@ def test_auto_hessian_is_exact_for_a_peak_objective(straight_power):
     effort = dataclasses.replace(straight_power, objective=Objective(effort=1.0))
     assert hessian_of(effort, o) == "limited-memory"
     assert hessian_of(straight_power, o.model_copy(update={"hessian": "limited-memory"})) == "limited-memory"
+
+
+@pytest.mark.slow
+def test_a_spline_over_its_slew_bound_on_the_replay_backs_off_and_keeps_it(straight_power):
+    """straight_power over a 20-knot spline: the NLP holds |dtau/dt| <= 10 N m/s on its RK4 grid,
+    the spline's slope peaks between grid points and the replay crosses it (by 0.008 N m/s at
+    dt 0.02, by 0.05 at dt 0.05, measured); shooting plans again with a margin and the replay keeps
+    the bound."""
+    o = shooting.Options(profile="cubic_spline", n_knots=20, n_starts=0, dt=0.05)
+    res = shooting.solve(straight_power, o)
+    assert res.success, res.message
+    assert res.stats["back_off"][0]["status"] == "replay_disagrees"
+    margin = res.extra["back_off_margins"]["tau_rate"]
+    assert 0 < margin < 0.02 * 10.0 and "planned with margins tau_rate" in res.message
+    assert res.extra["replay_breaks"] == {} and res.problem.bounds.tau_rate == 10.0  # judged under its own bound
+    t, tau = res.replay.measured.t, res.replay.measured.report["tau1"]
+    assert np.max(np.abs(np.diff(tau) / np.diff(t))) <= 10.0 + 1e-6
+    assert res.replay_metrics["peak_power"] <= 5.05  # the family's optimum, 4.98 W at dt 0.02

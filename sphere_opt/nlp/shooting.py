@@ -250,6 +250,16 @@ class ShootingNLP:
                     self.compiled = True
         return self._solver
 
+    def adopt_solver(self, other: ShootingNLP) -> bool:
+        """Use ``other``'s IPOPT when this NLP differs from it in its bounds only (a back-off
+        round's: the same variables, rows and settings; lbw, ubw, lbg, ubg are given at every
+        call), so that its expansion or compile is not made again; whether it could."""
+        same = other.g_names == self.g_names and other.n_w == self.n_w and other.settings == self.settings
+        if other._solver is None or not same or other._ipopt != self._ipopt:
+            return False
+        self._solver, self.compiled = other._solver, other.compiled
+        return True
+
     def _squares(self, terms, err2, errs, U, dt, T) -> ca.MX | None:
         """The residuals r with ||r|| = the objective when it is one term and a root of a
         trapezoid-rule sum of squares (``path_error`` with ``path_measure: rms``: r_k =

@@ -215,6 +215,7 @@ def back_off(
     ``stats.back_off``. An interrupt in a round keeps the round before it, replayed."""
     margins: dict[str, float] = {}
     rounds: list[dict[str, Any]] = []
+    last = problem  # the problem the last NLP was solved on
     while res.extra.get("replay_verdict") == "breaks" and len(rounds) < opts.back_off and not interrupts.requested():
         try:
             planned, margins = widened(problem, margins, res.extra["replay_breaks"])
@@ -222,7 +223,10 @@ def back_off(
             say(f"shooting: no back-off: {exc}")
             break
         say(f"shooting: {res.message}; planning with margins {margins}")
+        _, _, t_build = nlp_for(planned, opts, like=nlp_for(last, opts)[0])  # the same NLP but for its bounds
+        last = planned
         s = {**solve_start(planned, opts, best["w"][: enc.n_var]), "start": best["start"], "round": len(rounds) + 1}
+        s["build_time_s"] += t_build
         new = finish(problem, opts, enc, s, [*starts, s], t_start, planned)
         if new.status is Status.INTERRUPTED:
             res.status = Status.INTERRUPTED

@@ -66,8 +66,10 @@ def ipopt_options(opts: Options, problem: Problem) -> dict:
 _NLPS: dict[str, ShootingNLP] = {}
 
 
-def nlp_for(problem: Problem, opts: Options) -> tuple[ShootingNLP, bool, float]:
-    """The NLP of (problem, options), built once per process; (nlp, built now, build seconds)."""
+def nlp_for(problem: Problem, opts: Options, like: ShootingNLP | None = None) -> tuple[ShootingNLP, bool, float]:
+    """The NLP of (problem, options), built once per process; (nlp, built now, build seconds).
+    ``like``: an NLP of the same problem but for its bounds (a back-off round's), whose IPOPT
+    the new one takes (:meth:`ShootingNLP.adopt_solver`)."""
     key = hashlib.sha256(pickle.dumps(problem) + opts.model_dump_json().encode()).hexdigest()
     if key in _NLPS:
         return _NLPS[key], False, 0.0
@@ -89,6 +91,8 @@ def nlp_for(problem: Problem, opts: Options) -> tuple[ShootingNLP, bool, float]:
         ),
         ipopt_options(opts, problem),
     )
+    if like is not None:
+        nlp.adopt_solver(like)
     _NLPS.clear()  # one NLP at a time: they hold large expression graphs
     _NLPS[key] = nlp
     return nlp, True, time.perf_counter() - t0
