@@ -142,12 +142,12 @@ def test_fine_spline_comes_within_2pct_of_collocation():
     col = solve(p, "collocation", solver_options(cfg, "collocation")[1])
     assert col.success
     _, opts = solver_options(cfg, "shooting")
-    # L-BFGS creeps on 34 free knots against the slew limit: after 1,000 iterations IPOPT has not
-    # met tol 1e-8, but its iterate replays feasible and within 2 % (measured 4.689 W against
-    # 4.616 W, 6 min at load ~10). What is asserted is the replay, not IPOPT's status.
-    res = shooting.solve(p, opts.model_copy(update={"n_knots": 36, "n_starts": 1, "max_iter": 1000}))
-    assert res.status in ("success", "failed"), res.message  # failed: IPOPT's iteration limit
-    assert max(res.extra["replay_constraints"].values()) <= opts.replay_slack
+    # K = 40 from the reference start alone: IPOPT with the exact Hessian (hessian auto, a peak
+    # objective) converges in 27 iterations; the replay crosses the slew bound between grid points
+    # and one back-off round plans inside it (measured 4.677 W against 4.617 W). With L-BFGS it
+    # stopped at its iteration limit (444 s).
+    res = shooting.solve(p, opts.model_copy(update={"profile": "cubic_spline", "n_knots": 40, "n_starts": 0}))
+    assert res.success, res.message
     ours, ref = res.replay_metrics["objective"], col.replay_metrics["objective"]
     assert ours <= 1.02 * ref, (ours, ref)
 
