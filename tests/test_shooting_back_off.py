@@ -54,9 +54,11 @@ def test_replay_breaks_names_a_crossed_slew_bound(straight_power):
     assert replay_breaks(straight_power, Motion(straight_power, rep, t), 1e-6) == {}
 
 
-def test_auto_hessian_is_exact_for_a_peak_objective(straight_power):
+def test_auto_hessian_is_exact_for_a_peak_objective_on_a_small_rollout(straight_power):
     o = shooting.Options()
     assert hessian_of(straight_power, o) == "exact"
+    table4 = load_problem(PROBLEMS / "circle_4p5_power.yaml")[0]  # full model, 30 s: too large to expand
+    assert hessian_of(table4, o) == "limited-memory"
     effort = dataclasses.replace(straight_power, objective=Objective(effort=1.0))
     assert hessian_of(effort, o) == "limited-memory"
     assert hessian_of(straight_power, o.model_copy(update={"hessian": "limited-memory"})) == "limited-memory"

@@ -139,8 +139,9 @@ class Options(ReplayCheckOptions, BackOffOptions):
     )
     hessian: Literal["auto", "limited-memory", "exact"] = Field(
         "auto",
-        description="IPOPT Hessian: limited-memory (L-BFGS), exact (then not compiled), or auto: exact for an "
-        "objective with a peak term, else limited-memory",
+        description="IPOPT Hessian: limited-memory (L-BFGS), exact (expanded, not compiled), or auto: exact "
+        "for an objective with a peak term whose expanded rollout is small (ODE nodes x steps x genes <= 1e6), "
+        "else limited-memory",
     )
     tol: Annotated[float, Field(gt=0)] = Field(
         1e-8, description="IPOPT tol [scaled NLP units]; least_squares: scipy ftol = xtol = gtol"

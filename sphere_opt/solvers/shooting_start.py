@@ -36,16 +36,28 @@ def encoding_for(problem: Problem, opts) -> Encoding:
     )
 
 
+# the largest expansion the exact Hessian gets: the model's ODE nodes x grid steps x genes.
+# straight_power: 24 x 350 x 38 = 3e5 at 40 knots (expanded in ~50 s at load 30); circle_4p5_power:
+# 572 x 1500 x 10 = 9e6, whose expansion had not ended after 6 min (measured, docs/log.md)
+EXACT_HESSIAN_MAX_SIZE = 1e6
+
+
 def hessian_of(problem: Problem, opts: Options) -> str:
     """The IPOPT Hessian ``hessian: auto`` stands for: exact when the objective has a peak term
     (a minimax epigraph: its Lagrangian's curvature is a sum over hundreds of active grid rows,
     which L-BFGS does not learn; straight_power's 20-knot spline stopped at its iteration limit,
-    docs/log.md), else limited-memory."""
+    docs/log.md) and the expanded rollout is small enough (:data:`EXACT_HESSIAN_MAX_SIZE`), else
+    limited-memory."""
     if opts.hessian != "auto":
         return str(opts.hessian)
     obj = problem.objective
     peak = any(t.name in obj.terms() and t.form(obj) == "peak" for t in objectives.TERMS)
-    return "exact" if peak else "limited-memory"
+    h = problem.horizon
+    steps = max(1, round(float(h.T_max if h.free else h.T) / opts.dt))
+    ode = problem.model.ode
+    nodes = ode.n_nodes() if ode.is_a("SXFunction") else np.inf
+    size = nodes * steps * encoding_for(problem, opts).n_var
+    return "exact" if peak and size <= EXACT_HESSIAN_MAX_SIZE else "limited-memory"
 
 
 def ipopt_options(opts: Options, problem: Problem) -> dict:
