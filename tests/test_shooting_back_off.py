@@ -75,7 +75,8 @@ def test_a_spline_over_its_slew_bound_on_the_replay_backs_off_and_keeps_it(strai
     assert res.success, res.message
     assert res.stats["back_off"][0]["status"] == "replay_disagrees"
     margin = res.extra["back_off_margins"]["tau_rate"]
-    assert 0 < margin < 0.02 * 10.0 and "planned with margins tau_rate" in res.message
+    assert 0 < margin < 0.02 * 10.0
+    assert "planned with margins" in res.message and f"tau_rate {margin:.3g}" in res.message
     assert res.extra["replay_breaks"] == {} and res.problem.bounds.tau_rate == 10.0  # judged under its own bound
     t, tau = res.replay.measured.t, res.replay.measured.report["tau1"]
     assert np.max(np.abs(np.diff(tau) / np.diff(t))) <= 10.0 + 1e-6
