@@ -146,3 +146,15 @@ def test_collocation_reorients_within_the_tolerances_and_beats_the_triangle():
     m = col.replay_metrics
     assert m["attitude_error"] <= 1e-3 and m["position_error"] <= 1e-3
     assert m["effort"] <= tri.replay_metrics["effort"]
+
+
+@pytest.mark.slow
+def test_shooting_on_an_attitude_task_ends_in_a_result():
+    """Shooting's least squares on reorient_z90, whose trial steps' rollouts diverge: a result (failed or
+    not, its replay checked), not scipy's "array must not contain infs or NaNs" raised through."""
+    from sphere_opt import solve
+
+    problem, _ = load_problem(PROBLEMS / "reorient_z90.yaml")
+    res = solve(problem, "shooting")
+    assert res.status in ("success", "failed", "replay_disagrees"), res.message
+    assert np.isfinite(res.replay_metrics["attitude_error"])

@@ -26,6 +26,8 @@ import numpy as np
 from ..core import interrupts
 from .shooting import ShootingNLP, compiled_functions
 
+DIVERGED = 1e10  # a residual's stand-in where a trial step's rollout diverges (inf or NaN)
+
 STATUS = {
     -1: "Least_Squares_Failed",
     0: "Maximum_Evaluations_Exceeded",
@@ -106,6 +108,9 @@ class PenalisedLeastSquares:
             interrupts.checkpoint()
             calls[0] += 1
             r = np.asarray(self.r_fn(zz, rho)[0]).ravel()
+            # a rollout that diverges on a trial step: a residual worse than any finite one, so that
+            # the trust region shrinks back (scipy refuses non-finite residuals outright)
+            r = np.where(np.isfinite(r), np.clip(r, -DIVERGED, DIVERGED), DIVERGED)
             cost = float(r @ r)
             if cost < best[0]:
                 best[:] = [cost, np.array(zz)]
@@ -114,7 +119,7 @@ class PenalisedLeastSquares:
         def jacobian(zz):
             interrupts.checkpoint()
             calls[1] += 1
-            return np.asarray(self.j_fn(zz, rho))
+            return np.nan_to_num(np.asarray(self.j_fn(zz, rho)), nan=0.0, posinf=0.0, neginf=0.0)
 
         for k in range(rounds):
             best[0] = np.inf
