@@ -206,13 +206,38 @@ DOCS_PAGES = {"results": "results.md", "catalogue": "reference/catalogue.md", "b
 
 
 def new_tasks_section(d: dict) -> str:
-    """The README's lines on a user's own problems (``benchmarks/new_tasks.py``)."""
+    """The README's lines on a user's own problems (``benchmarks/new_tasks.py``), then the headlines of the
+    closed-loop tracking and fatrop results files where they exist."""
     s = summaries.new_tasks(d)
-    return (
+    text = (
         "### A user's own problems, first try\n\n"
         f"`python benchmarks/new_tasks.py` (seed {d.get('seed')}, commit and load in `benchmarks/results/new_tasks.json`): "
         f"seeded tasks no problem file resembles, each solved with the defaults only: {s['first try']}.\n"
     )
+    path = RESULTS / "tracking.json"
+    lines = summaries.tracking(json.loads(path.read_text())) if path.exists() else None
+    if lines:
+        text += (
+            "\n### Closed-loop tracking\n\n`python benchmarks/tracking.py` (`benchmarks/results/tracking.json`):\n\n"
+        )
+        text += "".join(f"- {k}: {v}\n" for k, v in lines.items())
+    path = RESULTS / "fatrop.json"
+    if path.exists():
+        rows = json.loads(path.read_text()).get("problems", {})
+        ratios = {
+            name: r["fatrop"]["second"]["solve_s"] / max(1e-9, r["ipopt_staged"]["second"]["solve_s"])
+            for name, r in rows.items()
+            if r.get("fatrop", {}).get("second") and r.get("ipopt_staged", {}).get("second")
+        }
+        if ratios:
+            text += (
+                "\n### fatrop beside IPOPT\n\n`python benchmarks/fatrop.py` (`benchmarks/results/fatrop.json`): "
+                "fatrop's re-solve time over IPOPT's on the same stage-ordered NLP, "
+                + ", ".join(f"{k} {v:.2f}" for k, v in ratios.items())
+                + "; `collocation.nlpsol: auto` takes fatrop on the planar models only (the [benchmarks page]"
+                "(docs/benchmarks.md) says why).\n"
+            )
+    return text
 
 
 def replace_section(text: str, name: str, body: str, where: str = "README.md") -> str:
