@@ -13,6 +13,7 @@ Errors are :class:`sphere_opt.core.errors.ConfigError`.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,7 @@ def _error(msg: str) -> ConfigError:
 
 
 MAX_DEPTH = 32  # nesting levels of a problem file (the schema needs 5)
+DEEP_FLOW = re.compile(r"(?:[\[{]\s*){" + str(MAX_DEPTH + 1) + "}")  # more flow openers in a row than MAX_DEPTH
 MAX_NODES = 200_000  # scalars and containers after expanding aliases
 MAX_BYTES = 10_000_000
 
@@ -80,6 +82,8 @@ def _yaml_message(exc: yaml.YAMLError) -> str:
 
 def _parse_yaml(text: str, path: Path):
     """The YAML document (safe loader, unique keys), or a one-line ConfigError with the place."""
+    if DEEP_FLOW.search(text):  # before the parser, which takes seconds over thousands of levels
+        raise _error(f"{path}: nested too deeply (a problem file needs at most {MAX_DEPTH} levels)")
     try:
         return yaml.load(text, Loader=UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
