@@ -348,9 +348,10 @@ def run_all(out: Path, seed: int, only: list[str] | None = None) -> dict:
         if not path.exists():
             print(f"skip {name}: no problem file")
             continue
-        solvers = ("ga_paper",) if variant_base(path) is not None else None
+        own = name in ATTITUDE_PROBLEMS  # rows of their own, every solver (a variant of reorient_z90 too)
+        solvers = ("ga_paper",) if variant_base(path) is not None and not own else None
         problem, cfg = load_problem(path)
-        if solvers is None and len(problem.model.ground) == 2 and cfg.shooting is None:
+        if solvers is None and not own and len(problem.model.ground) == 2 and cfg.shooting is None:
             # shooting over the spline on a 30 s full-model path runs where the file says how
             # (its shooting section: circle_3p5); from the defaults' starts over the whole torque
             # box no start converged in 12 min (benchmarks/results/spline_ceiling.json)

@@ -192,3 +192,14 @@ def test_solve_with_crosscheck(tmp_path, capsys):
     assert "MuJoCo cross-check" in capsys.readouterr().out
     s = json.loads((tmp_path / "r" / "crosscheck.json").read_text())
     assert s["path_diff_max"] < 1e-6 and (tmp_path / "r" / "crosscheck_contact.png").exists()
+
+
+@pytest.mark.slow
+def test_mujoco_reaches_the_reconfiguration_target(tmp_path):
+    """Issue 32's criterion in MuJoCo: collocation's reorient_z90 plan, replayed there from its torque
+    law, ends within 1e-3 rad of the target attitude and 1 mm of the target position."""
+    problem, _ = load_problem(PROBLEMS / "reorient_z90.yaml")
+    res = solve(problem, "collocation")
+    assert res.success, res.message
+    s, _, _ = crosscheck(save_result(res, tmp_path / "rz", figures=False), tolerance=MM)
+    assert s["attitude_error_mujoco"] <= 1e-3 and s["position_error_mujoco"] <= MM
