@@ -194,3 +194,10 @@ def test_convergence_marks_an_infeasible_best_apart(full):
     assert np.array_equal(lines["best (infeasible)"][:2], [0.0, 0.0]) and np.isnan(lines["best (infeasible)"][2:]).all()
     only_feasible = plots.convergence_figure(full).axes[0]
     assert "best (infeasible)" not in {ln.get_label() for ln in only_feasible.get_lines()}
+
+
+def test_plan_against_replay_of_a_run_without_an_objective(full):
+    """A failed run whose objective is not a number (None in the metrics: a diverged rollout) still
+    gets its figure, the objective shown as n/a (it raised a TypeError in a results-table run)."""
+    broken = replace(full, metrics_override={"objective": None})
+    assert "objective: plan n/a" in _texts(plots.plan_replay_figure(broken))

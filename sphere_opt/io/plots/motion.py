@@ -135,6 +135,11 @@ def path_error_figure(result):
     return fig
 
 
+def _g(x) -> str:
+    """A number to 4 significant figures, or "n/a" where a failed run has none (None, NaN)."""
+    return f"{x:.4g}" if isinstance(x, (int, float)) and np.isfinite(x) else "n/a"
+
+
 def plan_replay_figure(result):
     """The plan (solver grid, markers) against its replay (line): the positions, and the
     distance between them against time; on a path, also the difference of their path errors, and
@@ -160,7 +165,7 @@ def plan_replay_figure(result):
     ax = axes[2]
     ax.plot(t, np.maximum(gap, 1e-9), color="k", lw=1.2, label="|plan − replay| (position)")
     m, rm = result.metrics, result.replay_metrics
-    text = [f"objective: plan {m['objective']:.4g}, replay {rm['objective']:.4g}"]
+    text = [f"objective: plan {_g(m.get('objective'))}, replay {_g(rm.get('objective'))}"]
     if result.problem.path is not None:
         e_plan = path_errors(result.problem, plan, t)
         e_rep = np.interp(t, rep["t"], path_errors(result.problem, rep, rep["t"]))
