@@ -119,7 +119,8 @@ class PenalisedLeastSquares:
         def jacobian(zz):
             interrupts.checkpoint()
             calls[1] += 1
-            return np.nan_to_num(np.asarray(self.j_fn(zz, rho)), nan=0.0, posinf=0.0, neginf=0.0)
+            J = np.nan_to_num(np.asarray(self.j_fn(zz, rho)), nan=0.0, posinf=0.0, neginf=0.0)
+            return np.clip(J, -DIVERGED, DIVERGED)  # finite squares: scipy's x_scale="jac" sums J**2
 
         for k in range(rounds):
             best[0] = np.inf
