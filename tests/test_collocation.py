@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
 OPTIMIZE = sorted(p.stem for p in PROBLEMS.glob("*.yaml") if load_config(p).kind == "optimize")
 PLANAR = ["straight_power", "straight_power_exact", "straight_time", "straight_time_exact"]
-FULL = [n for n in OPTIMIZE if n not in PLANAR]  # the circles and their paper-faithful variants
+FULL = [n for n in OPTIMIZE if n not in PLANAR]  # the circles and their paper-faithful variants, the reconfigurations
+ON_A_PATH = [n for n in OPTIMIZE if load_config(PROBLEMS / f"{n}.yaml").path is not None]  # metrics of a path
 # Keys both `metrics` and `replay.metrics` must carry (issue 3).
 KEYS = ("objective", "final_time", "boundary_error", "peak_power_sum")
 PATH_KEYS = ("max_path_error", "max_path_error_pct")
@@ -471,14 +472,14 @@ def test_cli_solves_every_optimize_problem(name, tmp_path):
     tolerance after the join time exceeded by < 1 cm."""
     out = tmp_path / name
     rc = cli_main(["solve", str(PROBLEMS / f"{name}.yaml"), "--solver", "collocation", "--quiet", "--out", str(out)])
-    d = check_result_folder(out, has_path=name in FULL)
+    d = check_result_folder(out, has_path=name in ON_A_PATH)
     assert rc == 0 and d["success"] is True, d["message"]
     assert (out / "path.png").exists()
     m, rm = d["metrics"], d["replay"]["metrics"]
     assert rm["boundary_error"] < 1e-3
     # the solver's own agreement tolerance: 1e-3 (in the objective's unit) + 2 % of it
     assert abs(rm["objective"] - m["objective"]) <= 1e-3 + 0.02 * abs(m["objective"])
-    if name in FULL:
+    if name in ON_A_PATH:
         problem, _ = load(name)
         spec = problem.path
         assert abs(rm["max_path_error"] - m["max_path_error"]) < 0.02
