@@ -27,7 +27,9 @@ def _error(msg: str) -> ConfigError:
 
 
 MAX_DEPTH = 32  # nesting levels of a problem file (the schema needs 5)
-DEEP_FLOW = re.compile(r"(?:[\[{]\s*){" + str(MAX_DEPTH + 1) + "}")  # more flow openers in a row than MAX_DEPTH
+# 500 flow openers in a row: refused before the parser, which takes seconds over thousands of levels (a
+# shallower excess is refused after it, with the key that holds it)
+DEEP_FLOW = re.compile(r"(?:[\[{]\s*){500}")
 MAX_NODES = 200_000  # scalars and containers after expanding aliases
 MAX_BYTES = 10_000_000
 
@@ -82,7 +84,7 @@ def _yaml_message(exc: yaml.YAMLError) -> str:
 
 def _parse_yaml(text: str, path: Path):
     """The YAML document (safe loader, unique keys), or a one-line ConfigError with the place."""
-    if DEEP_FLOW.search(text):  # before the parser, which takes seconds over thousands of levels
+    if DEEP_FLOW.search(text):
         raise _error(f"{path}: nested too deeply (a problem file needs at most {MAX_DEPTH} levels)")
     try:
         return yaml.load(text, Loader=UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
