@@ -223,12 +223,7 @@ def new_tasks_section(d: dict) -> str:
         text += "".join(f"- {k}: {v}\n" for k, v in lines.items())
     path = RESULTS / "fatrop.json"
     if path.exists():
-        rows = json.loads(path.read_text()).get("problems", {})
-        ratios = {
-            name: r["fatrop"]["second"]["solve_s"] / max(1e-9, r["ipopt_staged"]["second"]["solve_s"])
-            for name, r in rows.items()
-            if r.get("fatrop", {}).get("second") and r.get("ipopt_staged", {}).get("second")
-        }
+        ratios = summaries.fatrop_ratios(json.loads(path.read_text()))
         if ratios:
             text += (
                 "\n### fatrop beside IPOPT\n\n`python benchmarks/fatrop.py` (`benchmarks/results/fatrop.json`): "

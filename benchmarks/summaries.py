@@ -154,10 +154,21 @@ def new_tasks(d: dict) -> dict:
     return out
 
 
+def fatrop_ratios(d: dict) -> dict[str, float]:
+    """Per problem of ``fatrop.json``: fatrop's re-solve time over IPOPT's on the same stage-ordered NLP,
+    where both solved."""
+    out = {}
+    for name, row in d.get("problems", {}).items():
+        ip, fa = row.get("ipopt_staged", {}).get("second"), row.get("fatrop", {}).get("second")
+        if ip and fa:
+            out[name] = fa["solve_s"] / max(1e-9, ip["solve_s"])
+    return out
+
+
 def fatrop(d: dict) -> dict:
     """fatrop beside IPOPT (issue #30): per problem, the re-solve's iterations and NLP solve time of
     fatrop over IPOPT's on the same stage-ordered NLP, and the objectives' gap."""
-    out = {}
+    out, ratios = {}, fatrop_ratios(d)
     for name, row in d.get("problems", {}).items():
         ip, fa = row.get("ipopt_staged", {}).get("second"), row.get("fatrop", {}).get("second")
         if not ip or not fa:
@@ -166,7 +177,7 @@ def fatrop(d: dict) -> dict:
         gap = (fa["objective"] - ip["objective"]) / max(1e-12, abs(ip["objective"]))
         out[name] = (
             f"fatrop {fa['iterations']} it., {fa['solve_s']:.2f} s ({fa['status']}); IPOPT {ip['iterations']} it., "
-            f"{ip['solve_s']:.2f} s; solve ratio fatrop / IPOPT {fa['solve_s'] / max(1e-9, ip['solve_s']):.2f}; "
+            f"{ip['solve_s']:.2f} s; solve ratio fatrop / IPOPT {ratios[name]:.2f}; "
             f"objective gap {gap:.1e}"
         )
     for method, r in d.get("rockit_fatrop", {}).items():

@@ -400,47 +400,33 @@ def test_second_compare_into_the_same_folder_is_refused(tmp_path):
     the first holds the staging folder's lock; into another --out it runs."""
     from sphere_opt.io.staging import Staging
 
+    def compare_into(name: str) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "sphere_opt",
+                "compare",
+                str(PROBLEMS / "straight_power.yaml"),
+                "--out",
+                str(tmp_path / name),
+                "--solvers",
+                "polynomial",
+                "--quiet",
+            ],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "PYTHONPATH": str(ROOT)},
+            timeout=300,
+        )
+
     first = Staging(tmp_path / "cmp")
     first.open()
     try:
-        proc = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "sphere_opt",
-                "compare",
-                str(PROBLEMS / "straight_power.yaml"),
-                "--out",
-                str(tmp_path / "cmp"),
-                "--solvers",
-                "polynomial",
-                "--quiet",
-            ],
-            capture_output=True,
-            text=True,
-            env={**os.environ, "PYTHONPATH": str(ROOT)},
-            timeout=300,
-        )
+        proc = compare_into("cmp")
         assert proc.returncode == 2 and "another compare is writing it" in proc.stderr, proc.stderr[-2000:]
         assert len(proc.stderr.strip().splitlines()) == 1
-        other = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "sphere_opt",
-                "compare",
-                str(PROBLEMS / "straight_power.yaml"),
-                "--out",
-                str(tmp_path / "other"),
-                "--solvers",
-                "polynomial",
-                "--quiet",
-            ],
-            capture_output=True,
-            text=True,
-            env={**os.environ, "PYTHONPATH": str(ROOT)},
-            timeout=300,
-        )
+        other = compare_into("other")
         assert other.returncode == 0, other.stderr[-2000:]
         assert (tmp_path / "other" / "comparison.json").exists()
     finally:
